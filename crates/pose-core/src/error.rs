@@ -1,0 +1,109 @@
+//! The one error type of pose-core.
+
+use core::fmt;
+
+/// Result with the core's [`Error`].
+pub type Result<T, E = Error> = core::result::Result<T, E>;
+
+/// Everything that can go wrong in pose-core. Each variant says what is wrong with the input,
+/// so that the Python and CLI faces can pass the message on unchanged.
+///
+/// ```
+/// use pose_core::{Error, UnitQuaternion};
+/// let err = UnitQuaternion::<f64>::try_new(2.0, 0.0, 0.0, 0.0).unwrap_err();
+/// assert!(matches!(err, Error::NotUnit { .. }));
+/// assert!(err.to_string().contains("quaternion"));
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// An input value is NaN or infinite.
+    NonFinite {
+        /// Which argument.
+        what: &'static str,
+    },
+    /// A quaternion or axis that must be unit is not (beyond [`crate::Real::unit_tolerance`]).
+    NotUnit {
+        /// Which argument.
+        what: &'static str,
+        /// Its norm.
+        norm: f64,
+    },
+    /// A vector that must be non-zero (an axis, a quaternion) is zero.
+    Zero {
+        /// Which argument.
+        what: &'static str,
+    },
+    /// A 3x3 matrix that must be a rotation is not orthonormal or has determinant -1.
+    NotRotation {
+        /// Largest entry of `|R^T R - I|`.
+        orthogonality_error: f64,
+        /// Its determinant.
+        determinant: f64,
+    },
+    /// A string does not name an Euler sequence (scipy's names: `"ZYX"`, `"xyz"`, ...).
+    InvalidEulerSequence,
+    /// Two slices that must have the same length do not.
+    LengthMismatch {
+        /// Expected length.
+        expected: usize,
+        /// Length given.
+        got: usize,
+    },
+    /// Fewer points than the method needs.
+    TooFewPoints {
+        /// Points the method needs.
+        needed: usize,
+        /// Points given.
+        got: usize,
+    },
+    /// The input is degenerate for this method (collinear, coplanar, repeated points, ...).
+    Degenerate {
+        /// What is degenerate.
+        reason: &'static str,
+    },
+    /// A linear system or a factorisation is singular (or did not converge).
+    Singular {
+        /// Which system.
+        what: &'static str,
+    },
+    /// An argument is outside its valid range.
+    InvalidArgument {
+        /// Which argument.
+        what: &'static str,
+        /// Why it is invalid.
+        reason: &'static str,
+    },
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Error::NonFinite { what } => write!(f, "{what} contains NaN or infinite values"),
+            Error::NotUnit { what, norm } => {
+                write!(f, "{what} must have unit norm, but its norm is {norm}; normalize it first")
+            }
+            Error::Zero { what } => write!(f, "{what} must be non-zero"),
+            Error::NotRotation { orthogonality_error, determinant } => write!(
+                f,
+                "matrix is not a rotation (max |R^T R - I| = {orthogonality_error:e}, det = \
+                 {determinant}); use Rotation::project to take the nearest rotation"
+            ),
+            Error::InvalidEulerSequence => f.write_str(
+                "invalid Euler sequence: three axes from x, y, z, all upper case (intrinsic, \
+                 \"ZYX\") or all lower case (extrinsic, \"xyz\"), no axis twice in a row",
+            ),
+            Error::LengthMismatch { expected, got } => {
+                write!(f, "length mismatch: expected {expected} elements, got {got}")
+            }
+            Error::TooFewPoints { needed, got } => {
+                write!(f, "too few points: the method needs at least {needed}, got {got}")
+            }
+            Error::Degenerate { reason } => write!(f, "degenerate input: {reason}"),
+            Error::Singular { what } => write!(f, "singular system: {what}"),
+            Error::InvalidArgument { what, reason } => write!(f, "invalid {what}: {reason}"),
+        }
+    }
+}
+
+impl core::error::Error for Error {}

@@ -1,0 +1,424 @@
+//! SO(3): rotation matrices, the exponential and logarithm maps, their Jacobians and the
+//! projection of an arbitrary 3x3 matrix onto the group.
+//!
+//! `exp(w) = I + sinc(theta) [w]x + B(theta) [w]x^2` (Rodrigues; patent, se(3) section) with
+//! `theta = |w|`, `B = (1 - cos theta) / theta^2`. The logarithm goes through the quaternion
+//! (Shepperd, then `2 atan2(|v|, w)`), which keeps full precision near 0 and near pi.
+//!
+//! Jacobians, with the perturbations they assume (`Jr(w) = Jl(-w) = Jl(w)^T`):
+//! - left: `exp(w + d) = exp(Jl(w) d) exp(w)` to first order in `d`;
+//! - right: `exp(w + d) = exp(w) exp(Jr(w) d)`.
+//! `Jl(w) = I + B [w]x + C [w]x^2` with `C = (theta - sin theta) / theta^3`: it is also the
+//! `V` matrix that turns the translation part of se(3) into `t` (patent).
+
+use super::quaternion::UnitQuaternion;
+use crate::{real::all_finite, Error, Real, Result};
+use nalgebra::{Matrix3, Vector3, SVD};
+
+/// Evaluates a Taylor polynomial `c0 + c1 x2 + c2 x2^2 + ...` in `x2 = theta^2` (Horner).
+#[inline(always)]
+fn series<T: Real>(x2: T, c: &[f64]) -> T {
+    let mut acc = T::zero();
+    for &ci in c.iter().rev() {
+        acc = acc * x2 + T::lit(ci);
+    }
+    acc
+}
+
+/// `sin(x) / x`, exact at 0.
+#[inline]
+pub(crate) fn sinc<T: Real>(x: T) -> T {
+    if x.abs() < T::taylor_threshold() {
+        series(x * x, &[1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0])
+    } else {
+        x.sin() / x
+    }
+}
+
+/// `(1 - cos x) / x^2`, evaluated as `sinc(x/2)^2 / 2` (no cancellation at any x).
+#[inline]
+pub(crate) fn one_minus_cos_over_x2<T: Real>(x: T) -> T {
+    let s = sinc(x * T::lit(0.5));
+    s * s * T::lit(0.5)
+}
+
+/// `(x - sin x) / x^3`.
+#[inline]
+pub(crate) fn x_minus_sin_over_x3<T: Real>(x: T) -> T {
+    if x.abs() < T::taylor_threshold() {
+        series(
+            x * x,
+            &[1.0 / 6.0, -1.0 / 120.0, 1.0 / 5040.0, -1.0 / 362880.0, 1.0 / 39916800.0],
+        )
+    } else {
+        (x - x.sin()) / (x * x * x)
+    }
+}
+
+/// `(1 - (x/2) cot(x/2)) / x^2`, the coefficient of `[w]x^2` in `Jl(w)^-1`. Finite for
+/// `|x| < 2 pi`; callers check that.
+#[inline]
+pub(crate) fn jinv_coefficient<T: Real>(x: T) -> T {
+    if x.abs() < T::taylor_threshold() {
+        series(
+            x * x,
+            &[1.0 / 12.0, 1.0 / 720.0, 1.0 / 30240.0, 1.0 / 1209600.0, 1.0 / 47900160.0],
+        )
+    } else {
+        let h = x * T::lit(0.5);
+        (T::one() - h * h.cos() / h.sin()) / (x * x)
+    }
+}
+
+/// The skew-symmetric matrix `[w]x` with `[w]x p = w x p`.
+///
+/// ```
+/// use pose_core::rotation::so3::hat;
+/// use nalgebra::Vector3;
+/// let (w, p) = (Vector3::new(1.0, 2.0, 3.0), Vector3::new(-1.0, 0.5, 2.0));
+/// assert_eq!(hat(&w) * p, w.cross(&p));
+/// ```
+pub fn hat<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
+    let z = T::zero();
+    Matrix3::new(z, -w.z, w.y, w.z, z, -w.x, -w.y, w.x, z)
+}
+
+/// The vector of a skew-symmetric matrix (the antisymmetric part of any matrix).
+///
+/// ```
+/// use pose_core::rotation::so3::{hat, vee};
+/// use nalgebra::Vector3;
+/// let w = Vector3::new(1.0, 2.0, 3.0);
+/// assert_eq!(vee(&hat(&w)), w);
+/// ```
+pub fn vee<T: Real>(m: &Matrix3<T>) -> Vector3<T> {
+    let h = T::lit(0.5);
+    Vector3::new(
+        (m[(2, 1)] - m[(1, 2)]) * h,
+        (m[(0, 2)] - m[(2, 0)]) * h,
+        (m[(1, 0)] - m[(0, 1)]) * h,
+    )
+}
+
+/// Left Jacobian of SO(3): `exp(w + d) = exp(Jl(w) d) exp(w)` to first order. It is also
+/// the patent's translation matrix `V` of the se(3) exponential.
+///
+/// ```
+/// use pose_core::rotation::so3::left_jacobian;
+/// use nalgebra::{Matrix3, Vector3};
+/// assert_eq!(left_jacobian(&Vector3::<f64>::zeros()), Matrix3::identity());
+/// ```
+pub fn left_jacobian<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
+    let th = w.norm();
+    let k = hat(w);
+    Matrix3::identity() + k * one_minus_cos_over_x2(th) + k * k * x_minus_sin_over_x3(th)
+}
+
+/// Right Jacobian of SO(3): `exp(w + d) = exp(w) exp(Jr(w) d)` to first order;
+/// `Jr(w) = Jl(-w)`.
+///
+/// ```
+/// use pose_core::rotation::so3::{left_jacobian, right_jacobian};
+/// use nalgebra::Vector3;
+/// let w = Vector3::new(0.1, -0.4, 0.7);
+/// assert!((right_jacobian(&w) - left_jacobian(&-w)).norm() < 1e-15);
+/// ```
+pub fn right_jacobian<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
+    left_jacobian(&-w)
+}
+
+fn check_jinv_domain<T: Real>(w: &Vector3<T>) -> Result<T> {
+    if !all_finite(w.as_slice()) {
+        return Err(Error::NonFinite { what: "rotation vector" });
+    }
+    let th = w.norm();
+    // Jl is singular at theta = 2 pi k, k >= 1; refuse a neighbourhood of relative size
+    // sqrt(eps) where the inverse would have entries beyond 1/sqrt(eps).
+    if th >= T::two_pi() * (T::one() - T::EPS.sqrt()) {
+        return Err(Error::Singular { what: "SO(3) Jacobian at |w| >= 2 pi" });
+    }
+    Ok(th)
+}
+
+/// Inverse of the left Jacobian: `I - [w]x / 2 + D [w]x^2`. Defined for `|w| < 2 pi`; an
+/// error beyond (where `Jl` is singular).
+///
+/// ```
+/// use pose_core::rotation::so3::{left_jacobian, left_jacobian_inverse};
+/// use nalgebra::{Matrix3, Vector3};
+/// let w = Vector3::new(0.3, 2.0, -1.0);
+/// let p = left_jacobian(&w) * left_jacobian_inverse(&w).unwrap();
+/// assert!((p - Matrix3::identity()).norm() < 1e-14);
+/// ```
+pub fn left_jacobian_inverse<T: Real>(w: &Vector3<T>) -> Result<Matrix3<T>> {
+    let th = check_jinv_domain(w)?;
+    let k = hat(w);
+    Ok(Matrix3::identity() - k * T::lit(0.5) + k * k * jinv_coefficient(th))
+}
+
+/// Inverse of the right Jacobian: `Jr(w)^-1 = Jl(-w)^-1`. Defined for `|w| < 2 pi`.
+///
+/// ```
+/// use pose_core::rotation::so3::{right_jacobian, right_jacobian_inverse};
+/// use nalgebra::{Matrix3, Vector3};
+/// let w = Vector3::new(0.3, 2.0, -1.0);
+/// let p = right_jacobian(&w) * right_jacobian_inverse(&w).unwrap();
+/// assert!((p - Matrix3::identity()).norm() < 1e-14);
+/// ```
+pub fn right_jacobian_inverse<T: Real>(w: &Vector3<T>) -> Result<Matrix3<T>> {
+    left_jacobian_inverse(&-w)
+}
+
+/// Largest entry of `|M^T M - I|`.
+fn orthogonality_error<T: Real>(m: &Matrix3<T>) -> T {
+    (m.transpose() * m - Matrix3::identity()).amax()
+}
+
+/// A rotation matrix: orthonormal with determinant +1.
+///
+/// Raw matrices are validated by [`Rotation::try_from_matrix`]; [`Rotation::project`]
+/// takes the nearest rotation of any matrix.
+///
+/// ```
+/// use pose_core::Rotation;
+/// use nalgebra::{Matrix3, Vector3};
+/// let r = Rotation::from_rotation_vector(&Vector3::new(0.0, 0.0, core::f64::consts::FRAC_PI_2)).unwrap();
+/// let p = r * Vector3::new(1.0, 0.0, 0.0);
+/// assert!((p - Vector3::y()).norm() < 1e-15);
+/// assert!(Rotation::try_from_matrix(&(Matrix3::identity() * 2.0)).is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rotation<T> {
+    m: Matrix3<T>,
+}
+
+impl<T: Real> Rotation<T> {
+    /// The identity.
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// assert_eq!(Rotation::<f32>::identity().angle(), 0.0);
+    /// ```
+    pub fn identity() -> Self {
+        Self { m: Matrix3::identity() }
+    }
+
+    /// Accepts a matrix that is a rotation to within [`Real::unit_tolerance`]
+    /// (`max |R^T R - I|`, determinant positive), and returns the nearest exact rotation.
+    ///
+    /// ```
+    /// use pose_core::{Rotation, Error};
+    /// use nalgebra::Matrix3;
+    /// let flip = Matrix3::from_diagonal(&nalgebra::Vector3::new(1.0, 1.0, -1.0));
+    /// assert!(matches!(Rotation::try_from_matrix(&flip), Err(Error::NotRotation { .. })));
+    /// ```
+    pub fn try_from_matrix(m: &Matrix3<T>) -> Result<Self> {
+        if !all_finite(m.as_slice()) {
+            return Err(Error::NonFinite { what: "rotation matrix" });
+        }
+        let err = orthogonality_error(m);
+        let det = m.determinant();
+        if err > T::unit_tolerance() || det <= T::zero() {
+            return Err(Error::NotRotation {
+                orthogonality_error: err.to_f64(),
+                determinant: det.to_f64(),
+            });
+        }
+        if err <= T::lit(16.0) * T::EPS {
+            Ok(Self { m: *m })
+        } else {
+            Self::project(m)
+        }
+    }
+
+    /// Wraps a matrix without checking it. The caller guarantees a rotation.
+    pub fn from_matrix_unchecked(m: Matrix3<T>) -> Self {
+        Self { m }
+    }
+
+    /// The rotation nearest to `m` in the Frobenius norm: `U diag(1, 1, det(U V^T)) V^T` from
+    /// the SVD `m = U S V^T` (patent, initial estimate). The determinant fix means a
+    /// reflection is turned into the nearest proper rotation. An error for non-finite input,
+    /// or when `m` has rank below 2 (the nearest rotation is then not unique).
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// use nalgebra::Matrix3;
+    /// let r = Rotation::project(&(Matrix3::<f64>::identity() * 3.0)).unwrap();
+    /// assert_eq!(r, Rotation::identity());
+    /// ```
+    pub fn project(m: &Matrix3<T>) -> Result<Self> {
+        if !all_finite(m.as_slice()) {
+            return Err(Error::NonFinite { what: "matrix" });
+        }
+        let scale = m.amax();
+        if scale == T::zero() {
+            return Err(Error::Degenerate { reason: "the zero matrix has no nearest rotation" });
+        }
+        let a = m / scale;
+        let svd = SVD::try_new(a, true, true, T::EPS, 200)
+            .ok_or(Error::Singular { what: "SVD of the 3x3 matrix did not converge" })?;
+        let (u, vt) = match (svd.u, svd.v_t) {
+            (Some(u), Some(vt)) => (u, vt),
+            _ => return Err(Error::Singular { what: "SVD of the 3x3 matrix" }),
+        };
+        let s = svd.singular_values;
+        let (mut smax, mut smid, mut smin) = (s[0], s[1], s[2]);
+        // Sort the three values (nalgebra does not promise an order).
+        if smax < smid {
+            core::mem::swap(&mut smax, &mut smid);
+        }
+        if smid < smin {
+            core::mem::swap(&mut smid, &mut smin);
+        }
+        if smax < smid {
+            core::mem::swap(&mut smax, &mut smid);
+        }
+        if smid <= T::lit(8.0) * T::EPS * smax {
+            return Err(Error::Degenerate {
+                reason: "matrix has rank below 2: its nearest rotation is not unique",
+            });
+        }
+        let mut r = u * vt;
+        if r.determinant() < T::zero() {
+            // Flip the singular vector of the smallest singular value.
+            let mut imin = 0;
+            for i in 1..3 {
+                if s[i] < s[imin] {
+                    imin = i;
+                }
+            }
+            let mut d = Matrix3::identity();
+            d[(imin, imin)] = -T::one();
+            r = u * d * vt;
+        }
+        Ok(Self { m: r })
+    }
+
+    /// The exponential map: rotation by `|w|` radians about `w`.
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// use nalgebra::Vector3;
+    /// let w = Vector3::new(0.1_f64, 0.2, -0.3);
+    /// let r = Rotation::from_rotation_vector(&w).unwrap();
+    /// assert!((r.log() - w).norm() < 1e-15);
+    /// ```
+    pub fn from_rotation_vector(w: &Vector3<T>) -> Result<Self> {
+        if !all_finite(w.as_slice()) {
+            return Err(Error::NonFinite { what: "rotation vector" });
+        }
+        Ok(Self::exp_unchecked(w))
+    }
+
+    /// exp for finite `w` (unchecked).
+    pub(crate) fn exp_unchecked(w: &Vector3<T>) -> Self {
+        let th = w.norm();
+        let k = hat(w);
+        Self { m: Matrix3::identity() + k * sinc(th) + k * k * one_minus_cos_over_x2(th) }
+    }
+
+    /// The logarithm: the rotation vector with angle in `[0, pi]`, through the quaternion
+    /// (full precision near 0 and near pi).
+    pub fn log(&self) -> Vector3<T> {
+        UnitQuaternion::from_matrix_unchecked(&self.m).to_rotation_vector()
+    }
+
+    /// Rotation by `angle` radians about `axis` (non-zero, normalised here).
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// use nalgebra::Vector3;
+    /// let r = Rotation::from_axis_angle(&Vector3::new(0.0, 0.0, 5.0), 0.5_f64).unwrap();
+    /// assert!((r.angle() - 0.5).abs() < 1e-15);
+    /// ```
+    pub fn from_axis_angle(axis: &Vector3<T>, angle: T) -> Result<Self> {
+        Ok(UnitQuaternion::from_axis_angle(axis, angle)?.into())
+    }
+
+    /// Unit axis and angle in `[0, pi]`. At angle 0 the axis is undefined and `z` is returned.
+    pub fn to_axis_angle(&self) -> (Vector3<T>, T) {
+        let w = self.log();
+        let th = w.norm();
+        if th == T::zero() {
+            (Vector3::z(), th)
+        } else {
+            (w / th, th)
+        }
+    }
+
+    /// The matrix.
+    pub fn matrix(&self) -> &Matrix3<T> {
+        &self.m
+    }
+
+    /// The inverse rotation (the transpose).
+    pub fn inverse(&self) -> Self {
+        Self { m: self.m.transpose() }
+    }
+
+    /// Rotation angle in `[0, pi]`.
+    pub fn angle(&self) -> T {
+        self.log().norm()
+    }
+
+    /// Angle in `[0, pi]` of `self^-1 other` (the geodesic distance).
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// let a = Rotation::<f64>::identity();
+    /// assert_eq!(a.angle_to(&a), 0.0);
+    /// ```
+    pub fn angle_to(&self, other: &Self) -> T {
+        (self.inverse() * *other).angle()
+    }
+
+    /// Turns a point.
+    pub fn rotate(&self, p: &Vector3<T>) -> Vector3<T> {
+        self.m * p
+    }
+
+    /// The unit quaternion (w >= 0).
+    pub fn to_quaternion(&self) -> UnitQuaternion<T> {
+        UnitQuaternion::from_matrix_unchecked(&self.m)
+    }
+
+    /// A uniformly distributed rotation from three independent uniform numbers in `[0, 1)`
+    /// (Shoemake, "Uniform random rotations", Graphics Gems III, 1992). Inputs outside
+    /// `[0, 1]` are clamped. A uniform axis with a uniform angle is *not* uniform.
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// let r = Rotation::<f64>::from_uniform(0.25, 0.5, 0.75);
+    /// assert!((r.matrix().determinant() - 1.0).abs() < 1e-15);
+    /// ```
+    pub fn from_uniform(u1: T, u2: T, u3: T) -> Self {
+        let c = |u: T| if u.finite() { u.max(T::zero()).min(T::one()) } else { T::zero() };
+        let (u1, u2, u3) = (c(u1), c(u2), c(u3));
+        let a = (T::one() - u1).sqrt();
+        let b = u1.sqrt();
+        let (t2, t3) = (T::two_pi() * u2, T::two_pi() * u3);
+        UnitQuaternion::new_unchecked(b * t3.cos(), a * t2.sin(), a * t2.cos(), b * t3.sin()).into()
+    }
+}
+
+impl<T: Real> From<UnitQuaternion<T>> for Rotation<T> {
+    fn from(q: UnitQuaternion<T>) -> Self {
+        Self { m: q.to_matrix() }
+    }
+}
+
+impl<T: Real> core::ops::Mul for Rotation<T> {
+    type Output = Self;
+    /// Composition: `(a * b) p = a (b p)`.
+    fn mul(self, b: Self) -> Self {
+        Self { m: self.m * b.m }
+    }
+}
+
+impl<T: Real> core::ops::Mul<Vector3<T>> for Rotation<T> {
+    type Output = Vector3<T>;
+    fn mul(self, p: Vector3<T>) -> Vector3<T> {
+        self.m * p
+    }
+}
