@@ -13,3 +13,8 @@
 #![forbid(unsafe_code)]
 
 pub use pose_core::*;
+
+/// README's Rust examples, compiled and run as doc tests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -67,6 +67,20 @@ pub enum Error {
         /// Which system.
         what: &'static str,
     },
+    /// An iterative method stopped at its iteration limit without reaching its tolerance.
+    NotConverged {
+        /// Which method.
+        what: &'static str,
+        /// Iterations run.
+        iterations: usize,
+    },
+    /// A point lies behind the camera (or on its centre plane) where it must be in front.
+    BehindCamera {
+        /// Index of the first such point.
+        index: usize,
+    },
+    /// No built-in camera preset matches the name (and resolution). The message lists them.
+    UnknownPreset,
     /// An argument is outside its valid range.
     InvalidArgument {
         /// Which argument.
@@ -101,6 +115,19 @@ impl fmt::Display for Error {
             }
             Error::Degenerate { reason } => write!(f, "degenerate input: {reason}"),
             Error::Singular { what } => write!(f, "singular system: {what}"),
+            Error::NotConverged { what, iterations } => {
+                write!(f, "{what} did not converge in {iterations} iterations")
+            }
+            Error::BehindCamera { index } => {
+                write!(f, "point {index} is behind the camera (its depth Z <= 0)")
+            }
+            Error::UnknownPreset => {
+                f.write_str("no such camera preset; the presets are:")?;
+                for p in crate::camera::presets::PRESETS {
+                    write!(f, " {}@{}x{}", p.name, p.width, p.height)?;
+                }
+                f.write_str(" (other resolutions of the same aspect ratio are scaled)")
+            }
             Error::InvalidArgument { what, reason } => write!(f, "invalid {what}: {reason}"),
         }
     }

@@ -37,14 +37,21 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// `!(x > 0)` is deliberate throughout: unlike `x <= 0` it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 #[cfg(feature = "alloc")]
 extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod camera;
+pub mod dlt;
 pub mod error;
+pub mod linalg;
+pub mod planar;
 pub mod real;
+pub mod rng;
 pub mod rotation;
 pub mod se3;
 

@@ -43,6 +43,14 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
         Self::EPS.powf(Self::lit(1.0 / 3.0))
     }
 
+    /// Relative size below which a singular value or a spread counts as zero when deciding
+    /// that input is degenerate (coplanar, collinear, a rank-deficient linear system):
+    /// `sqrt(eps)`, 1.5e-8 in f64 and 3.5e-4 in f32. A ratio of eigenvalues of a covariance
+    /// below it means a thickness below `eps^(1/4)` of the extent.
+    fn degeneracy_tolerance() -> Self {
+        Self::EPS.sqrt()
+    }
+
     /// Distance of the middle Euler angle from its singular value (+-pi/2 for Tait-Bryan
     /// sequences, 0 or pi for proper Euler sequences) under which a decomposition reports
     /// gimbal lock: scipy's 1e-7 rad in f64, and 16 ulp (1.9e-6) in f32, which cannot

@@ -164,3 +164,10 @@ impl<T: Real> core::ops::Mul<Vector3<T>> for Se3<T> {
         self.transform_point(&p)
     }
 }
+
+impl<T: Real> core::ops::Mul<&Vector3<T>> for Se3<T> {
+    type Output = Vector3<T>;
+    fn mul(self, p: &Vector3<T>) -> Vector3<T> {
+        self.transform_point(p)
+    }
+}

@@ -7,9 +7,10 @@
 //! a round trip through two representations and back to a matrix stays within a few dozen
 //! ulp. We allow `32 eps` per entry (7e-15 in f64, 3.8e-6 in f32); the measured maximum over
 //! 300 uniform rotations and all 38 x 38 pairs is 6.5 eps in both types. Points of the cloud have norm up to 4.3, so their tolerance is scaled by 8.
-//! Near gimbal lock the Euler conversions force one angle to zero inside a band of half-width
-//! `Real::gimbal_tolerance()`, which moves the rotation by at most that angle: there the
-//! tolerance is `gimbal_tolerance + 32 eps`.
+//! Near gimbal lock the Euler conversions force one angle `c` to zero inside a band of
+//! half-width `delta = Real::gimbal_tolerance()` around the singular middle angle; that moves
+//! the rotation by at most `2 sin(|c|/2) delta <= 2 delta`: there the tolerance is
+//! `2 gimbal_tolerance + 32 eps`.
 
 mod common;
 use common::*;
@@ -97,14 +98,15 @@ fn near_gimbal<T: Real>(r: &Rotation<T>) -> bool {
 
 fn check_pairs<T: Real>(r: &Rotation<T>) -> Result<(), TestCaseError> {
     let tol = T::lit(32.0) * T::EPS;
-    let wide = tol + T::gimbal_tolerance();
+    let wide = tol + T::lit(2.0) * T::gimbal_tolerance();
     let reprs = all_reprs();
     let gimbal = near_gimbal(r);
     for a in &reprs {
         let ra = through(*a, r);
         for b in &reprs {
             let rb = through(*b, &ra);
-            let euler = matches!(a, Repr::Euler(_)) || matches!(b, Repr::Euler(_))
+            let euler = matches!(a, Repr::Euler(_))
+                || matches!(b, Repr::Euler(_))
                 || matches!(a, Repr::Formulation(Formulation::EulerZyxFrame))
                 || matches!(b, Repr::Formulation(Formulation::EulerZyxFrame));
             let t = if euler && gimbal { wide } else { tol };
@@ -117,7 +119,7 @@ fn check_pairs<T: Real>(r: &Rotation<T>) -> Result<(), TestCaseError> {
 
 fn check_own_rotation<T: Real>(r: &Rotation<T>) -> Result<(), TestCaseError> {
     let tol = T::lit(32.0) * T::EPS;
-    let wide = if near_gimbal(r) { tol + T::gimbal_tolerance() } else { tol };
+    let wide = if near_gimbal(r) { tol + T::lit(2.0) * T::gimbal_tolerance() } else { tol };
     for f in Formulation::ALL {
         let (e1, e2, em) = f.visit(OwnRotate(r));
         let t = if f == Formulation::EulerZyxFrame { wide } else { tol };
@@ -167,7 +169,7 @@ macro_rules! suite {
                     check_pairs(&r)?;
                     // Both solutions rebuild the matrix, in and out of the band.
                     let e = r.to_euler(s);
-                    let tol = T::lit(32.0) * T::EPS + if e.gimbal_lock { T::gimbal_tolerance() } else { T::zero() };
+                    let tol = T::lit(32.0) * T::EPS + if e.gimbal_lock { T::lit(2.0) * T::gimbal_tolerance() } else { T::zero() };
                     for sol in e.solutions {
                         let back = Rotation::from_euler(s, sol).unwrap();
                         prop_assert!(rot_err(&back, &r) <= tol, "{} {:?}: {}", ALL_SEQUENCES[seq], sol, rot_err(&back, &r));
@@ -271,6 +273,7 @@ macro_rules! suite {
             }
 
             #[test]
+            #[allow(clippy::approx_constant)] // 0.707107: a quaternion printed to 6 digits
             fn invalid_raw_input_is_an_error() {
                 use pose_core::Error;
                 use pose_core::rotation::{AxisAngle, QuatComponents};

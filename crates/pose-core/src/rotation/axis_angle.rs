@@ -228,14 +228,22 @@ macro_rules! spherical_type {
 fn sph_matrix_rotate<T: Real, P: Parametrization<T>>(f: &P, p: &Vector3<T>) -> Vector3<T> {
     f.matrix() * p
 }
-fn sph_matrix_cloud<T: Real, P: Parametrization<T>>(f: &P, src: &[Vector3<T>], dst: &mut [Vector3<T>]) -> Result<()> {
+fn sph_matrix_cloud<T: Real, P: Parametrization<T>>(
+    f: &P,
+    src: &[Vector3<T>],
+    dst: &mut [Vector3<T>],
+) -> Result<()> {
     apply_matrix(&f.matrix(), src, dst)
 }
 fn sph_rodrigues_rotate<T: Real>(f: &RodriguesSpherical<T>, p: &Vector3<T>) -> Vector3<T> {
     let (s, c) = f.theta.sin_cos();
     rodrigues(s, c, &f.axis(), p)
 }
-fn sph_rodrigues_cloud<T: Real>(f: &RodriguesSpherical<T>, src: &[Vector3<T>], dst: &mut [Vector3<T>]) -> Result<()> {
+fn sph_rodrigues_cloud<T: Real>(
+    f: &RodriguesSpherical<T>,
+    src: &[Vector3<T>],
+    dst: &mut [Vector3<T>],
+) -> Result<()> {
     check_lengths(src, dst)?;
     let (s, c) = f.theta.sin_cos();
     let w = f.axis();
@@ -288,7 +296,7 @@ spherical_type!(
 /// use nalgebra::Vector3;
 /// let f = RotationVector::new(Vector3::new(0.0, 0.0, core::f64::consts::FRAC_PI_2));
 /// assert!((f.rotate(&Vector3::x()) - Vector3::y()).norm() < 1e-15);
-/// assert_eq!(RotationVector::new(Vector3::zeros()).rotate(&Vector3::x()), Vector3::x());
+/// assert_eq!(RotationVector::new(Vector3::<f64>::zeros()).rotate(&Vector3::x()), Vector3::x());
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RotationVector<T> {

@@ -23,8 +23,9 @@
 //! Precision: the middle angle comes from an `atan2` of matrix entries (never an `asin`,
 //! which loses half the digits near +-pi/2); the first angle from an `atan2`; and the last
 //! angle from the residual rotation `R_B(b)^T R_A(a)^T R`, so every solution rebuilds the
-//! matrix to rounding error even in the gimbal band, where the first angle alone is poorly
-//! determined.
+//! matrix to rounding error right up to the gimbal band, where the first angle alone is poorly
+//! determined. Inside the band (middle angle `delta` from singular) forcing an angle `c` to zero
+//! moves the rotation by at most `2 sin(|c|/2) delta <= 2 delta`.
 
 use super::so3::Rotation;
 use crate::{real::all_finite, Error, Real, Result};
@@ -67,8 +68,8 @@ pub struct EulerSequence {
 
 /// The 24 sequences by name: 12 intrinsic then the same 12 extrinsic.
 pub const ALL_SEQUENCES: [&str; 24] = [
-    "XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ", "xyz",
-    "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz",
+    "XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ", "xyz", "xzy", "yxz",
+    "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz",
 ];
 
 impl EulerSequence {
@@ -201,11 +202,7 @@ fn decompose_intrinsic<T: Real>(r: &Matrix3<T>, ax: [Axis; 3], zero_first: bool)
         };
         return ([sol, alt], true);
     }
-    let a = if proper {
-        r[(j, i)].atan2(-s * r[(m, i)])
-    } else {
-        (-s * r[(j, k)]).atan2(r[(k, k)])
-    };
+    let a = if proper { r[(j, i)].atan2(-s * r[(m, i)]) } else { (-s * r[(j, k)]).atan2(r[(k, k)]) };
     let c = last(a, b);
     let b2 = if proper {
         -b
@@ -294,4 +291,3 @@ pub fn to_degrees<T: Real>(rad: [T; 3]) -> [T; 3] {
     let k = T::lit(180.0) / T::pi();
     [rad[0] * k, rad[1] * k, rad[2] * k]
 }
-

@@ -104,7 +104,11 @@ pub trait Parametrization<T: Real>: Copy + core::fmt::Debug {
 
 /// Applies a matrix to a cloud (the inner loop of the matrix formulations).
 #[inline]
-pub(crate) fn apply_matrix<T: Real>(m: &Matrix3<T>, src: &[Vector3<T>], dst: &mut [Vector3<T>]) -> Result<()> {
+pub(crate) fn apply_matrix<T: Real>(
+    m: &Matrix3<T>,
+    src: &[Vector3<T>],
+    dst: &mut [Vector3<T>],
+) -> Result<()> {
     check_lengths(src, dst)?;
     for (d, s) in dst.iter_mut().zip(src) {
         *d = m * s;

@@ -8,6 +8,7 @@
 //! Jacobians, with the perturbations they assume (`Jr(w) = Jl(-w) = Jl(w)^T`):
 //! - left: `exp(w + d) = exp(Jl(w) d) exp(w)` to first order in `d`;
 //! - right: `exp(w + d) = exp(w) exp(Jr(w) d)`.
+//!
 //! `Jl(w) = I + B [w]x + C [w]x^2` with `C = (theta - sin theta) / theta^3`: it is also the
 //! `V` matrix that turns the translation part of se(3) into `t` (patent).
 
@@ -46,10 +47,7 @@ pub(crate) fn one_minus_cos_over_x2<T: Real>(x: T) -> T {
 #[inline]
 pub(crate) fn x_minus_sin_over_x3<T: Real>(x: T) -> T {
     if x.abs() < T::taylor_threshold() {
-        series(
-            x * x,
-            &[1.0 / 6.0, -1.0 / 120.0, 1.0 / 5040.0, -1.0 / 362880.0, 1.0 / 39916800.0],
-        )
+        series(x * x, &[1.0 / 6.0, -1.0 / 120.0, 1.0 / 5040.0, -1.0 / 362880.0, 1.0 / 39916800.0])
     } else {
         (x - x.sin()) / (x * x * x)
     }
@@ -60,10 +58,7 @@ pub(crate) fn x_minus_sin_over_x3<T: Real>(x: T) -> T {
 #[inline]
 pub(crate) fn jinv_coefficient<T: Real>(x: T) -> T {
     if x.abs() < T::taylor_threshold() {
-        series(
-            x * x,
-            &[1.0 / 12.0, 1.0 / 720.0, 1.0 / 30240.0, 1.0 / 1209600.0, 1.0 / 47900160.0],
-        )
+        series(x * x, &[1.0 / 12.0, 1.0 / 720.0, 1.0 / 30240.0, 1.0 / 1209600.0, 1.0 / 47900160.0])
     } else {
         let h = x * T::lit(0.5);
         (T::one() - h * h.cos() / h.sin()) / (x * x)
@@ -93,11 +88,7 @@ pub fn hat<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
 /// ```
 pub fn vee<T: Real>(m: &Matrix3<T>) -> Vector3<T> {
     let h = T::lit(0.5);
-    Vector3::new(
-        (m[(2, 1)] - m[(1, 2)]) * h,
-        (m[(0, 2)] - m[(2, 0)]) * h,
-        (m[(1, 0)] - m[(0, 1)]) * h,
-    )
+    Vector3::new((m[(2, 1)] - m[(1, 2)]) * h, (m[(0, 2)] - m[(2, 0)]) * h, (m[(1, 0)] - m[(0, 1)]) * h)
 }
 
 /// Left Jacobian of SO(3): `exp(w + d) = exp(Jl(w) d) exp(w)` to first order. It is also
@@ -219,10 +210,7 @@ impl<T: Real> Rotation<T> {
         let err = orthogonality_error(m);
         let det = m.determinant();
         if err > T::unit_tolerance() || det <= T::zero() {
-            return Err(Error::NotRotation {
-                orthogonality_error: err.to_f64(),
-                determinant: det.to_f64(),
-            });
+            return Err(Error::NotRotation { orthogonality_error: err.to_f64(), determinant: det.to_f64() });
         }
         if err <= T::lit(16.0) * T::EPS {
             Ok(Self { m: *m })

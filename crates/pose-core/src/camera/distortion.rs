@@ -1,0 +1,298 @@
+//! Lens distortion: the thesis' radial polynomial and Brown-Conrady as OpenCV and Zhang use it.
+//!
+//! Each model distorts (ideal to observed), undistorts by Newton's method with a step-halving
+//! line search (converging to [`pixel_tolerance`], 1e-10 px in f64, or returning
+//! [`Error::NotConverged`]; OpenCV's `undistortPoints` runs five fixed iterations and does not
+//! say whether they sufficed), and gives its Jacobian. A distortion that folds the image (the
+//! Jacobian's determinant reaches zero between the observed point and the solution) is
+//! reported as [`Error::Degenerate`].
+
+use crate::{real::all_finite, Error, Real, Result};
+use nalgebra::{Matrix2, Vector2};
+
+/// Newton iterations allowed when undistorting.
+pub const MAX_UNDISTORT_ITERATIONS: usize = 50;
+
+/// Undistortion tolerance in pixels: 1e-10 in f64; in f32, where image coordinates up to 2048
+/// have an ulp of 2.4e-4, four ulp of 2048 (9.8e-4 px).
+pub fn pixel_tolerance<T: Real>() -> T {
+    T::lit(1e-10).max(T::lit(4.0 * 2048.0) * T::EPS)
+}
+
+/// A lens model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Distortion<T> {
+    /// No distortion.
+    None,
+    /// The thesis' radial polynomial about the principal point, in pixels (thesis 1.3).
+    Polynomial(RadialPolynomial<T>),
+    /// Brown-Conrady in normalized coordinates (OpenCV, Zhang).
+    BrownConrady(BrownConrady<T>),
+}
+
+/// The thesis' model (1.3): `p_d = c + L(r) (p - c)` in pixels, `r = |p - c|`,
+/// `L(r) = 1 + k1 r + k2 r^2 + ... + kn r^n`, `n <= MAX` coefficients.
+///
+/// ```
+/// use pose_core::camera::RadialPolynomial;
+/// use nalgebra::Vector2;
+/// let l = RadialPolynomial::new(&[1e-4_f64, -2e-8]).unwrap();
+/// let d = l.distort(&Vector2::new(100.0, 0.0)); // r = 100: L = 1 + 0.01 - 0.0002
+/// assert!((d.x - 100.98).abs() < 1e-12);
+/// assert!((l.undistort(&d, 1e-10).unwrap() - Vector2::new(100.0, 0.0)).norm() < 1e-10);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RadialPolynomial<T> {
+    k: [T; RadialPolynomial::<f64>::MAX],
+    n: usize,
+}
+
+impl<T> RadialPolynomial<T> {
+    /// Largest number of coefficients.
+    pub const MAX: usize = 8;
+}
+
+impl<T: Real> RadialPolynomial<T> {
+    /// From `k1, k2, ...` (at most [`RadialPolynomial::MAX`], all finite).
+    pub fn new(k: &[T]) -> Result<Self> {
+        if k.len() > Self::MAX {
+            return Err(Error::InvalidArgument {
+                what: "radial polynomial",
+                reason: "at most 8 coefficients",
+            });
+        }
+        if !all_finite(k) {
+            return Err(Error::NonFinite { what: "distortion coefficients" });
+        }
+        let mut c = [T::zero(); 8];
+        c[..k.len()].copy_from_slice(k);
+        Ok(Self { k: c, n: k.len() })
+    }
+
+    /// The coefficients `k1..kn`.
+    pub fn coefficients(&self) -> &[T] {
+        &self.k[..self.n]
+    }
+
+    /// `L(r)` and `L'(r)`.
+    fn eval(&self, r: T) -> (T, T) {
+        let (mut l, mut dl) = (T::zero(), T::zero());
+        for i in (0..self.n).rev() {
+            // Horner on L(r) - 1 = r (k1 + r (k2 + ...)).
+            dl = dl * r + l;
+            l = l * r + self.k[i];
+        }
+        // Now l = k1 + k2 r + ..., dl = d/dr of that.
+        (T::one() + l * r, l + dl * r)
+    }
+
+    /// Distorts a pixel offset from the principal point.
+    pub fn distort(&self, u: &Vector2<T>) -> Vector2<T> {
+        u * self.eval(u.norm()).0
+    }
+
+    /// Jacobian of [`RadialPolynomial::distort`]: `L(r) I + (L'(r)/r) u u^T` (the identity at
+    /// `r = 0`).
+    pub fn jacobian(&self, u: &Vector2<T>) -> Matrix2<T> {
+        let r = u.norm();
+        let (l, dl) = self.eval(r);
+        if r == T::zero() {
+            return Matrix2::identity();
+        }
+        Matrix2::identity() * l + u * u.transpose() * (dl / r)
+    }
+
+    /// Undistorts a pixel offset: the radius `rho` solving `rho L(rho) = |d|` by Newton's
+    /// method (the direction is unchanged by a radial model).
+    pub fn undistort(&self, d: &Vector2<T>, tol_px: T) -> Result<Vector2<T>> {
+        if !all_finite(d.as_slice()) {
+            return Err(Error::NonFinite { what: "image point" });
+        }
+        let rd = d.norm();
+        if rd == T::zero() {
+            return Ok(*d);
+        }
+        let mut rho = rd;
+        for _ in 0..MAX_UNDISTORT_ITERATIONS {
+            let (l, dl) = self.eval(rho);
+            let f = rho * l - rd;
+            if f.abs() <= tol_px {
+                return Ok(d * (rho / rd));
+            }
+            let g = l + rho * dl;
+            if !(g > T::zero()) {
+                return Err(Error::Degenerate {
+                    reason: "the radial distortion folds the image (r L(r) is not increasing)",
+                });
+            }
+            let mut step = f / g;
+            // Halve the step until the residual decreases and the radius stays positive.
+            let mut accepted = false;
+            for _ in 0..30 {
+                let cand = rho - step;
+                if cand > T::zero() && (cand * self.eval(cand).0 - rd).abs() < f.abs() {
+                    rho = cand;
+                    accepted = true;
+                    break;
+                }
+                step *= T::lit(0.5);
+            }
+            if !accepted {
+                break;
+            }
+        }
+        Err(Error::NotConverged { what: "radial undistortion", iterations: MAX_UNDISTORT_ITERATIONS })
+    }
+
+    /// The same lens for images scaled by `s`: `k_i / s^i`.
+    pub fn rescaled(&self, s: T) -> Self {
+        let mut out = *self;
+        let mut p = T::one();
+        for i in 0..self.n {
+            p *= s;
+            out.k[i] = self.k[i] / p;
+        }
+        out
+    }
+}
+
+/// Brown-Conrady as OpenCV's `projectPoints` evaluates it, in normalized coordinates:
+/// `x_d = x (1 + k1 r^2 + k2 r^4 + k3 r^6) + 2 p1 x y + p2 (r^2 + 2 x^2)`,
+/// `y_d = y (1 + k1 r^2 + k2 r^4 + k3 r^6) + p1 (r^2 + 2 y^2) + 2 p2 x y`.
+///
+/// ```
+/// use pose_core::camera::BrownConrady;
+/// use nalgebra::Vector2;
+/// // OpenCV's order: k1, k2, p1, p2, k3.
+/// let b = BrownConrady::new(-0.25, 0.1, 1e-3, -5e-4, 0.0).unwrap();
+/// let x = Vector2::new(0.3, -0.2);
+/// let back = b.undistort(&b.distort(&x), 1e-14).unwrap();
+/// assert!((back - x).norm() < 1e-14);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BrownConrady<T> {
+    /// Radial `r^2` coefficient.
+    pub k1: T,
+    /// Radial `r^4` coefficient.
+    pub k2: T,
+    /// Radial `r^6` coefficient.
+    pub k3: T,
+    /// Tangential.
+    pub p1: T,
+    /// Tangential.
+    pub p2: T,
+}
+
+impl<T: Real> BrownConrady<T> {
+    /// From OpenCV's order `(k1, k2, p1, p2, k3)`; all finite.
+    pub fn new(k1: T, k2: T, p1: T, p2: T, k3: T) -> Result<Self> {
+        if !all_finite(&[k1, k2, p1, p2, k3]) {
+            return Err(Error::NonFinite { what: "distortion coefficients" });
+        }
+        Ok(Self { k1, k2, k3, p1, p2 })
+    }
+
+    /// From an OpenCV `distCoeffs` vector of 4 or 5 entries `(k1, k2, p1, p2[, k3])`, or of
+    /// 8 or more whose extra entries (rational and thin-prism terms) are all zero.
+    ///
+    /// ```
+    /// use pose_core::camera::BrownConrady;
+    /// assert!(BrownConrady::from_opencv(&[-0.2, 0.1, 0.0, 0.0]).is_ok());
+    /// assert!(BrownConrady::from_opencv(&[-0.2, 0.1, 0.0, 0.0, 0.0, 0.3, 0.0, 0.0]).is_err());
+    /// ```
+    pub fn from_opencv(c: &[T]) -> Result<Self> {
+        match c.len() {
+            4 => Self::new(c[0], c[1], c[2], c[3], T::zero()),
+            5 => Self::new(c[0], c[1], c[2], c[3], c[4]),
+            n if n >= 8 && c[5..].iter().all(|x| *x == T::zero()) => Self::new(c[0], c[1], c[2], c[3], c[4]),
+            n if n >= 8 => Err(Error::InvalidArgument {
+                what: "distortion coefficients",
+                reason: "rational (k4-k6) and thin-prism terms are not supported",
+            }),
+            _ => Err(Error::InvalidArgument {
+                what: "distortion coefficients",
+                reason: "expected 4 or 5 values (k1, k2, p1, p2[, k3])",
+            }),
+        }
+    }
+
+    /// OpenCV's `(k1, k2, p1, p2, k3)`.
+    pub fn to_opencv(&self) -> [T; 5] {
+        [self.k1, self.k2, self.p1, self.p2, self.k3]
+    }
+
+    /// Distorts a normalized point, in OpenCV's order of operations.
+    #[inline]
+    pub fn distort(&self, m: &Vector2<T>) -> Vector2<T> {
+        let (x, y) = (m.x, m.y);
+        let two = T::lit(2.0);
+        let r2 = x * x + y * y;
+        let r4 = r2 * r2;
+        let r6 = r4 * r2;
+        let a1 = two * x * y;
+        let a2 = r2 + two * x * x;
+        let a3 = r2 + two * y * y;
+        let cdist = T::one() + self.k1 * r2 + self.k2 * r4 + self.k3 * r6;
+        Vector2::new(x * cdist + self.p1 * a1 + self.p2 * a2, y * cdist + self.p1 * a3 + self.p2 * a1)
+    }
+
+    /// Jacobian of [`BrownConrady::distort`] with respect to the normalized point.
+    pub fn jacobian(&self, m: &Vector2<T>) -> Matrix2<T> {
+        let (x, y) = (m.x, m.y);
+        let two = T::lit(2.0);
+        let r2 = x * x + y * y;
+        let radial = T::one() + r2 * (self.k1 + r2 * (self.k2 + r2 * self.k3));
+        let dr = self.k1 + r2 * (two * self.k2 + T::lit(3.0) * r2 * self.k3);
+        let xy = two * x * y * dr + two * self.p1 * x + two * self.p2 * y;
+        Matrix2::new(
+            radial + two * x * x * dr + two * self.p1 * y + T::lit(6.0) * self.p2 * x,
+            xy,
+            xy,
+            radial + two * y * y * dr + T::lit(6.0) * self.p1 * y + two * self.p2 * x,
+        )
+    }
+
+    /// Undistorts a normalized point to `tol` (normalized units) by Newton's method started
+    /// at the distorted point, with step halving.
+    pub fn undistort(&self, d: &Vector2<T>, tol: T) -> Result<Vector2<T>> {
+        if !all_finite(d.as_slice()) {
+            return Err(Error::NonFinite { what: "image point" });
+        }
+        let mut x = *d;
+        let mut res = self.distort(&x) - d;
+        for _ in 0..MAX_UNDISTORT_ITERATIONS {
+            if res.amax() <= tol {
+                return Ok(x);
+            }
+            let j = self.jacobian(&x);
+            let det = j.determinant();
+            if !(det > T::EPS) {
+                return Err(Error::Degenerate {
+                    reason: "the lens distortion folds the image here (its Jacobian is singular)",
+                });
+            }
+            let mut step = Matrix2::new(j[(1, 1)], -j[(0, 1)], -j[(1, 0)], j[(0, 0)]) * res / det;
+            let n0 = res.norm();
+            let mut accepted = false;
+            for _ in 0..30 {
+                let cand = x - step;
+                let r = self.distort(&cand) - d;
+                if r.norm() < n0 {
+                    x = cand;
+                    res = r;
+                    accepted = true;
+                    break;
+                }
+                step *= T::lit(0.5);
+            }
+            if !accepted {
+                // No decrease is possible in floating point: converged as far as it can be.
+                break;
+            }
+        }
+        if res.amax() <= tol {
+            return Ok(x);
+        }
+        Err(Error::NotConverged { what: "Brown-Conrady undistortion", iterations: MAX_UNDISTORT_ITERATIONS })
+    }
+}

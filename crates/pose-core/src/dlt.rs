@@ -1,0 +1,275 @@
+//! The Direct Linear Transform (thesis 1.6.1) and the patent's calibrated linear pose.
+//!
+//! - [`dlt_projection`]: the 3x4 projection `P` (11 degrees of freedom) from `N >= 6` pixel
+//!   correspondences, each giving the two rows of the thesis' `A h = 0`; Hartley normalization
+//!   of both point sets; `h` is the right singular vector of `A`'s smallest singular value,
+//!   found from a streaming QR of the `2N x 12` matrix (never `A^T A`), without an allocator.
+//! - [`decompose_projection`]: `P = K [R | t]` by an RQ decomposition, `K` with positive
+//!   diagonal and `K[2][2] = 1`, `det R = +1`. [`extrinsics_from_projection`] is the thesis'
+//!   `E = K^-1 P` when `K` is known.
+//! - [`linear_pose`]: the patent's initial estimate `T1` from normalized points `m_i = K^-1 p_i`:
+//!   `m_i x L P_i = 0` (three rows per point, patent fig. 11) for `L = [A | b]`, normalized as
+//!   the patent says (3D: mean 0, deviation `sqrt(3)`; 2D: mean 0, deviation `sqrt(2)`), `A`
+//!   projected onto SO(3) by SVD with the determinant fix, the scale of `L` from `A`'s
+//!   singular values and its sign from the points' depths (they must lie in front).
+//!
+//! Preconditions: at least 6 finite correspondences whose 3D points are neither collinear nor
+//! coplanar (coplanar targets need [`crate::planar`]); otherwise an [`Error`].
+
+use crate::camera::Intrinsics;
+use crate::linalg::{spread_ratios, Normalize2, Normalize3, NullVector, StreamingQr};
+use crate::rotation::so3::Rotation;
+use crate::{real::all_finite, Error, Real, Result, Se3};
+use nalgebra::{Matrix3, Matrix3x4, Vector2, Vector3, SVD};
+
+/// Minimum number of correspondences of the DLT (11 degrees of freedom, 2 equations each).
+pub const DLT_MIN_POINTS: usize = 6;
+
+/// Checks counts, lengths and finiteness, fits the 3D normalization and rejects collinear and
+/// coplanar point sets.
+fn check_scene<T: Real, const D: usize>(
+    points3d: &[Vector3<T>],
+    points2d: &[nalgebra::SVector<T, D>],
+) -> Result<Normalize3<T>> {
+    if points3d.len() != points2d.len() {
+        return Err(Error::LengthMismatch { expected: points3d.len(), got: points2d.len() });
+    }
+    if points3d.len() < DLT_MIN_POINTS {
+        return Err(Error::TooFewPoints { needed: DLT_MIN_POINTS, got: points3d.len() });
+    }
+    if points2d.iter().any(|p| !all_finite(p.as_slice())) {
+        return Err(Error::NonFinite { what: "image points" });
+    }
+    let n3 = Normalize3::fit(points3d)?;
+    let [_, l2, l3] = spread_ratios(points3d, &n3);
+    if l2 <= T::degeneracy_tolerance() {
+        return Err(Error::Degenerate { reason: "the 3D points are collinear" });
+    }
+    if l3 <= T::degeneracy_tolerance() {
+        return Err(Error::Degenerate {
+            reason: "the 3D points are coplanar: the DLT needs 3D structure; use the planar solver",
+        });
+    }
+    Ok(n3)
+}
+
+fn homogeneous<T: Real>(p: &Vector3<T>) -> [T; 4] {
+    [p.x, p.y, p.z, T::one()]
+}
+
+fn check_rank<T: Real>(ratio: T) -> Result<()> {
+    if ratio <= T::degeneracy_tolerance() {
+        return Err(Error::Degenerate { reason: "the correspondences do not determine the projection" });
+    }
+    Ok(())
+}
+
+/// The projection matrix `P` (pixels) with `p ~ P [X; 1]`, scaled so that the third row of
+/// its left 3x3 block has unit norm and that block has positive determinant (so `P = K [R|t]`
+/// with `K[2][2] = 1`). See the module docs.
+///
+/// ```
+/// use pose_core::dlt::dlt_projection;
+/// use nalgebra::{Matrix3x4, Vector2, Vector3};
+/// let p_true = Matrix3x4::new(800.0, 0.0, 320.0, 100.0, 0.0, 800.0, 240.0, -50.0, 0.0, 0.0, 1.0, 5.0);
+/// let pts: Vec<Vector3<f64>> = (0..8).map(|i| {
+///     let f = i as f64;
+///     Vector3::new((f * 1.3).sin(), (f * 0.7).cos(), (f * 2.1).sin() * 0.5)
+/// }).collect();
+/// let px: Vec<Vector2<f64>> = pts.iter().map(|x| {
+///     let h = p_true * x.push(1.0);
+///     Vector2::new(h.x / h.z, h.y / h.z)
+/// }).collect();
+/// let p = dlt_projection(&pts, &px).unwrap();
+/// assert!((p - p_true).amax() < 1e-9);
+/// ```
+pub fn dlt_projection<T: Real>(points3d: &[Vector3<T>], points2d: &[Vector2<T>]) -> Result<Matrix3x4<T>> {
+    let n3 = check_scene(points3d, points2d)?;
+    let n2 = Normalize2::fit(points2d)?;
+    let mut qr = StreamingQr::<T, 12>::new();
+    let z = T::zero();
+    for (x3, x2) in points3d.iter().zip(points2d) {
+        let [a, b, c, d] = homogeneous(&n3.apply(x3));
+        let m = n2.apply(x2);
+        // Thesis 1.6.1, the two rows of A per correspondence.
+        qr.add_row(&[a, b, c, d, z, z, z, z, -m.x * a, -m.x * b, -m.x * c, -m.x * d]);
+        qr.add_row(&[z, z, z, z, a, b, c, d, -m.y * a, -m.y * b, -m.y * c, -m.y * d]);
+    }
+    let (h, ratio) = qr.null_vector()?;
+    check_rank(ratio)?;
+    let pn = Matrix3x4::from_row_slice(h.as_slice());
+    let p = n2.inverse_matrix() * pn * n3.matrix();
+    normalize_projection(&p)
+}
+
+/// Scales `P` so that `|m3| = 1` and `det M > 0` (`M` its left 3x3 block).
+fn normalize_projection<T: Real>(p: &Matrix3x4<T>) -> Result<Matrix3x4<T>> {
+    if !all_finite(p.as_slice()) {
+        return Err(Error::NonFinite { what: "projection matrix" });
+    }
+    let m: Matrix3<T> = p.fixed_view::<3, 3>(0, 0).into_owned();
+    let n3 = m.row(2).norm();
+    let det = m.determinant();
+    if !(n3 > T::zero()) || det == T::zero() {
+        return Err(Error::Degenerate { reason: "the projection matrix has a singular 3x3 block" });
+    }
+    let s = if det > T::zero() { T::one() / n3 } else { -T::one() / n3 };
+    Ok(p * s)
+}
+
+/// `P = K [R | t]`: `K` upper triangular with positive diagonal and `K[2][2] = 1`, `R` a
+/// rotation, `t = K^-1 p4`. `P` may have any non-zero scale and sign. An error when `P` is not
+/// finite or its left 3x3 block is singular (a camera at infinity).
+///
+/// ```
+/// use pose_core::dlt::decompose_projection;
+/// use nalgebra::Matrix3x4;
+/// let p = Matrix3x4::new(800.0_f64, 0.0, 320.0, 100.0, 0.0, 800.0, 240.0, -50.0, 0.0, 0.0, 1.0, 5.0) * -2.0;
+/// let (k, pose) = decompose_projection(&p).unwrap();
+/// assert!((k.fx - 800.0).abs() < 1e-12 && (k.cy - 240.0).abs() < 1e-12);
+/// assert!((pose.translation.z - 5.0).abs() < 1e-12);
+/// ```
+pub fn decompose_projection<T: Real>(p: &Matrix3x4<T>) -> Result<(Intrinsics<T>, Se3<T>)> {
+    let p = normalize_projection(p)?;
+    let m: Matrix3<T> = p.fixed_view::<3, 3>(0, 0).into_owned();
+    let (k, r) = rq3(&m);
+    // K[2][2] = |m3| = 1 up to rounding; divide it out exactly.
+    let k = k / k[(2, 2)];
+    let intr = Intrinsics::with_skew(k[(0, 0)], k[(1, 1)], k[(0, 2)], k[(1, 2)], k[(0, 1)])?;
+    let t = intr.inverse_matrix() * p.column(3);
+    Ok((intr, Se3::new(Rotation::try_from_matrix(&r)?, t)))
+}
+
+/// RQ decomposition of a 3x3 matrix with positive determinant by three Givens rotations
+/// (Hartley & Zisserman, A4.1.1): `M = K R`, `K` upper triangular with positive diagonal.
+fn rq3<T: Real>(m: &Matrix3<T>) -> (Matrix3<T>, Matrix3<T>) {
+    let mut k = *m;
+    let mut q = Matrix3::<T>::identity();
+    // Zero (2,1) with a rotation about x, then (2,0) about y, then (1,0) about z.
+    let givens = |a: T, b: T| {
+        let h = a.hypot(b);
+        if h == T::zero() {
+            (T::one(), T::zero())
+        } else {
+            (a / h, b / h)
+        }
+    };
+    let (o, z) = (T::one(), T::zero());
+    let (c, s) = givens(k[(2, 2)], k[(2, 1)]);
+    let qx = Matrix3::new(o, z, z, z, c, -s, z, s, c);
+    k *= qx;
+    q *= qx;
+    let (c, s) = givens(k[(2, 2)], -k[(2, 0)]);
+    let qy = Matrix3::new(c, z, s, z, o, z, -s, z, c);
+    k *= qy;
+    q *= qy;
+    let (c, s) = givens(k[(1, 1)], k[(1, 0)]);
+    let qz = Matrix3::new(c, -s, z, s, c, z, z, z, o);
+    k *= qz;
+    q *= qz;
+    // M = K Q^T. Make K's diagonal positive: K D, D R with D = diag(+-1).
+    let mut r = q.transpose();
+    for i in 0..3 {
+        if k[(i, i)] < T::zero() {
+            for row in 0..3 {
+                k[(row, i)] = -k[(row, i)];
+            }
+            for col in 0..3 {
+                r[(i, col)] = -r[(i, col)];
+            }
+        }
+    }
+    // Exact zeros below the diagonal.
+    k[(1, 0)] = z;
+    k[(2, 0)] = z;
+    k[(2, 1)] = z;
+    (k, r)
+}
+
+/// The thesis' `E = K^-1 P` (1.6.1) made rigid: the 3x3 block of `K^-1 P`, divided by the mean
+/// of its singular values, projected onto SO(3) (patent, determinant fix), and the translation
+/// scaled alike; the sign of `P` is chosen so that the block has positive determinant.
+///
+/// ```
+/// use pose_core::dlt::extrinsics_from_projection;
+/// use pose_core::camera::Intrinsics;
+/// use nalgebra::Matrix3x4;
+/// let k = Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap();
+/// let p = Matrix3x4::new(800.0, 0.0, 320.0, 100.0, 0.0, 800.0, 240.0, -50.0, 0.0, 0.0, 1.0, 5.0) * 3.0;
+/// let pose = extrinsics_from_projection(&p, &k).unwrap();
+/// assert!((pose.translation - nalgebra::Vector3::new(-1.875, -1.5625, 5.0)).norm() < 1e-12);
+/// assert!(pose.rotation.angle() < 1e-12);
+/// ```
+pub fn extrinsics_from_projection<T: Real>(p: &Matrix3x4<T>, k: &Intrinsics<T>) -> Result<Se3<T>> {
+    let e = k.inverse_matrix() * normalize_projection(p)?;
+    rigid_from_linear(&e)
+}
+
+/// `[A | b] ~ lambda [R | t]` with `lambda > 0` (det A > 0): `R` the rotation nearest `A`,
+/// `lambda` the mean singular value of `A`, `t = b / lambda`.
+fn rigid_from_linear<T: Real>(l: &Matrix3x4<T>) -> Result<Se3<T>> {
+    let a: Matrix3<T> = l.fixed_view::<3, 3>(0, 0).into_owned();
+    let svd = SVD::try_new(a, false, false, T::EPS, 200)
+        .ok_or(Error::Singular { what: "SVD of the 3x3 block did not converge" })?;
+    let lambda = svd.singular_values.sum() / T::lit(3.0);
+    if !(lambda > T::zero()) {
+        return Err(Error::Degenerate { reason: "the linear pose has a zero rotation block" });
+    }
+    let r = Rotation::project(&a)?;
+    Ok(Se3::new(r, l.column(3) / lambda))
+}
+
+/// The patent's linear initial pose `T1` (`camera_from_world`) from 3D points and their
+/// normalized image points `m_i = K^-1 p_i` (undistorted). See the module docs. An error when
+/// any point would lie behind the camera at the estimate.
+///
+/// ```
+/// use pose_core::dlt::linear_pose;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, -0.2, 0.3)).unwrap(),
+///                      Vector3::new(0.2, -0.1, 6.0));
+/// let pts: Vec<Vector3<f64>> = (0..10).map(|i| {
+///     let f = i as f64;
+///     Vector3::new((f * 1.3).sin(), (f * 0.7).cos(), (f * 2.1).sin())
+/// }).collect();
+/// let m: Vec<Vector2<f64>> = pts.iter().map(|x| { let c = truth * x; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let t1 = linear_pose(&pts, &m).unwrap();
+/// assert!(t1.rotation.angle_to(&truth.rotation) < 1e-12);
+/// assert!((t1.translation - truth.translation).norm() < 1e-11);
+/// ```
+pub fn linear_pose<T: Real>(points3d: &[Vector3<T>], normalized: &[Vector2<T>]) -> Result<Se3<T>> {
+    let n3 = check_scene(points3d, normalized)?;
+    let n2 = Normalize2::fit(normalized)?;
+    let mut qr = StreamingQr::<T, 12>::new();
+    let z = T::zero();
+    for (x3, x2) in points3d.iter().zip(normalized) {
+        let [a, b, c, d] = homogeneous(&n3.apply(x3));
+        let m = n2.apply(x2);
+        let (x, y) = (m.x, m.y);
+        // Patent fig. 11, the three rows of C_i for l = [a1 a2 a3 b1 a4 a5 a6 b2 a7 a8 a9 b3].
+        qr.add_row(&[z, z, z, z, -a, -b, -c, -d, y * a, y * b, y * c, y * d]);
+        qr.add_row(&[a, b, c, d, z, z, z, z, -x * a, -x * b, -x * c, -x * d]);
+        qr.add_row(&[-y * a, -y * b, -y * c, -y * d, x * a, x * b, x * c, x * d, z, z, z, z]);
+    }
+    let (h, ratio) = qr.null_vector()?;
+    check_rank(ratio)?;
+    let ln = Matrix3x4::from_row_slice(h.as_slice());
+    let mut l = n2.inverse_matrix() * ln * n3.matrix();
+    // Sign from the depths: the third row of L gives lambda * Z_i.
+    let mut votes = 0i64;
+    for x3 in points3d {
+        let w = l.row(2).transpose().dot(&x3.push(T::one()));
+        votes += if w > T::zero() { 1 } else { -1 };
+    }
+    if votes < 0 {
+        l = -l;
+    }
+    let pose = rigid_from_linear(&l)?;
+    for (i, x3) in points3d.iter().enumerate() {
+        if !(pose.transform_point(x3).z > T::zero()) {
+            return Err(Error::BehindCamera { index: i });
+        }
+    }
+    Ok(pose)
+}

@@ -1,0 +1,340 @@
+//! Pose from a planar target (markers, checkerboards), which the non-planar DLT cannot handle.
+//!
+//! 1. The plane frame: the points' centroid and, unless every point already has `Z = 0`, the
+//!    principal axes of their spread (the third is the plane's normal).
+//! 2. The homography `H` from plane coordinates to normalized image points by the normalized
+//!    DLT (`2N x 9`, streaming QR, Hartley normalization) — [`homography`].
+//! 3. The two poses of the planar ambiguity by IPPE (Collins & Bartoli, "Infinitesimal Plane-
+//!    based Pose Estimation", IJCV 2014): at the centroid, the image point `v` and the
+//!    Jacobian `J` of `H` satisfy `J = (1/tau) [I | -v] R[:, 0..2]`; rotating the view ray of
+//!    `v` onto the optical axis leaves a 2x2 block of a rotation, known up to the scale `tau`,
+//!    whose completion to a rotation has exactly two solutions (the sign of the third row).
+//!    Each rotation's translation is then the linear least-squares solution over all points.
+//!    Both poses are exact on noise-free data; they are returned best first by reprojection
+//!    error. [`pose_from_homography`] is the classic single decomposition `[r1 r2 t] ~ K^-1 H`
+//!    with the SO(3) projection, used by calibration.
+//!
+//! Preconditions: at least 4 finite correspondences, coplanar 3D points (to
+//! [`Real::unit_tolerance`] of their extent), not collinear, and a plane that is not seen
+//! edge-on (the image points must not be collinear).
+
+use crate::linalg::{Normalize2, Normalize3, NullVector, StreamingQr};
+use crate::rotation::so3::Rotation;
+use crate::{real::all_finite, Error, Real, Result, Se3};
+use nalgebra::{Matrix2, Matrix3, SymmetricEigen, Vector2, Vector3};
+
+/// Minimum number of correspondences of a homography.
+pub const PLANAR_MIN_POINTS: usize = 4;
+
+/// One candidate pose of the planar ambiguity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanarCandidate<T> {
+    /// `camera_from_world`.
+    pub pose: Se3<T>,
+    /// RMS reprojection error in normalized image units (multiply by the focal length for
+    /// pixels).
+    pub rms: T,
+}
+
+/// The homography `H` (normalized so that `|H| = 1` and `H[2][2] >= 0`) with
+/// `image ~ H [plane; 1]`, from at least 4 correspondences by the normalized DLT.
+///
+/// ```
+/// use pose_core::planar::homography;
+/// use nalgebra::{Matrix3, Vector2};
+/// let h = Matrix3::new(1.0, 0.2, 0.1, -0.1, 0.9, 0.3, 0.01, 0.02, 1.0);
+/// let plane = [Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0), Vector2::new(1.0, 1.0), Vector2::new(0.0, 1.0), Vector2::new(0.5, 0.3)];
+/// let image: Vec<_> = plane.iter().map(|u| { let p = h * u.push(1.0); Vector2::new(p.x / p.z, p.y / p.z) }).collect();
+/// let est = homography(&plane, &image).unwrap();
+/// assert!((est / est[(2, 2)] - h).amax() < 1e-12);
+/// ```
+pub fn homography<T: Real>(plane: &[Vector2<T>], image: &[Vector2<T>]) -> Result<Matrix3<T>> {
+    if plane.len() != image.len() {
+        return Err(Error::LengthMismatch { expected: plane.len(), got: image.len() });
+    }
+    if plane.len() < PLANAR_MIN_POINTS {
+        return Err(Error::TooFewPoints { needed: PLANAR_MIN_POINTS, got: plane.len() });
+    }
+    let h = homography_from_iter(plane.iter().copied(), image)?;
+    let n = h.norm();
+    if !all_finite(h.as_slice()) || !(n > T::zero()) {
+        return Err(Error::Degenerate { reason: "the homography is singular" });
+    }
+    Ok(if h[(2, 2)] < T::zero() { -h / n } else { h / n })
+}
+
+/// The classic decomposition of a homography from the plane `Z = 0` to normalized image
+/// coordinates (i.e. `K^-1 H` for a pixel homography): `[r1 r2 t] = lambda H` with
+/// `lambda = 2 / (|h1| + |h2|)`, the sign making `t_z > 0`, `r3 = r1 x r2`, and `[r1 r2 r3]`
+/// projected onto SO(3) (patent). Returns `camera_from_plane`.
+///
+/// ```
+/// use pose_core::planar::pose_from_homography;
+/// use nalgebra::Matrix3;
+/// // Camera 4 units in front of the plane, looking at it head on.
+/// let h = Matrix3::new(1.0_f64, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 4.0) * -0.5;
+/// let pose = pose_from_homography(&h).unwrap();
+/// assert!((pose.translation.z - 4.0).abs() < 1e-12 && pose.rotation.angle() < 1e-12);
+/// ```
+pub fn pose_from_homography<T: Real>(h: &Matrix3<T>) -> Result<Se3<T>> {
+    if !all_finite(h.as_slice()) {
+        return Err(Error::NonFinite { what: "homography" });
+    }
+    let (h1, h2, h3) = (h.column(0).into_owned(), h.column(1).into_owned(), h.column(2).into_owned());
+    let d = h1.norm() + h2.norm();
+    if !(d > T::zero()) {
+        return Err(Error::Degenerate { reason: "the homography is singular" });
+    }
+    let mut lambda = T::lit(2.0) / d;
+    if h3.z < T::zero() {
+        lambda = -lambda;
+    }
+    let (r1, r2) = (h1 * lambda, h2 * lambda);
+    let r = Matrix3::from_columns(&[r1, r2, r1.cross(&r2)]);
+    Ok(Se3::new(Rotation::project(&r)?, h3 * lambda))
+}
+
+/// The frame of the target's plane: `X_plane = F (X_world - c)`, `F` a rotation whose third
+/// row is the plane normal.
+struct PlaneFrame<T> {
+    c: Vector3<T>,
+    f: Matrix3<T>,
+}
+
+fn plane_frame<T: Real>(points: &[Vector3<T>]) -> Result<PlaneFrame<T>> {
+    let norm = Normalize3::fit(points)?;
+    let c = norm.c;
+    if points.iter().all(|p| p.z == T::zero()) {
+        // The contract's Z = 0 targets: keep the world axes, so no rounding enters.
+        let mut cov = Matrix2::zeros();
+        for p in points {
+            let q = norm.apply(p).xy();
+            cov += q * q.transpose();
+        }
+        let e = SymmetricEigen::new(cov).eigenvalues;
+        let (lo, hi) = (e[0].abs().min(e[1].abs()), e[0].abs().max(e[1].abs()));
+        if lo <= T::degeneracy_tolerance() * hi {
+            return Err(Error::Degenerate { reason: "the 3D points are collinear" });
+        }
+        return Ok(PlaneFrame { c, f: Matrix3::identity() });
+    }
+    let mut cov = Matrix3::zeros();
+    for p in points {
+        let q = norm.apply(p);
+        cov += q * q.transpose();
+    }
+    let eig = SymmetricEigen::new(cov);
+    let mut idx = [0usize, 1, 2];
+    idx.sort_unstable_by(|a, b| {
+        eig.eigenvalues[*b].partial_cmp(&eig.eigenvalues[*a]).unwrap_or(core::cmp::Ordering::Equal)
+    });
+    let l = [eig.eigenvalues[idx[0]], eig.eigenvalues[idx[1]], eig.eigenvalues[idx[2]]];
+    if l[1] <= T::degeneracy_tolerance() * l[0] {
+        return Err(Error::Degenerate { reason: "the 3D points are collinear" });
+    }
+    // Coplanar to unit_tolerance of the extent: RMS thickness over RMS extent.
+    if l[2].abs().sqrt() > T::unit_tolerance() * l[0].sqrt() {
+        return Err(Error::Degenerate { reason: "the 3D points are not coplanar: use a non-planar solver" });
+    }
+    let e1 = eig.eigenvectors.column(idx[0]).into_owned();
+    let e2 = eig.eigenvectors.column(idx[1]).into_owned();
+    let n = e1.cross(&e2);
+    Ok(PlaneFrame { c, f: Matrix3::from_rows(&[e1.transpose(), e2.transpose(), n.transpose()]) })
+}
+
+/// Least-squares translation for a known rotation: the two rows
+/// `[1 0 -x; 0 1 -y] (R X + t) = 0` per point, as 3x3 normal equations.
+fn translation_for<T: Real, I: Iterator<Item = (Vector3<T>, Vector2<T>)>>(
+    r: &Matrix3<T>,
+    pairs: I,
+) -> Result<Vector3<T>> {
+    let mut a = Matrix3::zeros();
+    let mut b = Vector3::zeros();
+    for (x, m) in pairs {
+        let (z, o) = (T::zero(), T::one());
+        // C^T C for C = [[1, 0, -mx], [0, 1, -my]].
+        let ctc = Matrix3::new(o, z, -m.x, z, o, -m.y, -m.x, -m.y, m.x * m.x + m.y * m.y);
+        a += ctc;
+        b -= ctc * (r * x);
+    }
+    a.cholesky().map(|c| c.solve(&b)).ok_or(Error::Singular { what: "translation of the planar pose" })
+}
+
+fn rms_error<T: Real>(pose: &Se3<T>, points: &[Vector3<T>], image: &[Vector2<T>]) -> T {
+    let mut s = T::zero();
+    for (x, m) in points.iter().zip(image) {
+        let c = pose.transform_point(x);
+        if !(c.z > T::zero()) {
+            return T::max_value().unwrap_or(T::one() / T::EPS);
+        }
+        s += (Vector2::new(c.x / c.z, c.y / c.z) - m).norm_squared();
+    }
+    (s / T::lit(points.len() as f64)).sqrt()
+}
+
+/// Both poses of the planar ambiguity (IPPE), best first, from coplanar 3D points and their
+/// normalized image points `m = K^-1 p`. See the module docs.
+///
+/// No buffer is needed: plane coordinates are recomputed in each pass over the points.
+///
+/// ```
+/// use pose_core::planar::planar_pose;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, -0.2, 0.1)).unwrap(),
+///                      Vector3::new(0.1, 0.2, 3.0));
+/// let pts: Vec<Vector3<f64>> = (0..12).map(|i| Vector3::new((i % 4) as f64 * 0.2, (i / 4) as f64 * 0.2, 0.0)).collect();
+/// let m: Vec<Vector2<f64>> = pts.iter().map(|x| { let c = truth * x; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let [best, other] = planar_pose(&pts, &m).unwrap();
+/// assert!(best.pose.rotation.angle_to(&truth.rotation) < 1e-10);
+/// assert!(best.rms < 1e-12 && other.rms >= best.rms);
+/// ```
+pub fn planar_pose<T: Real>(
+    points3d: &[Vector3<T>],
+    normalized: &[Vector2<T>],
+) -> Result<[PlanarCandidate<T>; 2]> {
+    if points3d.len() != normalized.len() {
+        return Err(Error::LengthMismatch { expected: points3d.len(), got: normalized.len() });
+    }
+    if points3d.len() < PLANAR_MIN_POINTS {
+        return Err(Error::TooFewPoints { needed: PLANAR_MIN_POINTS, got: points3d.len() });
+    }
+    if normalized.iter().any(|m| !all_finite(m.as_slice())) {
+        return Err(Error::NonFinite { what: "image points" });
+    }
+    let frame = plane_frame(points3d)?;
+    // An edge-on plane projects to a line.
+    {
+        let nm = Normalize2::fit(normalized)?;
+        let mut cov = Matrix2::zeros();
+        for m in normalized {
+            let q = nm.apply(m);
+            cov += q * q.transpose();
+        }
+        let e = SymmetricEigen::new(cov).eigenvalues;
+        let (lo, hi) = (e[0].abs().min(e[1].abs()), e[0].abs().max(e[1].abs()));
+        if lo <= T::degeneracy_tolerance() * hi {
+            return Err(Error::Degenerate {
+                reason: "the image points are collinear (the plane is seen edge-on)",
+            });
+        }
+    }
+    let to_plane = |p: &Vector3<T>| frame.f * (p - frame.c);
+    let h = homography_from_iter(points3d.iter().map(|p| to_plane(p).xy()), normalized)?;
+    let rots = ippe_rotations(&h)?;
+    let mut out = [PlanarCandidate { pose: Se3::identity(), rms: T::zero() }; 2];
+    for (k, r) in rots.iter().enumerate() {
+        // Translation in the plane frame, with plane points [u; 0].
+        let pairs = points3d.iter().zip(normalized).map(|(p, m)| {
+            let x = to_plane(p);
+            (Vector3::new(x.x, x.y, T::zero()), *m)
+        });
+        let t = translation_for(r, pairs)?;
+        // camera = R F (X - c) + t.
+        let rw = r * frame.f;
+        let pose = Se3::new(Rotation::project(&rw)?, t - rw * frame.c);
+        out[k] = PlanarCandidate { pose, rms: rms_error(&pose, points3d, normalized) };
+    }
+    if out[1].rms < out[0].rms {
+        out.swap(0, 1);
+    }
+    if !out[0].rms.finite() || out[0].rms == T::max_value().unwrap_or(T::one() / T::EPS) {
+        return Err(Error::BehindCamera { index: 0 });
+    }
+    Ok(out)
+}
+
+/// [`homography`] for plane coordinates given by an iterator (no buffer).
+fn homography_from_iter<T: Real, I: Iterator<Item = Vector2<T>> + Clone>(
+    plane: I,
+    image: &[Vector2<T>],
+) -> Result<Matrix3<T>> {
+    // Normalization of the plane coordinates, computed in one pass over the iterator.
+    let n = T::lit(image.len() as f64);
+    let mut c = Vector2::zeros();
+    let mut m = T::zero();
+    for u in plane.clone() {
+        c += u;
+    }
+    c /= n;
+    for u in plane.clone() {
+        m = m.max((u - c).amax());
+    }
+    if !(m > T::zero()) {
+        return Err(Error::Degenerate { reason: "all 3D points are equal" });
+    }
+    let mut ms = T::zero();
+    for u in plane.clone() {
+        ms += ((u - c) / m).norm_squared();
+    }
+    let nu = Normalize2 { c, s: T::lit(2.0).sqrt() / ((ms / n).sqrt() * m) };
+    let nm = Normalize2::fit(image)?;
+    let mut qr = StreamingQr::<T, 9>::new();
+    let (z, o) = (T::zero(), T::one());
+    for (u, mm) in plane.zip(image) {
+        let u = nu.apply(&u);
+        let mm = nm.apply(mm);
+        qr.add_row(&[u.x, u.y, o, z, z, z, -mm.x * u.x, -mm.x * u.y, -mm.x]);
+        qr.add_row(&[z, z, z, u.x, u.y, o, -mm.y * u.x, -mm.y * u.y, -mm.y]);
+    }
+    let (h, ratio) = qr.null_vector()?;
+    if ratio <= T::degeneracy_tolerance() {
+        return Err(Error::Degenerate { reason: "the correspondences do not determine the homography" });
+    }
+    let h = nm.inverse_matrix() * Matrix3::from_row_slice(h.as_slice()) * nu.matrix();
+    if !all_finite(h.as_slice()) {
+        return Err(Error::Degenerate { reason: "the homography is singular" });
+    }
+    Ok(h)
+}
+
+/// IPPE's two rotations (`camera_from_plane`) from the homography at the plane origin.
+fn ippe_rotations<T: Real>(h: &Matrix3<T>) -> Result<[Matrix3<T>; 2]> {
+    let h33 = h[(2, 2)];
+    if !(h33.abs() > T::EPS * h.amax()) {
+        return Err(Error::Degenerate { reason: "the plane's centroid is not in front of the camera" });
+    }
+    let v = Vector2::new(h[(0, 2)] / h33, h[(1, 2)] / h33);
+    let j = Matrix2::new(
+        (h[(0, 0)] - v.x * h[(2, 0)]) / h33,
+        (h[(0, 1)] - v.x * h[(2, 1)]) / h33,
+        (h[(1, 0)] - v.y * h[(2, 0)]) / h33,
+        (h[(1, 1)] - v.y * h[(2, 1)]) / h33,
+    );
+    // Rv: the rotation taking z onto the view ray of v (about z x ray).
+    let ray = Vector3::new(v.x, v.y, T::one()).normalize();
+    let axis = Vector3::new(-ray.y, ray.x, T::zero());
+    let s = axis.norm();
+    let rv =
+        if s > T::zero() { Rotation::from_axis_angle(&axis, s.atan2(ray.z))? } else { Rotation::identity() };
+    let rvm = rv.matrix();
+    // B = ([I | -v] Rv)[:, 0..2].
+    let b = Matrix2::new(
+        rvm[(0, 0)] - v.x * rvm[(2, 0)],
+        rvm[(0, 1)] - v.x * rvm[(2, 1)],
+        rvm[(1, 0)] - v.y * rvm[(2, 0)],
+        rvm[(1, 1)] - v.y * rvm[(2, 1)],
+    );
+    let a = b.try_inverse().ok_or(Error::Singular { what: "IPPE view-ray matrix" })? * j;
+    // gamma = largest singular value of A.
+    let ata = a.transpose() * a;
+    let (p, q, r) = (ata[(0, 0)], ata[(0, 1)], ata[(1, 1)]);
+    let gamma2 = T::lit(0.5) * (p + r + ((p - r) * (p - r) + T::lit(4.0) * q * q).sqrt());
+    if !(gamma2 > T::zero()) {
+        return Err(Error::Degenerate { reason: "the homography's Jacobian is zero" });
+    }
+    let rt = a / gamma2.sqrt();
+    let b1 = (T::one() - rt[(0, 0)] * rt[(0, 0)] - rt[(1, 0)] * rt[(1, 0)]).max(T::zero()).sqrt();
+    let mut b2 = (T::one() - rt[(0, 1)] * rt[(0, 1)] - rt[(1, 1)] * rt[(1, 1)]).max(T::zero()).sqrt();
+    if rt[(0, 0)] * rt[(0, 1)] + rt[(1, 0)] * rt[(1, 1)] > T::zero() {
+        b2 = -b2;
+    }
+    let mut out = [Matrix3::zeros(); 2];
+    for (k, sign) in [T::one(), -T::one()].into_iter().enumerate() {
+        let c1 = Vector3::new(rt[(0, 0)], rt[(1, 0)], sign * b1);
+        let c2 = Vector3::new(rt[(0, 1)], rt[(1, 1)], sign * b2);
+        let rp = Matrix3::from_columns(&[c1, c2, c1.cross(&c2)]);
+        out[k] = rvm * rp;
+    }
+    Ok(out)
+}

@@ -1,0 +1,63 @@
+#!/usr/bin/env python3
+"""Prints BENCHMARKS.md tables from criterion's results (target/criterion/**/new/estimates.json).
+
+    python3 scripts/bench_table.py rotations     # the parametrization paper's experiment 1
+
+Medians (criterion's median of the per-iteration time), never means.
+"""
+import json
+import os
+import platform
+import subprocess
+import sys
+
+ROOT = os.path.join(os.path.dirname(__file__), "..", "target", "criterion")
+EQS = ["3", "3'", "5", "7", "10.8", "10.9", "11", "12", "12'", "13"]
+
+
+def median_ns(group, bench, param):
+    path = os.path.join(ROOT, group, bench, str(param), "new", "estimates.json")
+    with open(path) as f:
+        return json.load(f)["median"]["point_estimate"]
+
+
+def cpu():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def rustc():
+    return subprocess.run(["rustc", "--version"], capture_output=True, text=True).stdout.strip()
+
+
+def rotations():
+    sizes = [10, 100, 1000, 10000]
+    print(f"Machine: {cpu()}, {os.cpu_count()} cores; {rustc()}; `cargo bench --bench rotations`.")
+    print()
+    for t in ["f64", "f32"]:
+        group = f"paper_fig1_{t}"
+        print(f"**{t}**: median time of 5000 rotations of a cloud of N points, in ms "
+              f"(in brackets: ns per point rotation)")
+        print()
+        print("| eq. | " + " | ".join(f"N = {n}" for n in sizes) + " |")
+        print("|---|" + "---|" * len(sizes))
+        for eq in EQS:
+            cells = []
+            for n in sizes:
+                try:
+                    ns = median_ns(group, f"eq{eq}", n)
+                    cells.append(f"{ns / 1e6:.3f} ({ns / (5000 * n):.2f})")
+                except OSError:
+                    cells.append("-")
+            print(f"| ({eq}) | " + " | ".join(cells) + " |")
+        print()
+
+
+if __name__ == "__main__":
+    {"rotations": rotations}[sys.argv[1] if len(sys.argv) > 1 else "rotations"]()
