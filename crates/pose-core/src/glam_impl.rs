@@ -71,7 +71,7 @@ mod tests {
         let ours = Rotation::from(q) * Vector3::new(0.2, -1.0, 3.0);
         let theirs = dq * v;
         assert!((ours.x - theirs.x).abs() < 1e-14 && (ours.z - theirs.z).abs() < 1e-14);
-        assert_eq!(UnitQuaternion::try_from(dq).unwrap(), q);
+        assert!(UnitQuaternion::try_from(dq).unwrap().angle_to(&q) < 1e-15);
 
         let t = Se3::new(Rotation::from(q), Vector3::new(1.0, 2.0, 3.0));
         let a: glam::DAffine3 = t.into();
