@@ -59,5 +59,26 @@ def rotations():
         print()
 
 
+def dlt():
+    sizes = [6, 10, 100, 1000, 10000]
+    print(f"Machine: {cpu()}, {os.cpu_count()} cores; {rustc()}; `cargo bench --bench dlt`.")
+    print()
+    print("Median time per call in microseconds (noise-free scenes; each run first checks that the "
+          "true pose is found).")
+    print()
+    print("| method | type | " + " | ".join(f"N = {n}" for n in sizes) + " |")
+    print("|---|---|" + "---|" * len(sizes))
+    for bench, label in [("linear_pose", "calibrated (patent T1)"), ("dlt_projection", "uncalibrated P")]:
+        for t in ["f64", "f32"]:
+            cells = []
+            for n in sizes:
+                try:
+                    cells.append(f"{median_ns(f'dlt_{t}', bench, n) / 1e3:.2f}")
+                except OSError:
+                    cells.append("-")
+            print(f"| {label} | {t} | " + " | ".join(cells) + " |")
+    print()
+
+
 if __name__ == "__main__":
-    {"rotations": rotations}[sys.argv[1] if len(sys.argv) > 1 else "rotations"]()
+    {"rotations": rotations, "dlt": dlt}[sys.argv[1] if len(sys.argv) > 1 else "rotations"]()

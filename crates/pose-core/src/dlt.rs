@@ -155,15 +155,15 @@ fn rq3<T: Real>(m: &Matrix3<T>) -> (Matrix3<T>, Matrix3<T>) {
         }
     };
     let (o, z) = (T::one(), T::zero());
-    let (c, s) = givens(k[(2, 2)], k[(2, 1)]);
+    let (c, s) = givens(k[(2, 2)], -k[(2, 1)]);
     let qx = Matrix3::new(o, z, z, z, c, -s, z, s, c);
     k *= qx;
     q *= qx;
-    let (c, s) = givens(k[(2, 2)], -k[(2, 0)]);
+    let (c, s) = givens(k[(2, 2)], k[(2, 0)]);
     let qy = Matrix3::new(c, z, s, z, o, z, -s, z, c);
     k *= qy;
     q *= qy;
-    let (c, s) = givens(k[(1, 1)], k[(1, 0)]);
+    let (c, s) = givens(k[(1, 1)], -k[(1, 0)]);
     let qz = Matrix3::new(c, -s, z, s, c, z, z, z, o);
     k *= qz;
     q *= qz;

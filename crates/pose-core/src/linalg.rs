@@ -8,7 +8,9 @@ use nalgebra::{Matrix3, Matrix4, SMatrix, SVector, Vector2, Vector3, SVD};
 
 /// The upper-triangular factor `R` of a tall matrix `A` (`A = Q R`), built one row at a time
 /// by Givens rotations: `O(N^2)` per row, `N^2` numbers of storage whatever the row count.
-/// `R^T R = A^T A`, so `A`'s singular values and right singular vectors are `R`'s.
+/// `R^T R = A^T A`, so `A`'s singular values and right singular vectors are `R`'s. The
+/// squares of the entries are formed, so they must neither overflow nor underflow: every
+/// caller passes Hartley-normalized rows.
 #[derive(Clone, Copy, Debug)]
 pub struct StreamingQr<T, const N: usize> {
     r: SMatrix<T, N, N>,
@@ -31,7 +33,9 @@ impl<T: Real, const N: usize> StreamingQr<T, N> {
                 continue;
             }
             let d = self.r[(k, k)];
-            let h = d.hypot(b);
+            // sqrt rather than hypot (several times slower): the callers' rows are Hartley-
+            // normalized, so neither square can overflow or underflow.
+            let h = (d * d + b * b).sqrt();
             let (c, s) = (d / h, b / h);
             self.r[(k, k)] = h;
             for (j, aj) in a.iter_mut().enumerate().skip(k + 1) {

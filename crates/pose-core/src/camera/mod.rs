@@ -68,8 +68,8 @@ impl<T: Real> Intrinsics<T> {
         Ok(Self { fx, fy, cx, cy, skew })
     }
 
-    /// From a 3x3 matrix `K`: upper triangular with `K[2][2] = 1` (to rounding; a `K` scaled
-    /// by a constant is divided by `K[2][2]`).
+    /// From a 3x3 matrix `K`: upper triangular (its zeros zero to rounding) with
+    /// `K[2][2] > 0`; a `K` scaled by a constant is divided by `K[2][2]`.
     ///
     /// ```
     /// use pose_core::camera::Intrinsics;
@@ -82,8 +82,11 @@ impl<T: Real> Intrinsics<T> {
             return Err(Error::NonFinite { what: "camera matrix" });
         }
         let w = k[(2, 2)];
-        let tol = T::unit_tolerance() * k.amax();
-        if w <= T::zero() || k[(1, 0)].abs() > tol || k[(2, 0)].abs() > tol || k[(2, 1)].abs() > tol {
+        // The zeros must be zeros (to rounding): K[2][0] = 0.005 would already change the
+        // homogeneous scale by 0.5 % per normalized unit.
+        let tol = T::lit(16.0) * T::EPS;
+        let off_row = k[(2, 0)].abs().max(k[(2, 1)].abs());
+        if w <= T::zero() || k[(1, 0)].abs() > tol * k.amax() || off_row > tol * w {
             return Err(Error::InvalidArgument {
                 what: "camera matrix",
                 reason: "K must be upper triangular [[fx, s, cx], [0, fy, cy], [0, 0, 1]]",
@@ -284,6 +287,27 @@ impl<T: Real> Camera<T> {
                 Ok(k.pixel_to_normalized(&(poly.undistort(&(p - c), tol_px)? + c)))
             }
         }
+    }
+
+    /// Normalized coordinates of a pixel and the Jacobian of [`Camera::unproject`] there: the
+    /// inverse of [`Camera::normalized_to_pixel_jacobian`] at the undistorted point. An error
+    /// where the lens model folds (singular Jacobian).
+    ///
+    /// ```
+    /// use pose_core::camera::{Camera, Intrinsics};
+    /// use nalgebra::Vector2;
+    /// let cam = Camera::pinhole(Intrinsics::new(800.0, 400.0, 320.0, 240.0).unwrap());
+    /// let (m, j) = cam.unproject_with_jacobian(&Vector2::new(400.0, 200.0)).unwrap();
+    /// assert_eq!(m, Vector2::new(0.1, -0.1));
+    /// assert_eq!(j[(0, 0)], 1.0 / 800.0);
+    /// ```
+    pub fn unproject_with_jacobian(&self, p: &Vector2<T>) -> Result<(Vector2<T>, Matrix2<T>)> {
+        let m = self.unproject(p)?;
+        let j = self
+            .normalized_to_pixel_jacobian(&m)
+            .try_inverse()
+            .ok_or(Error::Degenerate { reason: "the lens model folds the image at this pixel" })?;
+        Ok((m, j))
     }
 
     /// The camera for images scaled by `(sx, sy)` (thesis 1.5.3): intrinsics by

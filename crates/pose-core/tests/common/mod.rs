@@ -45,3 +45,76 @@ pub fn cloud<T: Real>() -> [Vector3<T>; 5] {
     let v = |x: f64, y: f64, z: f64| Vector3::new(T::lit(x), T::lit(y), T::lit(z));
     [v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0), v(0.0, 0.0, 1.0), v(0.3, -2.0, 1.5), v(-4.0, 0.7, -0.1)]
 }
+
+use nalgebra::Vector2;
+use pose_core::camera::Intrinsics;
+use pose_core::rng::Rng;
+use pose_core::{EulerSequence, Se3};
+
+/// A synthetic scene in f64: the issues' setting (K with fx = fy = 800 at 640x480, points in
+/// a unit box or a unit square, the camera 4 to 8 units away), with Gaussian pixel noise.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub pose: Se3<f64>,
+    pub k: Intrinsics<f64>,
+    pub points: Vec<Vector3<f64>>,
+    /// Noisy pixels.
+    pub pixels: Vec<Vector2<f64>>,
+    /// `K^-1` of the noisy pixels.
+    pub normalized: Vec<Vector2<f64>>,
+}
+
+pub fn scene(rng: &mut Rng, n: usize, noise_px: f64, planar: bool) -> Scene {
+    let k = Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap();
+    let rotation = if planar {
+        // Keep the target facing the camera within 50 degrees so it is not seen edge-on.
+        let yaw = rng.range(-3.1, 3.1);
+        let pitch = rng.range(-0.9, 0.9);
+        let roll = rng.range(-0.9, 0.9);
+        Rotation::from_euler(EulerSequence::parse("ZYX").unwrap(), [yaw, pitch, roll]).unwrap()
+    } else {
+        rng.rotation()
+    };
+    let t = Vector3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), rng.range(4.0, 8.0));
+    let pose = Se3::new(rotation, t);
+    let points: Vec<Vector3<f64>> = (0..n)
+        .map(|_| {
+            let z = if planar { 0.0 } else { rng.range(-0.5, 0.5) };
+            Vector3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), z)
+        })
+        .collect();
+    let pixels: Vec<Vector2<f64>> = points
+        .iter()
+        .map(|x| {
+            let c = pose.transform_point(x);
+            let p = k.normalized_to_pixel(&Vector2::new(c.x / c.z, c.y / c.z));
+            p + Vector2::new(rng.normal::<f64>(), rng.normal::<f64>()) * noise_px
+        })
+        .collect();
+    let normalized = pixels.iter().map(|p| k.pixel_to_normalized(p)).collect();
+    Scene { pose, k, points, pixels, normalized }
+}
+
+/// Median of a slice (sorted copy).
+pub fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let n = s.len();
+    if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    }
+}
+
+/// Converts a vector of f64 vectors to T.
+pub fn cast3<T: Real>(v: &[Vector3<f64>]) -> Vec<Vector3<T>> {
+    v.iter().map(|p| p.map(T::lit)).collect()
+}
+pub fn cast2<T: Real>(v: &[Vector2<f64>]) -> Vec<Vector2<T>> {
+    v.iter().map(|p| p.map(T::lit)).collect()
+}
+
+pub fn intrinsics<T: Real>(k: &Intrinsics<f64>) -> Intrinsics<T> {
+    Intrinsics::with_skew(T::lit(k.fx), T::lit(k.fy), T::lit(k.cx), T::lit(k.cy), T::lit(k.skew)).unwrap()
+}
