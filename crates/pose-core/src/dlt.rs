@@ -26,22 +26,24 @@ use nalgebra::{Matrix3, Matrix3x4, Vector2, Vector3, SVD};
 pub const DLT_MIN_POINTS: usize = 6;
 
 /// Checks counts, lengths and finiteness, fits the 3D normalization and rejects collinear and
-/// coplanar point sets.
+/// coplanar point sets; only every `step`-th point is used.
 fn check_scene<T: Real, const D: usize>(
     points3d: &[Vector3<T>],
     points2d: &[nalgebra::SVector<T, D>],
+    step: usize,
 ) -> Result<Normalize3<T>> {
     if points3d.len() != points2d.len() {
         return Err(Error::LengthMismatch { expected: points3d.len(), got: points2d.len() });
     }
-    if points3d.len() < DLT_MIN_POINTS {
-        return Err(Error::TooFewPoints { needed: DLT_MIN_POINTS, got: points3d.len() });
+    let used = points3d.len().div_ceil(step);
+    if used < DLT_MIN_POINTS {
+        return Err(Error::TooFewPoints { needed: DLT_MIN_POINTS, got: used });
     }
-    if points2d.iter().any(|p| !all_finite(p.as_slice())) {
+    if points2d.iter().step_by(step).any(|p| !all_finite(p.as_slice())) {
         return Err(Error::NonFinite { what: "image points" });
     }
-    let n3 = Normalize3::fit(points3d)?;
-    let [_, l2, l3] = spread_ratios(points3d, &n3);
+    let n3 = Normalize3::fit_iter(points3d.iter().step_by(step))?;
+    let [_, l2, l3] = spread_ratios(points3d.iter().step_by(step), &n3);
     if l2 <= T::degeneracy_tolerance() {
         return Err(Error::Degenerate { reason: "the 3D points are collinear" });
     }
@@ -51,6 +53,125 @@ fn check_scene<T: Real, const D: usize>(
         });
     }
     Ok(n3)
+}
+
+/// The six 4x4 moment matrices of the normalized correspondences, `sum S`, `sum x S`,
+/// `sum y S`, `sum x^2 S`, `sum y^2 S`, `sum x y S` with `S = X X^T` (`X = [X; 1]`): every
+/// entry of the linear systems' normal equations is one of them (about 70 multiply-adds per
+/// point, against about 500 for folding the rows into a QR factor).
+#[derive(Clone, Copy)]
+struct Moments<T> {
+    m: [[[T; 4]; 4]; 6],
+}
+
+impl<T: Real> Moments<T> {
+    fn accumulate<'a>(
+        pts: impl Iterator<Item = (&'a Vector3<T>, &'a Vector2<T>)>,
+        n3: &Normalize3<T>,
+        n2: &Normalize2<T>,
+    ) -> Self {
+        let mut m = [[[T::zero(); 4]; 4]; 6];
+        for (x3, x2) in pts {
+            let h = homogeneous(&n3.apply(x3));
+            let v = n2.apply(x2);
+            let w = [T::one(), v.x, v.y, v.x * v.x, v.y * v.y, v.x * v.y];
+            for a in 0..4 {
+                for b in a..4 {
+                    let sab = h[a] * h[b];
+                    for (k, wk) in w.iter().enumerate() {
+                        m[k][a][b] += *wk * sab;
+                    }
+                }
+            }
+        }
+        for mk in m.iter_mut() {
+            for a in 0..4 {
+                for b in 0..a {
+                    mk[a][b] = mk[b][a];
+                }
+            }
+        }
+        Self { m }
+    }
+
+    /// The 12x12 normal matrix from its 4x4 blocks: `blocks[a][b]` lists `(moment, sign)`.
+    fn normal_matrix(&self, blocks: &[[&[(usize, i8)]; 3]; 3]) -> crate::linalg::Sym<T, 12> {
+        let mut out = [[T::zero(); 12]; 12];
+        for (a, brow) in blocks.iter().enumerate() {
+            for (b, terms) in brow.iter().enumerate() {
+                for &(k, sign) in terms.iter() {
+                    let sg = if sign < 0 { -T::one() } else { T::one() };
+                    for c in 0..4 {
+                        for d in 0..4 {
+                            out[4 * a + c][4 * b + d] += sg * self.m[k][c][d];
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+// Moment indices.
+const S0: usize = 0;
+const SX: usize = 1;
+const SY: usize = 2;
+const SXX: usize = 3;
+const SYY: usize = 4;
+const SXY: usize = 5;
+
+/// The patent's three rows per point (fig. 11) as normal-matrix blocks.
+const PATENT_BLOCKS: [[&[(usize, i8)]; 3]; 3] = [
+    [&[(S0, 1), (SYY, 1)], &[(SXY, -1)], &[(SX, -1)]],
+    [&[(SXY, -1)], &[(S0, 1), (SXX, 1)], &[(SY, -1)]],
+    [&[(SX, -1)], &[(SY, -1)], &[(SXX, 1), (SYY, 1)]],
+];
+/// The thesis' two rows per point (1.6.1) as normal-matrix blocks.
+const THESIS_BLOCKS: [[&[(usize, i8)]; 3]; 3] = [
+    [&[(S0, 1)], &[], &[(SX, -1)]],
+    [&[], &[(S0, 1)], &[(SY, -1)]],
+    [&[(SX, -1)], &[(SY, -1)], &[(SXX, 1), (SYY, 1)]],
+];
+
+/// Whether this scalar type may use the normal equations: f64 only. After Hartley
+/// normalization `cond(A)` is about 1e2 on real scenes, so forming `A^T A` costs at most
+/// `cond^2 eps`, about 1e-12, in f64; in f32 it would cost about 1e-3, so f32 keeps the
+/// streaming QR (design.md, pitfalls).
+fn normal_equations_ok<T: Real>() -> bool {
+    T::EPS < T::lit(1e-10)
+}
+
+/// The homogeneous least-squares solution of the system whose rows `rows` writes, with the
+/// normal-equation shortcut where the type allows it; `Err` for degenerate systems.
+fn solve_system<'a, T: Real>(
+    pairs: impl Iterator<Item = (&'a Vector3<T>, &'a Vector2<T>)> + Clone,
+    n3: &Normalize3<T>,
+    n2: &Normalize2<T>,
+    blocks: &[[&[(usize, i8)]; 3]; 3],
+    rows: impl Fn(&mut StreamingQr<T, 12>, [T; 4], Vector2<T>),
+) -> Result<[T; 12]> {
+    if normal_equations_ok::<T>() {
+        let m = Moments::accumulate(pairs.clone(), n3, n2).normal_matrix(blocks);
+        if let Some(x) = crate::linalg::smallest_eigenvector12(&m) {
+            return Ok(x);
+        }
+    }
+    let mut qr = StreamingQr::<T, 12>::new();
+    for (x3, x2) in pairs {
+        rows(&mut qr, homogeneous(&n3.apply(x3)), n2.apply(x2));
+    }
+    if !normal_equations_ok::<T>() {
+        if let Some(x) = qr.null_vector_iterative() {
+            return Ok(x);
+        }
+    }
+    // Slow convergence means a near-degenerate system: the SVD decides.
+    let (h, ratio) = qr.null_vector()?;
+    check_rank(ratio)?;
+    let mut out = [T::zero(); 12];
+    out.copy_from_slice(h.as_slice());
+    Ok(out)
 }
 
 fn homogeneous<T: Real>(p: &Vector3<T>) -> [T; 4] {
@@ -84,20 +205,15 @@ fn check_rank<T: Real>(ratio: T) -> Result<()> {
 /// assert!((p - p_true).amax() < 1e-9);
 /// ```
 pub fn dlt_projection<T: Real>(points3d: &[Vector3<T>], points2d: &[Vector2<T>]) -> Result<Matrix3x4<T>> {
-    let n3 = check_scene(points3d, points2d)?;
+    let n3 = check_scene(points3d, points2d, 1)?;
     let n2 = Normalize2::fit(points2d)?;
-    let mut qr = StreamingQr::<T, 12>::new();
     let z = T::zero();
-    for (x3, x2) in points3d.iter().zip(points2d) {
-        let [a, b, c, d] = homogeneous(&n3.apply(x3));
-        let m = n2.apply(x2);
+    let h = solve_system(points3d.iter().zip(points2d), &n3, &n2, &THESIS_BLOCKS, |qr, [a, b, c, d], m| {
         // Thesis 1.6.1, the two rows of A per correspondence.
         qr.add_row(&[a, b, c, d, z, z, z, z, -m.x * a, -m.x * b, -m.x * c, -m.x * d]);
         qr.add_row(&[z, z, z, z, a, b, c, d, -m.y * a, -m.y * b, -m.y * c, -m.y * d]);
-    }
-    let (h, ratio) = qr.null_vector()?;
-    check_rank(ratio)?;
-    let pn = Matrix3x4::from_row_slice(h.as_slice());
+    })?;
+    let pn = Matrix3x4::from_row_slice(&h);
     let p = n2.inverse_matrix() * pn * n3.matrix();
     normalize_projection(&p)
 }
@@ -239,26 +355,33 @@ fn rigid_from_linear<T: Real>(l: &Matrix3x4<T>) -> Result<Se3<T>> {
 /// assert!((t1.translation - truth.translation).norm() < 1e-11);
 /// ```
 pub fn linear_pose<T: Real>(points3d: &[Vector3<T>], normalized: &[Vector2<T>]) -> Result<Se3<T>> {
-    let n3 = check_scene(points3d, normalized)?;
-    let n2 = Normalize2::fit(normalized)?;
-    let mut qr = StreamingQr::<T, 12>::new();
+    linear_pose_strided(points3d, normalized, 1)
+}
+
+/// [`linear_pose`] from every `step`-th correspondence (the solver's subset for large N); the
+/// depth check still covers every point.
+pub fn linear_pose_strided<T: Real>(
+    points3d: &[Vector3<T>],
+    normalized: &[Vector2<T>],
+    step: usize,
+) -> Result<Se3<T>> {
+    let step = step.max(1);
+    let n3 = check_scene(points3d, normalized, step)?;
+    let n2 = Normalize2::fit_iter(normalized.iter().step_by(step))?;
     let z = T::zero();
-    for (x3, x2) in points3d.iter().zip(normalized) {
-        let [a, b, c, d] = homogeneous(&n3.apply(x3));
-        let m = n2.apply(x2);
+    let pairs = points3d.iter().step_by(step).zip(normalized.iter().step_by(step));
+    let h = solve_system(pairs, &n3, &n2, &PATENT_BLOCKS, |qr, [a, b, c, d], m| {
         let (x, y) = (m.x, m.y);
         // Patent fig. 11, the three rows of C_i for l = [a1 a2 a3 b1 a4 a5 a6 b2 a7 a8 a9 b3].
         qr.add_row(&[z, z, z, z, -a, -b, -c, -d, y * a, y * b, y * c, y * d]);
         qr.add_row(&[a, b, c, d, z, z, z, z, -x * a, -x * b, -x * c, -x * d]);
         qr.add_row(&[-y * a, -y * b, -y * c, -y * d, x * a, x * b, x * c, x * d, z, z, z, z]);
-    }
-    let (h, ratio) = qr.null_vector()?;
-    check_rank(ratio)?;
-    let ln = Matrix3x4::from_row_slice(h.as_slice());
+    })?;
+    let ln = Matrix3x4::from_row_slice(&h);
     let mut l = n2.inverse_matrix() * ln * n3.matrix();
     // Sign from the depths: the third row of L gives lambda * Z_i.
     let mut votes = 0i64;
-    for x3 in points3d {
+    for x3 in points3d.iter().step_by(step) {
         let w = l.row(2).transpose().dot(&x3.push(T::one()));
         votes += if w > T::zero() { 1 } else { -1 };
     }

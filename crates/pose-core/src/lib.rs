@@ -39,6 +39,8 @@
 #![warn(missing_docs)]
 // `!(x > 0)` is deliberate throughout: unlike `x <= 0` it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Index loops in the numeric kernels mirror the formulas they implement (i, j, k).
+#![allow(clippy::needless_range_loop)]
 
 #[cfg(feature = "alloc")]
 extern crate alloc;
@@ -51,6 +53,8 @@ pub mod error;
 pub mod linalg;
 pub mod planar;
 pub mod real;
+pub mod refine;
+pub mod register;
 pub mod rng;
 pub mod rotation;
 pub mod se3;

@@ -56,6 +56,74 @@ impl<T: Real, const N: usize> StreamingQr<T, N> {
     pub fn r(&self) -> &SMatrix<T, N, N> {
         &self.r
     }
+
+    /// The unit vector minimising `|A x|` by inverse iteration with `R` itself (two triangular
+    /// solves per step, so the accuracy is that of `R`, not of `R^T R`). Tiny pivots are
+    /// raised to `eps max|R_ii|` (an exact fit has one zero pivot). `None` when it has not
+    /// settled in 40 steps; the caller then takes the SVD.
+    pub fn null_vector_iterative(&self) -> Option<[T; N]> {
+        let r = &self.r;
+        let dmax = (0..N).fold(T::zero(), |a, i| a.max(r[(i, i)].abs()));
+        if !(dmax > T::zero()) || !dmax.finite() {
+            return None;
+        }
+        let floor = T::EPS * dmax;
+        let piv = |i: usize| {
+            let d = r[(i, i)];
+            if d.abs() < floor {
+                if d < T::zero() {
+                    -floor
+                } else {
+                    floor
+                }
+            } else {
+                d
+            }
+        };
+        let mut x = [T::zero(); N];
+        for (i, v) in x.iter_mut().enumerate() {
+            *v = T::lit(1.0 + 0.1 * i as f64);
+        }
+        let tol = T::lit(16.0) * T::EPS;
+        for _ in 0..40 {
+            // R^T z = x (forward), then R y = z (back).
+            let mut z = x;
+            for i in 0..N {
+                let mut s = z[i];
+                for k in 0..i {
+                    s -= r[(k, i)] * z[k];
+                }
+                z[i] = s / piv(i);
+            }
+            for i in (0..N).rev() {
+                let mut s = z[i];
+                for k in i + 1..N {
+                    s -= r[(i, k)] * z[k];
+                }
+                z[i] = s / piv(i);
+            }
+            let m = z.iter().fold(T::zero(), |a, v| a.max(v.abs()));
+            if !(m > T::zero()) || !m.finite() {
+                return None;
+            }
+            let n = z.iter().fold(T::zero(), |a, v| a + (*v / m) * (*v / m)).sqrt() * m;
+            let sign = if z.iter().zip(&x).fold(T::zero(), |a, (p, q)| a + *p * *q) < T::zero() {
+                -T::one()
+            } else {
+                T::one()
+            };
+            let mut diff = T::zero();
+            for i in 0..N {
+                let v = z[i] / n * sign;
+                diff = diff.max((v - x[i]).abs());
+                x[i] = v;
+            }
+            if diff <= tol {
+                return Some(x);
+            }
+        }
+        None
+    }
 }
 
 impl<T: Real, const N: usize> Default for StreamingQr<T, N> {
@@ -124,22 +192,29 @@ pub struct Normalize3<T> {
 impl<T: Real> Normalize3<T> {
     /// From the points; an error when they are not finite or all equal.
     pub fn fit(points: &[Vector3<T>]) -> Result<Self> {
-        let n = T::lit(points.len() as f64);
+        Self::fit_iter(points.iter())
+    }
+
+    /// [`Normalize3::fit`] over any (cloneable) sequence of points.
+    pub fn fit_iter<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(points: I) -> Result<Self> {
         let mut c = Vector3::zeros();
-        for p in points {
+        let mut count = 0usize;
+        for p in points.clone() {
             if !all_finite(p.as_slice()) {
                 return Err(Error::NonFinite { what: "3D points" });
             }
             c += p;
+            count += 1;
         }
+        let n = T::lit(count as f64);
         c /= n;
         // Scale by the largest coordinate first so that huge and tiny scenes neither overflow
         // nor underflow when squared.
-        let m = points.iter().fold(T::zero(), |m, p| m.max((p - c).amax()));
+        let m = points.clone().fold(T::zero(), |m, p| m.max((p - c).amax()));
         if !(m > T::zero()) {
             return Err(Error::Degenerate { reason: "all 3D points are equal" });
         }
-        let ms = points.iter().fold(T::zero(), |a, p| a + ((p - c) / m).norm_squared()) / n;
+        let ms = points.fold(T::zero(), |a, p| a + ((p - c) / m).norm_squared()) / n;
         Ok(Self { c, s: T::lit(3.0).sqrt() / (ms.sqrt() * m) })
     }
     /// `s (X - c)`.
@@ -170,20 +245,27 @@ pub struct Normalize2<T> {
 impl<T: Real> Normalize2<T> {
     /// From the points; an error when they are not finite or all equal.
     pub fn fit(points: &[Vector2<T>]) -> Result<Self> {
-        let n = T::lit(points.len() as f64);
+        Self::fit_iter(points.iter())
+    }
+
+    /// [`Normalize2::fit`] over any (cloneable) sequence of points.
+    pub fn fit_iter<'a, I: Iterator<Item = &'a Vector2<T>> + Clone>(points: I) -> Result<Self> {
         let mut c = Vector2::zeros();
-        for p in points {
+        let mut count = 0usize;
+        for p in points.clone() {
             if !all_finite(p.as_slice()) {
                 return Err(Error::NonFinite { what: "image points" });
             }
             c += p;
+            count += 1;
         }
+        let n = T::lit(count as f64);
         c /= n;
-        let m = points.iter().fold(T::zero(), |m, p| m.max((p - c).amax()));
+        let m = points.clone().fold(T::zero(), |m, p| m.max((p - c).amax()));
         if !(m > T::zero()) {
             return Err(Error::Degenerate { reason: "all image points are equal" });
         }
-        let ms = points.iter().fold(T::zero(), |a, p| a + ((p - c) / m).norm_squared()) / n;
+        let ms = points.fold(T::zero(), |a, p| a + ((p - c) / m).norm_squared()) / n;
         Ok(Self { c, s: T::lit(2.0).sqrt() / (ms.sqrt() * m) })
     }
     /// `s (x - c)`.
@@ -205,7 +287,10 @@ impl<T: Real> Normalize2<T> {
 
 /// Eigenvalues of the covariance of 3D points relative to the largest, sorted decreasing:
 /// `[1, l2/l1, l3/l1]`. Coplanar points have `l3/l1 ~ 0`, collinear ones `l2/l1 ~ 0`.
-pub(crate) fn spread_ratios<T: Real>(points: &[Vector3<T>], norm: &Normalize3<T>) -> [T; 3] {
+pub(crate) fn spread_ratios<'a, T: Real, I: Iterator<Item = &'a Vector3<T>>>(
+    points: I,
+    norm: &Normalize3<T>,
+) -> [T; 3] {
     let mut cov = Matrix3::zeros();
     for p in points {
         let q = norm.apply(p);
@@ -224,4 +309,169 @@ pub(crate) fn spread_ratios<T: Real>(points: &[Vector3<T>], norm: &Normalize3<T>
         v.swap(0, 1);
     }
     [T::one(), v[1] / v[0], v[2] / v[0]]
+}
+
+/// A small dense symmetric matrix as rows, for the solver's `D x D` systems (`D` = 6 or 7).
+pub type Sym<T, const D: usize> = [[T; D]; D];
+
+/// Cholesky factor `L` (lower, row-major) of a symmetric positive definite matrix, or `None`
+/// when a pivot is not positive (the matrix is singular or indefinite to rounding).
+pub fn cholesky<T: Real, const D: usize>(a: &Sym<T, D>) -> Option<Sym<T, D>> {
+    let mut l = [[T::zero(); D]; D];
+    for i in 0..D {
+        for j in 0..=i {
+            let mut s = a[i][j];
+            for k in 0..j {
+                s -= l[i][k] * l[j][k];
+            }
+            if i == j {
+                if !(s > T::zero()) {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    Some(l)
+}
+
+/// Solves `L L^T x = b` for a Cholesky factor `L`.
+pub fn cholesky_solve<T: Real, const D: usize>(l: &Sym<T, D>, b: &[T; D]) -> [T; D] {
+    let mut y = *b;
+    for i in 0..D {
+        let mut s = y[i];
+        for k in 0..i {
+            s -= l[i][k] * y[k];
+        }
+        y[i] = s / l[i][i];
+    }
+    for i in (0..D).rev() {
+        let mut s = y[i];
+        for k in i + 1..D {
+            s -= l[k][i] * y[k];
+        }
+        y[i] = s / l[i][i];
+    }
+    y
+}
+
+/// The inverse of a symmetric positive definite matrix from its Cholesky factor.
+pub fn cholesky_inverse<T: Real, const D: usize>(l: &Sym<T, D>) -> Sym<T, D> {
+    let mut inv = [[T::zero(); D]; D];
+    for j in 0..D {
+        let mut e = [T::zero(); D];
+        e[j] = T::one();
+        let col = cholesky_solve(l, &e);
+        for i in 0..D {
+            inv[i][j] = col[i];
+        }
+    }
+    inv
+}
+
+/// Eigen-decomposition of a symmetric matrix by cyclic Jacobi rotations: `(values, vectors)`
+/// with `a = V diag(values) V^T`, `vectors[i][k]` the `i`-th entry of the `k`-th eigenvector.
+/// Jacobi is accurate to rounding in every eigenvalue and small in code; at most 30 sweeps,
+/// then `None`.
+pub fn symmetric_eigen<T: Real, const D: usize>(a: &Sym<T, D>) -> Option<([T; D], Sym<T, D>)> {
+    let mut m = *a;
+    let mut v = [[T::zero(); D]; D];
+    for (i, row) in v.iter_mut().enumerate() {
+        row[i] = T::one();
+    }
+    let scale = m.iter().flatten().fold(T::zero(), |s, x| s.max(x.abs()));
+    if !scale.finite() {
+        return None;
+    }
+    for _ in 0..30 {
+        let mut off = T::zero();
+        for (i, row) in m.iter().enumerate() {
+            for x in &row[i + 1..] {
+                off += *x * *x;
+            }
+        }
+        if off.sqrt() <= T::EPS * scale {
+            let mut vals = [T::zero(); D];
+            for i in 0..D {
+                vals[i] = m[i][i];
+            }
+            return Some((vals, v));
+        }
+        for p in 0..D {
+            for q in p + 1..D {
+                let apq = m[p][q];
+                if apq == T::zero() {
+                    continue;
+                }
+                let theta = (m[q][q] - m[p][p]) / (T::lit(2.0) * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + T::one()).sqrt());
+                let t = if theta == T::zero() { T::one() } else { t };
+                let c = T::one() / (t * t + T::one()).sqrt();
+                let s = t * c;
+                for k in 0..D {
+                    let (mkp, mkq) = (m[k][p], m[k][q]);
+                    m[k][p] = c * mkp - s * mkq;
+                    m[k][q] = s * mkp + c * mkq;
+                }
+                for k in 0..D {
+                    let (mpk, mqk) = (m[p][k], m[q][k]);
+                    m[p][k] = c * mpk - s * mqk;
+                    m[q][k] = s * mpk + c * mqk;
+                }
+                for row in v.iter_mut() {
+                    let (vp, vq) = (row[p], row[q]);
+                    row[p] = c * vp - s * vq;
+                    row[q] = s * vp + c * vq;
+                }
+            }
+        }
+    }
+    None
+}
+
+/// The smallest eigenvector of a symmetric positive semi-definite 12x12 matrix by inverse
+/// iteration on `M + delta I` (`delta = eps trace M`, which keeps the Cholesky factor defined
+/// when `M` is singular, as it is for exact data). Converges at the rate
+/// `lambda_1 / lambda_2` per step, fast for the well-posed linear pose problems; `None` when it
+/// has not settled after 40 steps (near-degenerate input; the caller falls back to the SVD).
+pub(crate) fn smallest_eigenvector12<T: Real>(m: &Sym<T, 12>) -> Option<[T; 12]> {
+    let tr = (0..12).fold(T::zero(), |a, i| a + m[i][i]);
+    if !(tr > T::zero()) || !tr.finite() {
+        return None;
+    }
+    let mut a = *m;
+    for (i, row) in a.iter_mut().enumerate() {
+        row[i] += T::EPS * tr;
+    }
+    let l = cholesky(&a)?;
+    // A fixed start with no special alignment to the problem's axes.
+    let mut x = [T::zero(); 12];
+    for (i, v) in x.iter_mut().enumerate() {
+        *v = T::lit(1.0 + 0.1 * i as f64);
+    }
+    let tol = T::lit(16.0) * T::EPS;
+    for _ in 0..40 {
+        let y = cholesky_solve(&l, &x);
+        let n = y.iter().fold(T::zero(), |s, v| s + *v * *v).sqrt();
+        if !(n > T::zero()) || !n.finite() {
+            return None;
+        }
+        let mut diff = T::zero();
+        let sign = if y.iter().zip(&x).fold(T::zero(), |s, (a, b)| s + *a * *b) < T::zero() {
+            -T::one()
+        } else {
+            T::one()
+        };
+        for i in 0..12 {
+            let v = y[i] / n * sign;
+            diff = diff.max((v - x[i]).abs());
+            x[i] = v;
+        }
+        if diff <= tol {
+            return Some(x);
+        }
+    }
+    None
 }

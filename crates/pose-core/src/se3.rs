@@ -9,7 +9,7 @@
 //! As a camera pose an `Se3` maps world to camera: `X_cam = R X_world + t`
 //! (`camera_from_world`); the camera centre in the world is `-R^T t`.
 
-use crate::rotation::so3::{hat, left_jacobian, left_jacobian_inverse, Rotation};
+use crate::rotation::so3::{self, hat, left_jacobian_inverse, x_minus_sin_over_x3, Rotation};
 use crate::{real::all_finite, Error, Real, Result};
 use nalgebra::{Matrix3, Matrix4, Matrix6, Vector3, Vector6};
 
@@ -57,7 +57,7 @@ impl<T: Real> Se3<T> {
         }
         let v = Vector3::new(xi[0], xi[1], xi[2]);
         let w = Vector3::new(xi[3], xi[4], xi[5]);
-        Ok(Self { rotation: Rotation::exp_unchecked(&w), translation: left_jacobian(&w) * v })
+        Ok(Self { rotation: Rotation::exp_unchecked(&w), translation: so3::left_jacobian(&w) * v })
     }
 
     /// The logarithm `[v; w]` with `|w|` in `[0, pi]`. An error only for a non-finite
@@ -145,6 +145,64 @@ impl<T: Real> Se3<T> {
             translation: m.fixed_view::<3, 1>(0, 3).into_owned(),
         })
     }
+}
+
+/// `(theta^2 + 2 cos theta - 2) / (2 theta^4)`.
+fn c3<T: Real>(th: T) -> T {
+    if th.abs() < T::taylor_threshold() {
+        let x2 = th * th;
+        T::lit(1.0 / 24.0)
+            - x2 * (T::lit(1.0 / 720.0) - x2 * (T::lit(1.0 / 40320.0) - x2 * T::lit(1.0 / 3628800.0)))
+    } else {
+        let x2 = th * th;
+        (x2 + T::lit(2.0) * th.cos() - T::lit(2.0)) / (T::lit(2.0) * x2 * x2)
+    }
+}
+
+/// `(2 theta - 3 sin theta + theta cos theta) / (2 theta^5)`.
+fn c4<T: Real>(th: T) -> T {
+    if th.abs() < T::taylor_threshold() {
+        let x2 = th * th;
+        T::lit(1.0 / 120.0)
+            - x2 * (T::lit(1.0 / 2520.0) - x2 * (T::lit(1.0 / 120960.0) - x2 * T::lit(1.0 / 7983360.0)))
+    } else {
+        let x2 = th * th;
+        (T::lit(2.0) * th - T::lit(3.0) * th.sin() + th * th.cos()) / (T::lit(2.0) * x2 * x2 * th)
+    }
+}
+
+/// Left Jacobian of SE(3) for `xi = [v; w]`: `exp(xi + d) = exp(Jl(xi) d) exp(xi)` to first
+/// order; `[[Jl_so3(w), Q(v, w)], [0, Jl_so3(w)]]` with Barfoot's `Q` (State Estimation for
+/// Robotics, eq. 7.86).
+///
+/// ```
+/// use pose_core::se3::left_jacobian;
+/// use nalgebra::{Matrix6, Vector6};
+/// assert_eq!(left_jacobian(&Vector6::<f64>::zeros()), Matrix6::identity());
+/// ```
+pub fn left_jacobian<T: Real>(xi: &Vector6<T>) -> Matrix6<T> {
+    let v = Vector3::new(xi[0], xi[1], xi[2]);
+    let w = Vector3::new(xi[3], xi[4], xi[5]);
+    let th = w.norm();
+    let (wx, vx) = (hat(&w), hat(&v));
+    let wv = wx * vx;
+    let vw = vx * wx;
+    let wvw = wv * wx;
+    let q = vx * T::lit(0.5)
+        + (wv + vw + wvw) * x_minus_sin_over_x3(th)
+        + (wx * wv + vw * wx - wvw * T::lit(3.0)) * c3(th)
+        + (wvw * wx + wx * wvw) * c4(th);
+    let jl = so3::left_jacobian(&w);
+    let mut m = Matrix6::zeros();
+    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&jl);
+    m.fixed_view_mut::<3, 3>(0, 3).copy_from(&q);
+    m.fixed_view_mut::<3, 3>(3, 3).copy_from(&jl);
+    m
+}
+
+/// Right Jacobian of SE(3): `exp(xi + d) = exp(xi) exp(Jr(xi) d)`; `Jr(xi) = Jl(-xi)`.
+pub fn right_jacobian<T: Real>(xi: &Vector6<T>) -> Matrix6<T> {
+    left_jacobian(&-xi)
 }
 
 impl<T: Real> core::ops::Mul for Se3<T> {

@@ -118,3 +118,23 @@ pub fn cast2<T: Real>(v: &[Vector2<f64>]) -> Vec<Vector2<T>> {
 pub fn intrinsics<T: Real>(k: &Intrinsics<f64>) -> Intrinsics<T> {
     Intrinsics::with_skew(T::lit(k.fx), T::lit(k.fy), T::lit(k.cx), T::lit(k.cy), T::lit(k.skew)).unwrap()
 }
+
+/// `pose` turned by `angle` radians about a random axis and moved by `shift` (relative to its
+/// distance) in a random direction: a start for the iterative solvers.
+pub fn perturb(rng: &mut Rng, pose: &Se3<f64>, angle: f64, shift: f64) -> Se3<f64> {
+    let axis = unit_axis(rng.uniform(), rng.uniform());
+    let dr = Rotation::from_axis_angle(&axis, angle).unwrap();
+    let dir = unit_axis(rng.uniform(), rng.uniform());
+    Se3::new(dr * pose.rotation, pose.translation + dir * (shift * pose.translation.norm()))
+}
+
+/// Rotation error (radians) and relative translation error of an estimate in any type.
+pub fn errors<T: Real>(est: &Se3<T>, truth: &Se3<f64>) -> (f64, f64) {
+    let r = Rotation::from_matrix_unchecked(est.rotation.matrix().map(|x| x.to_f64()));
+    let t = est.translation.map(|x| x.to_f64());
+    (r.angle_to(&truth.rotation), (t - truth.translation).norm() / truth.translation.norm())
+}
+
+pub fn cast_pose<T: Real>(p: &Se3<f64>) -> Se3<T> {
+    Se3::new(Rotation::from_matrix_unchecked(p.rotation.matrix().map(T::lit)), p.translation.map(T::lit))
+}

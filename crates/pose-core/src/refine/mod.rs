@@ -1,0 +1,485 @@
+//! The patent's iterative solver (ES 2 399 636 T3 / EP 2382599, figs. 2-10, claims 1-11):
+//! Gauss-Newton or Levenberg-Marquardt on the geometric error, with a Jacobian that is either
+//! updated every iteration or computed once at the initial estimate `T1` and not updated.
+//!
+//! **Problem.** 2D-3D (claim 1): reference points `P_i*` and normalized image points
+//! `m_i = K^-1 p_i`, error `e = [m_i - pi(T P_i*)]` (2N). 3D-3D (claim 2, a time-of-flight or
+//! stereo camera): error `e = [P_i - T P_i*]` (3N). The cost is `sum_i w_i rho(|e_i|^2)`, with
+//! optional per-point weights `w_i` (the patent cites covariance weighting) and robust losses
+//! (Huber, Cauchy) applied by iterative reweighting.
+//!
+//! **Iteration.** With `J = d pi / d d` (the prediction's Jacobian with respect to the update
+//! `d`), Gauss-Newton solves `J d = e` in the least-squares sense, `d = (J^T J)^-1 J^T e`, and
+//! Levenberg-Marquardt `(J^T J + lambda I) d = J^T e` (claims 5-8), `lambda` divided by 10 when
+//! the cost decreases and multiplied by 10 (the step retried) when it does not.
+//!
+//! **Jacobian strategies** ([`JacobianStrategy`]):
+//! - `Updated`: `J` at every iterate (the conventional figs. 2-5);
+//! - `Fixed`: `J` and `Q = J^T J` at `T1` only (fig. 6 for Gauss-Newton, fig. 8 for LM); each
+//!   iteration solves the 6x6 system by Cholesky;
+//! - `FixedPseudoInverse`: additionally the pseudo-inverse `Jp = Q^-1 J^T` precomputed (fig. 7,
+//!   claim 6), so a Gauss-Newton iteration is one pass `d = Jp e`; for LM, `Q` precomputed and
+//!   the step by the generalized inverse (fig. 9, claim 8);
+//! - `FixedEigen`: additionally `Q = V L V^T` precomputed, so `(Q + lambda I)^-1` is the
+//!   diagonal scaling `V (L + lambda)^-1 V^T` (fig. 10).
+//!
+//! `J` fixed at `T1` is the patent's point: each iteration costs a residual pass and a
+//! 6-vector product instead of a Jacobian and a 6x6 normal matrix. A fixed `J` converges
+//! linearly, and near (not always at) the least-squares optimum; [`Options::polish`] ends
+//! with Gauss-Newton steps on the updated Jacobian, which reach it.
+//!
+//! **Update parametrizations** ([`model`]): se(3) with the exponential map (the patent's
+//! formula, compositional `T <- exp(d) T` or additive), Euler angles + R^3, and the 7-entry
+//! quaternion with its constraint. Jacobians are analytic, or central differences through
+//! the same update ([`Derivatives`]).
+//!
+//! **No allocator.** The fixed strategies keep `J` (or `Jp`) for every point: a workspace of
+//! [`workspace_len`] numbers that the caller passes (`refine_in`); with the `alloc` feature
+//! [`refine`] makes it.
+
+pub mod model;
+mod solver;
+
+#[cfg(feature = "alloc")]
+pub use solver::refine;
+pub use solver::{refine_in, workspace_len};
+
+use crate::camera::Intrinsics;
+use crate::dlt::linear_pose_strided;
+use crate::register::register_3d3d;
+use crate::{real::all_finite, Error, Real, Result, Se3};
+use nalgebra::{Matrix6, Vector2, Vector3};
+
+/// Gauss-Newton or Levenberg-Marquardt (patent figs. 2 and 4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Algorithm {
+    /// Gauss-Newton: `J d = e`.
+    GaussNewton,
+    /// Levenberg-Marquardt: `(J^T J + lambda I) d = J^T e`.
+    LevenbergMarquardt,
+}
+
+/// When the Jacobian is computed (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JacobianStrategy {
+    /// Every iteration (figs. 2-5).
+    Updated,
+    /// Once, at `T1` (figs. 6 and 8).
+    Fixed,
+    /// Once, with the pseudo-inverse precomputed (fig. 7; fig. 9 for LM).
+    FixedPseudoInverse,
+    /// Once, with `Q`'s eigen-decomposition precomputed (fig. 10).
+    FixedEigen,
+}
+
+/// The parametrization of the update `d` (patent, "La parametrizacion").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Parametrization {
+    /// se(3), the Lie algebra (claims 9-11).
+    Se3,
+    /// Euler angles (the patent's `Rz Ry Rx`) and R^3.
+    EulerR3,
+    /// Quaternion and R^3, 7 entries with the unit-norm constraint.
+    Quaternion,
+}
+
+/// Compositional `T <- dT(d) T` or additive update of the parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Update {
+    /// `T <- dT(d) T` (claim 4).
+    Compositional,
+    /// parameters `<-` parameters + `d`.
+    Additive,
+}
+
+/// Analytic Jacobians, or central differences taken through the same update (for checking
+/// and for models without an analytic Jacobian).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Derivatives {
+    /// Closed form.
+    Analytic,
+    /// Central differences, step `eps^(1/3)`.
+    CentralDifferences,
+}
+
+/// The loss `rho(s)` of a squared residual `s = |e_i|^2` (per point).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Loss<T> {
+    /// `rho(s) = s`.
+    Squared,
+    /// Huber with threshold `k` (in the residual's units): `s` below `k^2`, `2 k sqrt(s) - k^2` above.
+    Huber(T),
+    /// Cauchy with scale `k`: `k^2 ln(1 + s / k^2)`.
+    Cauchy(T),
+}
+
+impl<T: Real> Loss<T> {
+    /// `(rho(s), rho'(s))`.
+    #[inline(always)]
+    pub(crate) fn eval(&self, s: T) -> (T, T) {
+        match *self {
+            Loss::Squared => (s, T::one()),
+            Loss::Huber(k) => {
+                let k2 = k * k;
+                if s <= k2 {
+                    (s, T::one())
+                } else {
+                    let r = s.sqrt();
+                    (T::lit(2.0) * k * r - k2, k / r)
+                }
+            }
+            Loss::Cauchy(k) => {
+                let k2 = k * k;
+                (k2 * (T::one() + s / k2).ln(), T::one() / (T::one() + s / k2))
+            }
+        }
+    }
+}
+
+/// Why the iteration stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Termination {
+    /// The step fell below [`Options::step_tolerance`].
+    SmallStep,
+    /// The relative cost decrease fell below [`Options::cost_tolerance`].
+    SmallCostDecrease,
+    /// The cost is zero (to rounding): an exact fit.
+    ZeroCost,
+    /// [`Options::max_iterations`] reached.
+    MaxIterations,
+    /// LM could not decrease the cost for any damping up to its limit.
+    NoDecrease,
+    /// Gauss-Newton increased the cost; the best iterate is returned.
+    CostIncreased,
+}
+
+/// Solver configuration. Every default lives here (the Python and CLI faces read them).
+///
+/// ```
+/// use pose_core::refine::{Options, JacobianStrategy, Algorithm};
+/// let o = Options::<f64>::method("gn-fixed-pinv").unwrap();
+/// assert_eq!(o.jacobian, JacobianStrategy::FixedPseudoInverse);
+/// assert_eq!(o.algorithm, Algorithm::GaussNewton);
+/// assert_eq!(Options::<f64>::default().max_iterations, 50);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct Options<T> {
+    /// Gauss-Newton or LM.
+    pub algorithm: Algorithm,
+    /// When `J` is computed.
+    pub jacobian: JacobianStrategy,
+    /// How `d` is parametrized.
+    pub parametrization: Parametrization,
+    /// Compositional or additive.
+    pub update: Update,
+    /// Analytic or numeric `J`.
+    pub derivatives: Derivatives,
+    /// The loss.
+    pub loss: Loss<T>,
+    /// Iteration limit (each LM retry with a larger `lambda` counts as an iteration).
+    pub max_iterations: usize,
+    /// Stop when `|d|` falls below this (radians and scene units).
+    pub step_tolerance: T,
+    /// Stop when the relative cost decrease falls below this.
+    pub cost_tolerance: T,
+    /// LM's initial `lambda`, relative to the largest diagonal entry of `J^T J`.
+    pub lambda_initial: T,
+    /// End with Levenberg-Marquardt steps on the updated Jacobian (at most
+    /// [`Options::polish_steps`]), so that a fixed-Jacobian solve reaches the least-squares
+    /// optimum: one step when the fixed iteration stopped near it, more when `T1` was too far
+    /// for the fixed Jacobian to work.
+    pub polish: bool,
+    /// How many polishing steps at most.
+    pub polish_steps: usize,
+    /// [`solve_pnp_in`] computes `T1` from at most this many correspondences, evenly spaced in
+    /// the input order (0: all). The linear estimate costs about 27 ns per point in f64, more
+    /// than the refinement's iterations at large N; the refinement uses every point.
+    pub linear_points: usize,
+}
+
+impl<T: Real> Default for Options<T> {
+    /// Levenberg-Marquardt, Jacobian fixed at `T1` with `Q` precomputed (fig. 8), se(3)
+    /// compositional, analytic, squared loss, 50 iterations, tolerances `eps^(3/4)` on the
+    /// step and `eps^(1/2)` on the relative cost decrease.
+    fn default() -> Self {
+        Self {
+            algorithm: Algorithm::LevenbergMarquardt,
+            jacobian: JacobianStrategy::Fixed,
+            parametrization: Parametrization::Se3,
+            update: Update::Compositional,
+            derivatives: Derivatives::Analytic,
+            loss: Loss::Squared,
+            max_iterations: 50,
+            step_tolerance: T::EPS.powf(T::lit(0.75)),
+            cost_tolerance: T::EPS.sqrt(),
+            lambda_initial: T::lit(1e-3),
+            polish: false,
+            polish_steps: 10,
+            linear_points: 256,
+        }
+    }
+}
+
+/// The solver method names of the Python and CLI contract (design.md) that this module
+/// implements.
+pub const METHODS: [&str; 6] = ["gn", "lm", "gn-fixed", "gn-fixed-pinv", "lm-fixed", "lm-fixed-eigen"];
+
+impl<T: Real> Options<T> {
+    /// The options of a named method (design.md): `"gn"`, `"lm"` (updated Jacobian),
+    /// `"gn-fixed"` (fig. 6), `"gn-fixed-pinv"` (fig. 7), `"lm-fixed"` (fig. 8),
+    /// `"lm-fixed-eigen"` (fig. 10), all se(3) compositional.
+    pub fn method(name: &str) -> Result<Self> {
+        let (algorithm, jacobian) = match name {
+            "gn" => (Algorithm::GaussNewton, JacobianStrategy::Updated),
+            "lm" => (Algorithm::LevenbergMarquardt, JacobianStrategy::Updated),
+            "gn-fixed" => (Algorithm::GaussNewton, JacobianStrategy::Fixed),
+            "gn-fixed-pinv" => (Algorithm::GaussNewton, JacobianStrategy::FixedPseudoInverse),
+            "lm-fixed" => (Algorithm::LevenbergMarquardt, JacobianStrategy::Fixed),
+            "lm-fixed-eigen" => (Algorithm::LevenbergMarquardt, JacobianStrategy::FixedEigen),
+            _ => {
+                return Err(Error::InvalidArgument {
+                    what: "method",
+                    reason: "expected one of gn, lm, gn-fixed, gn-fixed-pinv, lm-fixed, lm-fixed-eigen",
+                })
+            }
+        };
+        Ok(Self { algorithm, jacobian, ..Self::default() })
+    }
+}
+
+/// What the camera observed.
+#[derive(Clone, Copy, Debug)]
+pub enum Observations<'a, T> {
+    /// Normalized image points `m_i = K^-1 p_i` (undistorted): 2D-3D.
+    Normalized(&'a [Vector2<T>]),
+    /// 3D points in the camera frame (time-of-flight or stereo): 3D-3D.
+    Points(&'a [Vector3<T>]),
+}
+
+/// A pose problem: reference points, observations, optional weights, optional intrinsics (only
+/// to report the RMS in pixels).
+///
+/// ```
+/// use pose_core::refine::Problem;
+/// use nalgebra::{Vector2, Vector3};
+/// let pts = [Vector3::new(0.0, 0.0, 0.0)];
+/// let obs = [Vector2::new(0.0, 0.0)];
+/// let p = Problem::pnp(&pts, &obs);
+/// assert_eq!(p.len(), 1);
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct Problem<'a, T> {
+    /// The reference points `P_i*` (world or object frame).
+    pub points: &'a [Vector3<T>],
+    /// What the camera saw of them.
+    pub observations: Observations<'a, T>,
+    /// Per-point weights `w_i >= 0` (for example `1 / sigma_i^2`).
+    pub weights: Option<&'a [T]>,
+    /// The camera's intrinsics, to report the RMS in pixels.
+    pub intrinsics: Option<Intrinsics<T>>,
+}
+
+impl<'a, T: Real> Problem<'a, T> {
+    /// 2D-3D: points and their normalized image points.
+    pub fn pnp(points: &'a [Vector3<T>], normalized: &'a [Vector2<T>]) -> Self {
+        Self { points, observations: Observations::Normalized(normalized), weights: None, intrinsics: None }
+    }
+    /// 3D-3D: `target ~ T source`.
+    pub fn registration(source: &'a [Vector3<T>], target: &'a [Vector3<T>]) -> Self {
+        Self { points: source, observations: Observations::Points(target), weights: None, intrinsics: None }
+    }
+    /// With per-point weights.
+    pub fn with_weights(mut self, w: &'a [T]) -> Self {
+        self.weights = Some(w);
+        self
+    }
+    /// With intrinsics (for the RMS in pixels).
+    pub fn with_intrinsics(mut self, k: Intrinsics<T>) -> Self {
+        self.intrinsics = Some(k);
+        self
+    }
+    /// Number of correspondences.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+    /// `true` without correspondences.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// Residual rows per point: 2 (image) or 3 (3D).
+    pub fn rows_per_point(&self) -> usize {
+        match self.observations {
+            Observations::Normalized(_) => 2,
+            Observations::Points(_) => 3,
+        }
+    }
+
+    /// Checks lengths, finiteness, weights and the minimum of 3 points.
+    pub(crate) fn validate(&self) -> Result<()> {
+        let n = self.points.len();
+        let m = match self.observations {
+            Observations::Normalized(o) => {
+                if o.iter().any(|p| !all_finite(p.as_slice())) {
+                    return Err(Error::NonFinite { what: "image points" });
+                }
+                o.len()
+            }
+            Observations::Points(o) => {
+                if o.iter().any(|p| !all_finite(p.as_slice())) {
+                    return Err(Error::NonFinite { what: "observed 3D points" });
+                }
+                o.len()
+            }
+        };
+        if m != n {
+            return Err(Error::LengthMismatch { expected: n, got: m });
+        }
+        if n < 3 {
+            return Err(Error::TooFewPoints { needed: 3, got: n });
+        }
+        if self.points.iter().any(|p| !all_finite(p.as_slice())) {
+            return Err(Error::NonFinite { what: "3D points" });
+        }
+        if let Some(w) = self.weights {
+            if w.len() != n {
+                return Err(Error::LengthMismatch { expected: n, got: w.len() });
+            }
+            if w.iter().any(|x| !x.finite() || *x < T::zero()) {
+                return Err(Error::InvalidArgument { what: "weights", reason: "must be finite and >= 0" });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The result of a solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Solution<T> {
+    /// `camera_from_world`.
+    pub pose: Se3<T>,
+    /// Iterations run (LM retries included), polishing steps included.
+    pub iterations: usize,
+    /// Cost `sum w_i rho(|e_i|^2)` at the initial pose.
+    pub initial_cost: T,
+    /// Cost at the returned pose.
+    pub cost: T,
+    /// RMS of `|e_i|` (unweighted): normalized image units, or scene units for 3D-3D.
+    pub rms: T,
+    /// RMS in pixels, when the problem has intrinsics (2D-3D only).
+    pub rms_px: Option<T>,
+    /// Why it stopped.
+    pub termination: Termination,
+    /// `sigma^2 (J^T J)^-1` for the left perturbation `T <- exp([v; w]) T`, `sigma^2` the
+    /// residual variance `cost / (rows - 6)`. For the fixed strategies it is the precomputed `Q`
+    /// at `T1` (free, as the patent notes); otherwise `J` at the last iterate. `None` when
+    /// `J^T J` is singular or there are no spare degrees of freedom.
+    pub covariance: Option<Matrix6<T>>,
+}
+
+/// 2D-3D from scratch: the patent's linear `T1` (from at most [`Options::linear_points`]
+/// points), then [`refine_in`]. Needs 6 points for `T1`; an error when any point is behind the
+/// camera at `T1`.
+///
+/// ```
+/// use pose_core::refine::{solve_pnp_in, workspace_len, Options, Problem};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let options = Options::default();
+/// let mut ws = vec![0.0; workspace_len(&Problem::pnp(&pts, &m), &options)];
+/// let s = solve_pnp_in(&Problem::pnp(&pts, &m), &options, &mut ws).unwrap();
+/// assert!(s.pose.rotation.angle_to(&truth.rotation) < 1e-12);
+/// ```
+pub fn solve_pnp_in<T: Real>(
+    problem: &Problem<'_, T>,
+    options: &Options<T>,
+    workspace: &mut [T],
+) -> Result<Solution<T>> {
+    let Observations::Normalized(m) = problem.observations else {
+        return Err(Error::InvalidArgument { what: "problem", reason: "solve_pnp needs image observations" });
+    };
+    problem.validate()?;
+    let n = problem.len();
+    let step = if options.linear_points == 0 || n <= options.linear_points {
+        1
+    } else {
+        n.div_ceil(options.linear_points)
+    };
+    let t1 = linear_pose_strided(problem.points, m, step)?;
+    refine_in(problem, &t1, options, workspace)
+}
+
+/// 3D-3D from scratch (claim 2): the closed-form registration (Kabsch-Umeyama with the
+/// reflection fix) as `T1`, then [`refine_in`]. `target ~ T source`.
+///
+/// ```
+/// use pose_core::refine::{register_in, Options, Problem};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 1.0)).unwrap(), Vector3::new(1.0, 2.0, 3.0));
+/// let src: Vec<Vector3<f64>> = (0..10).map(|i| { let f = i as f64; Vector3::new(f.sin(), f.cos(), 0.1 * f) }).collect();
+/// let dst: Vec<_> = src.iter().map(|p| truth * p).collect();
+/// let s = register_in(&Problem::registration(&src, &dst), &Options::method("lm").unwrap(), &mut []).unwrap();
+/// assert!(s.pose.rotation.angle_to(&truth.rotation) < 1e-12);
+/// ```
+pub fn register_in<T: Real>(
+    problem: &Problem<'_, T>,
+    options: &Options<T>,
+    workspace: &mut [T],
+) -> Result<Solution<T>> {
+    let Observations::Points(target) = problem.observations else {
+        return Err(Error::InvalidArgument { what: "problem", reason: "register needs 3D observations" });
+    };
+    problem.validate()?;
+    let t1 = register_3d3d(problem.points, target, problem.weights)?;
+    refine_in(problem, &t1, options, workspace)
+}
+
+/// [`solve_pnp_in`] with a workspace it allocates (feature `alloc`).
+#[cfg(feature = "alloc")]
+pub fn solve_pnp<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) -> Result<Solution<T>> {
+    let mut ws = alloc::vec![T::zero(); workspace_len(problem, options)];
+    solve_pnp_in(problem, options, &mut ws)
+}
+
+/// The patent's tracking setting: frames solved in order, each starting from the previous
+/// frame's pose (the first from `initial`, or from `T1` when `None`). A frame that fails is
+/// reported through `out` and the next frame starts again from its own `T1` (the track was
+/// lost). `workspace` must hold [`workspace_len`] numbers for the largest frame.
+///
+/// ```
+/// use pose_core::refine::{track_in, Options, Problem};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let pts: Vec<Vector3<f64>> = (0..12).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// let frames: Vec<Vec<Vector2<f64>>> = (0..5).map(|k| {
+///     let pose = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.0, 0.02 * k as f64, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 5.0));
+///     pts.iter().map(|p| { let c = pose * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect()
+/// }).collect();
+/// let mut ws = vec![0.0; 12 * 2 * 6];
+/// let mut poses = vec![];
+/// track_in(frames.iter().map(|m| Problem::pnp(&pts, m)), None, &Options::default(), &mut ws,
+///          |_, r| poses.push(r.unwrap().pose));
+/// assert!((poses[4].rotation.log().y - 0.08).abs() < 1e-12);
+/// ```
+pub fn track_in<'a, T: Real + 'a, I: IntoIterator<Item = Problem<'a, T>>>(
+    frames: I,
+    initial: Option<Se3<T>>,
+    options: &Options<T>,
+    workspace: &mut [T],
+    mut out: impl FnMut(usize, Result<Solution<T>>),
+) {
+    let mut previous = initial;
+    for (k, problem) in frames.into_iter().enumerate() {
+        let result = match previous {
+            Some(start) => refine_in(&problem, &start, options, workspace),
+            None => solve_pnp_in(&problem, options, workspace),
+        };
+        previous = result.as_ref().ok().map(|s| s.pose);
+        out(k, result);
+    }
+}

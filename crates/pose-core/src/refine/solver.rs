@@ -1,0 +1,771 @@
+//! The iteration loops of the patent's solver (see the parent module's docs).
+
+use super::model::*;
+use super::{
+    Algorithm, Derivatives, JacobianStrategy, Loss, Observations, Options, Parametrization, Problem,
+};
+use super::{Solution, Termination, Update};
+use crate::camera::Intrinsics;
+use crate::linalg::{cholesky, cholesky_inverse, cholesky_solve, symmetric_eigen, Sym};
+use crate::{real::all_finite, Error, Real, Result, Se3};
+use nalgebra::{Matrix6, Vector2, Vector3};
+
+/// What is observed of each point: the prediction `f(Q)` of the camera-frame point `Q` and its
+/// Jacobian.
+trait Obs<T: Real, const R: usize> {
+    fn observed(&self, i: usize) -> [T; R];
+    /// `None` where the prediction is undefined (behind the camera).
+    fn predict(q: &Vector3<T>) -> Option<[T; R]>;
+    fn predict_jacobian(q: &Vector3<T>) -> [[T; 3]; R];
+    /// Residual in pixels (for the report), given the residual `e`.
+    fn pixel_sq(k: &Intrinsics<T>, e: &[T; R]) -> T;
+}
+
+struct Image<'a, T>(&'a [Vector2<T>]);
+impl<T: Real> Obs<T, 2> for Image<'_, T> {
+    #[inline(always)]
+    fn observed(&self, i: usize) -> [T; 2] {
+        [self.0[i].x, self.0[i].y]
+    }
+    #[inline(always)]
+    fn predict(q: &Vector3<T>) -> Option<[T; 2]> {
+        if !(q.z > T::zero()) {
+            return None;
+        }
+        let iz = T::one() / q.z;
+        Some([q.x * iz, q.y * iz])
+    }
+    #[inline(always)]
+    fn predict_jacobian(q: &Vector3<T>) -> [[T; 3]; 2] {
+        let iz = T::one() / q.z;
+        let (x, y) = (q.x * iz, q.y * iz);
+        [[iz, T::zero(), -x * iz], [T::zero(), iz, -y * iz]]
+    }
+    #[inline(always)]
+    fn pixel_sq(k: &Intrinsics<T>, e: &[T; 2]) -> T {
+        let u = k.fx * e[0] + k.skew * e[1];
+        let v = k.fy * e[1];
+        u * u + v * v
+    }
+}
+
+struct Points<'a, T>(&'a [Vector3<T>]);
+impl<T: Real> Obs<T, 3> for Points<'_, T> {
+    #[inline(always)]
+    fn observed(&self, i: usize) -> [T; 3] {
+        [self.0[i].x, self.0[i].y, self.0[i].z]
+    }
+    #[inline(always)]
+    fn predict(q: &Vector3<T>) -> Option<[T; 3]> {
+        Some([q.x, q.y, q.z])
+    }
+    #[inline(always)]
+    fn predict_jacobian(_q: &Vector3<T>) -> [[T; 3]; 3] {
+        let (z, o) = (T::zero(), T::one());
+        [[o, z, z], [z, o, z], [z, z, o]]
+    }
+    fn pixel_sq(_k: &Intrinsics<T>, _e: &[T; 3]) -> T {
+        T::zero()
+    }
+}
+
+/// Numbers of workspace [`refine_in`] needs for a problem: `N x rows x dof` for the fixed
+/// strategies (the stored `J` or `Jp`), 0 for the updated one.
+///
+/// ```
+/// use pose_core::refine::{workspace_len, Options, Problem};
+/// use nalgebra::{Vector2, Vector3};
+/// let (p, m) = ([Vector3::<f64>::zeros(); 10], [Vector2::zeros(); 10]);
+/// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::default()), 10 * 2 * 6);
+/// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::method("lm").unwrap()), 0);
+/// ```
+pub fn workspace_len<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) -> usize {
+    if options.jacobian == JacobianStrategy::Updated {
+        return 0;
+    }
+    let dof = if options.parametrization == Parametrization::Quaternion { 7 } else { 6 };
+    problem.len() * problem.rows_per_point() * dof
+}
+
+/// Refines `initial` (`camera_from_world`) with the patent's solver, using `workspace` (at
+/// least [`workspace_len`] numbers) for the fixed Jacobian. See the module docs.
+///
+/// ```
+/// use pose_core::refine::{refine_in, workspace_len, Options, Problem};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let start = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.15, 0.15, -0.05)).unwrap(), Vector3::new(0.0, 0.1, 5.2));
+/// let problem = Problem::pnp(&pts, &m);
+/// let options = Options::method("gn-fixed-pinv").unwrap();
+/// let mut ws = vec![0.0; workspace_len(&problem, &options)];
+/// let s = refine_in(&problem, &start, &options, &mut ws).unwrap();
+/// assert!(s.pose.rotation.angle_to(&truth.rotation) < 1e-10 && s.rms < 1e-12);
+/// ```
+pub fn refine_in<T: Real>(
+    problem: &Problem<'_, T>,
+    initial: &Se3<T>,
+    options: &Options<T>,
+    workspace: &mut [T],
+) -> Result<Solution<T>> {
+    problem.validate()?;
+    check_options(options)?;
+    if !all_finite(initial.rotation.matrix().as_slice()) || !all_finite(initial.translation.as_slice()) {
+        return Err(Error::NonFinite { what: "initial pose" });
+    }
+    let need = workspace_len(problem, options);
+    if workspace.len() < need {
+        return Err(Error::InvalidArgument {
+            what: "workspace",
+            reason: "shorter than workspace_len(problem, options)",
+        });
+    }
+    let ws = &mut workspace[..need];
+    fn ctx<'a, T: Copy, O>(problem: &Problem<'a, T>, opt: &Options<T>, obs: O) -> Ctx<'a, T, O> {
+        Ctx {
+            points: problem.points,
+            weights: problem.weights,
+            intrinsics: problem.intrinsics,
+            opt: *opt,
+            obs,
+        }
+    }
+    use Parametrization as P;
+    use Update as U;
+    match problem.observations {
+        Observations::Normalized(m) => {
+            let c = ctx(problem, options, Image(m));
+            match (options.parametrization, options.update) {
+                (P::Se3, U::Compositional) => run::<T, 2, 6, Se3Compositional, _>(&c, initial, ws),
+                (P::Se3, U::Additive) => run::<T, 2, 6, Se3Additive, _>(&c, initial, ws),
+                (P::EulerR3, U::Compositional) => run::<T, 2, 6, EulerCompositional, _>(&c, initial, ws),
+                (P::EulerR3, U::Additive) => run::<T, 2, 6, EulerAdditive, _>(&c, initial, ws),
+                (P::Quaternion, U::Compositional) => {
+                    run::<T, 2, 7, QuaternionCompositional, _>(&c, initial, ws)
+                }
+                (P::Quaternion, U::Additive) => run::<T, 2, 7, QuaternionAdditive, _>(&c, initial, ws),
+            }
+        }
+        Observations::Points(q) => {
+            let c = ctx(problem, options, Points(q));
+            match (options.parametrization, options.update) {
+                (P::Se3, U::Compositional) => run::<T, 3, 6, Se3Compositional, _>(&c, initial, ws),
+                (P::Se3, U::Additive) => run::<T, 3, 6, Se3Additive, _>(&c, initial, ws),
+                (P::EulerR3, U::Compositional) => run::<T, 3, 6, EulerCompositional, _>(&c, initial, ws),
+                (P::EulerR3, U::Additive) => run::<T, 3, 6, EulerAdditive, _>(&c, initial, ws),
+                (P::Quaternion, U::Compositional) => {
+                    run::<T, 3, 7, QuaternionCompositional, _>(&c, initial, ws)
+                }
+                (P::Quaternion, U::Additive) => run::<T, 3, 7, QuaternionAdditive, _>(&c, initial, ws),
+            }
+        }
+    }
+}
+
+/// [`refine_in`] with a workspace it allocates (feature `alloc`).
+#[cfg(feature = "alloc")]
+pub fn refine<T: Real>(
+    problem: &Problem<'_, T>,
+    initial: &Se3<T>,
+    options: &Options<T>,
+) -> Result<Solution<T>> {
+    let mut ws = alloc::vec![T::zero(); workspace_len(problem, options)];
+    refine_in(problem, initial, options, &mut ws)
+}
+
+fn check_options<T: Real>(o: &Options<T>) -> Result<()> {
+    let bad = |what, reason| Err(Error::InvalidArgument { what, reason });
+    let ok = |x: T| x.finite() && x >= T::zero();
+    if !ok(o.step_tolerance) || !ok(o.cost_tolerance) {
+        return bad("tolerance", "must be finite and >= 0");
+    }
+    if !(o.lambda_initial.finite() && o.lambda_initial > T::zero()) {
+        return bad("lambda_initial", "must be finite and > 0");
+    }
+    match o.loss {
+        Loss::Squared => {}
+        Loss::Huber(k) | Loss::Cauchy(k) => {
+            if !(k.finite() && k > T::zero()) {
+                return bad("loss", "the robust scale must be finite and > 0");
+            }
+            if matches!(o.jacobian, JacobianStrategy::FixedPseudoInverse | JacobianStrategy::FixedEigen) {
+                return bad(
+                    "loss",
+                    "robust losses reweight J^T J every iteration, which figs. 7, 9 and 10 precompute; \
+                     use the Fixed or Updated strategy",
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+struct Ctx<'a, T, O> {
+    points: &'a [Vector3<T>],
+    weights: Option<&'a [T]>,
+    intrinsics: Option<Intrinsics<T>>,
+    opt: Options<T>,
+    obs: O,
+}
+
+/// The sums of one pass over the points.
+#[derive(Clone, Copy)]
+struct Eval<T, const D: usize> {
+    /// `sum w rho(s)`.
+    cost: T,
+    /// `sum w s` (weighted squared residuals, for sigma^2).
+    wsq: T,
+    /// `sum s` (unweighted).
+    sq: T,
+    /// `sum |K e|^2` in pixels.
+    px: T,
+    /// `J^T W e` (or, for the pseudo-inverse pass, the step `d` itself).
+    g: [T; D],
+    /// `J^T W J` when the pass forms it.
+    q: Sym<T, D>,
+}
+
+impl<T: Real, const D: usize> Eval<T, D> {
+    fn zero() -> Self {
+        let z = T::zero();
+        Self { cost: z, wsq: z, sq: z, px: z, g: [z; D], q: [[z; D]; D] }
+    }
+}
+
+/// What a pass computes besides the cost.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Pass {
+    /// `g = J^T W e` with `J` from the workspace; `Q` too when reweighting.
+    FixedGradient { with_q: bool },
+    /// `d = sum Jp_i e_i` with `Jp` from the workspace.
+    PseudoInverseStep,
+    /// `J` at the state, `Q` and `g`; stored to the workspace when `store`.
+    Full { store: bool },
+}
+
+/// Per-point Jacobian rows and passes, generic over the observation's row count `R` (carried by
+/// the `Obs` bound, so these are methods of a trait implemented for every `Ctx`).
+trait Passes<T: Real, const R: usize> {
+    fn rows<const D: usize, U: UpdateModel<T, D>>(
+        &self,
+        s: &U::State,
+        p: &Vector3<T>,
+        q: &Vector3<T>,
+    ) -> Option<[[T; D]; R]>;
+    fn pass<const D: usize, U: UpdateModel<T, D>>(
+        &self,
+        s: &U::State,
+        pass: Pass,
+        ws: &mut [T],
+    ) -> Option<Eval<T, D>>;
+}
+
+impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
+    /// `rows[r][k] = d f_r / d d_k` at the state.
+    #[inline(always)]
+    fn rows<const D: usize, U: UpdateModel<T, D>>(
+        &self,
+        s: &U::State,
+        p: &Vector3<T>,
+        q: &Vector3<T>,
+    ) -> Option<[[T; D]; R]> {
+        match self.opt.derivatives {
+            Derivatives::Analytic => {
+                let jf = O::predict_jacobian(q);
+                let jq = U::point_jacobian(s, p, q);
+                let mut out = [[T::zero(); D]; R];
+                for r in 0..R {
+                    for k in 0..D {
+                        out[r][k] = jf[r][0] * jq[0][k] + jf[r][1] * jq[1][k] + jf[r][2] * jq[2][k];
+                    }
+                }
+                Some(out)
+            }
+            Derivatives::CentralDifferences => {
+                let h = T::EPS.powf(T::lit(1.0 / 3.0));
+                let mut out = [[T::zero(); D]; R];
+                for k in 0..D {
+                    let mut d = [T::zero(); D];
+                    d[k] = h;
+                    let fp = O::predict(&U::pose(&U::apply(s, &d)).transform_point(p))?;
+                    d[k] = -h;
+                    let fm = O::predict(&U::pose(&U::apply(s, &d)).transform_point(p))?;
+                    for r in 0..R {
+                        out[r][k] = (fp[r] - fm[r]) / (h + h);
+                    }
+                }
+                Some(out)
+            }
+        }
+    }
+
+    /// One pass over the points at state `s`. `None` when a point is behind the camera.
+    fn pass<const D: usize, U: UpdateModel<T, D>>(
+        &self,
+        s: &U::State,
+        pass: Pass,
+        ws: &mut [T],
+    ) -> Option<Eval<T, D>> {
+        let pose = U::pose(s);
+        let m = *pose.rotation.matrix();
+        let t = pose.translation;
+        let mut ev = Eval::<T, D>::zero();
+        let loss = self.opt.loss;
+        let k = self.intrinsics;
+        for (i, p) in self.points.iter().enumerate() {
+            let q = m * p + t;
+            let f = O::predict(&q)?;
+            let o = self.obs.observed(i);
+            let mut e = [T::zero(); R];
+            let mut s2 = T::zero();
+            for r in 0..R {
+                e[r] = o[r] - f[r];
+                s2 += e[r] * e[r];
+            }
+            let w = self.weights.map_or(T::one(), |w| w[i]);
+            let (rho, drho) = loss.eval(s2);
+            ev.cost += w * rho;
+            ev.wsq += w * s2;
+            ev.sq += s2;
+            if let Some(k) = &k {
+                ev.px += O::pixel_sq(k, &e);
+            }
+            let omega = w * drho;
+            let base = i * R * D;
+            match pass {
+                Pass::PseudoInverseStep => {
+                    let jp = &ws[base..base + R * D];
+                    for r in 0..R {
+                        for kk in 0..D {
+                            ev.g[kk] += jp[r * D + kk] * e[r];
+                        }
+                    }
+                }
+                Pass::FixedGradient { with_q } => {
+                    let j = &ws[base..base + R * D];
+                    accumulate::<T, R, D>(&mut ev, j, &e, omega, with_q);
+                }
+                Pass::Full { store } => {
+                    let rows = self.rows::<D, U>(s, p, &q)?;
+                    let mut flat = [[T::zero(); D]; R];
+                    flat.copy_from_slice(&rows);
+                    let jslice: &[T] = flat.as_flattened();
+                    accumulate::<T, R, D>(&mut ev, jslice, &e, omega, true);
+                    if store {
+                        ws[base..base + R * D].copy_from_slice(jslice);
+                    }
+                }
+            }
+        }
+        Some(ev)
+    }
+}
+
+#[inline(always)]
+fn accumulate<T: Real, const R: usize, const D: usize>(
+    ev: &mut Eval<T, D>,
+    j: &[T],
+    e: &[T; R],
+    omega: T,
+    with_q: bool,
+) {
+    for r in 0..R {
+        let row = &j[r * D..r * D + D];
+        let we = omega * e[r];
+        for a in 0..D {
+            ev.g[a] += row[a] * we;
+        }
+        if with_q {
+            for a in 0..D {
+                let wa = omega * row[a];
+                for b in a..D {
+                    ev.q[a][b] += wa * row[b];
+                }
+            }
+        }
+    }
+}
+
+/// Mirrors the upper triangle of `q` and adds the constraint row and `lambda I`.
+fn finish_q<T: Real, const D: usize>(
+    q: &Sym<T, D>,
+    constraint: Option<(T, [T; D])>,
+    kappa2: T,
+    lambda: T,
+) -> Sym<T, D> {
+    let mut out = *q;
+    for a in 0..D {
+        for b in 0..a {
+            out[a][b] = out[b][a];
+        }
+    }
+    if let Some((_, g)) = constraint {
+        for a in 0..D {
+            for b in 0..D {
+                out[a][b] += kappa2 * g[a] * g[b];
+            }
+        }
+    }
+    for (a, row) in out.iter_mut().enumerate() {
+        row[a] += lambda;
+    }
+    out
+}
+
+/// `g` with the constraint row's contribution `-kappa^2 c grad c`.
+fn finish_g<T: Real, const D: usize>(g: &[T; D], constraint: Option<(T, [T; D])>, kappa2: T) -> [T; D] {
+    let mut out = *g;
+    if let Some((c, grad)) = constraint {
+        for a in 0..D {
+            out[a] -= kappa2 * c * grad[a];
+        }
+    }
+    out
+}
+
+fn norm<T: Real, const D: usize>(d: &[T; D]) -> T {
+    d.iter().fold(T::zero(), |a, x| a + *x * *x).sqrt()
+}
+
+/// What the fixed strategies precompute at `T1`.
+enum Fixed<T, const D: usize> {
+    None,
+    Cholesky(Sym<T, D>),
+    Q(Sym<T, D>),
+    Eigen([T; D], Sym<T, D>),
+}
+
+fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, R>>(
+    ctx: &Ctx<'_, T, O>,
+    initial: &Se3<T>,
+    ws: &mut [T],
+) -> Result<Solution<T>> {
+    let opt = ctx.opt;
+    let n = ctx.points.len();
+    let mut state = U::init(initial);
+    let robust = !matches!(opt.loss, Loss::Squared);
+    let strategy = opt.jacobian;
+    let behind = || {
+        let pose = U::pose(&state);
+        let idx = ctx.points.iter().position(|p| !(pose.transform_point(p).z > T::zero())).unwrap_or(0);
+        Error::BehindCamera { index: idx }
+    };
+
+    // The first pass: J at T1 (stored for the fixed strategies), Q, g, cost.
+    let store = strategy != JacobianStrategy::Updated;
+    let mut cur = ctx.pass::<D, U>(&state, Pass::Full { store }, ws).ok_or_else(behind)?;
+    let initial_cost = cur.cost;
+    // The constraint row's weight: the mean diagonal of the data's J^T W J.
+    let kappa2 = (0..D).fold(T::zero(), |a, k| a + cur.q[k][k]) / T::lit(D as f64);
+    let q0 = finish_q(&cur.q, U::constraint(&state), kappa2, T::zero());
+    let singular =
+        Error::Singular { what: "J^T J at the initial pose (the points do not constrain the pose)" };
+    if !well_conditioned(&q0) {
+        return Err(singular);
+    }
+    use Algorithm::{GaussNewton as Gn, LevenbergMarquardt as Lm};
+    use JacobianStrategy as J;
+    let fixed = match (strategy, opt.algorithm) {
+        (J::Updated, _) => Fixed::None,
+        (J::Fixed, Gn) => Fixed::Cholesky(cholesky(&q0).ok_or(singular)?),
+        // LM with Q precomputed (fig. 8), and with the generalized inverse (fig. 9): Q is kept
+        // and (Q + lambda I) solved per lambda.
+        (J::Fixed, Lm) | (J::FixedPseudoInverse, Lm) => {
+            cholesky(&q0).ok_or(singular)?;
+            Fixed::Q(q0)
+        }
+        (J::FixedPseudoInverse, Gn) => {
+            let l = cholesky(&q0).ok_or(singular)?;
+            // Jp_i = Q^-1 J_i^T w_i, stored in J's place (fig. 7).
+            let qi = cholesky_inverse(&l);
+            for i in 0..n {
+                let w = ctx.weights.map_or(T::one(), |w| w[i]);
+                let base = i * R * D;
+                for r in 0..R {
+                    let mut row = [T::zero(); D];
+                    row.copy_from_slice(&ws[base + r * D..base + r * D + D]);
+                    for a in 0..D {
+                        let mut acc = T::zero();
+                        for b in 0..D {
+                            acc += qi[a][b] * row[b];
+                        }
+                        ws[base + r * D + a] = acc * w;
+                    }
+                }
+            }
+            Fixed::Cholesky(l)
+        }
+        (J::FixedEigen, _) => {
+            let (vals, vecs) =
+                symmetric_eigen(&q0).ok_or(Error::Singular { what: "eigen-decomposition of J^T J" })?;
+            let vmax = vals.iter().fold(T::zero(), |a, v| a.max(*v));
+            if vals.iter().any(|v| !(*v > T::EPS * vmax)) {
+                return Err(singular);
+            }
+            Fixed::Eigen(vals, vecs)
+        }
+    };
+    if strategy == JacobianStrategy::FixedPseudoInverse && opt.algorithm == Algorithm::GaussNewton {
+        // The step of the first iteration from the Jp just stored.
+        cur = ctx.pass::<D, U>(&state, Pass::PseudoInverseStep, ws).ok_or_else(behind)?;
+    }
+    let pass_kind = match strategy {
+        JacobianStrategy::Updated => Pass::Full { store: false },
+        JacobianStrategy::FixedPseudoInverse if opt.algorithm == Algorithm::GaussNewton => {
+            Pass::PseudoInverseStep
+        }
+        _ => Pass::FixedGradient { with_q: robust },
+    };
+
+    // The step for the current sums and damping.
+    let step = |ev: &Eval<T, D>, st: &U::State, lambda: T| -> Option<[T; D]> {
+        let cons = U::constraint(st);
+        match &fixed {
+            Fixed::None => {
+                let q = finish_q(&ev.q, cons, kappa2, lambda);
+                cholesky(&q).map(|l| cholesky_solve(&l, &finish_g(&ev.g, cons, kappa2)))
+            }
+            Fixed::Cholesky(l) => {
+                if pass_kind == Pass::PseudoInverseStep {
+                    Some(ev.g)
+                } else if robust {
+                    let q = finish_q(&ev.q, cons, kappa2, lambda);
+                    cholesky(&q).map(|l| cholesky_solve(&l, &finish_g(&ev.g, cons, kappa2)))
+                } else {
+                    Some(cholesky_solve(l, &finish_g(&ev.g, cons, kappa2)))
+                }
+            }
+            Fixed::Q(q0) => {
+                let q = if robust { finish_q(&ev.q, cons, kappa2, lambda) } else { add_diag(q0, lambda) };
+                cholesky(&q).map(|l| cholesky_solve(&l, &finish_g(&ev.g, cons, kappa2)))
+            }
+            Fixed::Eigen(vals, v) => {
+                // d = V (L + lambda)^-1 V^T g (fig. 10).
+                let g = finish_g(&ev.g, cons, kappa2);
+                let mut y = [T::zero(); D];
+                for k in 0..D {
+                    let mut acc = T::zero();
+                    for i in 0..D {
+                        acc += v[i][k] * g[i];
+                    }
+                    y[k] = acc / (vals[k] + lambda);
+                }
+                let mut d = [T::zero(); D];
+                for i in 0..D {
+                    for k in 0..D {
+                        d[i] += v[i][k] * y[k];
+                    }
+                }
+                Some(d)
+            }
+        }
+    };
+
+    let max_diag = (0..D).fold(T::zero(), |a, k| a.max(q0[k][k]));
+    let mut lambda = opt.lambda_initial * max_diag;
+    let lambda_max = max_diag / T::EPS;
+    let tiny = T::EPS * T::EPS * initial_cost;
+    let mut termination = Termination::MaxIterations;
+    let mut iterations = 0;
+    if !(cur.cost > tiny) {
+        termination = Termination::ZeroCost;
+    } else {
+        while iterations < opt.max_iterations {
+            iterations += 1;
+            let lam = if opt.algorithm == Algorithm::LevenbergMarquardt { lambda } else { T::zero() };
+            let Some(d) = step(&cur, &state, lam) else {
+                if opt.algorithm == Algorithm::LevenbergMarquardt && lambda < lambda_max {
+                    lambda *= T::lit(10.0);
+                    continue;
+                }
+                return Err(Error::Singular { what: "J^T J during the iteration" });
+            };
+            if !all_finite(&d) {
+                return Err(Error::Singular { what: "J^T J during the iteration" });
+            }
+            let small = norm(&d) <= opt.step_tolerance * (T::one() + U::pose(&state).translation.norm());
+            let cand = U::apply(&state, &d);
+            let ev = ctx.pass::<D, U>(&cand, pass_kind, ws);
+            match ev {
+                Some(ev) if ev.cost < cur.cost || (ev.cost <= cur.cost && small) => {
+                    let rel = (cur.cost - ev.cost) / cur.cost;
+                    state = cand;
+                    cur = ev;
+                    if opt.algorithm == Algorithm::LevenbergMarquardt {
+                        lambda = (lambda / T::lit(10.0)).max(T::EPS * max_diag);
+                    }
+                    if !(cur.cost > tiny) {
+                        termination = Termination::ZeroCost;
+                        break;
+                    }
+                    if small {
+                        termination = Termination::SmallStep;
+                        break;
+                    }
+                    if rel <= opt.cost_tolerance {
+                        termination = Termination::SmallCostDecrease;
+                        break;
+                    }
+                }
+                _ => {
+                    if small {
+                        termination = Termination::SmallStep;
+                        break;
+                    }
+                    if opt.algorithm == Algorithm::GaussNewton {
+                        termination = Termination::CostIncreased;
+                        break;
+                    }
+                    lambda *= T::lit(10.0);
+                    if lambda > lambda_max {
+                        termination = Termination::NoDecrease;
+                        break;
+                    }
+                }
+            }
+        }
+    }
+
+    // Polish: Levenberg-Marquardt on the updated Jacobian (a damped Gauss-Newton step, so it
+    // also recovers from a T1 too far for the fixed J), until the cost stops decreasing.
+    let mut last_full: Option<Eval<T, D>> = None;
+    if opt.polish && strategy != JacobianStrategy::Updated && cur.cost > tiny {
+        let mut full = ctx.pass::<D, U>(&state, Pass::Full { store: false }, ws);
+        // A Gauss-Newton step first (the issue's "one updated step"); damping only if it fails.
+        let mut lam = T::zero();
+        let mut steps = 0;
+        while let Some(f) = full {
+            last_full = Some(f);
+            if steps == opt.polish_steps || !(f.cost > tiny) {
+                break;
+            }
+            steps += 1;
+            iterations += 1;
+            let cons = U::constraint(&state);
+            let q = finish_q(&f.q, cons, kappa2, lam);
+            let Some(l) = cholesky(&q) else { break };
+            let d = cholesky_solve(&l, &finish_g(&f.g, cons, kappa2));
+            let cand = U::apply(&state, &d);
+            match ctx.pass::<D, U>(&cand, Pass::Full { store: false }, ws) {
+                Some(ev) if ev.cost < f.cost => {
+                    let rel = (f.cost - ev.cost) / f.cost;
+                    state = cand;
+                    cur = ev;
+                    full = Some(ev);
+                    lam /= T::lit(10.0);
+                    if rel <= opt.cost_tolerance {
+                        last_full = Some(ev);
+                        break;
+                    }
+                }
+                _ => {
+                    lam = (lam * T::lit(10.0)).max(opt.lambda_initial * max_diag);
+                    if lam > lambda_max {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+
+    let pose = U::pose(&state);
+    // The covariance in left se(3) coordinates: the solver's Q where it is one (se(3) and
+    // Euler compositional share [I | -[q]x] at d = 0), else one more pass.
+    let rows = T::lit((n * R) as f64);
+    let sigma2 = if n * R > 6 { cur.wsq / (rows - T::lit(6.0)) } else { T::zero() };
+    let se3_like = D == 6
+        && matches!(opt.parametrization, Parametrization::Se3 | Parametrization::EulerR3)
+        && opt.update == Update::Compositional
+        && opt.derivatives == Derivatives::Analytic;
+    let q_cov: Option<Sym<T, 6>> = if n * R <= 6 {
+        None
+    } else if se3_like && !robust {
+        let src = match (&fixed, last_full) {
+            (_, Some(f)) => f.q,
+            (Fixed::None, None) => cur.q,
+            _ => q0,
+        };
+        let mut out = [[T::zero(); 6]; 6];
+        let full = finish_q(&src, None, T::zero(), T::zero());
+        for a in 0..6 {
+            for b in 0..6 {
+                out[a][b] = full[a][b];
+            }
+        }
+        Some(out)
+    } else {
+        let c6 = Ctx {
+            points: ctx.points,
+            weights: ctx.weights,
+            intrinsics: None,
+            opt: Options { loss: Loss::Squared, derivatives: Derivatives::Analytic, ..opt },
+            obs: &ctx.obs,
+        };
+        c6.pass::<6, Se3Compositional>(&pose, Pass::Full { store: false }, &mut [])
+            .map(|e| finish_q(&e.q, None, T::zero(), T::zero()))
+    };
+    let covariance = q_cov.and_then(|q| cholesky(&q)).map(|l| {
+        let inv = cholesky_inverse(&l);
+        Matrix6::from_fn(|a, b| inv[a][b] * sigma2)
+    });
+    let nn = T::lit(n as f64);
+    Ok(Solution {
+        pose,
+        iterations,
+        initial_cost,
+        cost: cur.cost,
+        rms: (cur.sq / nn).sqrt(),
+        rms_px: ctx.intrinsics.filter(|_| R == 2).map(|_| (cur.px / nn).sqrt()),
+        termination,
+        covariance,
+    })
+}
+
+/// `true` when `q`, scaled to a unit diagonal (so that scene units do not matter), has squared
+/// Cholesky pivots of at least `100 eps`: a `J^T J` whose condition exceeds about
+/// `1 / (100 eps)` (collinear points, too few of them) gives steps of no accuracy in this type
+/// and is refused rather than solved.
+fn well_conditioned<T: Real, const D: usize>(q: &Sym<T, D>) -> bool {
+    let mut d = [T::zero(); D];
+    for i in 0..D {
+        if !(q[i][i] > T::zero()) || !q[i][i].finite() {
+            return false;
+        }
+        d[i] = q[i][i].sqrt();
+    }
+    let mut scaled = *q;
+    for i in 0..D {
+        for j in 0..D {
+            scaled[i][j] = q[i][j] / (d[i] * d[j]);
+        }
+    }
+    match cholesky(&scaled) {
+        Some(l) => (0..D).all(|i| l[i][i] * l[i][i] >= T::lit(100.0) * T::EPS),
+        None => false,
+    }
+}
+
+fn add_diag<T: Real, const D: usize>(q: &Sym<T, D>, lambda: T) -> Sym<T, D> {
+    let mut out = *q;
+    for (a, row) in out.iter_mut().enumerate() {
+        row[a] += lambda;
+    }
+    out
+}
+
+impl<T: Real, const R: usize, O: Obs<T, R>> Obs<T, R> for &O {
+    fn observed(&self, i: usize) -> [T; R] {
+        (**self).observed(i)
+    }
+    fn predict(q: &Vector3<T>) -> Option<[T; R]> {
+        O::predict(q)
+    }
+    fn predict_jacobian(q: &Vector3<T>) -> [[T; 3]; R] {
+        O::predict_jacobian(q)
+    }
+    fn pixel_sq(k: &Intrinsics<T>, e: &[T; R]) -> T {
+        O::pixel_sq(k, e)
+    }
+}
