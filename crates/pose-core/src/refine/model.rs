@@ -26,6 +26,9 @@ pub trait UpdateModel<T: Real, const D: usize> {
     /// What the model keeps between iterations (the pose, and its parameters for additive
     /// models).
     type State: Copy + core::fmt::Debug;
+    /// `true` when `dQ/dd` at `d = 0` is `[I | -[q]x]` (se(3) and Euler compositional): the
+    /// solver then uses its closed-form 2D-3D kernels.
+    const LEFT_SE3: bool = false;
     /// The state of a pose.
     fn init(pose: &Se3<T>) -> Self::State;
     /// The pose of a state.
@@ -64,6 +67,7 @@ fn left_point_jacobian<T: Real, const D: usize>(q: &Vector3<T>) -> [[T; D]; 3] {
 pub struct Se3Compositional;
 impl<T: Real> UpdateModel<T, 6> for Se3Compositional {
     type State = Se3<T>;
+    const LEFT_SE3: bool = true;
     fn init(pose: &Se3<T>) -> Se3<T> {
         *pose
     }
@@ -124,6 +128,7 @@ fn euler_matrix<T: Real>(a4: T, a5: T, a6: T) -> Matrix3<T> {
 pub struct EulerCompositional;
 impl<T: Real> UpdateModel<T, 6> for EulerCompositional {
     type State = Se3<T>;
+    const LEFT_SE3: bool = true;
     fn init(pose: &Se3<T>) -> Se3<T> {
         *pose
     }

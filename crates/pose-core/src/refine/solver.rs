@@ -260,6 +260,8 @@ trait Passes<T: Real, const R: usize> {
         pass: Pass,
         ws: &mut [T],
     ) -> Option<Eval<T, D>>;
+    fn pass_pnp_se3<const D: usize>(&self, pose: &Se3<T>, pass: Pass, ws: &mut [T]) -> Option<Eval<T, D>>;
+    fn unweighted_sq(&self, pose: &Se3<T>) -> T;
 }
 
 impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
@@ -301,6 +303,110 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
         }
     }
 
+    /// The passes of the common case in closed form: 2D-3D, `dQ/dd = [I | -[q]x]`, analytic,
+    /// squared loss. With `(x, y) = (X/Z, Y/Z)` the two rows of `J` are
+    /// `[1/Z, 0, -x/Z, -x y, 1 + x^2, -y]` and `[0, 1/Z, -y/Z, -(1 + y^2), x y, x]`, and
+    /// `J^T J` is summed over its 21 distinct entries. Only called with `R = 2`, `D = 6`.
+    #[inline(never)]
+    fn pass_pnp_se3<const D: usize>(&self, pose: &Se3<T>, pass: Pass, ws: &mut [T]) -> Option<Eval<T, D>> {
+        let m = pose.rotation.matrix();
+        let (r00, r01, r02) = (m[(0, 0)], m[(0, 1)], m[(0, 2)]);
+        let (r10, r11, r12) = (m[(1, 0)], m[(1, 1)], m[(1, 2)]);
+        let (r20, r21, r22) = (m[(2, 0)], m[(2, 1)], m[(2, 2)]);
+        let (tx, ty, tz) = (pose.translation.x, pose.translation.y, pose.translation.z);
+        let one = T::one();
+        let mut ev = Eval::<T, D>::zero();
+        let mut q = [T::zero(); 21];
+        let mut g = [T::zero(); 6];
+        let (mut cost, mut px) = (T::zero(), T::zero());
+        let mut in_front = true;
+        let k = self.intrinsics;
+        for (i, p) in self.points.iter().enumerate() {
+            let x3 = r00 * p.x + r01 * p.y + r02 * p.z + tx;
+            let y3 = r10 * p.x + r11 * p.y + r12 * p.z + ty;
+            let z3 = r20 * p.x + r21 * p.y + r22 * p.z + tz;
+            in_front &= z3 > T::zero();
+            let iz = one / z3;
+            let (x, y) = (x3 * iz, y3 * iz);
+            let o = self.obs.observed(i);
+            let (ex, ey) = (o[0] - x, o[1] - y);
+            let w = self.weights.map_or(one, |w| w[i]);
+            let s2 = ex * ex + ey * ey;
+            cost += w * s2;
+            if let Some(k) = &k {
+                let (u, v) = (k.fx * ex + k.skew * ey, k.fy * ey);
+                px += u * u + v * v;
+            }
+            let (wex, wey) = (w * ex, w * ey);
+            match pass {
+                Pass::Full { store } => {
+                    let a = [iz, T::zero(), -x * iz, -x * y, one + x * x, -y];
+                    let b = [T::zero(), iz, -y * iz, -(one + y * y), x * y, x];
+                    for c in 0..6 {
+                        g[c] += a[c] * wex + b[c] * wey;
+                    }
+                    let mut idx = 0;
+                    for r in 0..6 {
+                        let (wa, wb) = (w * a[r], w * b[r]);
+                        for c in r..6 {
+                            q[idx] += wa * a[c] + wb * b[c];
+                            idx += 1;
+                        }
+                    }
+                    if store {
+                        let dst = &mut ws[i * 12..i * 12 + 12];
+                        dst[..6].copy_from_slice(&a);
+                        dst[6..].copy_from_slice(&b);
+                    }
+                }
+                Pass::FixedGradient { .. } => {
+                    let j = &ws[i * 12..i * 12 + 12];
+                    for c in 0..6 {
+                        g[c] += j[c] * wex + j[6 + c] * wey;
+                    }
+                }
+                Pass::PseudoInverseStep => {
+                    // Jp already carries the weight.
+                    let j = &ws[i * 12..i * 12 + 12];
+                    for c in 0..6 {
+                        g[c] += j[c] * ex + j[6 + c] * ey;
+                    }
+                }
+            }
+        }
+        if !in_front {
+            return None;
+        }
+        ev.cost = cost;
+        ev.wsq = cost;
+        ev.sq = if self.weights.is_none() { cost } else { self.unweighted_sq(pose) };
+        ev.px = px;
+        ev.g[..6].copy_from_slice(&g);
+        let mut idx = 0;
+        for r in 0..6 {
+            for c in r..6 {
+                ev.q[r][c] = q[idx];
+                idx += 1;
+            }
+        }
+        Some(ev)
+    }
+
+    /// `sum |e_i|^2` without weights (for the RMS of a weighted problem).
+    fn unweighted_sq(&self, pose: &Se3<T>) -> T {
+        let mut s = T::zero();
+        for (i, p) in self.points.iter().enumerate() {
+            let q = pose.transform_point(p);
+            if let Some(f) = O::predict(&q) {
+                let o = self.obs.observed(i);
+                for r in 0..R {
+                    s += (o[r] - f[r]) * (o[r] - f[r]);
+                }
+            }
+        }
+        s
+    }
+
     /// One pass over the points at state `s`. `None` when a point is behind the camera.
     fn pass<const D: usize, U: UpdateModel<T, D>>(
         &self,
@@ -309,6 +415,14 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
         ws: &mut [T],
     ) -> Option<Eval<T, D>> {
         let pose = U::pose(s);
+        if R == 2
+            && D == 6
+            && U::LEFT_SE3
+            && self.opt.derivatives == Derivatives::Analytic
+            && matches!(self.opt.loss, Loss::Squared)
+        {
+            return self.pass_pnp_se3::<D>(&pose, pass, ws);
+        }
         let m = *pose.rotation.matrix();
         let t = pose.translation;
         let mut ev = Eval::<T, D>::zero();
