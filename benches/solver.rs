@@ -13,7 +13,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use nalgebra::{Vector2, Vector3};
 use posekit::camera::Intrinsics;
-use posekit::refine::{refine_in, solve_pnp_in, workspace_len, Options, Problem};
+use posekit::refine::{refine_in, solve_pnp_in, workspace_len, Options, Polish, Problem};
 use posekit::rng::Rng;
 use posekit::{Real, Rotation, Se3};
 use std::hint::black_box;
@@ -66,7 +66,7 @@ fn methods<T: Real>() -> Vec<(String, Options<T>)> {
         .collect();
     for base in ["gn-fixed-pinv", "lm-fixed"] {
         let mut o = Options::<T>::method(base).unwrap();
-        o.polish = true;
+        o.polish = Polish::Always;
         v.push((format!("{base}+polish"), o));
     }
     v

@@ -16,7 +16,8 @@ EQS = ["3", "3'", "5", "7", "10.8", "10.9", "11", "12", "12'", "13"]
 
 
 def median_ns(group, bench, param):
-    path = os.path.join(ROOT, group, bench, str(param), "new", "estimates.json")
+    # criterion writes "a/b" benchmark names as "a_b" directories.
+    path = os.path.join(ROOT, group, bench.replace("/", "_"), str(param), "new", "estimates.json")
     with open(path) as f:
         return json.load(f)["median"]["point_estimate"]
 
@@ -80,5 +81,63 @@ def dlt():
     print()
 
 
+def solver():
+    sizes = [6, 10, 100, 1000, 10000]
+    methods = ["gn", "lm", "gn-fixed", "gn-fixed-pinv", "lm-fixed", "lm-fixed-eigen", "auto",
+               "gn-fixed-pinv+polish", "lm-fixed+polish"]
+    acc = {}
+    try:
+        with open(os.path.join(ROOT, "solver_accuracy.jsonl")) as f:
+            for line in f:
+                r = json.loads(line)
+                acc[(r["type"], r["method"], r["n"])] = r
+    except OSError:
+        pass
+    print(f"Machine: {cpu()}, {os.cpu_count()} cores; {rustc()}; `cargo bench --bench solver`.")
+    print()
+    for t in ["f64", "f32"]:
+        g = f"solver_{t}"
+        print(f"**{t}, whole solve** (linear T1 + refinement): median time in microseconds; in brackets the "
+              "median rotation error against the truth in degrees and the failures (final RMS more than 1 % "
+              "above the updated-LM optimum) out of 16 scenes.")
+        print()
+        print("| method | " + " | ".join(f"N = {n}" for n in sizes) + " |")
+        print("|---|" + "---|" * len(sizes))
+        for m in methods:
+            cells = []
+            for n in sizes:
+                try:
+                    us = median_ns(g, f"solve/{m}", n) / 1e3
+                    a = acc.get((t, m, n))
+                    extra = f" ({a['median_rotation_error_deg']:.4f}, {a['failures']})" if a else ""
+                    cells.append(f"{us:.1f}{extra}")
+                except OSError:
+                    cells.append("-")
+            print(f"| {m} | " + " | ".join(cells) + " |")
+        print()
+        print(f"**{t}, one iteration**: `(t(6 iterations) - t(1 iteration)) / 5` in microseconds, from a "
+              "start 3 degrees off.")
+        print()
+        print("| method | " + " | ".join(f"N = {n}" for n in sizes) + " |")
+        print("|---|" + "---|" * len(sizes))
+        per = {}
+        for m in methods[:7]:
+            cells = []
+            for n in sizes:
+                try:
+                    d = (median_ns(g, f"iter/{m}/6", n) - median_ns(g, f"iter/{m}/1", n)) / 5 / 1e3
+                    per[(m, n)] = d
+                    cells.append(f"{d:.2f}")
+                except OSError:
+                    cells.append("-")
+            print(f"| {m} | " + " | ".join(cells) + " |")
+        if ("gn-fixed-pinv", 1000) in per and ("lm", 1000) in per:
+            print()
+            print(f"At N = 1000 a fixed-pseudo-inverse Gauss-Newton iteration costs "
+                  f"{per[('gn-fixed-pinv', 1000)] / per[('lm', 1000)]:.2f} of an updated-Jacobian LM iteration "
+                  f"(gn-fixed: {per[('gn-fixed', 1000)] / per[('lm', 1000)]:.2f}).")
+        print()
+
+
 if __name__ == "__main__":
-    {"rotations": rotations, "dlt": dlt}[sys.argv[1] if len(sys.argv) > 1 else "rotations"]()
+    {"rotations": rotations, "dlt": dlt, "solver": solver}[sys.argv[1] if len(sys.argv) > 1 else "rotations"]()

@@ -17,10 +17,10 @@
 //! coplanar (coplanar targets need [`crate::planar`]); otherwise an [`Error`].
 
 use crate::camera::Intrinsics;
-use crate::linalg::{spread_ratios, Normalize2, Normalize3, NullVector, StreamingQr};
+use crate::linalg::{Normalize2, Normalize3, NullVector, StreamingQr};
 use crate::rotation::so3::Rotation;
 use crate::{real::all_finite, Error, Real, Result, Se3};
-use nalgebra::{Matrix3, Matrix3x4, Vector2, Vector3, SVD};
+use nalgebra::{Matrix3, Matrix3x4, Vector2, Vector3};
 
 /// Minimum number of correspondences of the DLT (11 degrees of freedom, 2 equations each).
 pub const DLT_MIN_POINTS: usize = 6;
@@ -42,8 +42,7 @@ fn check_scene<T: Real, const D: usize>(
     if points2d.iter().step_by(step).any(|p| !all_finite(p.as_slice())) {
         return Err(Error::NonFinite { what: "image points" });
     }
-    let n3 = Normalize3::fit_iter(points3d.iter().step_by(step))?;
-    let [_, l2, l3] = spread_ratios(points3d.iter().step_by(step), &n3);
+    let (n3, [_, l2, l3]) = Normalize3::fit_with_spread(points3d.iter().step_by(step))?;
     if l2 <= T::degeneracy_tolerance() {
         return Err(Error::Degenerate { reason: "the 3D points are collinear" });
     }
@@ -325,13 +324,12 @@ pub fn extrinsics_from_projection<T: Real>(p: &Matrix3x4<T>, k: &Intrinsics<T>) 
 /// `lambda` the mean singular value of `A`, `t = b / lambda`.
 fn rigid_from_linear<T: Real>(l: &Matrix3x4<T>) -> Result<Se3<T>> {
     let a: Matrix3<T> = l.fixed_view::<3, 3>(0, 0).into_owned();
-    let svd = SVD::try_new(a, false, false, T::EPS, 200)
-        .ok_or(Error::Singular { what: "SVD of the 3x3 block did not converge" })?;
-    let lambda = svd.singular_values.sum() / T::lit(3.0);
+    // One SVD gives both the nearest rotation and the scale.
+    let (r, sv) = Rotation::project_with_singular_values(&a)?;
+    let lambda = sv.sum() / T::lit(3.0);
     if !(lambda > T::zero()) {
         return Err(Error::Degenerate { reason: "the linear pose has a zero rotation block" });
     }
-    let r = Rotation::project(&a)?;
     Ok(Se3::new(r, l.column(3) / lambda))
 }
 

@@ -197,6 +197,16 @@ impl<T: Real> Normalize3<T> {
 
     /// [`Normalize3::fit`] over any (cloneable) sequence of points.
     pub fn fit_iter<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(points: I) -> Result<Self> {
+        Ok(Self::fit_with_spread(points)?.0)
+    }
+
+    /// The normalization and the spread ratios `[1, l2/l1, l3/l1]` of the points' covariance
+    /// (see [`eigen_ratios`]; coplanar points have `l3/l1 ~ 0`, collinear ones `l2/l1 ~ 0`), in two passes: the
+    /// centroid, then the covariance (whose trace gives the scale). Coordinates so large that
+    /// their squares overflow are scaled down first (a third pass).
+    pub(crate) fn fit_with_spread<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(
+        points: I,
+    ) -> Result<(Self, [T; 3])> {
         let mut c = Vector3::zeros();
         let mut count = 0usize;
         for p in points.clone() {
@@ -208,15 +218,33 @@ impl<T: Real> Normalize3<T> {
         }
         let n = T::lit(count as f64);
         c /= n;
-        // Scale by the largest coordinate first so that huge and tiny scenes neither overflow
-        // nor underflow when squared.
-        let m = points.clone().fold(T::zero(), |m, p| m.max((p - c).amax()));
-        if !(m > T::zero()) {
+        let mut cov = Matrix3::zeros();
+        for p in points.clone() {
+            let d = p - c;
+            cov += d * d.transpose();
+        }
+        let mut tr = cov.trace();
+        if !tr.finite() || !all_finite(cov.as_slice()) || (tr > T::zero() && tr < T::lit(1e-30)) {
+            // Huge or tiny coordinates: scale by the largest deviation first.
+            let m = points.clone().fold(T::zero(), |m, p| m.max((p - c).amax()));
+            if !(m > T::zero()) {
+                return Err(Error::Degenerate { reason: "all 3D points are equal" });
+            }
+            cov = Matrix3::zeros();
+            for p in points {
+                let d = (p - c) / m;
+                cov += d * d.transpose();
+            }
+            let ms = cov.trace() / n;
+            return Ok((Self { c, s: T::lit(3.0).sqrt() / (ms.sqrt() * m) }, eigen_ratios(&cov)));
+        }
+        if !(tr > T::zero()) {
             return Err(Error::Degenerate { reason: "all 3D points are equal" });
         }
-        let ms = points.fold(T::zero(), |a, p| a + ((p - c) / m).norm_squared()) / n;
-        Ok(Self { c, s: T::lit(3.0).sqrt() / (ms.sqrt() * m) })
+        tr /= n;
+        Ok((Self { c, s: T::lit(3.0).sqrt() / tr.sqrt() }, eigen_ratios(&cov)))
     }
+
     /// `s (X - c)`.
     #[inline]
     pub fn apply(&self, p: &Vector3<T>) -> Vector3<T> {
@@ -285,30 +313,36 @@ impl<T: Real> Normalize2<T> {
     }
 }
 
-/// Eigenvalues of the covariance of 3D points relative to the largest, sorted decreasing:
-/// `[1, l2/l1, l3/l1]`. Coplanar points have `l3/l1 ~ 0`, collinear ones `l2/l1 ~ 0`.
-pub(crate) fn spread_ratios<'a, T: Real, I: Iterator<Item = &'a Vector3<T>>>(
-    points: I,
-    norm: &Normalize3<T>,
-) -> [T; 3] {
-    let mut cov = Matrix3::zeros();
-    for p in points {
-        let q = norm.apply(p);
-        cov += q * q.transpose();
+/// `[1, l2/l1, l3/l1]` for the eigenvalues `l1 >= l2 >= l3 >= 0` of a symmetric positive
+/// semi-definite 3x3 matrix, in closed form (the trigonometric solution of the characteristic
+/// cubic, Smith 1961). Each eigenvalue is accurate to about `eps l1`, which is all a threshold
+/// test on the ratios needs.
+pub(crate) fn eigen_ratios<T: Real>(a: &Matrix3<T>) -> [T; 3] {
+    let scale = a.amax();
+    if !(scale > T::zero()) {
+        return [T::one(), T::zero(), T::zero()];
     }
-    let e = nalgebra::SymmetricEigen::new(cov).eigenvalues;
-    let mut v = [e[0].abs(), e[1].abs(), e[2].abs()];
-    // Sort decreasing.
-    if v[0] < v[1] {
-        v.swap(0, 1);
+    let a = a / scale;
+    let p1 = a[(0, 1)] * a[(0, 1)] + a[(0, 2)] * a[(0, 2)] + a[(1, 2)] * a[(1, 2)];
+    let q = a.trace() / T::lit(3.0);
+    let (d0, d1, d2) = (a[(0, 0)] - q, a[(1, 1)] - q, a[(2, 2)] - q);
+    let p2 = d0 * d0 + d1 * d1 + d2 * d2 + T::lit(2.0) * p1;
+    if !(p2 > T::zero()) {
+        // A multiple of the identity.
+        return [T::one(), T::one(), T::one()];
     }
-    if v[1] < v[2] {
-        v.swap(1, 2);
+    let p = (p2 / T::lit(6.0)).sqrt();
+    let b = (a - Matrix3::identity() * q) / p;
+    let r = (b.determinant() / T::lit(2.0)).max(-T::one()).min(T::one());
+    let phi = r.acos() / T::lit(3.0);
+    let l1 = q + T::lit(2.0) * p * phi.cos();
+    let l3 = q + T::lit(2.0) * p * (phi + T::two_pi() / T::lit(3.0)).cos();
+    let l2 = T::lit(3.0) * q - l1 - l3;
+    let l1 = l1.max(T::zero());
+    if !(l1 > T::zero()) {
+        return [T::one(), T::zero(), T::zero()];
     }
-    if v[0] < v[1] {
-        v.swap(0, 1);
-    }
-    [T::one(), v[1] / v[0], v[2] / v[0]]
+    [T::one(), l2.max(T::zero()) / l1, l3.max(T::zero()) / l1]
 }
 
 /// A small dense symmetric matrix as rows, for the solver's `D x D` systems (`D` = 6 or 7).
@@ -474,4 +508,34 @@ pub(crate) fn smallest_eigenvector12<T: Real>(m: &Sym<T, 12>) -> Option<[T; 12]>
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    #[test]
+    fn closed_form_eigen_ratios_match_jacobi() {
+        let mut rng = Rng::new(1);
+        for k in 0..200 {
+            let b = Matrix3::<f64>::from_fn(|_, _| rng.range(-1.0, 1.0));
+            // Rank 3, 2 and 1 matrices.
+            let mut a = b * b.transpose();
+            if k % 3 == 1 {
+                let v = Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0))
+                    .normalize();
+                a = (Matrix3::identity() - v * v.transpose()) * a * (Matrix3::identity() - v * v.transpose());
+            }
+            let sym: Sym<f64, 3> = core::array::from_fn(|i| core::array::from_fn(|j| a[(i, j)]));
+            let (vals, _) = symmetric_eigen(&sym).unwrap();
+            let mut v = vals;
+            v.sort_by(|x, y| y.partial_cmp(x).unwrap());
+            let want = [1.0, v[1].max(0.0) / v[0], v[2].max(0.0) / v[0]];
+            let got = eigen_ratios(&a);
+            for i in 0..3 {
+                assert!((got[i] - want[i]).abs() < 1e-13, "{got:?} vs {want:?}");
+            }
+        }
+    }
 }

@@ -15,7 +15,7 @@ use nalgebra::{Vector2, Vector3};
 use pose_core::refine::model::*;
 use pose_core::refine::{
     refine_in, register_in, solve_pnp_in, track_in, workspace_len, Algorithm, Derivatives, JacobianStrategy,
-    Loss, Options, Parametrization, Problem, Termination, Update,
+    Loss, Options, Parametrization, Polish, Problem, Termination, Update,
 };
 use pose_core::rng::Rng;
 use pose_core::{Error, Real, Se3};
@@ -41,6 +41,8 @@ fn all_variants<T: Real>() -> Vec<Options<T>> {
                         o.update = update;
                         o.derivatives = derivatives;
                         o.max_iterations = 100;
+                        // The patent's iterations themselves, unpolished.
+                        o.polish = Polish::Never;
                         v.push(o);
                     }
                 }
@@ -166,7 +168,7 @@ macro_rules! suite {
                             let fixed = solve_pnp_in(&problem, &o, &mut ws).unwrap();
                             let ratio = (fixed.rms / best.rms).to_f64();
                             assert!(ratio >= 1.0 - 1e3 * T::EPS.to_f64(), "{name}: below the optimum? {ratio}");
-                            o.polish = true;
+                            o.polish = Polish::Always;
                             let polished = solve_pnp_in(&problem, &o, &mut ws).unwrap();
                             let rp = (polished.rms / best.rms).to_f64();
                             if ratio > 1.01 {

@@ -136,6 +136,23 @@ impl<T: Real> Loss<T> {
     }
 }
 
+/// When a fixed-Jacobian solve is polished on the updated Jacobian ([`Options::polish`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Polish {
+    /// Never: the patent's iteration as it is.
+    Never,
+    /// When the fixed iteration did not converge (the cost rose, LM found no decrease, or the
+    /// iteration limit was reached); below [`POLISH_BELOW`] points, where the linear `T1` is
+    /// often too poor for a fixed Jacobian (BENCHMARKS.md: 36 of 50 scenes at N = 6), the
+    /// updated-Jacobian LM runs from `T1` instead of the fixed iteration.
+    Auto,
+    /// Always.
+    Always,
+}
+
+/// Below this many points [`Polish::Auto`] always polishes.
+pub const POLISH_BELOW: usize = 30;
+
 /// Why the iteration stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Termination {
@@ -160,6 +177,7 @@ pub enum Termination {
 /// let o = Options::<f64>::method("gn-fixed-pinv").unwrap();
 /// assert_eq!(o.jacobian, JacobianStrategy::FixedPseudoInverse);
 /// assert_eq!(o.algorithm, Algorithm::GaussNewton);
+/// assert_eq!(Options::<f64>::method("auto").unwrap(), Options::default());
 /// assert_eq!(Options::<f64>::default().max_iterations, 50);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -185,11 +203,11 @@ pub struct Options<T> {
     pub cost_tolerance: T,
     /// LM's initial `lambda`, relative to the largest diagonal entry of `J^T J`.
     pub lambda_initial: T,
-    /// End with Levenberg-Marquardt steps on the updated Jacobian (at most
-    /// [`Options::polish_steps`]), so that a fixed-Jacobian solve reaches the least-squares
-    /// optimum: one step when the fixed iteration stopped near it, more when `T1` was too far
+    /// Whether a fixed-Jacobian solve ends with Levenberg-Marquardt steps on the updated
+    /// Jacobian (at most [`Options::polish_steps`]), which reach the least-squares optimum: a
+    /// Gauss-Newton step when the fixed iteration stopped near it, more when `T1` was too far
     /// for the fixed Jacobian to work.
-    pub polish: bool,
+    pub polish: Polish,
     /// How many polishing steps at most.
     pub polish_steps: usize,
     /// [`solve_pnp_in`] computes `T1` from at most this many correspondences, evenly spaced in
@@ -199,12 +217,14 @@ pub struct Options<T> {
 }
 
 impl<T: Real> Default for Options<T> {
-    /// Levenberg-Marquardt, Jacobian fixed at `T1` with `Q` precomputed (fig. 8), se(3)
-    /// compositional, analytic, squared loss, 50 iterations, tolerances `eps^(3/4)` on the
-    /// step and `eps^(1/2)` on the relative cost decrease.
+    /// Gauss-Newton with the Jacobian fixed at `T1` (fig. 6), polished when needed
+    /// ([`Polish::Auto`]), se(3) compositional, analytic, squared loss, 50 iterations,
+    /// tolerances `eps^(3/4)` on the step and `eps^(1/2)` on the relative cost decrease. This is
+    /// the `"auto"` method: the fastest variant whose accuracy equals the updated-Jacobian
+    /// optimum's (BENCHMARKS.md).
     fn default() -> Self {
         Self {
-            algorithm: Algorithm::LevenbergMarquardt,
+            algorithm: Algorithm::GaussNewton,
             jacobian: JacobianStrategy::Fixed,
             parametrization: Parametrization::Se3,
             update: Update::Compositional,
@@ -214,7 +234,7 @@ impl<T: Real> Default for Options<T> {
             step_tolerance: T::EPS.powf(T::lit(0.75)),
             cost_tolerance: T::EPS.sqrt(),
             lambda_initial: T::lit(1e-3),
-            polish: false,
+            polish: Polish::Auto,
             polish_steps: 10,
             linear_points: 256,
         }
@@ -223,13 +243,18 @@ impl<T: Real> Default for Options<T> {
 
 /// The solver method names of the Python and CLI contract (design.md) that this module
 /// implements.
-pub const METHODS: [&str; 6] = ["gn", "lm", "gn-fixed", "gn-fixed-pinv", "lm-fixed", "lm-fixed-eigen"];
+pub const METHODS: [&str; 7] =
+    ["gn", "lm", "gn-fixed", "gn-fixed-pinv", "lm-fixed", "lm-fixed-eigen", "auto"];
 
 impl<T: Real> Options<T> {
     /// The options of a named method (design.md): `"gn"`, `"lm"` (updated Jacobian),
     /// `"gn-fixed"` (fig. 6), `"gn-fixed-pinv"` (fig. 7), `"lm-fixed"` (fig. 8),
-    /// `"lm-fixed-eigen"` (fig. 10), all se(3) compositional.
+    /// `"lm-fixed-eigen"` (fig. 10), all se(3) compositional and, being the patent's
+    /// iterations, never polished; `"auto"` is [`Options::default`].
     pub fn method(name: &str) -> Result<Self> {
+        if name == "auto" {
+            return Ok(Self::default());
+        }
         let (algorithm, jacobian) = match name {
             "gn" => (Algorithm::GaussNewton, JacobianStrategy::Updated),
             "lm" => (Algorithm::LevenbergMarquardt, JacobianStrategy::Updated),
@@ -240,11 +265,11 @@ impl<T: Real> Options<T> {
             _ => {
                 return Err(Error::InvalidArgument {
                     what: "method",
-                    reason: "expected one of gn, lm, gn-fixed, gn-fixed-pinv, lm-fixed, lm-fixed-eigen",
+                    reason: "expected one of gn, lm, gn-fixed, gn-fixed-pinv, lm-fixed, lm-fixed-eigen, auto",
                 })
             }
         };
-        Ok(Self { algorithm, jacobian, ..Self::default() })
+        Ok(Self { algorithm, jacobian, polish: Polish::Never, ..Self::default() })
     }
 }
 

@@ -4,7 +4,7 @@ use super::model::*;
 use super::{
     Algorithm, Derivatives, JacobianStrategy, Loss, Observations, Options, Parametrization, Problem,
 };
-use super::{Solution, Termination, Update};
+use super::{Polish, Solution, Termination, Update, POLISH_BELOW};
 use crate::camera::Intrinsics;
 use crate::linalg::{cholesky, cholesky_inverse, cholesky_solve, symmetric_eigen, Sym};
 use crate::{real::all_finite, Error, Real, Result, Se3};
@@ -123,6 +123,18 @@ pub fn refine_in<T: Real>(
         });
     }
     let ws = &mut workspace[..need];
+    // Polish::Auto below POLISH_BELOW points: T1 is too often poor for a fixed Jacobian, and its
+    // iterations might leave T1's basin before failing; the updated LM from T1 is the polish
+    // from the start (and at these sizes costs a few microseconds).
+    let small = *options;
+    let options = if options.polish == Polish::Auto
+        && problem.len() < POLISH_BELOW
+        && options.jacobian != JacobianStrategy::Updated
+    {
+        &Options { algorithm: Algorithm::LevenbergMarquardt, jacobian: JacobianStrategy::Updated, ..small }
+    } else {
+        options
+    };
     fn ctx<'a, T: Copy, O>(problem: &Problem<'a, T>, opt: &Options<T>, obs: O) -> Ctx<'a, T, O> {
         Ctx {
             points: problem.points,
@@ -316,6 +328,40 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
         let (tx, ty, tz) = (pose.translation.x, pose.translation.y, pose.translation.z);
         let one = T::one();
         let mut ev = Eval::<T, D>::zero();
+        if matches!(pass, Pass::FixedGradient { .. } | Pass::PseudoInverseStep)
+            && self.weights.is_none()
+            && self.intrinsics.is_none()
+        {
+            // The fixed strategies' iteration, the patent's hot loop: residual and J^T e (or
+            // Jp e) with the stored rows, every sum in a register.
+            let z = T::zero();
+            let (mut g0, mut g1, mut g2, mut g3, mut g4, mut g5, mut cost) = (z, z, z, z, z, z, z);
+            let mut in_front = true;
+            for (i, (p, j)) in self.points.iter().zip(ws.chunks_exact(12)).enumerate() {
+                let x3 = r00 * p.x + r01 * p.y + r02 * p.z + tx;
+                let y3 = r10 * p.x + r11 * p.y + r12 * p.z + ty;
+                let z3 = r20 * p.x + r21 * p.y + r22 * p.z + tz;
+                in_front &= z3 > z;
+                let iz = one / z3;
+                let o = self.obs.observed(i);
+                let (ex, ey) = (o[0] - x3 * iz, o[1] - y3 * iz);
+                cost += ex * ex + ey * ey;
+                g0 += j[0] * ex + j[6] * ey;
+                g1 += j[1] * ex + j[7] * ey;
+                g2 += j[2] * ex + j[8] * ey;
+                g3 += j[3] * ex + j[9] * ey;
+                g4 += j[4] * ex + j[10] * ey;
+                g5 += j[5] * ex + j[11] * ey;
+            }
+            if !in_front {
+                return None;
+            }
+            ev.cost = cost;
+            ev.wsq = cost;
+            ev.sq = cost;
+            ev.g[..6].copy_from_slice(&[g0, g1, g2, g3, g4, g5]);
+            return Some(ev);
+        }
         let mut q = [T::zero(); 21];
         let mut g = [T::zero(); 6];
         let (mut cost, mut px) = (T::zero(), T::zero());
@@ -340,23 +386,54 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
             let (wex, wey) = (w * ex, w * ey);
             match pass {
                 Pass::Full { store } => {
-                    let a = [iz, T::zero(), -x * iz, -x * y, one + x * x, -y];
-                    let b = [T::zero(), iz, -y * iz, -(one + y * y), x * y, x];
-                    for c in 0..6 {
-                        g[c] += a[c] * wex + b[c] * wey;
-                    }
-                    let mut idx = 0;
-                    for r in 0..6 {
-                        let (wa, wb) = (w * a[r], w * b[r]);
-                        for c in r..6 {
-                            q[idx] += wa * a[c] + wb * b[c];
-                            idx += 1;
-                        }
-                    }
+                    // J^T W J entry by entry, its zeros and repeated terms folded (q01 = q25 =
+                    // 0, q35 = -x, q45 = -y, ...): about 40 operations instead of 84.
+                    let (xx, yy, xy) = (x * x, y * y, x * y);
+                    let r2 = xx + yy;
+                    let (wi, wi2) = (w * iz, w * iz * iz);
+                    let (ox, oy) = (one + xx, one + yy);
+                    q[0] += wi2; // (0,0)
+                    q[2] -= wi2 * x; // (0,2)
+                    q[3] -= wi * xy; // (0,3)
+                    q[4] += wi * ox; // (0,4)
+                    q[5] -= wi * y; // (0,5)
+                    q[6] += wi2; // (1,1)
+                    q[7] -= wi2 * y; // (1,2)
+                    q[8] -= wi * oy; // (1,3)
+                    q[9] += wi * xy; // (1,4)
+                    q[10] += wi * x; // (1,5)
+                    q[11] += wi2 * r2; // (2,2)
+                    q[12] += wi * y * (one + r2); // (2,3)
+                    q[13] -= wi * x * (one + r2); // (2,4)
+                    q[15] += w * (xy * xy + oy * oy); // (3,3)
+                    q[16] -= w * xy * (one + ox + yy); // (3,4)
+                    q[17] -= w * x; // (3,5)
+                    q[18] += w * (ox * ox + xy * xy); // (4,4)
+                    q[19] -= w * y; // (4,5)
+                    q[20] += w * r2; // (5,5)
+                    let t = x * wex + y * wey;
+                    g[0] += iz * wex;
+                    g[1] += iz * wey;
+                    g[2] -= iz * t;
+                    g[3] -= xy * wex + oy * wey;
+                    g[4] += ox * wex + xy * wey;
+                    g[5] += x * wey - y * wex;
                     if store {
                         let dst = &mut ws[i * 12..i * 12 + 12];
-                        dst[..6].copy_from_slice(&a);
-                        dst[6..].copy_from_slice(&b);
+                        dst.copy_from_slice(&[
+                            iz,
+                            T::zero(),
+                            -x * iz,
+                            -xy,
+                            ox,
+                            -y,
+                            T::zero(),
+                            iz,
+                            -y * iz,
+                            -oy,
+                            xy,
+                            x,
+                        ]);
                     }
                 }
                 Pass::FixedGradient { .. } => {
@@ -728,6 +805,16 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
                         termination = Termination::SmallStep;
                         break;
                     }
+                    // A step that raises the cost by less than sqrt(cost_tolerance) has
+                    // converged: the fixed Jacobian's fixed point (where J(T1)^T e = 0) is not a
+                    // minimum of the cost, so near it the steps oscillate by about the bias
+                    // (BENCHMARKS.md: 1e-6 of the RMS at N = 100).
+                    if let Some(ev) = ev {
+                        if ev.cost <= cur.cost * (T::one() + opt.cost_tolerance.sqrt()) {
+                            termination = Termination::SmallCostDecrease;
+                            break;
+                        }
+                    }
                     if opt.algorithm == Algorithm::GaussNewton {
                         termination = Termination::CostIncreased;
                         break;
@@ -745,7 +832,16 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     // Polish: Levenberg-Marquardt on the updated Jacobian (a damped Gauss-Newton step, so it
     // also recovers from a T1 too far for the fixed J), until the cost stops decreasing.
     let mut last_full: Option<Eval<T, D>> = None;
-    if opt.polish && strategy != JacobianStrategy::Updated && cur.cost > tiny {
+    let converged = matches!(
+        termination,
+        Termination::SmallStep | Termination::SmallCostDecrease | Termination::ZeroCost
+    );
+    let polish = match opt.polish {
+        Polish::Never => false,
+        Polish::Always => true,
+        Polish::Auto => n < POLISH_BELOW || !converged,
+    };
+    if polish && strategy != JacobianStrategy::Updated && cur.cost > tiny {
         let mut full = ctx.pass::<D, U>(&state, Pass::Full { store: false }, ws);
         // A Gauss-Newton step first (the "one updated step"); damping only if it fails.
         let mut lam = T::zero();
@@ -881,5 +977,59 @@ impl<T: Real, const R: usize, O: Obs<T, R>> Obs<T, R> for &O {
     }
     fn pixel_sq(k: &Intrinsics<T>, e: &[T; R]) -> T {
         O::pixel_sq(k, e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// The closed-form kernel's sums equal the generic path's (forced by a Huber loss whose
+    /// threshold no residual reaches, so the loss is the squared one).
+    #[test]
+    fn closed_form_kernel_equals_generic_pass() {
+        let mut rng = Rng::new(3);
+        let pose = Se3::new(rng.rotation::<f64>(), Vector3::new(0.1, -0.2, 5.0));
+        let pts: [Vector3<f64>; 20] = core::array::from_fn(|_| {
+            Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0))
+        });
+        let obs: [Vector2<f64>; 20] = core::array::from_fn(|i| {
+            let c = pose.transform_point(&pts[i]);
+            Vector2::new(c.x / c.z + 1e-3 * rng.normal::<f64>(), c.y / c.z + 1e-3 * rng.normal::<f64>())
+        });
+        let w: [f64; 20] = core::array::from_fn(|i| 0.5 + i as f64 * 0.1);
+        let mut fast_opt = Options::<f64>::default();
+        let mut slow_opt = fast_opt;
+        slow_opt.loss = Loss::Huber(1e6);
+        fast_opt.loss = Loss::Squared;
+        let mk = |opt| Ctx { points: &pts, weights: Some(&w[..]), intrinsics: None, opt, obs: Image(&obs) };
+        let (fast, slow) = (mk(fast_opt), mk(slow_opt));
+        let mut ws1 = [0.0; 240];
+        let mut ws2 = [0.0; 240];
+        let a = fast.pass::<6, Se3Compositional>(&pose, Pass::Full { store: true }, &mut ws1).unwrap();
+        let b = slow.pass::<6, Se3Compositional>(&pose, Pass::Full { store: true }, &mut ws2).unwrap();
+        for r in 0..6 {
+            assert!((a.g[r] - b.g[r]).abs() < 1e-12 * (1.0 + b.g[r].abs()));
+            for c in r..6 {
+                assert!(
+                    (a.q[r][c] - b.q[r][c]).abs() < 1e-12 * (1.0 + b.q[r][c].abs()),
+                    "q{r}{c}: {} {}",
+                    a.q[r][c],
+                    b.q[r][c]
+                );
+            }
+        }
+        for (x, y) in ws1.iter().zip(&ws2) {
+            assert!((x - y).abs() < 1e-12 * (1.0 + y.abs()));
+        }
+        assert!((a.cost - b.cost).abs() < 1e-15);
+        let ga =
+            fast.pass::<6, Se3Compositional>(&pose, Pass::FixedGradient { with_q: false }, &mut ws1).unwrap();
+        let gb =
+            slow.pass::<6, Se3Compositional>(&pose, Pass::FixedGradient { with_q: false }, &mut ws2).unwrap();
+        for r in 0..6 {
+            assert!((ga.g[r] - gb.g[r]).abs() < 1e-12 * (1.0 + gb.g[r].abs()));
+        }
     }
 }

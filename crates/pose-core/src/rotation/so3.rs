@@ -236,6 +236,12 @@ impl<T: Real> Rotation<T> {
     /// assert_eq!(r, Rotation::identity());
     /// ```
     pub fn project(m: &Matrix3<T>) -> Result<Self> {
+        Ok(Self::project_with_singular_values(m)?.0)
+    }
+
+    /// [`Rotation::project`] and the singular values of `m` (in no particular order), from
+    /// one SVD.
+    pub fn project_with_singular_values(m: &Matrix3<T>) -> Result<(Self, Vector3<T>)> {
         if !all_finite(m.as_slice()) {
             return Err(Error::NonFinite { what: "matrix" });
         }
@@ -280,7 +286,7 @@ impl<T: Real> Rotation<T> {
             d[(imin, imin)] = -T::one();
             r = u * d * vt;
         }
-        Ok(Self { m: r })
+        Ok((Self { m: r }, s * scale))
     }
 
     /// The exponential map: rotation by `|w|` radians about `w`.
