@@ -137,7 +137,7 @@ fn bench<T: Real>(c: &mut Criterion, accuracy: &mut std::fs::File) {
                     let _ = black_box(solve_pnp_in(black_box(&problems[k]), &o, &mut ws));
                 })
             });
-            if name.contains('+') {
+            if name.contains('+') || name == "auto" {
                 continue;
             }
             // Exactly 1 and 6 iterations from 3 degrees off: the per-iteration cost.

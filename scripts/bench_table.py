@@ -90,7 +90,10 @@ def solver():
         with open(os.path.join(ROOT, "solver_accuracy.jsonl")) as f:
             for line in f:
                 r = json.loads(line)
-                acc[(r["type"], r["method"], r["n"])] = r
+                if "requested" in r:
+                    acc[(r["type"], r["method"], r["n"], r["requested"])] = r["iterations"]
+                else:
+                    acc[(r["type"], r["method"], r["n"])] = r
     except OSError:
         pass
     print(f"Machine: {cpu()}, {os.cpu_count()} cores; {rustc()}; `cargo bench --bench solver`.")
@@ -116,16 +119,18 @@ def solver():
             print(f"| {m} | " + " | ".join(cells) + " |")
         print()
         print(f"**{t}, one iteration**: `(t(6 iterations) - t(1 iteration)) / 5` in microseconds, from a "
-              "start 3 degrees off.")
+              "start 3 degrees off (divided by the iterations actually run where a method converged sooner).")
         print()
         print("| method | " + " | ".join(f"N = {n}" for n in sizes) + " |")
         print("|---|" + "---|" * len(sizes))
         per = {}
-        for m in methods[:7]:
+        for m in methods[:6]:
             cells = []
             for n in sizes:
                 try:
-                    d = (median_ns(g, f"iter/{m}/6", n) - median_ns(g, f"iter/{m}/1", n)) / 5 / 1e3
+                    k6 = acc.get((t, m, n, 6), 6)
+                    k1 = acc.get((t, m, n, 1), 1)
+                    d = (median_ns(g, f"iter/{m}/6", n) - median_ns(g, f"iter/{m}/1", n)) / max(k6 - k1, 1) / 1e3
                     per[(m, n)] = d
                     cells.append(f"{d:.2f}")
                 except OSError:

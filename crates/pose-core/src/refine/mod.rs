@@ -142,7 +142,8 @@ pub enum Polish {
     /// Never: the patent's iteration as it is.
     Never,
     /// When the fixed iteration did not converge (the cost rose, LM found no decrease, or the
-    /// iteration limit was reached); below [`POLISH_BELOW`] points, where the linear `T1` is
+    /// iteration limit was reached) or moved far from where `J` was computed (more than
+    /// 5 degrees, or 10 % of the distance, where its bias starts to show); below [`POLISH_BELOW`] points, where the linear `T1` is
     /// often too poor for a fixed Jacobian (BENCHMARKS.md: 36 of 50 scenes at N = 6), the
     /// updated-Jacobian LM runs from `T1` instead of the fixed iteration.
     Auto,

@@ -839,7 +839,18 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     let polish = match opt.polish {
         Polish::Never => false,
         Polish::Always => true,
-        Polish::Auto => n < POLISH_BELOW || !converged,
+        Polish::Auto => {
+            // The fixed Jacobian's bias: to first order the fixed point is off the optimum by
+            // Q^-1 dJ^T e, about the distance moved from T1 (in radians) times the estimate's
+            // own standard error. Up to 5 degrees that adds under 0.4 % to the error in
+            // quadrature; beyond it (or 10 % of the distance), polish. (BENCHMARKS.md: from
+            // 5 degrees 30 % of the fixed solves stop more than 0.01 degrees off the optimum,
+            // whose own error is 0.24 degrees.)
+            let end = U::pose(&state);
+            let moved = initial.rotation.angle_to(&end.rotation) > T::lit(5f64.to_radians())
+                || (end.translation - initial.translation).norm() > T::lit(0.1) * initial.translation.norm();
+            n < POLISH_BELOW || !converged || moved
+        }
     };
     if polish && strategy != JacobianStrategy::Updated && cur.cost > tiny {
         let mut full = ctx.pass::<D, U>(&state, Pass::Full { store: false }, ws);
