@@ -202,6 +202,39 @@ macro_rules! suite {
             }
 
             #[test]
+            fn convergence_basin_pins_the_study() {
+                // BENCHMARKS.md's basin table in small: 20 scenes of 100 points, 1 px noise.
+                let mut rng = Rng::new(28);
+                let lm = Options::<T>::method("lm").unwrap();
+                let scenes: Vec<Scene> = (0..20).map(|_| scene(&mut rng, 100, 1.0, false)).collect();
+                for (name, angle, want_basin, want_exact) in
+                    [("lm", 30.0, 20, 20), ("gn-fixed", 10.0, 20, 0), ("lm-fixed", 20.0, 20, 0), ("auto", 20.0, 20, 20)]
+                {
+                    let o = Options::<T>::method(name).unwrap();
+                    let (mut basin, mut exact) = (0, 0);
+                    for s in &scenes {
+                        let pts = cast3::<T>(&s.points);
+                        let m = cast2::<T>(&s.normalized);
+                        let problem = Problem::pnp(&pts, &m);
+                        let opt = refine_in(&problem, &cast_pose::<T>(&s.pose), &lm, &mut []).unwrap();
+                        let start = cast_pose::<T>(&Se3::new(
+                            pose_core::Rotation::from_axis_angle(&unit_axis(rng.uniform(), rng.uniform()), f64::to_radians(angle)).unwrap()
+                                * s.pose.rotation,
+                            s.pose.translation,
+                        ));
+                        let mut ws = vec![T::zero(); workspace_len(&problem, &o)];
+                        let sol = refine_in(&problem, &start, &o, &mut ws).unwrap();
+                        let e = sol.pose.rotation.angle_to(&opt.pose.rotation).to_f64().to_degrees();
+                        basin += (e < 1.0) as usize;
+                        exact += (e < 0.01) as usize;
+                    }
+                    println!("{} {name} from {angle} degrees: basin {basin}/20, optimum {exact}/20", T::NAME);
+                    assert!(basin >= want_basin, "{name}: basin {basin}");
+                    assert!(exact >= want_exact, "{name}: optimum {exact}");
+                }
+            }
+
+            #[test]
             fn robust_losses_resist_outliers_and_weights_apply() {
                 let mut rng = Rng::new(24);
                 let mut plain = vec![];
