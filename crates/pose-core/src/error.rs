@@ -79,6 +79,13 @@ pub enum Error {
         /// Index of the first such point.
         index: usize,
     },
+    /// RANSAC found no model with enough inliers (the thesis' "return no model").
+    NoConsensus {
+        /// Inliers of the best model found.
+        best: usize,
+        /// Inliers required.
+        needed: usize,
+    },
     /// No built-in camera preset matches the name (and resolution). The message lists them.
     UnknownPreset,
     /// An argument is outside its valid range.
@@ -120,6 +127,9 @@ impl fmt::Display for Error {
             }
             Error::BehindCamera { index } => {
                 write!(f, "point {index} is behind the camera (its depth Z <= 0)")
+            }
+            Error::NoConsensus { best, needed } => {
+                write!(f, "no model found with enough inliers: the best had {best}, {needed} are required")
             }
             Error::UnknownPreset => {
                 f.write_str("no such camera preset; the presets are:")?;

@@ -49,9 +49,12 @@ extern crate std;
 
 pub mod camera;
 pub mod dlt;
+pub mod epnp;
 pub mod error;
 pub mod linalg;
+pub mod p3p;
 pub mod planar;
+pub mod ransac;
 pub mod real;
 pub mod refine;
 pub mod register;

@@ -63,6 +63,41 @@ pub fn homography<T: Real>(plane: &[Vector2<T>], image: &[Vector2<T>]) -> Result
     Ok(if h[(2, 2)] < T::zero() { -h / n } else { h / n })
 }
 
+/// [`homography`] over the pairs marked in `mask` (RANSAC's consensus set), without copying.
+pub(crate) fn homography_masked<T: Real>(
+    plane: &[Vector2<T>],
+    image: &[Vector2<T>],
+    mask: &[bool],
+) -> Result<Matrix3<T>> {
+    fn sel<'a, T>(v: &'a [Vector2<T>], mask: &'a [bool]) -> impl Iterator<Item = &'a Vector2<T>> + Clone {
+        v.iter().zip(mask).filter(|(_, m)| **m).map(|(p, _)| p)
+    }
+    let count = sel(plane, mask).count();
+    if count < PLANAR_MIN_POINTS {
+        return Err(Error::TooFewPoints { needed: PLANAR_MIN_POINTS, got: count });
+    }
+    let nu = Normalize2::fit_iter(sel(plane, mask))?;
+    let nm = Normalize2::fit_iter(sel(image, mask))?;
+    let mut qr = StreamingQr::<T, 9>::new();
+    let (z, o) = (T::zero(), T::one());
+    for (u, m) in sel(plane, mask).zip(sel(image, mask)) {
+        let u = nu.apply(u);
+        let m = nm.apply(m);
+        qr.add_row(&[u.x, u.y, o, z, z, z, -m.x * u.x, -m.x * u.y, -m.x]);
+        qr.add_row(&[z, z, z, u.x, u.y, o, -m.y * u.x, -m.y * u.y, -m.y]);
+    }
+    let (h, ratio) = qr.null_vector()?;
+    if ratio <= T::degeneracy_tolerance() {
+        return Err(Error::Degenerate { reason: "the correspondences do not determine the homography" });
+    }
+    let h = nm.inverse_matrix() * Matrix3::from_row_slice(h.as_slice()) * nu.matrix();
+    let n = h.norm();
+    if !all_finite(h.as_slice()) || !(n > T::zero()) {
+        return Err(Error::Degenerate { reason: "the homography is singular" });
+    }
+    Ok(if h[(2, 2)] < T::zero() { -h / n } else { h / n })
+}
+
 /// The classic decomposition of a homography from the plane `Z = 0` to normalized image
 /// coordinates (i.e. `K^-1 H` for a pixel homography): `[r1 r2 t] = lambda H` with
 /// `lambda = 2 / (|h1| + |h2|)`, the sign making `t_z > 0`, `r3 = r1 x r2`, and `[r1 r2 r3]`

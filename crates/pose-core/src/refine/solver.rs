@@ -368,6 +368,12 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
         let mut in_front = true;
         let k = self.intrinsics;
         for (i, p) in self.points.iter().enumerate() {
+            let w = self.weights.map_or(one, |w| w[i]);
+            if w == T::zero() {
+                // A zero weight removes the point entirely (RANSAC's outliers), even one behind
+                // the camera.
+                continue;
+            }
             let x3 = r00 * p.x + r01 * p.y + r02 * p.z + tx;
             let y3 = r10 * p.x + r11 * p.y + r12 * p.z + ty;
             let z3 = r20 * p.x + r21 * p.y + r22 * p.z + tz;
@@ -376,7 +382,6 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
             let (x, y) = (x3 * iz, y3 * iz);
             let o = self.obs.observed(i);
             let (ex, ey) = (o[0] - x, o[1] - y);
-            let w = self.weights.map_or(one, |w| w[i]);
             let s2 = ex * ex + ey * ey;
             cost += w * s2;
             if let Some(k) = &k {
@@ -473,6 +478,9 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
     fn unweighted_sq(&self, pose: &Se3<T>) -> T {
         let mut s = T::zero();
         for (i, p) in self.points.iter().enumerate() {
+            if self.weights.is_some_and(|w| w[i] == T::zero()) {
+                continue;
+            }
             let q = pose.transform_point(p);
             if let Some(f) = O::predict(&q) {
                 let o = self.obs.observed(i);
@@ -506,6 +514,9 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
         let loss = self.opt.loss;
         let k = self.intrinsics;
         for (i, p) in self.points.iter().enumerate() {
+            if self.weights.is_some_and(|w| w[i] == T::zero()) {
+                continue;
+            }
             let q = m * p + t;
             let f = O::predict(&q)?;
             let o = self.obs.observed(i);
@@ -894,13 +905,15 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     let pose = U::pose(&state);
     // The covariance in left se(3) coordinates: the solver's Q where it is one (se(3) and
     // Euler compositional share [I | -[q]x] at d = 0), else one more pass.
-    let rows = T::lit((n * R) as f64);
-    let sigma2 = if n * R > 6 { cur.wsq / (rows - T::lit(6.0)) } else { T::zero() };
+    // Points with zero weight (RANSAC's outliers) do not count.
+    let used = ctx.weights.map_or(n, |w| w.iter().filter(|x| **x > T::zero()).count());
+    let rows = T::lit((used * R) as f64);
+    let sigma2 = if used * R > 6 { cur.wsq / (rows - T::lit(6.0)) } else { T::zero() };
     let se3_like = D == 6
         && matches!(opt.parametrization, Parametrization::Se3 | Parametrization::EulerR3)
         && opt.update == Update::Compositional
         && opt.derivatives == Derivatives::Analytic;
-    let q_cov: Option<Sym<T, 6>> = if n * R <= 6 {
+    let q_cov: Option<Sym<T, 6>> = if used * R <= 6 {
         None
     } else if se3_like && !robust {
         let src = match (&fixed, last_full) {
@@ -931,7 +944,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
         let inv = cholesky_inverse(&l);
         Matrix6::from_fn(|a, b| inv[a][b] * sigma2)
     });
-    let nn = T::lit(n as f64);
+    let nn = T::lit(used.max(1) as f64);
     Ok(Solution {
         pose,
         iterations,

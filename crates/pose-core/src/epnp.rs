@@ -1,0 +1,438 @@
+//! EPnP (V. Lepetit, F. Moreno-Noguer, P. Fua, "EPnP: An Accurate O(n) Solution to the PnP
+//! Problem", IJCV 2009) for `N >= 4` points, non-planar and planar.
+//!
+//! Every world point is a barycentric combination `X_i = sum_j alpha_ij C_j` of four control
+//! points (three for a planar set: the centroid and the principal axes scaled by the spread).
+//! The camera-frame control points `c_j` then satisfy two linear equations per image point,
+//! `M x = 0` with `x = [c_1; ...; c_4]` (12 unknowns; 9 for planar sets). `x` lies in the span
+//! of `M`'s right singular vectors of smallest singular value, `x = sum_k beta_k v_k`, with the
+//! `beta` fixed by the control points' known distances: linearized for 1, 2 and 3 null vectors
+//! (the paper's cases), then refined by Gauss-Newton on the distance residuals. Each candidate
+//! gives the camera-frame points, and the pose by the closed-form 3D-3D registration; the
+//! candidate with the smallest reprojection error wins.
+//!
+//! Where OpenCV's implementation fails on planar point sets (it always takes four control
+//! points, so `M` gains a spurious null space), the planar branch uses three, as the paper's
+//! section 3.4 prescribes. `M`'s null space comes from the streaming QR and an SVD of its
+//! 12x12 factor, never from `M^T M` (design.md, pitfalls).
+//!
+//! Preconditions: `N >= 4` finite correspondences (normalized image points), 3D points not
+//! collinear; otherwise an [`Error`].
+
+use crate::linalg::{Normalize3, StreamingQr};
+use crate::register::register_3d3d;
+use crate::{real::all_finite, Error, Real, Result, Se3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector2, Vector3, SVD};
+
+/// Minimum number of points.
+pub const EPNP_MIN_POINTS: usize = 4;
+
+/// The control points and the barycentric map.
+struct Controls<T> {
+    /// `C_1` (centroid) and the axis points.
+    c: [Vector3<T>; 4],
+    /// `alpha = A (X - C_1)` gives the coordinates on the axes (`alpha_0 = 1 - sum`).
+    a: Matrix3<T>,
+    /// 4 or 3 control points.
+    count: usize,
+}
+
+impl<T: Real> Controls<T> {
+    fn alphas(&self, x: &Vector3<T>) -> [T; 4] {
+        let w = self.a * (x - self.c[0]);
+        if self.count == 4 {
+            [T::one() - w.x - w.y - w.z, w.x, w.y, w.z]
+        } else {
+            [T::one() - w.x - w.y, w.x, w.y, T::zero()]
+        }
+    }
+}
+
+fn controls<T: Real>(points: &[Vector3<T>]) -> Result<Controls<T>> {
+    let norm = Normalize3::fit(points)?;
+    let c0 = norm.c;
+    let mut cov = Matrix3::zeros();
+    for p in points {
+        let d = p - c0;
+        cov += d * d.transpose();
+    }
+    cov /= T::lit(points.len() as f64);
+    let eig = nalgebra::SymmetricEigen::new(cov);
+    let mut idx = [0usize, 1, 2];
+    idx.sort_unstable_by(|a, b| {
+        eig.eigenvalues[*b].partial_cmp(&eig.eigenvalues[*a]).unwrap_or(core::cmp::Ordering::Equal)
+    });
+    let l: [T; 3] = core::array::from_fn(|k| eig.eigenvalues[idx[k]].max(T::zero()));
+    if l[1] <= T::degeneracy_tolerance() * l[0] {
+        return Err(Error::Degenerate { reason: "the 3D points are collinear" });
+    }
+    let planar = l[2] <= T::degeneracy_tolerance() * l[0];
+    let count = if planar { 3 } else { 4 };
+    let mut c = [c0; 4];
+    let mut axes = Matrix3::zeros();
+    for k in 0..count - 1 {
+        let v = eig.eigenvectors.column(idx[k]).into_owned() * l[k].sqrt();
+        c[k + 1] = c0 + v;
+        axes.set_column(k, &v);
+    }
+    let a = if planar {
+        // Least-squares coordinates on the two in-plane axes: (V^T V)^-1 V^T.
+        let v2 = axes.fixed_view::<3, 2>(0, 0).into_owned();
+        let g = (v2.transpose() * v2)
+            .try_inverse()
+            .ok_or(Error::Degenerate { reason: "the 3D points are collinear" })?;
+        let p = g * v2.transpose();
+        let mut a = Matrix3::zeros();
+        a.fixed_view_mut::<2, 3>(0, 0).copy_from(&p);
+        a
+    } else {
+        axes.try_inverse().ok_or(Error::Degenerate { reason: "the 3D points are coplanar" })?
+    };
+    Ok(Controls { c, a, count })
+}
+
+/// The pose by EPnP from points and normalized image points.
+///
+/// ```
+/// use pose_core::epnp::epnp;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, 0.1, -0.2)).unwrap(), Vector3::new(0.2, 0.1, 6.0));
+/// for planar in [false, true] {
+///     let pts: Vec<Vector3<f64>> = (0..12).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.3 * f).cos(), if planar { 0.0 } else { (0.7 * f).sin() }) }).collect();
+///     let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+///     let pose = epnp(&pts, &m).unwrap();
+///     assert!(pose.rotation.angle_to(&truth.rotation) < 1e-9, "planar = {planar}");
+/// }
+/// ```
+pub fn epnp<T: Real>(points3d: &[Vector3<T>], normalized: &[Vector2<T>]) -> Result<Se3<T>> {
+    if points3d.len() != normalized.len() {
+        return Err(Error::LengthMismatch { expected: points3d.len(), got: normalized.len() });
+    }
+    if points3d.len() < EPNP_MIN_POINTS {
+        return Err(Error::TooFewPoints { needed: EPNP_MIN_POINTS, got: points3d.len() });
+    }
+    if normalized.iter().any(|m| !all_finite(m.as_slice())) {
+        return Err(Error::NonFinite { what: "image points" });
+    }
+    let ctl = controls(points3d)?;
+    let result = if ctl.count == 4 {
+        solve::<T, 4, 12>(points3d, normalized, &ctl)
+    } else {
+        solve::<T, 3, 9>(points3d, normalized, &ctl)
+    };
+    if points3d.len() > 5 {
+        return result;
+    }
+    // At 4 and 5 points the betas are barely determined (the paper's N = 4 approximation then
+    // lands in a wrong minimum for about a third of random non-planar scenes here), so the P3P
+    // solutions of the first non-degenerate triple compete, judged on every point.
+    let mut best = result.ok().map(|p| (rms(&p, points3d, normalized), p));
+    for t in [[0usize, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
+        let w = t.map(|i| points3d[i]);
+        let rays = t.map(|i| normalized[i].push(T::one()));
+        let sols = crate::p3p::p3p(&w, &rays);
+        for p in sols.as_slice() {
+            let e = rms(p, points3d, normalized);
+            if best.as_ref().is_none_or(|(b, _)| e < *b) {
+                best = Some((e, *p));
+            }
+        }
+        if sols.len > 0 {
+            break;
+        }
+    }
+    best.filter(|(e, _)| e.finite())
+        .map(|(_, p)| p)
+        .ok_or(Error::Degenerate { reason: "EPnP found no pose in front of the camera" })
+}
+
+/// RMS reprojection error, infinite when a point is behind the camera.
+fn rms<T: Real>(pose: &Se3<T>, points3d: &[Vector3<T>], normalized: &[Vector2<T>]) -> T {
+    let mut err = T::zero();
+    for (p, m) in points3d.iter().zip(normalized) {
+        let q = pose.transform_point(p);
+        if !(q.z > T::zero()) {
+            return T::max_value().unwrap_or(T::one() / T::EPS);
+        }
+        err += (Vector2::new(q.x / q.z, q.y / q.z) - m).norm_squared();
+    }
+    (err / T::lit(points3d.len() as f64)).sqrt()
+}
+
+/// The null-space candidates for `C` control points (`U = 3 C` unknowns).
+fn solve<T: Real, const C: usize, const U: usize>(
+    points3d: &[Vector3<T>],
+    normalized: &[Vector2<T>],
+    ctl: &Controls<T>,
+) -> Result<Se3<T>>
+where
+    StreamingQr<T, U>: NullSpace<T, U>,
+{
+    let mut qr = StreamingQr::<T, U>::new();
+    for (x, m) in points3d.iter().zip(normalized) {
+        let al = ctl.alphas(x);
+        let mut r1 = [T::zero(); U];
+        let mut r2 = [T::zero(); U];
+        for j in 0..C {
+            r1[3 * j] = al[j];
+            r1[3 * j + 2] = -al[j] * m.x;
+            r2[3 * j + 1] = al[j];
+            r2[3 * j + 2] = -al[j] * m.y;
+        }
+        qr.add_row(&r1);
+        qr.add_row(&r2);
+    }
+    let v = qr.null_space()?; // v[k]: the k-th smallest right singular vector
+                              // Control-point pairs and their squared world distances.
+    let mut pairs = [(0usize, 0usize); 6];
+    let mut np = 0;
+    for i in 0..C {
+        for j in i + 1..C {
+            pairs[np] = (i, j);
+            np += 1;
+        }
+    }
+    let dist2: [T; 6] = core::array::from_fn(|k| {
+        if k < np {
+            (ctl.c[pairs[k].0] - ctl.c[pairs[k].1]).norm_squared()
+        } else {
+            T::zero()
+        }
+    });
+    // Differences of the null vectors' control points: dv[k][p] = v_k(i) - v_k(j).
+    let diff = |vk: &SVector<T, U>, p: (usize, usize)| {
+        Vector3::new(
+            vk[3 * p.0] - vk[3 * p.1],
+            vk[3 * p.0 + 1] - vk[3 * p.1 + 1],
+            vk[3 * p.0 + 2] - vk[3 * p.1 + 2],
+        )
+    };
+    let mut best: Option<(T, Se3<T>)> = None;
+    let consider = |betas: &[T], nk: usize, best: &mut Option<(T, Se3<T>)>| {
+        // As in the paper's implementation, every approximation is refined over all the betas
+        // (four, or three for planar sets), the missing ones starting at zero.
+        let all = U / 3;
+        let mut b = [T::zero(); 4];
+        b[..nk].copy_from_slice(&betas[..nk]);
+        refine_betas::<T, U>(&mut b, all, &v, &pairs[..np], &dist2[..np], &diff);
+        if let Some((err, pose)) = pose_from_betas::<T, C, U>(&b[..all], &v, ctl, points3d, normalized) {
+            if best.as_ref().is_none_or(|(e, _)| err < *e) {
+                *best = Some((err, pose));
+            }
+        }
+    };
+    // N = 1: beta^2 from the distances in least squares.
+    {
+        let (mut num, mut den) = (T::zero(), T::zero());
+        for k in 0..np {
+            let d = diff(&v[0], pairs[k]).norm_squared();
+            num += d * dist2[k];
+            den += d * d;
+        }
+        if den > T::zero() {
+            consider(&[(num / den).sqrt()], 1, &mut best);
+        }
+    }
+    // N = 2 and N = 3: the linearized systems in the products beta_a beta_b.
+    for nk in 2..=3usize.min(U / 3) {
+        let mut l = SMatrix::<T, 6, 6>::zeros();
+        let mut rho = SVector::<T, 6>::zeros();
+        for k in 0..np {
+            let mut col = 0;
+            for a in 0..nk {
+                for bb in a..nk {
+                    let da = diff(&v[a], pairs[k]);
+                    let db = diff(&v[bb], pairs[k]);
+                    l[(k, col)] = if a == bb { da.dot(&da) } else { T::lit(2.0) * da.dot(&db) };
+                    col += 1;
+                }
+            }
+            rho[k] = dist2[k];
+        }
+        // Least squares (minimum norm when underdetermined) by SVD; the unused rows and
+        // columns of the fixed 6x6 are zero, so their singular values are dropped.
+        let svd = SVD::new(l, true, true);
+        let tol = T::EPS * T::lit(1e3) * l.amax();
+        let Ok(sol) = svd.solve(&rho, tol) else { continue };
+        // Recover the betas from the products beta_aa (and signs from beta_0a).
+        let b00 = sol[0];
+        if !(b00 > T::zero()) {
+            continue;
+        }
+        let b0 = b00.sqrt();
+        let mut betas = [T::zero(); 3];
+        betas[0] = b0;
+        // Products beta_0 beta_a sit at columns 1..nk.
+        for a in 1..nk {
+            betas[a] = sol[a] / b0;
+        }
+        consider(&betas, nk, &mut best);
+    }
+    // N = 4 (non-planar only): the paper's approximation with the products beta_0 beta_k.
+    if U == 12 {
+        let mut l = SMatrix::<T, 6, 6>::zeros();
+        let mut rho = SVector::<T, 6>::zeros();
+        for k in 0..np {
+            let d0 = diff(&v[0], pairs[k]);
+            for a in 0..4 {
+                let da = diff(&v[a], pairs[k]);
+                l[(k, a)] = if a == 0 { d0.dot(&d0) } else { T::lit(2.0) * d0.dot(&da) };
+            }
+            rho[k] = dist2[k];
+        }
+        let svd = SVD::new(l, true, true);
+        let tol = T::EPS * T::lit(1e3) * l.amax();
+        if let Ok(sol) = svd.solve(&rho, tol) {
+            if sol[0] > T::zero() {
+                let b0 = sol[0].sqrt();
+                let betas = [b0, sol[1] / b0, sol[2] / b0, sol[3] / b0];
+                consider(&betas, 4, &mut best);
+            }
+        }
+    }
+    best.map(|(_, p)| p).ok_or(Error::Degenerate { reason: "EPnP found no pose in front of the camera" })
+}
+
+/// Gauss-Newton on `|sum_k beta_k (v_k(i) - v_k(j))|^2 = d_ij^2`.
+fn refine_betas<T: Real, const U: usize>(
+    b: &mut [T; 4],
+    nk: usize,
+    v: &[SVector<T, U>; 4],
+    pairs: &[(usize, usize)],
+    dist2: &[T],
+    diff: &impl Fn(&SVector<T, U>, (usize, usize)) -> Vector3<T>,
+) {
+    for _ in 0..10 {
+        let mut jtj = [[T::zero(); 4]; 4];
+        let mut jtr = [T::zero(); 4];
+        for (p, d2) in pairs.iter().zip(dist2) {
+            let dv: [Vector3<T>; 4] =
+                core::array::from_fn(|k| if k < nk { diff(&v[k], *p) } else { Vector3::zeros() });
+            let mut e = Vector3::zeros();
+            for k in 0..nk {
+                e += dv[k] * b[k];
+            }
+            let r = e.norm_squared() - *d2;
+            let g: [T; 4] = core::array::from_fn(|k| T::lit(2.0) * e.dot(&dv[k]));
+            for a in 0..nk {
+                jtr[a] += g[a] * r;
+                for c in 0..nk {
+                    jtj[a][c] += g[a] * g[c];
+                }
+            }
+        }
+        // Solve the nk x nk system by Gaussian elimination with partial pivoting.
+        let Some(step) = solve_small(&mut jtj, &mut jtr, nk) else { return };
+        for k in 0..nk {
+            b[k] -= step[k];
+        }
+    }
+}
+
+fn solve_small<T: Real>(a: &mut [[T; 4]; 4], r: &mut [T; 4], n: usize) -> Option<[T; 4]> {
+    for col in 0..n {
+        let mut piv = col;
+        for row in col + 1..n {
+            if a[row][col].abs() > a[piv][col].abs() {
+                piv = row;
+            }
+        }
+        if !(a[piv][col].abs() > T::EPS) {
+            return None;
+        }
+        a.swap(col, piv);
+        r.swap(col, piv);
+        for row in col + 1..n {
+            let f = a[row][col] / a[col][col];
+            for k in col..n {
+                a[row][k] -= f * a[col][k];
+            }
+            r[row] -= f * r[col];
+        }
+    }
+    let mut x = [T::zero(); 4];
+    for i in (0..n).rev() {
+        let mut s = r[i];
+        for k in i + 1..n {
+            s -= a[i][k] * x[k];
+        }
+        x[i] = s / a[i][i];
+    }
+    all_finite(&x[..n]).then_some(x)
+}
+
+/// The pose and its RMS reprojection error for one set of betas.
+fn pose_from_betas<T: Real, const C: usize, const U: usize>(
+    betas: &[T],
+    v: &[SVector<T, U>; 4],
+    ctl: &Controls<T>,
+    points3d: &[Vector3<T>],
+    normalized: &[Vector2<T>],
+) -> Option<(T, Se3<T>)> {
+    let mut x = SVector::<T, U>::zeros();
+    for (k, b) in betas.iter().enumerate() {
+        x += v[k] * *b;
+    }
+    let cam = |j: usize| Vector3::new(x[3 * j], x[3 * j + 1], x[3 * j + 2]);
+    // The sign: points in front of the camera (the mean depth positive).
+    let mut depth = T::zero();
+    for p in points3d {
+        let al = ctl.alphas(p);
+        depth += (0..C).fold(T::zero(), |z, j| z + al[j] * x[3 * j + 2]);
+    }
+    let sign = if depth < T::zero() { -T::one() } else { T::one() };
+    let ctl_cam: [Vector3<T>; 4] =
+        core::array::from_fn(|j| if j < C { cam(j) * sign } else { Vector3::zeros() });
+    let ctl_world: [Vector3<T>; 4] = ctl.c;
+    // For a planar set the three control points are coplanar: add a fourth along the normal
+    // on both sides so that the registration sees the full frame.
+    let pose = if C == 4 {
+        register_3d3d(&ctl_world, &ctl_cam, None).ok()?
+    } else {
+        let nw = (ctl_world[1] - ctl_world[0]).cross(&(ctl_world[2] - ctl_world[0]));
+        let nc = (ctl_cam[1] - ctl_cam[0]).cross(&(ctl_cam[2] - ctl_cam[0]));
+        let (lw, lc) = (nw.norm(), nc.norm());
+        if !(lw > T::zero() && lc > T::zero()) {
+            return None;
+        }
+        let s = (ctl_world[1] - ctl_world[0]).norm();
+        let w = [ctl_world[0], ctl_world[1], ctl_world[2], ctl_world[0] + nw * (s / lw)];
+        let c = [ctl_cam[0], ctl_cam[1], ctl_cam[2], ctl_cam[0] + nc * (s / lc)];
+        register_3d3d(&w, &c, None).ok()?
+    };
+    let e = rms(&pose, points3d, normalized);
+    (e < T::max_value().unwrap_or(T::one() / T::EPS)).then_some((e, pose))
+}
+
+/// The four right singular vectors of smallest singular value of the QR's matrix (smallest
+/// first).
+pub(crate) trait NullSpace<T: Real, const U: usize> {
+    fn null_space(&self) -> Result<[SVector<T, U>; 4]>;
+}
+
+macro_rules! null_space_impl {
+    ($u:literal) => {
+        impl<T: Real> NullSpace<T, $u> for StreamingQr<T, $u> {
+            fn null_space(&self) -> Result<[SVector<T, $u>; 4]> {
+                let r = self.r();
+                if !all_finite(r.as_slice()) {
+                    return Err(Error::NonFinite { what: "EPnP system" });
+                }
+                let scale = r.amax();
+                if !(scale > T::zero()) {
+                    return Err(Error::Degenerate { reason: "the EPnP system is zero" });
+                }
+                let svd = SVD::try_new(r / scale, false, true, T::EPS, 64 * $u)
+                    .ok_or(Error::Singular { what: "SVD of the EPnP system did not converge" })?;
+                let vt = svd.v_t.ok_or(Error::Singular { what: "SVD of the EPnP system" })?;
+                let s = svd.singular_values;
+                let mut idx: [usize; $u] = core::array::from_fn(|i| i);
+                idx.sort_unstable_by(|a, b| s[*a].partial_cmp(&s[*b]).unwrap_or(core::cmp::Ordering::Equal));
+                Ok(core::array::from_fn(|k| vt.row(idx[k]).transpose()))
+            }
+        }
+    };
+}
+null_space_impl!(9);
+null_space_impl!(12);

@@ -1,0 +1,588 @@
+//! RANSAC (thesis 1.6.3): robust estimation from data with outliers, generic over a small
+//! [`Estimator`] trait, used by the P3P pose ([`PnpEstimator`]), the 3D-3D registration
+//! ([`RegistrationEstimator`]) and homographies ([`HomographyEstimator`]).
+//!
+//! The thesis' algorithm: draw a minimal sample, fit, collect the points within the distance
+//! threshold `t`; when the consensus reaches `T` points stop and refit on it; after `N` trials
+//! refit on the largest consensus set found, or return no model. To it we add what every
+//! modern implementation has: the number of trials adapted to the inlier ratio for a
+//! confidence (Fischler & Bolles' `log(1 - p) / log(1 - w^s)`), MSAC scoring (Torr &
+//! Zisserman 2000: truncated squared residuals instead of a count), local optimization of each
+//! new best hypothesis (LO-RANSAC, Chum, Matas & Kittler 2003: refit on its inliers and rescore),
+//! scoring that stops as soon as a hypothesis cannot beat the best, and a seeded generator of
+//! our own ([`crate::rng::Rng`]) so the same input gives the same answer everywhere.
+//! Degenerate samples (collinear or repeated points) are skipped, never returned.
+//!
+//! No allocator: the caller passes the inlier mask and the scratch the estimator's refit needs
+//! ([`Estimator::scratch_len`]); with `alloc`, [`ransac`] and [`solve_pnp_ransac`] make them.
+
+use crate::p3p::p3p;
+use crate::planar::homography;
+use crate::refine::{refine_in, workspace_len, Options, Problem};
+use crate::register::register_3d3d;
+use crate::rng::Rng;
+use crate::{real::all_finite, Error, Real, Result, Se3};
+use nalgebra::{Matrix3, Vector2, Vector3};
+
+/// The largest minimal sample of any estimator here.
+pub const MAX_SAMPLE: usize = 8;
+/// The most models one minimal sample may yield (P3P: 4).
+pub const MAX_MODELS: usize = 4;
+
+/// A model that RANSAC can estimate.
+pub trait Estimator<T: Real> {
+    /// The model.
+    type Model: Copy;
+    /// Points in a minimal sample.
+    const SAMPLE_SIZE: usize;
+    /// Number of data points.
+    fn len(&self) -> usize;
+    /// `true` when there are no data points.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// `true` when a sample cannot determine a model (collinear, repeated points).
+    fn is_degenerate(&self, _sample: &[usize]) -> bool {
+        false
+    }
+    /// The models of a minimal sample, written to `out`; returns how many.
+    fn fit(&self, sample: &[usize], out: &mut [Option<Self::Model>; MAX_MODELS]) -> usize;
+    /// The squared residual of point `i` (in the squared threshold's units).
+    fn residual(&self, model: &Self::Model, i: usize) -> T;
+    /// Numbers of scratch [`Estimator::refit`] needs.
+    fn scratch_len(&self) -> usize {
+        0
+    }
+    /// The model refitted on the points marked in `inliers`, starting from `model`.
+    fn refit(&self, model: &Self::Model, inliers: &[bool], scratch: &mut [T]) -> Option<Self::Model>;
+}
+
+/// How hypotheses are scored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scoring {
+    /// The number of inliers (the thesis' consensus set).
+    Ransac,
+    /// `sum min(r^2, t^2)`, which also prefers tighter inliers.
+    Msac,
+}
+
+/// RANSAC's parameters. Every default lives here.
+///
+/// ```
+/// use pose_core::ransac::RansacOptions;
+/// let o = RansacOptions::<f64>::new(2.0 / 800.0);
+/// assert_eq!(o.confidence, 0.999);
+/// assert_eq!(o.max_trials, 10_000);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct RansacOptions<T> {
+    /// The thesis' `t`: a point is an inlier when its residual is at most `t` (so its squared
+    /// residual at most `t^2`). For the pose estimator, in normalized image units (pixels over
+    /// the focal length).
+    pub threshold: T,
+    /// The thesis' `T`: stop as soon as a hypothesis has this many inliers (`None`: never).
+    pub consensus: Option<usize>,
+    /// The thesis' `N`: trials at most.
+    pub max_trials: usize,
+    /// Trials at least (before the adaptive count may stop the search).
+    pub min_trials: usize,
+    /// Probability of having drawn at least one all-inlier sample when the search stops.
+    pub confidence: T,
+    /// Counting or MSAC.
+    pub scoring: Scoring,
+    /// Local optimization of each new best hypothesis.
+    pub local_optimization: bool,
+    /// Fewer inliers than this at the end is no model (at least the sample size).
+    pub min_inliers: usize,
+    /// The generator's seed.
+    pub seed: u64,
+}
+
+impl<T: Real> RansacOptions<T> {
+    /// Defaults for a threshold: confidence 0.999, at most 10 000 trials, MSAC scoring, local
+    /// optimization on, no early consensus, seed 0.
+    pub fn new(threshold: T) -> Self {
+        Self {
+            threshold,
+            consensus: None,
+            max_trials: 10_000,
+            min_trials: 0,
+            confidence: T::lit(0.999),
+            scoring: Scoring::Msac,
+            local_optimization: true,
+            min_inliers: 0,
+            seed: 0,
+        }
+    }
+}
+
+/// The result of a RANSAC search.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RansacResult<M> {
+    /// The refitted best model.
+    pub model: M,
+    /// Its inliers (also marked in the caller's mask).
+    pub inliers: usize,
+    /// Trials run.
+    pub trials: usize,
+}
+
+/// Trials needed for `confidence` with inlier ratio `w` and sample size `s`.
+fn trials_needed<T: Real>(confidence: T, w: T, s: usize) -> usize {
+    let ws = w.powi(s as i32);
+    if !(ws > T::zero()) {
+        return usize::MAX;
+    }
+    if ws >= T::one() {
+        return 0;
+    }
+    let k = (T::one() - confidence).ln() / (T::one() - ws).ln();
+    if !k.finite() || k > T::lit(1e9) {
+        usize::MAX
+    } else {
+        k.ceil().to_f64() as usize
+    }
+}
+
+/// A uniformly random sample of `k` distinct indices below `n` (rejection; `k` is small).
+fn draw(rng: &mut Rng, n: usize, k: usize, out: &mut [usize; MAX_SAMPLE]) {
+    let mut i = 0;
+    while i < k {
+        let c = rng.below(n);
+        if !out[..i].contains(&c) {
+            out[i] = c;
+            i += 1;
+        }
+    }
+}
+
+/// Score of a model (lower is better) and its inlier count; stops early (returning `None`)
+/// once it cannot beat `bound`.
+fn score<T: Real, E: Estimator<T>>(
+    est: &E,
+    m: &E::Model,
+    t2: T,
+    scoring: Scoring,
+    bound: T,
+) -> Option<(T, usize)> {
+    let n = est.len();
+    let mut s = T::zero();
+    let mut inl = 0usize;
+    for i in 0..n {
+        let r = est.residual(m, i);
+        let inside = r <= t2; // NaN residuals count as outliers
+        if inside {
+            inl += 1;
+        }
+        s += match scoring {
+            Scoring::Ransac => {
+                if inside {
+                    T::zero()
+                } else {
+                    T::one()
+                }
+            }
+            Scoring::Msac => {
+                if inside {
+                    r
+                } else {
+                    t2
+                }
+            }
+        };
+        if s > bound {
+            return None;
+        }
+    }
+    Some((s, inl))
+}
+
+fn mark<T: Real, E: Estimator<T>>(est: &E, m: &E::Model, t2: T, mask: &mut [bool]) -> usize {
+    let mut c = 0;
+    for (i, b) in mask.iter_mut().enumerate() {
+        *b = est.residual(m, i) <= t2;
+        c += *b as usize;
+    }
+    c
+}
+
+/// RANSAC with the caller's inlier mask (length `est.len()`) and scratch
+/// (`est.scratch_len()`). See the module docs.
+///
+/// ```
+/// use pose_core::ransac::{ransac_in, RansacOptions, RegistrationEstimator};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 1.0)).unwrap(), Vector3::new(1.0, 2.0, 3.0));
+/// let src: Vec<Vector3<f64>> = (0..40).map(|i| { let f = i as f64; Vector3::new(f.sin(), (0.7 * f).cos(), 0.1 * f) }).collect();
+/// let mut dst: Vec<Vector3<f64>> = src.iter().map(|p| truth * p).collect();
+/// for i in (0..40).step_by(4) { dst[i] += Vector3::new(5.0, -3.0, 2.0); } // 25 % outliers
+/// let est = RegistrationEstimator::new(&src, &dst).unwrap();
+/// let mut mask = vec![false; 40];
+/// let mut scratch = vec![0.0; 40 * 19];
+/// let r = ransac_in(&est, &RansacOptions::new(1e-6), &mut mask, &mut scratch).unwrap();
+/// assert_eq!(r.inliers, 30);
+/// assert!(r.model.rotation.angle_to(&truth.rotation) < 1e-12);
+/// ```
+pub fn ransac_in<T: Real, E: Estimator<T>>(
+    est: &E,
+    opt: &RansacOptions<T>,
+    mask: &mut [bool],
+    scratch: &mut [T],
+) -> Result<RansacResult<E::Model>> {
+    let n = est.len();
+    let s = E::SAMPLE_SIZE;
+    if s > MAX_SAMPLE {
+        return Err(Error::InvalidArgument { what: "estimator", reason: "sample size above MAX_SAMPLE" });
+    }
+    if n < s {
+        return Err(Error::TooFewPoints { needed: s, got: n });
+    }
+    if mask.len() != n {
+        return Err(Error::LengthMismatch { expected: n, got: mask.len() });
+    }
+    if scratch.len() < est.scratch_len() {
+        return Err(Error::InvalidArgument {
+            what: "scratch",
+            reason: "shorter than the estimator's scratch_len()",
+        });
+    }
+    if !(opt.threshold.finite() && opt.threshold > T::zero()) {
+        return Err(Error::InvalidArgument { what: "threshold", reason: "must be finite and > 0" });
+    }
+    if !(opt.confidence > T::zero() && opt.confidence < T::one()) {
+        return Err(Error::InvalidArgument { what: "confidence", reason: "must be in (0, 1)" });
+    }
+    let t2 = opt.threshold * opt.threshold;
+    let mut rng = Rng::new(opt.seed);
+    let mut best: Option<(T, usize, E::Model)> = None;
+    let mut needed = opt.max_trials;
+    let mut trials = 0;
+    let mut sample = [0usize; MAX_SAMPLE];
+    let mut models = [None; MAX_MODELS];
+    // Degenerate samples do not count as trials, but a data set of nothing else must end.
+    let mut draws = 0usize;
+    let max_draws = opt.max_trials.saturating_mul(10).max(100);
+    while trials < needed.max(opt.min_trials).min(opt.max_trials) && draws < max_draws {
+        draws += 1;
+        draw(&mut rng, n, s, &mut sample);
+        if est.is_degenerate(&sample[..s]) {
+            continue;
+        }
+        trials += 1;
+        models.iter_mut().for_each(|m| *m = None);
+        let k = est.fit(&sample[..s], &mut models);
+        for m in models.iter().take(k).flatten() {
+            let bound = best.map_or(T::max_value().unwrap_or(T::one() / T::EPS), |b| b.0);
+            let Some((sc, inl)) = score(est, m, t2, opt.scoring, bound) else { continue };
+            let mut cand = (sc, inl, *m);
+            if opt.local_optimization && inl >= s {
+                // LO: refit on the hypothesis' inliers, keep it if it scores better.
+                for _ in 0..2 {
+                    mark(est, &cand.2, t2, mask);
+                    let Some(r) = est.refit(&cand.2, mask, scratch) else { break };
+                    match score(est, &r, t2, opt.scoring, cand.0) {
+                        Some((s2, i2)) if s2 < cand.0 => cand = (s2, i2, r),
+                        _ => break,
+                    }
+                }
+            }
+            if best.is_none_or(|b| cand.0 < b.0) {
+                best = Some(cand);
+                needed = trials_needed(opt.confidence, T::lit(cand.1 as f64) / T::lit(n as f64), s);
+            }
+        }
+        if let (Some(c), Some(b)) = (opt.consensus, best) {
+            if b.1 >= c {
+                break;
+            }
+        }
+    }
+    let Some((_, _, model)) = best else {
+        return Err(Error::NoConsensus { best: 0, needed: opt.min_inliers.max(s) });
+    };
+    // The thesis' final step: refit on the largest consensus set (twice, re-collecting it).
+    let mut model = model;
+    let mut count = mark(est, &model, t2, mask);
+    for _ in 0..2 {
+        if count < s {
+            break;
+        }
+        let Some(r) = est.refit(&model, mask, scratch) else { break };
+        let mut tmp = count;
+        // Keep the refit only if its consensus is at least as large.
+        let c2 = (0..n).filter(|&i| est.residual(&r, i) <= t2).count();
+        if c2 >= tmp {
+            model = r;
+            tmp = mark(est, &model, t2, mask);
+        }
+        if tmp == count {
+            count = tmp;
+            break;
+        }
+        count = tmp;
+    }
+    let needed_inliers = opt.min_inliers.max(s);
+    if count < needed_inliers {
+        return Err(Error::NoConsensus { best: count, needed: needed_inliers });
+    }
+    Ok(RansacResult { model, inliers: count, trials })
+}
+
+/// [`ransac_in`] with the mask and scratch it allocates (feature `alloc`); returns the mask.
+#[cfg(feature = "alloc")]
+pub fn ransac<T: Real, E: Estimator<T>>(
+    est: &E,
+    opt: &RansacOptions<T>,
+) -> Result<(RansacResult<E::Model>, alloc::vec::Vec<bool>)> {
+    let mut mask = alloc::vec![false; est.len()];
+    let mut scratch = alloc::vec![T::zero(); est.scratch_len()];
+    let r = ransac_in(est, opt, &mut mask, &mut scratch)?;
+    Ok((r, mask))
+}
+
+fn check_pairs<T: Real, const A: usize, const B: usize>(
+    a: &[nalgebra::SVector<T, A>],
+    b: &[nalgebra::SVector<T, B>],
+) -> Result<()> {
+    if a.len() != b.len() {
+        return Err(Error::LengthMismatch { expected: a.len(), got: b.len() });
+    }
+    if a.iter().any(|p| !all_finite(p.as_slice())) || b.iter().any(|p| !all_finite(p.as_slice())) {
+        return Err(Error::NonFinite { what: "correspondences" });
+    }
+    Ok(())
+}
+
+/// `true` when three points are (nearly) collinear or repeated.
+fn collinear<T: Real>(a: &Vector3<T>, b: &Vector3<T>, c: &Vector3<T>) -> bool {
+    let (u, v) = (b - a, c - a);
+    let cross = u.cross(&v).norm_squared();
+    let tol = T::degeneracy_tolerance();
+    !(cross > tol * tol * u.norm_squared() * v.norm_squared())
+}
+
+/// The P3P pose from 2D-3D correspondences (normalized image points), refitted with the
+/// patent's solver (`Options`, by default the fixed-Jacobian Gauss-Newton) on the consensus
+/// set; residuals are squared reprojection errors in normalized units.
+#[derive(Clone, Copy, Debug)]
+pub struct PnpEstimator<'a, T> {
+    points: &'a [Vector3<T>],
+    normalized: &'a [Vector2<T>],
+    refine: Options<T>,
+}
+
+impl<'a, T: Real> PnpEstimator<'a, T> {
+    /// From points and normalized image points (checked for lengths and finiteness).
+    pub fn new(points: &'a [Vector3<T>], normalized: &'a [Vector2<T>]) -> Result<Self> {
+        check_pairs(points, normalized)?;
+        Ok(Self { points, normalized, refine: Options::default() })
+    }
+    /// With other solver options for the refits.
+    pub fn with_refine(mut self, o: Options<T>) -> Self {
+        self.refine = o;
+        self
+    }
+}
+
+impl<T: Real> Estimator<T> for PnpEstimator<'_, T> {
+    type Model = Se3<T>;
+    const SAMPLE_SIZE: usize = 3;
+    fn len(&self) -> usize {
+        self.points.len()
+    }
+    fn is_degenerate(&self, s: &[usize]) -> bool {
+        let (a, b, c) = (self.points[s[0]], self.points[s[1]], self.points[s[2]]);
+        let (ma, mb, mc) = (self.normalized[s[0]], self.normalized[s[1]], self.normalized[s[2]]);
+        collinear(&a, &b, &c) || collinear(&ma.push(T::one()), &mb.push(T::one()), &mc.push(T::one()))
+    }
+    fn fit(&self, s: &[usize], out: &mut [Option<Se3<T>>; MAX_MODELS]) -> usize {
+        let world = [self.points[s[0]], self.points[s[1]], self.points[s[2]]];
+        let rays = [
+            self.normalized[s[0]].push(T::one()),
+            self.normalized[s[1]].push(T::one()),
+            self.normalized[s[2]].push(T::one()),
+        ];
+        let sols = p3p(&world, &rays);
+        for (k, p) in sols.as_slice().iter().enumerate() {
+            out[k] = Some(*p);
+        }
+        sols.len
+    }
+    #[inline]
+    fn residual(&self, m: &Se3<T>, i: usize) -> T {
+        let q = m.transform_point(&self.points[i]);
+        if !(q.z > T::zero()) {
+            return T::max_value().unwrap_or(T::one() / T::EPS);
+        }
+        let iz = T::one() / q.z;
+        let (dx, dy) = (q.x * iz - self.normalized[i].x, q.y * iz - self.normalized[i].y);
+        dx * dx + dy * dy
+    }
+    fn scratch_len(&self) -> usize {
+        let p = Problem::pnp(self.points, self.normalized);
+        self.len() + workspace_len(&p, &self.refine)
+    }
+    fn refit(&self, m: &Se3<T>, inliers: &[bool], scratch: &mut [T]) -> Option<Se3<T>> {
+        let n = self.len();
+        let (w, ws) = scratch.split_at_mut(n);
+        for (x, b) in w.iter_mut().zip(inliers) {
+            *x = if *b { T::one() } else { T::zero() };
+        }
+        let p = Problem::pnp(self.points, self.normalized).with_weights(w);
+        refine_in(&p, m, &self.refine, ws).ok().map(|s| s.pose)
+    }
+}
+
+/// 3D-3D registration `target ~ T source` from 3 pairs (Kabsch), refitted by the weighted
+/// closed form and then the patent's solver on the consensus set; residuals are squared
+/// distances.
+#[derive(Clone, Copy, Debug)]
+pub struct RegistrationEstimator<'a, T> {
+    source: &'a [Vector3<T>],
+    target: &'a [Vector3<T>],
+}
+
+impl<'a, T: Real> RegistrationEstimator<'a, T> {
+    /// From the two point sets (checked for lengths and finiteness).
+    pub fn new(source: &'a [Vector3<T>], target: &'a [Vector3<T>]) -> Result<Self> {
+        check_pairs(source, target)?;
+        Ok(Self { source, target })
+    }
+}
+
+impl<T: Real> Estimator<T> for RegistrationEstimator<'_, T> {
+    type Model = Se3<T>;
+    const SAMPLE_SIZE: usize = 3;
+    fn len(&self) -> usize {
+        self.source.len()
+    }
+    fn is_degenerate(&self, s: &[usize]) -> bool {
+        collinear(&self.source[s[0]], &self.source[s[1]], &self.source[s[2]])
+            || collinear(&self.target[s[0]], &self.target[s[1]], &self.target[s[2]])
+    }
+    fn fit(&self, s: &[usize], out: &mut [Option<Se3<T>>; MAX_MODELS]) -> usize {
+        let a = [self.source[s[0]], self.source[s[1]], self.source[s[2]]];
+        let b = [self.target[s[0]], self.target[s[1]], self.target[s[2]]];
+        match register_3d3d(&a, &b, None) {
+            Ok(t) => {
+                out[0] = Some(t);
+                1
+            }
+            Err(_) => 0,
+        }
+    }
+    #[inline]
+    fn residual(&self, m: &Se3<T>, i: usize) -> T {
+        (m.transform_point(&self.source[i]) - self.target[i]).norm_squared()
+    }
+    fn scratch_len(&self) -> usize {
+        self.len()
+    }
+    fn refit(&self, _m: &Se3<T>, inliers: &[bool], scratch: &mut [T]) -> Option<Se3<T>> {
+        let w = &mut scratch[..self.len()];
+        for (x, b) in w.iter_mut().zip(inliers) {
+            *x = if *b { T::one() } else { T::zero() };
+        }
+        // The weighted closed form is the least-squares optimum of the 3D-3D problem.
+        register_3d3d(self.source, self.target, Some(w)).ok()
+    }
+}
+
+/// A homography `image ~ H plane` from 4 pairs; residuals are squared transfer errors in the
+/// image; the refit is the normalized DLT on the consensus set.
+#[derive(Clone, Copy, Debug)]
+pub struct HomographyEstimator<'a, T> {
+    plane: &'a [Vector2<T>],
+    image: &'a [Vector2<T>],
+}
+
+impl<'a, T: Real> HomographyEstimator<'a, T> {
+    /// From plane and image points (checked for lengths and finiteness).
+    pub fn new(plane: &'a [Vector2<T>], image: &'a [Vector2<T>]) -> Result<Self> {
+        check_pairs(plane, image)?;
+        Ok(Self { plane, image })
+    }
+}
+
+impl<T: Real> Estimator<T> for HomographyEstimator<'_, T> {
+    type Model = Matrix3<T>;
+    const SAMPLE_SIZE: usize = 4;
+    fn len(&self) -> usize {
+        self.plane.len()
+    }
+    fn is_degenerate(&self, s: &[usize]) -> bool {
+        // Any three of the four collinear, in the plane or in the image.
+        let h = |v: &Vector2<T>| v.push(T::one());
+        for skip in 0..4 {
+            let idx: [usize; 3] = core::array::from_fn(|k| s[if k >= skip { k + 1 } else { k }]);
+            if collinear(&h(&self.plane[idx[0]]), &h(&self.plane[idx[1]]), &h(&self.plane[idx[2]]))
+                || collinear(&h(&self.image[idx[0]]), &h(&self.image[idx[1]]), &h(&self.image[idx[2]]))
+            {
+                return true;
+            }
+        }
+        false
+    }
+    fn fit(&self, s: &[usize], out: &mut [Option<Matrix3<T>>; MAX_MODELS]) -> usize {
+        let p: [Vector2<T>; 4] = core::array::from_fn(|k| self.plane[s[k]]);
+        let q: [Vector2<T>; 4] = core::array::from_fn(|k| self.image[s[k]]);
+        match homography(&p, &q) {
+            Ok(h) => {
+                out[0] = Some(h);
+                1
+            }
+            Err(_) => 0,
+        }
+    }
+    #[inline]
+    fn residual(&self, h: &Matrix3<T>, i: usize) -> T {
+        let p = h * self.plane[i].push(T::one());
+        if !(p.z.abs() > T::zero()) {
+            return T::max_value().unwrap_or(T::one() / T::EPS);
+        }
+        (Vector2::new(p.x / p.z, p.y / p.z) - self.image[i]).norm_squared()
+    }
+    fn refit(&self, h: &Matrix3<T>, inliers: &[bool], _scratch: &mut [T]) -> Option<Matrix3<T>> {
+        // The normalized DLT over the inliers, without a buffer: zero rows for the others are
+        // not possible in a homogeneous system, so the inliers are streamed instead.
+        crate::planar::homography_masked(self.plane, self.image, inliers).ok().or(Some(*h))
+    }
+}
+
+/// P3P RANSAC on 2D-3D correspondences then the patent's solver on the inliers (feature
+/// `alloc`). Returns the refined solution and the inlier mask.
+#[cfg(feature = "alloc")]
+pub fn solve_pnp_ransac<T: Real>(
+    points: &[Vector3<T>],
+    normalized: &[Vector2<T>],
+    options: &RansacOptions<T>,
+    refine: &Options<T>,
+) -> Result<(crate::refine::Solution<T>, alloc::vec::Vec<bool>)> {
+    use alloc::vec::Vec;
+    let est = PnpEstimator::new(points, normalized)?.with_refine(*refine);
+    let (r, mut mask) = ransac(&est, options)?;
+    let w: Vec<T> = mask.iter().map(|b| if *b { T::one() } else { T::zero() }).collect();
+    let p = Problem::pnp(points, normalized).with_weights(&w);
+    let mut ws = alloc::vec![T::zero(); workspace_len(&p, refine)];
+    let mut sol = refine_in(&p, &r.model, refine, &mut ws)?;
+    // A planar target has two poses that both explain its image (IPPE); when the inliers are
+    // coplanar, the other one is refined too and the lower cost wins.
+    let inl3: Vec<Vector3<T>> = points.iter().zip(&mask).filter(|(_, m)| **m).map(|(p, _)| *p).collect();
+    let inl2: Vec<Vector2<T>> = normalized.iter().zip(&mask).filter(|(_, m)| **m).map(|(p, _)| *p).collect();
+    if let Ok(cands) = crate::planar::planar_pose(&inl3, &inl2) {
+        for c in cands {
+            if let Ok(alt) = refine_in(&p, &c.pose, refine, &mut ws) {
+                if alt.cost < sol.cost * (T::one() - T::EPS.sqrt()) {
+                    sol = alt;
+                }
+            }
+        }
+        let t2 = options.threshold * options.threshold;
+        for (i, m) in mask.iter_mut().enumerate() {
+            *m = est.residual(&sol.pose, i) <= t2;
+        }
+    }
+    Ok((sol, mask))
+}
