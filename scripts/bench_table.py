@@ -144,5 +144,49 @@ def solver():
         print()
 
 
+def ransac():
+    acc = {}
+    try:
+        with open(os.path.join(ROOT, "ransac_accuracy.jsonl")) as f:
+            for line in f:
+                r = json.loads(line)
+                acc[(r["type"], r["bench"], r["n"])] = r
+    except OSError:
+        pass
+    print(f"Machine: {cpu()}, {os.cpu_count()} cores; {rustc()}; `cargo bench --bench ransac --features alloc`.")
+    print()
+    print("Median time per call in microseconds; in brackets the scenes (of 16) where the rotation error is "
+          "under 1 degree and, for EPnP and RANSAC, the median rotation error in degrees.")
+    print()
+    rows = [("P3P (noise-free triple; success: within 0.01 degrees)", "p3p", [None]), ("EPnP, 1 px", "epnp", [10, 100, 1000]),
+            ("P3P-RANSAC + refinement, 30 % outliers, 1 px, 4 px threshold", "ransac30", [100, 1000])]
+    print("| what | N | f64 | f32 |")
+    print("|---|---|---|---|")
+    for label, bench, ns in rows:
+        for n in ns:
+            cells = []
+            for t in ["f64", "f32"]:
+                try:
+                    ns_ = median_ns(f"ransac_{t}", bench, n) if n else median_ns(f"ransac_{t}", bench, "")
+                except OSError:
+                    try:
+                        path = os.path.join(ROOT, f"ransac_{t}", bench, "new", "estimates.json")
+                        with open(path) as f:
+                            ns_ = json.load(f)["median"]["point_estimate"]
+                    except OSError:
+                        cells.append("-")
+                        continue
+                a = acc.get((t, bench, n if n else 3))
+                extra = ""
+                if a:
+                    extra = f" ({a['success']}/{a['scenes']}"
+                    if "median_rotation_error_deg" in a:
+                        extra += f", {a['median_rotation_error_deg']:.3f}"
+                    extra += ")"
+                cells.append(f"{ns_ / 1e3:.2f}{extra}")
+            print(f"| {label} | {n if n else 3} | " + " | ".join(cells) + " |")
+    print()
+
+
 if __name__ == "__main__":
-    {"rotations": rotations, "dlt": dlt, "solver": solver}[sys.argv[1] if len(sys.argv) > 1 else "rotations"]()
+    {"rotations": rotations, "dlt": dlt, "solver": solver, "ransac": ransac}[sys.argv[1] if len(sys.argv) > 1 else "rotations"]()

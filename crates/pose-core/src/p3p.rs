@@ -278,13 +278,30 @@ pub fn p3p<T: Real>(world: &[Vector3<T>; 3], bearings: &[Vector3<T>; 3]) -> P3pS
             }
         }
     }
+    // R = Y X^-1 with X = [d12, d13, d12 x d13] (world) and Y the same of the camera-frame
+    // points: exact for exact depths; X^-1 is shared by all solutions.
+    let xm = Matrix3::from_columns(&[d12, d13, d12.cross(&d13)]);
+    let Some(xi) = xm.try_inverse() else { return out };
     for lam in depths.iter_mut().take(nd) {
         refine_depths(lam, [a12, a13, a23], [b12, b13, b23]);
         if !all_finite(lam.as_slice()) || !(lam.min() > T::zero()) {
             continue;
         }
         let cam = [y[0] * lam.x, y[1] * lam.y, y[2] * lam.z];
-        if let Ok(pose) = register_3d3d(world, &cam, None) {
+        let (e12, e13) = (cam[0] - cam[1], cam[0] - cam[2]);
+        let ym = Matrix3::from_columns(&[e12, e13, e12.cross(&e13)]);
+        let r = ym * xi;
+        // Rounding leaves R a few ulp from orthonormal; the quaternion round trip makes it
+        // exact, and a far-off R (spurious depths) is refused by the check below. Where the
+        // product is ill-conditioned the Kabsch solution takes over.
+        let ortho = (r.transpose() * r - Matrix3::identity()).amax();
+        let rot = if ortho <= T::unit_tolerance() {
+            Some(crate::Rotation::from(crate::UnitQuaternion::from_matrix_unchecked(&r)))
+        } else {
+            register_3d3d(world, &cam, None).ok().map(|p| p.rotation)
+        };
+        if let Some(rot) = rot {
+            let pose = Se3::new(rot, cam[0] - rot * x1);
             // Reject depth triples that do not reproduce the triangle (spurious roots).
             let err = (0..3).fold(T::zero(), |e, i| e.max((pose.transform_point(&world[i]) - cam[i]).norm()));
             if err <= T::unit_tolerance() * (a12 + a13 + a23).sqrt() && out.len < 4 {
