@@ -54,6 +54,7 @@ pub mod error;
 pub mod linalg;
 pub mod p3p;
 pub mod planar;
+pub mod posit;
 pub mod ransac;
 pub mod real;
 pub mod refine;
@@ -61,6 +62,7 @@ pub mod register;
 pub mod rng;
 pub mod rotation;
 pub mod se3;
+pub mod softposit;
 
 #[cfg(feature = "glam")]
 mod glam_impl;

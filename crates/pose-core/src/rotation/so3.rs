@@ -416,3 +416,10 @@ impl<T: Real> core::ops::Mul<Vector3<T>> for Rotation<T> {
         self.m * p
     }
 }
+
+impl<T: Real> core::ops::Mul<&Vector3<T>> for Rotation<T> {
+    type Output = Vector3<T>;
+    fn mul(self, p: &Vector3<T>) -> Vector3<T> {
+        self.m * p
+    }
+}

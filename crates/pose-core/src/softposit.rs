@@ -1,0 +1,514 @@
+//! SoftPOSIT: pose and correspondences together (P. David, D. DeMenthon, R. Duraiswami and
+//! H. Samet, "SoftPOSIT: Simultaneous Pose and Correspondence Determination", IJCV 2004), for
+//! points, and its line version ("Simultaneous pose and correspondence determination using
+//! line features", CVPR 2003), which the thesis tried and could not make work (1.6.4).
+//!
+//! From `M` model points `P_k` and `K` unordered image points `p_j` (normalized, with
+//! occlusions and clutter), deterministic annealing alternates
+//! 1. the assignment: `m_jk = exp(-beta (d_jk^2 - alpha))` from the scaled-orthographic
+//!    distances `d_jk` at the current pose, with a slack row and column (a model point may be
+//!    hidden, an image point clutter), made doubly stochastic by Sinkhorn's alternate row and
+//!    column normalisation;
+//! 2. a POSIT step weighted by the assignment: `Q1 = L^-1 sum m_jk w_k x_j P_k`,
+//!    `Q2 = L^-1 sum m_jk w_k y_j P_k` with `L = sum_k (sum_j m_jk) P_k P_k^T` (homogeneous `P_k`),
+//!    the pose from `Q1`, `Q2` and new corrections `w_k = R3 . P_k / Tz + 1`;
+//! 3. `beta <- beta * beta_update`, until `beta_final`.
+//!
+//! `alpha` is the squared distance beyond which a match costs more than the slack: the paper
+//! takes `9.21 sigma^2` (the chi-square 99 % point of 2 degrees of freedom) for image noise
+//! `sigma`. The assignment lives in a caller's workspace of `(K + 1)(M + 1)` numbers (no
+//! allocator); several initial poses are tried when given, the result with most matches (then
+//! the smallest error) kept, and the correspondences are read from the final assignment.
+//!
+//! Lines: each model segment's end points, projected, are matched to the nearest points of
+//! each image line; the line assignment weights those virtual point pairs in the same POSIT
+//! step, and line distances (the end points' distances to the infinite image line, plus their
+//! distance outside the image segment) drive the annealing.
+
+use crate::{real::all_finite, Error, Real, Result, Rotation, Se3};
+use nalgebra::{Matrix3, Matrix4, Vector2, Vector3, Vector4};
+
+/// SoftPOSIT's parameters, in normalized image units (pixel values divided by the focal
+/// length). The defaults are the paper's for a focal length of 800 px.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct SoftPositOptions<T> {
+    /// Image noise `sigma`; `alpha = 9.21 sigma^2`.
+    pub noise: T,
+    /// Initial annealing parameter (the paper's 0.0004 px^-2).
+    pub beta0: T,
+    /// Final annealing parameter (the paper's 0.5 px^-2).
+    pub beta_final: T,
+    /// Annealing rate (the paper's 1.05).
+    pub beta_update: T,
+    /// Sinkhorn iterations per annealing step at most.
+    pub sinkhorn_iterations: usize,
+    /// Sinkhorn stops when no row or column sum is further than this from 1 (the annealing
+    /// needs an approximately doubly stochastic matrix, not an exact one).
+    pub sinkhorn_tolerance: T,
+    /// A model-image pair is a correspondence at the end when its assignment exceeds this and
+    /// is the largest of its row and column.
+    pub match_threshold: T,
+}
+
+impl<T: Real> Default for SoftPositOptions<T> {
+    fn default() -> Self {
+        let f2 = T::lit(800.0 * 800.0);
+        Self {
+            noise: T::lit(1.0 / 800.0),
+            beta0: T::lit(0.0004) * f2,
+            beta_final: T::lit(0.5) * f2,
+            beta_update: T::lit(1.05),
+            sinkhorn_iterations: 20,
+            sinkhorn_tolerance: T::lit(1e-3),
+            match_threshold: T::lit(0.5),
+        }
+    }
+}
+
+/// A SoftPOSIT solution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoftPositResult<T> {
+    /// `camera_from_world` (model frame to camera).
+    pub pose: Se3<T>,
+    /// Correspondences found (read them with [`correspondence`]).
+    pub matches: usize,
+    /// RMS image distance of the matched pairs (normalized units).
+    pub rms: T,
+    /// Which of the initial poses led to it.
+    pub start: usize,
+}
+
+/// Numbers of workspace for `m` model and `k` image features: two `(k + 1) x (m + 1)`
+/// assignments (the best run's, first, and the current run's).
+pub fn workspace_len(m: usize, k: usize) -> usize {
+    2 * assignment_len(m, k)
+}
+
+fn assignment_len(m: usize, k: usize) -> usize {
+    (k + 1) * (m + 1)
+}
+
+/// The model feature matched to image feature `j` in the final assignment (after
+/// [`softposit`] or [`softposit_lines`] returned), or `None`.
+pub fn correspondence<T: Real>(workspace: &[T], m: usize, k: usize, j: usize, threshold: T) -> Option<usize> {
+    let cols = m + 1;
+    let row = &workspace[j * cols..j * cols + m];
+    let (best, v) =
+        row.iter().enumerate().fold((0, T::zero()), |b, (i, x)| if *x > b.1 { (i, *x) } else { b });
+    if v <= threshold {
+        return None;
+    }
+    // Also the largest of its column.
+    for jj in 0..k {
+        if jj != j && workspace[jj * cols + best] > v {
+            return None;
+        }
+    }
+    Some(best)
+}
+
+/// Sinkhorn: rows `0..k` and columns `0..m` normalised alternately (the slack row `k` and column
+/// `m` take the rest), until the largest change is below `tol` or `iters` passes.
+fn sinkhorn<T: Real>(a: &mut [T], m: usize, k: usize, iters: usize, tol: T) {
+    let cols = m + 1;
+    for _ in 0..iters {
+        let mut change = T::zero();
+        for j in 0..k {
+            let row = &mut a[j * cols..(j + 1) * cols];
+            let s: T = row.iter().fold(T::zero(), |s, x| s + *x);
+            if s > T::zero() {
+                for x in row.iter_mut() {
+                    *x /= s;
+                }
+                change = change.max((s - T::one()).abs());
+            }
+        }
+        for c in 0..m {
+            let mut s = T::zero();
+            for j in 0..=k {
+                s += a[j * cols + c];
+            }
+            if s > T::zero() {
+                for j in 0..=k {
+                    a[j * cols + c] /= s;
+                }
+                change = change.max((s - T::one()).abs());
+            }
+        }
+        if change <= tol {
+            break;
+        }
+    }
+}
+
+/// The pose from the weighted POSIT solution `Q1`, `Q2` (homogeneous 4-vectors).
+fn pose_from_q<T: Real>(q1: &Vector4<T>, q2: &Vector4<T>) -> Option<Se3<T>> {
+    let (i, j) = (q1.xyz(), q2.xyz());
+    let (ni, nj) = (i.norm(), j.norm());
+    if !(ni > T::zero() && nj > T::zero()) {
+        return None;
+    }
+    let s = (ni * nj).sqrt();
+    let (r1, r2) = (i / ni, j / nj);
+    let r =
+        Rotation::project(&Matrix3::from_rows(&[r1.transpose(), r2.transpose(), r1.cross(&r2).transpose()]))
+            .ok()?;
+    Some(Se3::new(r, Vector3::new(q1.w / s, q2.w / s, T::one() / s)))
+}
+
+/// The scaled-orthographic projection of a model point at a pose with correction `w`:
+/// `(Q1 . P, Q2 . P)` and the scaled image point `w (x, y)`.
+#[inline]
+fn sop<T: Real>(pose: &Se3<T>, p: &Vector3<T>) -> (Vector2<T>, T) {
+    let r = pose.rotation.matrix();
+    let tz = pose.translation.z;
+    let u = Vector2::new(
+        (r.row(0).transpose().dot(p) + pose.translation.x) / tz,
+        (r.row(1).transpose().dot(p) + pose.translation.y) / tz,
+    );
+    let w = r.row(2).transpose().dot(p) / tz + T::one();
+    (u, w)
+}
+
+fn check_opts<T: Real>(o: &SoftPositOptions<T>) -> Result<()> {
+    let ok = |x: T| x.finite() && x > T::zero();
+    if !(ok(o.noise) && ok(o.beta0) && ok(o.beta_final) && o.beta_update > T::one() && o.beta_update.finite())
+    {
+        return Err(Error::InvalidArgument {
+            what: "SoftPOSIT options",
+            reason: "noise, beta0, beta_final must be positive and beta_update above 1",
+        });
+    }
+    Ok(())
+}
+
+/// Pose and correspondences from model points and unordered normalized image points, from
+/// each of `initial` poses (at least one); see the module docs. `workspace` holds
+/// [`workspace_len`]`(M, K)` numbers and, on return, the winning run's assignment.
+///
+/// ```
+/// use pose_core::softposit::{softposit, workspace_len, correspondence, SoftPositOptions};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.2, -0.1, 0.1)).unwrap(), Vector3::new(0.0, 0.0, 8.0));
+/// let model: Vec<Vector3<f64>> = (0..12).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.3 * f).cos(), (0.7 * f).sin()) }).collect();
+/// // The image points in another order.
+/// let image: Vec<Vector2<f64>> = (0..12).rev().map(|i| { let c = truth * model[i]; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let start = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 8.5));
+/// let mut ws = vec![0.0; workspace_len(12, 12)];
+/// let r = softposit(&model, &image, &[start], &SoftPositOptions::default(), &mut ws).unwrap();
+/// assert!(r.pose.rotation.angle_to(&truth.rotation) < 1e-3);
+/// assert_eq!(correspondence(&ws, 12, 12, 0, 0.5), Some(11));
+/// ```
+pub fn softposit<T: Real>(
+    model: &[Vector3<T>],
+    image: &[Vector2<T>],
+    initial: &[Se3<T>],
+    opt: &SoftPositOptions<T>,
+    workspace: &mut [T],
+) -> Result<SoftPositResult<T>> {
+    check_opts(opt)?;
+    let (m, k) = (model.len(), image.len());
+    if m < 4 || k < 4 {
+        return Err(Error::TooFewPoints { needed: 4, got: m.min(k) });
+    }
+    if model.iter().any(|p| !all_finite(p.as_slice())) || image.iter().any(|p| !all_finite(p.as_slice())) {
+        return Err(Error::NonFinite { what: "SoftPOSIT points" });
+    }
+    if workspace.len() < workspace_len(m, k) {
+        return Err(Error::InvalidArgument { what: "workspace", reason: "needs 2 (K + 1)(M + 1) numbers" });
+    }
+    if initial.is_empty() {
+        return Err(Error::InvalidArgument { what: "initial", reason: "at least one initial pose" });
+    }
+    let n = assignment_len(m, k);
+    let (best_ws, run_ws) = workspace.split_at_mut(n);
+    let mut best: Option<SoftPositResult<T>> = None;
+    for (si, start) in initial.iter().enumerate() {
+        let Some(pose) = run_points(model, image, start, opt, run_ws) else { continue };
+        let (matches, rms) = score_points(model, image, &pose, run_ws, opt.match_threshold);
+        let better =
+            best.as_ref().is_none_or(|b| matches > b.matches || (matches == b.matches && rms < b.rms));
+        if better {
+            best_ws.copy_from_slice(&run_ws[..n]);
+            best = Some(SoftPositResult { pose, matches, rms, start: si });
+        }
+    }
+    let r = best.ok_or(Error::Degenerate { reason: "SoftPOSIT found no pose from any start" })?;
+    // Leave the winner's assignment at the front of the workspace.
+    Ok(r)
+}
+
+fn run_points<T: Real>(
+    model: &[Vector3<T>],
+    image: &[Vector2<T>],
+    start: &Se3<T>,
+    opt: &SoftPositOptions<T>,
+    a: &mut [T],
+) -> Option<Se3<T>> {
+    let (m, k) = (model.len(), image.len());
+    let cols = m + 1;
+    let alpha = T::lit(9.21) * opt.noise * opt.noise;
+    let mut pose = *start;
+    if !(pose.translation.z > T::zero()) {
+        return None;
+    }
+    let mut beta = opt.beta0;
+    // The slack's prior weight (the paper initialises it to a constant; a small one keeps the
+    // true matches dominant from the start).
+    let slack = T::one() / T::lit((m.max(k) + 1) as f64);
+    while beta <= opt.beta_final {
+        // 1. The assignment at the current pose.
+        for (c, p) in model.iter().enumerate() {
+            let (u, w) = sop(&pose, p);
+            for (j, x) in image.iter().enumerate() {
+                let d2 = (u - x * w).norm_squared();
+                a[j * cols + c] =
+                    (-beta * (d2 - alpha)).exp().min(T::max_value().unwrap_or(T::one() / T::EPS));
+            }
+        }
+        for j in 0..k {
+            a[j * cols + m] = slack;
+        }
+        for c in 0..=m {
+            a[k * cols + c] = slack;
+        }
+        sinkhorn(a, m, k, opt.sinkhorn_iterations, opt.sinkhorn_tolerance);
+        if !all_finite(&a[..(k + 1) * cols]) {
+            // The annealing broke down: the last pose stands (the score judges it).
+            break;
+        }
+        // 2. The weighted POSIT step.
+        let mut l = Matrix4::zeros();
+        let (mut b1, mut b2) = (Vector4::zeros(), Vector4::zeros());
+        for (c, p) in model.iter().enumerate() {
+            let ph = p.push(T::one());
+            let (_, w) = sop(&pose, p);
+            let mut col = T::zero();
+            let (mut sx, mut sy) = (T::zero(), T::zero());
+            for (j, x) in image.iter().enumerate() {
+                let mjk = a[j * cols + c];
+                col += mjk;
+                sx += mjk * x.x;
+                sy += mjk * x.y;
+            }
+            l += ph * ph.transpose() * col;
+            b1 += ph * (w * sx);
+            b2 += ph * (w * sy);
+        }
+        let next = l.try_inverse().and_then(|li| pose_from_q(&(li * b1), &(li * b2)));
+        let Some(next) = next.filter(|p| all_finite(p.translation.as_slice()) && p.translation.z > T::zero())
+        else {
+            break;
+        };
+        pose = next;
+        beta *= opt.beta_update;
+    }
+    Some(pose)
+}
+
+fn score_points<T: Real>(
+    model: &[Vector3<T>],
+    image: &[Vector2<T>],
+    pose: &Se3<T>,
+    a: &[T],
+    thr: T,
+) -> (usize, T) {
+    let (m, k) = (model.len(), image.len());
+    let (mut n, mut e) = (0usize, T::zero());
+    for j in 0..k {
+        if let Some(c) = correspondence(a, m, k, j, thr) {
+            let q = pose.transform_point(&model[c]);
+            if q.z > T::zero() {
+                n += 1;
+                e += (Vector2::new(q.x / q.z, q.y / q.z) - image[j]).norm_squared();
+            }
+        }
+    }
+    (n, if n > 0 { (e / T::lit(n as f64)).sqrt() } else { T::max_value().unwrap_or(T::one() / T::EPS) })
+}
+
+/// A 3D model segment.
+pub type ModelLine<T> = (Vector3<T>, Vector3<T>);
+/// A 2D image segment (normalized coordinates), as a line detector such as LSD gives it.
+pub type ImageLine<T> = (Vector2<T>, Vector2<T>);
+
+/// The point of image segment `l` (extended to a line) nearest `q`, and the squared distance of
+/// `q` to the segment itself (so a match far along the line costs more).
+#[inline]
+fn line_foot<T: Real>(l: &ImageLine<T>, q: &Vector2<T>) -> (Vector2<T>, T) {
+    let d = l.1 - l.0;
+    let len2 = d.norm_squared();
+    let t = if len2 > T::zero() { (q - l.0).dot(&d) / len2 } else { T::zero() };
+    let foot = l.0 + d * t;
+    let tc = t.max(T::zero()).min(T::one());
+    (foot, (q - (l.0 + d * tc)).norm_squared())
+}
+
+/// Squared distance of `q` to the infinite line through segment `l`.
+#[inline]
+fn line_dist2<T: Real>(l: &ImageLine<T>, q: &Vector2<T>) -> T {
+    (q - line_foot(l, q).0).norm_squared()
+}
+
+/// SoftPOSIT with line features: model segments and unordered image segments. See the module
+/// docs; the workspace and the result are as for [`softposit`], with lines in place of points.
+///
+/// ```
+/// use pose_core::softposit::{softposit_lines, workspace_len, SoftPositOptions};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// // The 12 edges of a unit cube.
+/// let c = |i: usize| Vector3::new((i & 1) as f64 - 0.5, ((i >> 1) & 1) as f64 - 0.5, ((i >> 2) & 1) as f64 - 0.5);
+/// let edges: Vec<(Vector3<f64>, Vector3<f64>)> = (0..8).flat_map(|a| (0..3).map(move |b| (a, a ^ (1 << b))))
+///     .filter(|(a, b)| a < b).map(|(a, b)| (c(a), c(b))).collect();
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.3, 0.2)).unwrap(), Vector3::new(0.0, 0.0, 6.0));
+/// let proj = |p: Vector3<f64>| { let q = truth * p; Vector2::new(q.x / q.z, q.y / q.z) };
+/// let image: Vec<_> = edges.iter().rev().map(|(a, b)| (proj(*a), proj(*b))).collect();
+/// let start = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.5, 0.2, 0.3)).unwrap(), Vector3::new(0.0, 0.0, 6.5));
+/// let mut ws = vec![0.0; workspace_len(12, 12)];
+/// let r = softposit_lines(&edges, &image, &[start], &SoftPositOptions::default(), &mut ws).unwrap();
+/// assert!(r.pose.rotation.angle_to(&truth.rotation) < 1e-2);
+/// ```
+pub fn softposit_lines<T: Real>(
+    model: &[ModelLine<T>],
+    image: &[ImageLine<T>],
+    initial: &[Se3<T>],
+    opt: &SoftPositOptions<T>,
+    workspace: &mut [T],
+) -> Result<SoftPositResult<T>> {
+    check_opts(opt)?;
+    let (m, k) = (model.len(), image.len());
+    if m < 3 || k < 3 {
+        return Err(Error::TooFewPoints { needed: 3, got: m.min(k) });
+    }
+    if model.iter().any(|(a, b)| !all_finite(a.as_slice()) || !all_finite(b.as_slice()))
+        || image.iter().any(|(a, b)| !all_finite(a.as_slice()) || !all_finite(b.as_slice()))
+    {
+        return Err(Error::NonFinite { what: "SoftPOSIT lines" });
+    }
+    if workspace.len() < workspace_len(m, k) {
+        return Err(Error::InvalidArgument { what: "workspace", reason: "needs 2 (K + 1)(M + 1) numbers" });
+    }
+    if initial.is_empty() {
+        return Err(Error::InvalidArgument { what: "initial", reason: "at least one initial pose" });
+    }
+    let n = assignment_len(m, k);
+    let (best_ws, run_ws) = workspace.split_at_mut(n);
+    let mut best: Option<SoftPositResult<T>> = None;
+    for (si, start) in initial.iter().enumerate() {
+        let Some(pose) = run_lines(model, image, start, opt, run_ws) else { continue };
+        let (matches, rms) = score_lines(model, image, &pose, run_ws, opt.match_threshold);
+        if best.as_ref().is_none_or(|b| matches > b.matches || (matches == b.matches && rms < b.rms)) {
+            best_ws.copy_from_slice(&run_ws[..n]);
+            best = Some(SoftPositResult { pose, matches, rms, start: si });
+        }
+    }
+    best.ok_or(Error::Degenerate { reason: "SoftPOSIT found no pose from any start" })
+}
+
+fn run_lines<T: Real>(
+    model: &[ModelLine<T>],
+    image: &[ImageLine<T>],
+    start: &Se3<T>,
+    opt: &SoftPositOptions<T>,
+    a: &mut [T],
+) -> Option<Se3<T>> {
+    let (m, k) = (model.len(), image.len());
+    let cols = m + 1;
+    // Four end-point distances per pair: four times a point's alpha.
+    let alpha = T::lit(4.0 * 9.21) * opt.noise * opt.noise;
+    let mut pose = *start;
+    if !(pose.translation.z > T::zero()) {
+        return None;
+    }
+    let mut beta = opt.beta0;
+    let slack = T::one() / T::lit((m.max(k) + 1) as f64);
+    while beta <= opt.beta_final {
+        for (c, (pa, pb)) in model.iter().enumerate() {
+            let (ua, wa) = sop(&pose, pa);
+            let (ub, wb) = sop(&pose, pb);
+            let (qa, qb) = (ua / wa, ub / wb);
+            let proj = (qa, qb);
+            for (j, l) in image.iter().enumerate() {
+                // The projected model end points' distances to the image line, and the image
+                // end points' distances to the projected model segment: both vanish only for
+                // the right pair, and an image segment shortened by occlusion still matches.
+                let d2 = line_dist2(l, &qa)
+                    + line_dist2(l, &qb)
+                    + line_foot(&proj, &l.0).1
+                    + line_foot(&proj, &l.1).1;
+                a[j * cols + c] =
+                    (-beta * (d2 - alpha)).exp().min(T::max_value().unwrap_or(T::one() / T::EPS));
+            }
+        }
+        for j in 0..k {
+            a[j * cols + m] = slack;
+        }
+        for c in 0..=m {
+            a[k * cols + c] = slack;
+        }
+        sinkhorn(a, m, k, opt.sinkhorn_iterations, opt.sinkhorn_tolerance);
+        if !all_finite(&a[..(k + 1) * cols]) {
+            // The annealing broke down: the last pose stands (the score judges it).
+            break;
+        }
+        // The weighted POSIT step on the virtual point pairs (end point, its foot on the line).
+        let mut l4 = Matrix4::zeros();
+        let (mut b1, mut b2) = (Vector4::zeros(), Vector4::zeros());
+        for (c, (pa, pb)) in model.iter().enumerate() {
+            for p in [pa, pb] {
+                let ph = p.push(T::one());
+                let (u, w) = sop(&pose, p);
+                let q = u / w;
+                let mut col = T::zero();
+                let (mut sx, mut sy) = (T::zero(), T::zero());
+                for (j, l) in image.iter().enumerate() {
+                    let mjk = a[j * cols + c];
+                    if mjk == T::zero() {
+                        continue;
+                    }
+                    let (foot, _) = line_foot(l, &q);
+                    col += mjk;
+                    sx += mjk * foot.x;
+                    sy += mjk * foot.y;
+                }
+                l4 += ph * ph.transpose() * col;
+                b1 += ph * (w * sx);
+                b2 += ph * (w * sy);
+            }
+        }
+        let next = l4.try_inverse().and_then(|li| pose_from_q(&(li * b1), &(li * b2)));
+        let Some(next) = next.filter(|p| all_finite(p.translation.as_slice()) && p.translation.z > T::zero())
+        else {
+            break;
+        };
+        pose = next;
+        beta *= opt.beta_update;
+    }
+    Some(pose)
+}
+
+fn score_lines<T: Real>(
+    model: &[ModelLine<T>],
+    image: &[ImageLine<T>],
+    pose: &Se3<T>,
+    a: &[T],
+    thr: T,
+) -> (usize, T) {
+    let (m, k) = (model.len(), image.len());
+    let (mut n, mut e) = (0usize, T::zero());
+    for j in 0..k {
+        if let Some(c) = correspondence(a, m, k, j, thr) {
+            let (pa, pb) = model[c];
+            let (qa, qb) = (pose.transform_point(&pa), pose.transform_point(&pb));
+            if qa.z > T::zero() && qb.z > T::zero() {
+                n += 1;
+                e += line_foot(&image[j], &Vector2::new(qa.x / qa.z, qa.y / qa.z)).1
+                    + line_foot(&image[j], &Vector2::new(qb.x / qb.z, qb.y / qb.z)).1;
+            }
+        }
+    }
+    (n, if n > 0 { (e / T::lit((2 * n) as f64)).sqrt() } else { T::max_value().unwrap_or(T::one() / T::EPS) })
+}
