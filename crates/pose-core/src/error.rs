@@ -86,6 +86,13 @@ pub enum Error {
         /// Inliers required.
         needed: usize,
     },
+    /// One view of a calibration cannot be used.
+    BadView {
+        /// The view's index.
+        view: usize,
+        /// Why.
+        reason: &'static str,
+    },
     /// No built-in camera preset matches the name (and resolution). The message lists them.
     UnknownPreset,
     /// An argument is outside its valid range.
@@ -131,6 +138,7 @@ impl fmt::Display for Error {
             Error::NoConsensus { best, needed } => {
                 write!(f, "no model found with enough inliers: the best had {best}, {needed} are required")
             }
+            Error::BadView { view, reason } => write!(f, "view {view}: {reason}"),
             Error::UnknownPreset => {
                 f.write_str("no such camera preset; the presets are:")?;
                 for p in crate::camera::presets::PRESETS {

@@ -47,6 +47,8 @@ extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
+#[cfg(feature = "alloc")]
+pub mod calib;
 pub mod camera;
 pub mod dlt;
 pub mod epnp;

@@ -176,6 +176,7 @@ macro_rules! null_vector_impl {
         }
     };
 }
+null_vector_impl!(6);
 null_vector_impl!(9);
 null_vector_impl!(12);
 
