@@ -20,7 +20,6 @@
 //! collinear; otherwise an [`Error`].
 
 use crate::linalg::{Normalize3, StreamingQr};
-use crate::register::register_3d3d;
 use crate::{real::all_finite, Error, Real, Result, Se3};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector2, Vector3, SVD};
 
@@ -382,25 +381,15 @@ fn pose_from_betas<T: Real, const C: usize, const U: usize>(
         depth += (0..C).fold(T::zero(), |z, j| z + al[j] * x[3 * j + 2]);
     }
     let sign = if depth < T::zero() { -T::one() } else { T::one() };
-    let ctl_cam: [Vector3<T>; 4] =
-        core::array::from_fn(|j| if j < C { cam(j) * sign } else { Vector3::zeros() });
-    let ctl_world: [Vector3<T>; 4] = ctl.c;
-    // For a planar set the three control points are coplanar: add a fourth along the normal
-    // on both sides so that the registration sees the full frame.
-    let pose = if C == 4 {
-        register_3d3d(&ctl_world, &ctl_cam, None).ok()?
-    } else {
-        let nw = (ctl_world[1] - ctl_world[0]).cross(&(ctl_world[2] - ctl_world[0]));
-        let nc = (ctl_cam[1] - ctl_cam[0]).cross(&(ctl_cam[2] - ctl_cam[0]));
-        let (lw, lc) = (nw.norm(), nc.norm());
-        if !(lw > T::zero() && lc > T::zero()) {
-            return None;
-        }
-        let s = (ctl_world[1] - ctl_world[0]).norm();
-        let w = [ctl_world[0], ctl_world[1], ctl_world[2], ctl_world[0] + nw * (s / lw)];
-        let c = [ctl_cam[0], ctl_cam[1], ctl_cam[2], ctl_cam[0] + nc * (s / lc)];
-        register_3d3d(&w, &c, None).ok()?
-    };
+    // The pose registers every world point with its camera-frame point `sum_j alpha_ij c_j`
+    // (as the paper's implementation does), not the control points alone: with noise the
+    // `c_j` are not a rigid copy of the `C_j`, and the points weigh where the data are.
+    let pairs = points3d.iter().map(|p| {
+        let al = ctl.alphas(p);
+        let pc = (0..C).fold(Vector3::zeros(), |s, j| s + cam(j) * (al[j] * sign));
+        (*p, pc, T::one())
+    });
+    let pose = crate::register::register_pairs(pairs).ok()?;
     let e = rms(&pose, points3d, normalized);
     (e < T::max_value().unwrap_or(T::one() / T::EPS)).then_some((e, pose))
 }

@@ -65,6 +65,8 @@ pub mod rng;
 pub mod rotation;
 pub mod se3;
 pub mod softposit;
+#[cfg(feature = "alloc")]
+pub mod solve;
 
 #[cfg(feature = "glam")]
 mod glam_impl;

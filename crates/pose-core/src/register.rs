@@ -45,12 +45,22 @@ pub fn register_3d3d<T: Real>(
         }
     }
     let w = |i: usize| weights.map_or(T::one(), |w| w[i]);
+    register_pairs((0..source.len()).map(|i| (source[i], target[i], w(i))))
+}
+
+/// [`register_3d3d`] over `(source, target, weight)` triples produced on the fly (two passes over
+/// a cloneable iterator; nothing stored), for callers whose targets are computed (EPnP's
+/// camera-frame points). The inputs are not checked for finiteness here.
+pub(crate) fn register_pairs<T: Real, I>(pairs: I) -> Result<Se3<T>>
+where
+    I: Iterator<Item = (Vector3<T>, Vector3<T>, T)> + Clone,
+{
     let mut total = T::zero();
     let (mut cs, mut ct) = (Vector3::zeros(), Vector3::zeros());
-    for i in 0..source.len() {
-        total += w(i);
-        cs += source[i] * w(i);
-        ct += target[i] * w(i);
+    for (s, t, w) in pairs.clone() {
+        total += w;
+        cs += s * w;
+        ct += t * w;
     }
     if !(total > T::zero()) {
         return Err(Error::InvalidArgument { what: "weights", reason: "must not all be zero" });
@@ -59,8 +69,8 @@ pub fn register_3d3d<T: Real>(
     ct /= total;
     // Cross-covariance sum w (t - ct)(s - cs)^T; the rotation nearest to it is the optimum.
     let mut h = Matrix3::zeros();
-    for i in 0..source.len() {
-        h += (target[i] - ct) * (source[i] - cs).transpose() * w(i);
+    for (s, t, w) in pairs {
+        h += (t - ct) * (s - cs).transpose() * w;
     }
     let r = Rotation::project(&h).map_err(|e| match e {
         Error::Degenerate { .. } => {

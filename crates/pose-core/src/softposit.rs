@@ -51,11 +51,20 @@ pub struct SoftPositOptions<T> {
     pub match_threshold: T,
 }
 
-impl<T: Real> Default for SoftPositOptions<T> {
-    fn default() -> Self {
-        let f2 = T::lit(800.0 * 800.0);
+impl<T: Real> SoftPositOptions<T> {
+    /// The paper's settings, given in pixels (noise 1 px, `beta0 = 0.0004 px^-2`, final
+    /// `0.5 px^-2`), converted to normalized image units for a camera of focal length
+    /// `focal_px` (pixels).
+    ///
+    /// ```
+    /// use pose_core::softposit::SoftPositOptions;
+    /// let o = SoftPositOptions::<f64>::for_focal(500.0);
+    /// assert_eq!(o.noise, 1.0 / 500.0);
+    /// ```
+    pub fn for_focal(focal_px: T) -> Self {
+        let f2 = focal_px * focal_px;
         Self {
-            noise: T::lit(1.0 / 800.0),
+            noise: T::one() / focal_px,
             beta0: T::lit(0.0004) * f2,
             beta_final: T::lit(0.5) * f2,
             beta_update: T::lit(1.05),
@@ -63,6 +72,13 @@ impl<T: Real> Default for SoftPositOptions<T> {
             sinkhorn_tolerance: T::lit(1e-3),
             match_threshold: T::lit(0.5),
         }
+    }
+}
+
+impl<T: Real> Default for SoftPositOptions<T> {
+    /// [`SoftPositOptions::for_focal`] of an 800 px camera.
+    fn default() -> Self {
+        Self::for_focal(T::lit(800.0))
     }
 }
 

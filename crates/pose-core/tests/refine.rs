@@ -110,6 +110,43 @@ macro_rules! suite {
                 check_model::<T, 7, QuaternionAdditive>(&mut rng);
             }
 
+            /// Regression: LM damped with `lambda I` swamped the translation block of a scene in
+            /// kilometres (or micrometres) and stopped at 2.4 px instead of 1.3 px; with
+            /// Marquardt's scaling every variant finds the same pose at any unit.
+            #[test]
+            fn lm_in_kilometres() {
+                let mut rng = Rng::new(31);
+                let s = scene(&mut rng, 20, 1.0, false);
+                // f32 spans 1e-3..1e3 before the coordinates themselves lose digits.
+                let scales: &[f64] = if T::EPS > 1e-10 { &[1e-3, 1e3] } else { &[1e-9, 1e-6, 1e6, 1e9] };
+                for o in all_variants::<T>() {
+                    // Each variant against itself in metres (the fixed-Jacobian ones stop off
+                    // the optimum by their bias, the same at every scale).
+                    let reference = {
+                        let pts = cast3::<T>(&s.points);
+                        let m = cast2::<T>(&s.normalized);
+                        let pr = Problem::pnp(&pts, &m);
+                        let sol = solve_pnp_in(&pr, &o, &mut vec![T::zero(); workspace_len(&pr, &o)]).unwrap();
+                        let r = pose_core::Rotation::from_matrix_unchecked(sol.pose.rotation.matrix().map(|x| x.to_f64()));
+                        Se3::new(r, sol.pose.translation.map(|x| x.to_f64()))
+                    };
+                    for &k in scales {
+                        let pts: Vec<Vector3<T>> = s.points.iter().map(|p| (p * k).map(T::lit)).collect();
+                        let m = cast2::<T>(&s.normalized);
+                        let problem = Problem::pnp(&pts, &m);
+                        let mut ws = vec![T::zero(); workspace_len(&problem, &o)];
+                        let sol = solve_pnp_in(&problem, &o, &mut ws).unwrap_or_else(|e| panic!("{} at x{k:e}: {e:?}", name(&o)));
+                        let r = pose_core::Rotation::from_matrix_unchecked(sol.pose.rotation.matrix().map(|x| x.to_f64()));
+                        let t = sol.pose.translation.map(|x| x.to_f64()) / k;
+                        // The same minimum: far below the noise's own 0.1 degree error.
+                        let tol = 1e3 * TOL;
+                        assert!(r.angle_to(&reference.rotation) < tol, "{} at x{k:e}: {:e} rad after {} ({:?})", name(&o), r.angle_to(&reference.rotation), sol.iterations, sol.termination);
+                        let et = (t - reference.translation).norm() / reference.translation.norm();
+                        assert!(et < tol, "{} at x{k:e}: {et:e} after {} ({:?})", name(&o), sol.iterations, sol.termination);
+                    }
+                }
+            }
+
             #[test]
             fn every_variant_converges_on_noise_free_data_2d3d_and_3d3d() {
                 let mut rng = Rng::new(22);

@@ -11,7 +11,10 @@
 //! **Iteration.** With `J = d pi / d d` (the prediction's Jacobian with respect to the update
 //! `d`), Gauss-Newton solves `J d = e` in the least-squares sense, `d = (J^T J)^-1 J^T e`, and
 //! Levenberg-Marquardt `(J^T J + lambda I) d = J^T e` (claims 5-8), `lambda` divided by 10 when
-//! the cost decreases and multiplied by 10 (the step retried) when it does not.
+//! the cost decreases and multiplied by 10 (the step retried) when it does not. The `I` is taken
+//! in variables scaled by `diag(J^T J)` at `T1` (Marquardt's `lambda diag(J^T J)`), so that the
+//! damping is independent of the units of the world: with the literal `lambda I`, translation
+//! and rotation columns differ by the scene's depth squared.
 //!
 //! **Jacobian strategies** ([`JacobianStrategy`]):
 //! - `Updated`: `J` at every iterate (the conventional figs. 2-5);
@@ -20,8 +23,8 @@
 //! - `FixedPseudoInverse`: additionally the pseudo-inverse `Jp = Q^-1 J^T` precomputed (fig. 7,
 //!   claim 6), so a Gauss-Newton iteration is one pass `d = Jp e`; for LM, `Q` precomputed and
 //!   the step by the generalized inverse (fig. 9, claim 8);
-//! - `FixedEigen`: additionally `Q = V L V^T` precomputed, so `(Q + lambda I)^-1` is the
-//!   diagonal scaling `V (L + lambda)^-1 V^T` (fig. 10).
+//! - `FixedEigen`: additionally `Q = V L V^T` precomputed (of the scaled `Q`), so
+//!   `(Q + lambda I)^-1` is the diagonal scaling `V (L + lambda)^-1 V^T` (fig. 10).
 //!
 //! `J` fixed at `T1` is the patent's point: each iteration costs a residual pass and a
 //! 6-vector product instead of a Jacobian and a 6x6 normal matrix. A fixed `J` converges
@@ -55,7 +58,7 @@ use nalgebra::{Matrix6, Vector2, Vector3};
 pub enum Algorithm {
     /// Gauss-Newton: `J d = e`.
     GaussNewton,
-    /// Levenberg-Marquardt: `(J^T J + lambda I) d = J^T e`.
+    /// Levenberg-Marquardt: `(J^T J + lambda D) d = J^T e`, `D = diag(J^T J)` at `T1`.
     LevenbergMarquardt,
 }
 
@@ -202,7 +205,8 @@ pub struct Options<T> {
     pub step_tolerance: T,
     /// Stop when the relative cost decrease falls below this.
     pub cost_tolerance: T,
-    /// LM's initial `lambda`, relative to the largest diagonal entry of `J^T J`.
+    /// LM's initial `lambda`; the damping is `lambda diag(J^T J)` at the start (Marquardt's
+    /// scaling, so that it does not depend on the world's units).
     pub lambda_initial: T,
     /// Whether a fixed-Jacobian solve ends with Levenberg-Marquardt steps on the updated
     /// Jacobian (at most [`Options::polish_steps`]), which reach the least-squares optimum: a

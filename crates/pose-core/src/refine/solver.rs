@@ -298,9 +298,16 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
                 Some(out)
             }
             Derivatives::CentralDifferences => {
-                let h = T::EPS.powf(T::lit(1.0 / 3.0));
+                let h0 = T::EPS.powf(T::lit(1.0 / 3.0));
                 let mut out = [[T::zero(); D]; R];
                 for k in 0..D {
+                    // Every model has its three translation-like parameters first; their step
+                    // scales with the point's distance so that the difference is as well
+                    // resolved in micrometres as in kilometres (regression `lm_in_kilometres`).
+                    let h = if k < 3 { h0 * q.norm() } else { h0 };
+                    if !(h > T::zero()) {
+                        return None;
+                    }
                     let mut d = [T::zero(); D];
                     d[k] = h;
                     let fp = O::predict(&U::pose(&U::apply(s, &d)).transform_point(p))?;
@@ -590,12 +597,14 @@ fn accumulate<T: Real, const R: usize, const D: usize>(
     }
 }
 
-/// Mirrors the upper triangle of `q` and adds the constraint row and `lambda I`.
+/// Mirrors the upper triangle of `q` and adds the constraint row and the damping
+/// `lambda diag(scale)`.
 fn finish_q<T: Real, const D: usize>(
     q: &Sym<T, D>,
     constraint: Option<(T, [T; D])>,
     kappa2: T,
     lambda: T,
+    scale: &[T; D],
 ) -> Sym<T, D> {
     let mut out = *q;
     for a in 0..D {
@@ -611,7 +620,7 @@ fn finish_q<T: Real, const D: usize>(
         }
     }
     for (a, row) in out.iter_mut().enumerate() {
-        row[a] += lambda;
+        row[a] += lambda * scale[a];
     }
     out
 }
@@ -625,10 +634,6 @@ fn finish_g<T: Real, const D: usize>(g: &[T; D], constraint: Option<(T, [T; D])>
         }
     }
     out
-}
-
-fn norm<T: Real, const D: usize>(d: &[T; D]) -> T {
-    d.iter().fold(T::zero(), |a, x| a + *x * *x).sqrt()
 }
 
 /// What the fixed strategies precompute at `T1`.
@@ -659,29 +664,40 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     let store = strategy != JacobianStrategy::Updated;
     let mut cur = ctx.pass::<D, U>(&state, Pass::Full { store }, ws).ok_or_else(behind)?;
     let initial_cost = cur.cost;
-    // The constraint row's weight: the mean diagonal of the data's J^T W J.
-    let kappa2 = (0..D).fold(T::zero(), |a, k| a + cur.q[k][k]) / T::lit(D as f64);
-    let q0 = finish_q(&cur.q, U::constraint(&state), kappa2, T::zero());
+    // The constraint row's weight: the mean diagonal of the data's J^T W J over the rotation
+    // parameters (all but the three translation-like ones first), which the constraint acts
+    // on, so that it is commensurate with them whatever the units of the translation
+    // (regression `lm_in_kilometres`; the mean over all of them mixed in 1/Z^2).
+    let kappa2 = (3..D).fold(T::zero(), |a, k| a + cur.q[k][k]) / T::lit((D - 3) as f64);
+    let ones = [T::one(); D];
+    let q0 = finish_q(&cur.q, U::constraint(&state), kappa2, T::zero(), &ones);
     let singular =
         Error::Singular { what: "J^T J at the initial pose (the points do not constrain the pose)" };
     if !well_conditioned(&q0) {
         return Err(singular);
     }
+    // Levenberg-Marquardt damps with `lambda diag(Q(T1))` (Marquardt 1963) rather than the
+    // patent's `lambda I`: in the scaled variables `S d` with `S = diag(Q(T1))^(1/2)` that is
+    // `lambda I` again, but the damping no longer depends on the world's units. With
+    // `lambda I` a scene in kilometres had its translation block (~1/Z^2) swamped and LM
+    // stopped at 2.4 px instead of 1.3 px (regression test `lm_in_kilometres`).
+    let dscale: [T; D] = core::array::from_fn(|k| q0[k][k]);
+    let sinv: [T; D] = core::array::from_fn(|k| T::one() / dscale[k].sqrt());
     use Algorithm::{GaussNewton as Gn, LevenbergMarquardt as Lm};
     use JacobianStrategy as J;
     let fixed = match (strategy, opt.algorithm) {
         (J::Updated, _) => Fixed::None,
-        (J::Fixed, Gn) => Fixed::Cholesky(cholesky(&q0).ok_or(singular)?),
+        (J::Fixed, Gn) => Fixed::Cholesky(cholesky(&scale_sym(&q0, &sinv)).ok_or(singular)?),
         // LM with Q precomputed (fig. 8), and with the generalized inverse (fig. 9): Q is kept
         // and (Q + lambda I) solved per lambda.
         (J::Fixed, Lm) | (J::FixedPseudoInverse, Lm) => {
-            cholesky(&q0).ok_or(singular)?;
+            cholesky(&scale_sym(&q0, &sinv)).ok_or(singular)?;
             Fixed::Q(q0)
         }
         (J::FixedPseudoInverse, Gn) => {
-            let l = cholesky(&q0).ok_or(singular)?;
-            // Jp_i = Q^-1 J_i^T w_i, stored in J's place (fig. 7).
-            let qi = cholesky_inverse(&l);
+            let l = cholesky(&scale_sym(&q0, &sinv)).ok_or(singular)?;
+            // Jp_i = Q^-1 J_i^T w_i, stored in J's place (fig. 7); Q^-1 = S^-1 (S^-1 Q S^-1)^-1 S^-1.
+            let qi = scale_sym(&cholesky_inverse(&l), &sinv);
             for i in 0..n {
                 let w = ctx.weights.map_or(T::one(), |w| w[i]);
                 let base = i * R * D;
@@ -700,8 +716,15 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             Fixed::Cholesky(l)
         }
         (J::FixedEigen, _) => {
+            // The eigen-decomposition of the scaled S^-1 Q S^-1 (see the damping above).
+            let mut qs = q0;
+            for a in 0..D {
+                for b in 0..D {
+                    qs[a][b] = q0[a][b] * sinv[a] * sinv[b];
+                }
+            }
             let (vals, vecs) =
-                symmetric_eigen(&q0).ok_or(Error::Singular { what: "eigen-decomposition of J^T J" })?;
+                symmetric_eigen(&qs).ok_or(Error::Singular { what: "eigen-decomposition of J^T J" })?;
             let vmax = vals.iter().fold(T::zero(), |a, v| a.max(*v));
             if vals.iter().any(|v| !(*v > T::EPS * vmax)) {
                 return Err(singular);
@@ -726,26 +749,35 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
         let cons = U::constraint(st);
         match &fixed {
             Fixed::None => {
-                let q = finish_q(&ev.q, cons, kappa2, lambda);
-                cholesky(&q).map(|l| cholesky_solve(&l, &finish_g(&ev.g, cons, kappa2)))
+                let q = finish_q(&ev.q, cons, kappa2, lambda, &dscale);
+                scaled_solve(&q, &finish_g(&ev.g, cons, kappa2), &sinv)
             }
             Fixed::Cholesky(l) => {
                 if pass_kind == Pass::PseudoInverseStep {
                     Some(ev.g)
                 } else if robust {
-                    let q = finish_q(&ev.q, cons, kappa2, lambda);
-                    cholesky(&q).map(|l| cholesky_solve(&l, &finish_g(&ev.g, cons, kappa2)))
+                    let q = finish_q(&ev.q, cons, kappa2, lambda, &dscale);
+                    scaled_solve(&q, &finish_g(&ev.g, cons, kappa2), &sinv)
                 } else {
-                    Some(cholesky_solve(l, &finish_g(&ev.g, cons, kappa2)))
+                    let g = finish_g(&ev.g, cons, kappa2);
+                    let y = cholesky_solve(l, &core::array::from_fn(|k| g[k] * sinv[k]));
+                    Some(core::array::from_fn(|k| y[k] * sinv[k]))
                 }
             }
             Fixed::Q(q0) => {
-                let q = if robust { finish_q(&ev.q, cons, kappa2, lambda) } else { add_diag(q0, lambda) };
-                cholesky(&q).map(|l| cholesky_solve(&l, &finish_g(&ev.g, cons, kappa2)))
+                let q = if robust {
+                    finish_q(&ev.q, cons, kappa2, lambda, &dscale)
+                } else {
+                    add_diag(q0, lambda, &dscale)
+                };
+                scaled_solve(&q, &finish_g(&ev.g, cons, kappa2), &sinv)
             }
             Fixed::Eigen(vals, v) => {
-                // d = V (L + lambda)^-1 V^T g (fig. 10).
-                let g = finish_g(&ev.g, cons, kappa2);
+                // d = S^-1 V (L + lambda)^-1 V^T S^-1 g (fig. 10, in the scaled variables).
+                let mut g = finish_g(&ev.g, cons, kappa2);
+                for (gk, sk) in g.iter_mut().zip(&sinv) {
+                    *gk *= *sk;
+                }
                 let mut y = [T::zero(); D];
                 for k in 0..D {
                     let mut acc = T::zero();
@@ -759,15 +791,35 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
                     for k in 0..D {
                         d[i] += v[i][k] * y[k];
                     }
+                    d[i] *= sinv[i];
                 }
                 Some(d)
             }
         }
     };
 
-    let max_diag = (0..D).fold(T::zero(), |a, k| a.max(q0[k][k]));
-    let mut lambda = opt.lambda_initial * max_diag;
-    let lambda_max = max_diag / T::EPS;
+    // A step is small when its rotation part is below the tolerance (radians) and its
+    // translation-like part (the first three parameters of every model) below the tolerance
+    // times the points' mean distance from the camera: free of the world's units (with
+    // `1 + |t|` as the scale a scene in micrometres stopped at 3e-4 relative error).
+    let length = {
+        let p0 = U::pose(&state);
+        ctx.points.iter().fold(T::zero(), |a, p| a + p0.transform_point(p).norm()) / T::lit(n.max(1) as f64)
+    };
+    let small_step = |d: &[T; D]| {
+        let (mut st, mut sr) = (T::zero(), T::zero());
+        for (k, x) in d.iter().enumerate() {
+            if k < 3 {
+                st += *x * *x;
+            } else {
+                sr += *x * *x;
+            }
+        }
+        sr.sqrt() <= opt.step_tolerance && st.sqrt() <= opt.step_tolerance * length
+    };
+    // lambda is relative to diag(Q(T1)), so dimensionless.
+    let mut lambda = opt.lambda_initial;
+    let lambda_max = T::one() / T::EPS;
     let tiny = T::EPS * T::EPS * initial_cost;
     let mut termination = Termination::MaxIterations;
     let mut iterations = 0;
@@ -787,7 +839,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             if !all_finite(&d) {
                 return Err(Error::Singular { what: "J^T J during the iteration" });
             }
-            let small = norm(&d) <= opt.step_tolerance * (T::one() + U::pose(&state).translation.norm());
+            let small = small_step(&d);
             let cand = U::apply(&state, &d);
             let ev = ctx.pass::<D, U>(&cand, pass_kind, ws);
             match ev {
@@ -796,7 +848,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
                     state = cand;
                     cur = ev;
                     if opt.algorithm == Algorithm::LevenbergMarquardt {
-                        lambda = (lambda / T::lit(10.0)).max(T::EPS * max_diag);
+                        lambda = (lambda / T::lit(10.0)).max(T::EPS);
                     }
                     if !(cur.cost > tiny) {
                         termination = Termination::ZeroCost;
@@ -876,9 +928,8 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             steps += 1;
             iterations += 1;
             let cons = U::constraint(&state);
-            let q = finish_q(&f.q, cons, kappa2, lam);
-            let Some(l) = cholesky(&q) else { break };
-            let d = cholesky_solve(&l, &finish_g(&f.g, cons, kappa2));
+            let q = finish_q(&f.q, cons, kappa2, lam, &dscale);
+            let Some(d) = scaled_solve(&q, &finish_g(&f.g, cons, kappa2), &sinv) else { break };
             let cand = U::apply(&state, &d);
             match ctx.pass::<D, U>(&cand, Pass::Full { store: false }, ws) {
                 Some(ev) if ev.cost < f.cost => {
@@ -893,7 +944,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
                     }
                 }
                 _ => {
-                    lam = (lam * T::lit(10.0)).max(opt.lambda_initial * max_diag);
+                    lam = (lam * T::lit(10.0)).max(opt.lambda_initial);
                     if lam > lambda_max {
                         break;
                     }
@@ -922,7 +973,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             _ => q0,
         };
         let mut out = [[T::zero(); 6]; 6];
-        let full = finish_q(&src, None, T::zero(), T::zero());
+        let full = finish_q(&src, None, T::zero(), T::zero(), &ones);
         for a in 0..6 {
             for b in 0..6 {
                 out[a][b] = full[a][b];
@@ -938,7 +989,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             obs: &ctx.obs,
         };
         c6.pass::<6, Se3Compositional>(&pose, Pass::Full { store: false }, &mut [])
-            .map(|e| finish_q(&e.q, None, T::zero(), T::zero()))
+            .map(|e| finish_q(&e.q, None, T::zero(), T::zero(), &[T::one(); 6]))
     };
     let covariance = q_cov.and_then(|q| cholesky(&q)).map(|l| {
         let inv = cholesky_inverse(&l);
@@ -981,10 +1032,24 @@ fn well_conditioned<T: Real, const D: usize>(q: &Sym<T, D>) -> bool {
     }
 }
 
-fn add_diag<T: Real, const D: usize>(q: &Sym<T, D>, lambda: T) -> Sym<T, D> {
+/// `S q S` for the diagonal `S = diag(s)`.
+fn scale_sym<T: Real, const D: usize>(q: &Sym<T, D>, s: &[T; D]) -> Sym<T, D> {
+    core::array::from_fn(|a| core::array::from_fn(|b| q[a][b] * s[a] * s[b]))
+}
+
+/// `q d = g` by Cholesky in the variables scaled by `s` (`s_k = Q(T1)_kk^(-1/2)`): the
+/// factorisation sees a unit diagonal whatever the units of the world (in micrometres the
+/// translation block is 1e16 times the rotation block, beyond a plain f64 Cholesky).
+fn scaled_solve<T: Real, const D: usize>(q: &Sym<T, D>, g: &[T; D], s: &[T; D]) -> Option<[T; D]> {
+    let l = cholesky(&scale_sym(q, s))?;
+    let y = cholesky_solve(&l, &core::array::from_fn(|k| g[k] * s[k]));
+    Some(core::array::from_fn(|k| y[k] * s[k]))
+}
+
+fn add_diag<T: Real, const D: usize>(q: &Sym<T, D>, lambda: T, scale: &[T; D]) -> Sym<T, D> {
     let mut out = *q;
     for (a, row) in out.iter_mut().enumerate() {
-        row[a] += lambda;
+        row[a] += lambda * scale[a];
     }
     out
 }

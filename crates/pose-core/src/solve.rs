@@ -1,0 +1,453 @@
+//! One entry point for every pose method, from pixels and a camera (feature `alloc`): what the
+//! Python and CLI faces call, so that neither reimplements any of the maths.
+//!
+//! The pixels are undistorted by the camera ([`Camera::unproject`]) to normalized points, then
+//! the method runs. Method names are the contract's (design.md): `dlt`, `posit`,
+//! `posit-coplanar`, `p3p`, `epnp`, `gn`, `lm`, `gn-fixed`, `gn-fixed-pinv`, `lm-fixed`,
+//! `lm-fixed-eigen`, `auto`. The iterative ones start from the patent's linear `T1` (or, for a
+//! planar target, from the better of the two IPPE poses); `auto` is the default solver
+//! ([`Options::default`]) on non-planar points and IPPE refined on planar ones.
+
+use crate::camera::Camera;
+use crate::dlt::linear_pose;
+use crate::epnp::epnp;
+use crate::linalg::Normalize3;
+use crate::p3p::p3p;
+use crate::planar::planar_pose;
+use crate::posit::{posit, posit_coplanar, PositOptions};
+use crate::ransac::RansacOptions;
+use crate::refine::{refine, solve_pnp, Options, Problem, Solution};
+use crate::{real::all_finite, Error, Real, Result, Se3};
+use alloc::vec::Vec;
+use nalgebra::{Matrix6, Vector2, Vector3};
+
+/// The pose methods by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// The patent's linear pose (calibrated DLT).
+    Dlt,
+    /// POSIT.
+    Posit,
+    /// Coplanar POSIT (the better pose).
+    PositCoplanar,
+    /// P3P on the first three points, the solution that best fits all of them.
+    P3p,
+    /// EPnP.
+    Epnp,
+    /// One of the patent's iterative solvers (`gn`, `lm`, `gn-fixed`, ...).
+    Iterative(&'static str),
+    /// The default: the fixed-Jacobian solver, polished when needed; planar targets via IPPE.
+    Auto,
+}
+
+/// Every method name, in the contract's order.
+pub const METHOD_NAMES: [&str; 12] = [
+    "dlt",
+    "posit",
+    "posit-coplanar",
+    "p3p",
+    "epnp",
+    "gn",
+    "lm",
+    "gn-fixed",
+    "gn-fixed-pinv",
+    "lm-fixed",
+    "lm-fixed-eigen",
+    "auto",
+];
+
+impl Method {
+    /// Parses a contract name.
+    ///
+    /// ```
+    /// use pose_core::solve::Method;
+    /// assert_eq!(Method::parse("epnp").unwrap(), Method::Epnp);
+    /// assert!(Method::parse("sqpnp").is_err());
+    /// ```
+    pub fn parse(name: &str) -> Result<Self> {
+        Ok(match name {
+            "dlt" => Method::Dlt,
+            "posit" => Method::Posit,
+            "posit-coplanar" => Method::PositCoplanar,
+            "p3p" => Method::P3p,
+            "epnp" => Method::Epnp,
+            "auto" => Method::Auto,
+            m => match crate::refine::METHODS.iter().find(|x| **x == m) {
+                Some(s) => Method::Iterative(s),
+                None => {
+                    return Err(Error::InvalidArgument {
+                        what: "method",
+                        reason: "expected one of dlt, posit, posit-coplanar, p3p, epnp, gn, lm, gn-fixed, \
+                                 gn-fixed-pinv, lm-fixed, lm-fixed-eigen, auto",
+                    })
+                }
+            },
+        })
+    }
+
+    /// The contract name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Dlt => "dlt",
+            Method::Posit => "posit",
+            Method::PositCoplanar => "posit-coplanar",
+            Method::P3p => "p3p",
+            Method::Epnp => "epnp",
+            Method::Iterative(s) => s,
+            Method::Auto => "auto",
+        }
+    }
+}
+
+/// A pose with what the faces report about it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoseEstimate<T> {
+    /// `camera_from_world`.
+    pub pose: Se3<T>,
+    /// RMS reprojection error in pixels (through the camera's distortion).
+    pub rms_px: T,
+    /// Iterations of the iterative part (0 for the closed forms).
+    pub iterations: usize,
+    /// The 6x6 covariance of `[v; w]` (left perturbation) when the method computes one.
+    pub covariance: Option<Matrix6<T>>,
+    /// The method that produced it.
+    pub method: &'static str,
+}
+
+/// RMS reprojection error in pixels through the camera (infinite when a point is behind).
+pub fn rms_px<T: Real>(camera: &Camera<T>, pose: &Se3<T>, points: &[Vector3<T>], pixels: &[Vector2<T>]) -> T {
+    let mut s = T::zero();
+    for (i, (p, q)) in points.iter().zip(pixels).enumerate() {
+        match camera.project(&pose.transform_point(p), i) {
+            Ok(px) => s += (px - q).norm_squared(),
+            Err(_) => return T::max_value().unwrap_or(T::one() / T::EPS),
+        }
+    }
+    (s / T::lit(points.len().max(1) as f64)).sqrt()
+}
+
+/// Normalized image points `m = K^-1 p` with the distortion removed; an error naming the first
+/// pixel that cannot be undistorted.
+pub fn normalize_pixels<T: Real>(camera: &Camera<T>, pixels: &[Vector2<T>]) -> Result<Vec<Vector2<T>>> {
+    pixels.iter().map(|p| camera.unproject(p)).collect()
+}
+
+/// The RMS pixel error of a solved pose; a point behind the camera (which a closed form can
+/// return on noisy data) is an error, never a pose marked good.
+fn checked_rms<T: Real>(
+    camera: &Camera<T>,
+    pose: &Se3<T>,
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+) -> Result<T> {
+    let rms = rms_px(camera, pose, points, pixels);
+    if !rms.finite() || rms == T::max_value().unwrap_or(T::one() / T::EPS) {
+        let idx = points.iter().position(|p| !(pose.transform_point(p).z > T::zero())).unwrap_or(0);
+        return Err(Error::BehindCamera { index: idx });
+    }
+    Ok(rms)
+}
+
+fn is_planar<T: Real>(points: &[Vector3<T>]) -> Result<bool> {
+    let (_, [_, l2, l3]) = Normalize3::fit_with_spread(points.iter())?;
+    if l2 <= T::degeneracy_tolerance() {
+        return Err(Error::Degenerate { reason: "the 3D points are collinear" });
+    }
+    Ok(l3 <= T::degeneracy_tolerance())
+}
+
+fn from_solution<T: Real>(
+    s: Solution<T>,
+    method: &'static str,
+) -> (Se3<T>, usize, Option<Matrix6<T>>, &'static str) {
+    (s.pose, s.iterations, s.covariance, method)
+}
+
+/// Solves a pose from 3D points and their pixels with a named method. See the module docs.
+///
+/// ```
+/// use pose_core::solve::{solve_pnp_pixels, Method};
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// let px: Vec<Vector2<f64>> = pts.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+/// for m in ["dlt", "epnp", "posit", "p3p", "lm", "auto"] {
+///     let e = solve_pnp_pixels(&pts, &px, &cam, Method::parse(m).unwrap(), &Default::default()).unwrap();
+///     assert!(e.pose.rotation.angle_to(&truth.rotation) < 1e-6, "{m}");
+/// }
+/// ```
+pub fn solve_pnp_pixels<T: Real>(
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    camera: &Camera<T>,
+    method: Method,
+    options: &Options<T>,
+) -> Result<PoseEstimate<T>> {
+    if points.len() != pixels.len() {
+        return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
+    }
+    if points.iter().any(|p| !all_finite(p.as_slice())) {
+        return Err(Error::NonFinite { what: "3D points" });
+    }
+    let m = normalize_pixels(camera, pixels)?;
+    let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
+    let (pose, iterations, covariance, name) = match method {
+        Method::Dlt => (linear_pose(points, &m)?, 0, None, "dlt"),
+        Method::Posit => {
+            let r = posit(points, &m, &PositOptions::default())?;
+            if !r.converged {
+                return Err(Error::NotConverged { what: "POSIT", iterations: r.iterations });
+            }
+            (r.pose, r.iterations, None, "posit")
+        }
+        Method::PositCoplanar => {
+            let r = posit_coplanar(points, &m, &PositOptions::default())?;
+            (r.solutions[0].pose, r.solutions[0].iterations, None, "posit-coplanar")
+        }
+        Method::P3p => {
+            if points.len() < 3 {
+                return Err(Error::TooFewPoints { needed: 3, got: points.len() });
+            }
+            let w = [points[0], points[1], points[2]];
+            let rays = [m[0].push(T::one()), m[1].push(T::one()), m[2].push(T::one())];
+            let sols = p3p(&w, &rays);
+            let best = sols.as_slice().iter().map(|p| (rms_px(camera, p, points, pixels), *p)).fold(
+                None,
+                |b: Option<(T, Se3<T>)>, c| if b.is_none_or(|b| c.0 < b.0) { Some(c) } else { b },
+            );
+            let (_, pose) =
+                best.ok_or(Error::Degenerate { reason: "P3P found no pose for the first three points" })?;
+            (pose, 0, None, "p3p")
+        }
+        Method::Epnp => (epnp(points, &m)?, 0, None, "epnp"),
+        Method::Iterative(name) => {
+            let o = Options { ..Options::method(name)? };
+            let o = Options { loss: options.loss, max_iterations: options.max_iterations, ..o };
+            if is_planar(points)? {
+                let start = planar_pose(points, &m)?[0].pose;
+                from_solution(refine(&problem, &start, &o)?, name)
+            } else if points.len() >= 6 {
+                from_solution(solve_pnp(&problem, &o)?, name)
+            } else {
+                let start = epnp(points, &m)?;
+                from_solution(refine(&problem, &start, &o)?, name)
+            }
+        }
+        Method::Auto => {
+            if points.len() < 4 {
+                return Err(Error::TooFewPoints { needed: 4, got: points.len() });
+            }
+            if is_planar(points)? {
+                // Both planar poses refined; the lower cost wins.
+                let mut best: Option<Solution<T>> = None;
+                for c in planar_pose(points, &m)? {
+                    if let Ok(s) = refine(&problem, &c.pose, options) {
+                        if best.as_ref().is_none_or(|b| s.cost < b.cost) {
+                            best = Some(s);
+                        }
+                    }
+                }
+                from_solution(
+                    best.ok_or(Error::Degenerate { reason: "no planar pose could be refined" })?,
+                    "auto",
+                )
+            } else if points.len() >= 6 {
+                from_solution(solve_pnp(&problem, options)?, "auto")
+            } else {
+                let start = epnp(points, &m)?;
+                from_solution(refine(&problem, &start, options)?, "auto")
+            }
+        }
+    };
+    let rms = checked_rms(camera, &pose, points, pixels)?;
+    Ok(PoseEstimate { pose, rms_px: rms, iterations, covariance, method: name })
+}
+
+/// Both poses of a planar target from pixels, best first, each refined by the default solver.
+pub fn solve_planar_pixels<T: Real>(
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    camera: &Camera<T>,
+    options: &Options<T>,
+) -> Result<[PoseEstimate<T>; 2]> {
+    if points.len() != pixels.len() {
+        return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
+    }
+    let m = normalize_pixels(camera, pixels)?;
+    let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
+    let cands = planar_pose(points, &m)?;
+    let est = |c: &crate::planar::PlanarCandidate<T>| -> PoseEstimate<T> {
+        match refine(&problem, &c.pose, options) {
+            Ok(s) => PoseEstimate {
+                pose: s.pose,
+                rms_px: rms_px(camera, &s.pose, points, pixels),
+                iterations: s.iterations,
+                covariance: s.covariance,
+                method: "ippe",
+            },
+            Err(_) => PoseEstimate {
+                pose: c.pose,
+                rms_px: rms_px(camera, &c.pose, points, pixels),
+                iterations: 0,
+                covariance: None,
+                method: "ippe",
+            },
+        }
+    };
+    let mut out = [est(&cands[0]), est(&cands[1])];
+    if out[1].rms_px < out[0].rms_px {
+        out.swap(0, 1);
+    }
+    Ok(out)
+}
+
+/// The default RANSAC inlier threshold of the faces, in pixels (a few times the 1 px noise of a
+/// corner detector; the thesis leaves `t` to the user).
+pub const DEFAULT_RANSAC_THRESHOLD_PX: f64 = 4.0;
+
+/// RANSAC options with the threshold given in pixels, converted for `camera` (divided by the
+/// geometric mean focal length); the other fields keep [`RansacOptions::new`]'s defaults.
+pub fn ransac_options_px<T: Real>(camera: &Camera<T>, threshold_px: T) -> Result<RansacOptions<T>> {
+    if !(threshold_px.finite() && threshold_px > T::zero()) {
+        return Err(Error::InvalidArgument { what: "threshold_px", reason: "must be finite and positive" });
+    }
+    let k = camera.intrinsics;
+    Ok(RansacOptions::new(threshold_px / (k.fx * k.fy).sqrt()))
+}
+
+/// P3P RANSAC from pixels ([`crate::ransac::solve_pnp_ransac`] after undistortion), then the
+/// solver on the inliers: the estimate (its `rms_px` over the inliers) and the inlier mask.
+/// `options.threshold` is in normalized units; see [`ransac_options_px`].
+pub fn solve_pnp_ransac_pixels<T: Real>(
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    camera: &Camera<T>,
+    options: &RansacOptions<T>,
+    refine: &Options<T>,
+) -> Result<(PoseEstimate<T>, Vec<bool>)> {
+    if points.len() != pixels.len() {
+        return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
+    }
+    let m = normalize_pixels(camera, pixels)?;
+    let (sol, mask) = crate::ransac::solve_pnp_ransac(points, &m, options, refine)?;
+    let (inl3, inl2): (Vec<Vector3<T>>, Vec<Vector2<T>>) =
+        points.iter().zip(pixels).zip(&mask).filter(|(_, k)| **k).map(|((p, q), _)| (*p, *q)).unzip();
+    let est = PoseEstimate {
+        pose: sol.pose,
+        rms_px: rms_px(camera, &sol.pose, &inl3, &inl2),
+        iterations: sol.iterations,
+        covariance: sol.covariance,
+        method: "p3p-ransac",
+    };
+    Ok((est, mask))
+}
+
+/// SoftPOSIT from pixels: pose and correspondences of model points and unordered pixels, with
+/// the paper's pixel settings scaled to the camera ([`SoftPositOptions::for_focal`]). With no
+/// `initial` pose the model starts centred on the optical axis, ten model radii away. Returns
+/// the estimate (`rms_px` over the matched pairs) and, per pixel, the matched model index.
+pub fn softposit_pixels<T: Real>(
+    model: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    camera: &Camera<T>,
+    initial: &[Se3<T>],
+) -> Result<(PoseEstimate<T>, Vec<Option<usize>>)> {
+    use crate::softposit::{correspondence, softposit, workspace_len, SoftPositOptions};
+    if model.iter().any(|p| !all_finite(p.as_slice())) {
+        return Err(Error::NonFinite { what: "model points" });
+    }
+    let m = normalize_pixels(camera, pixels)?;
+    let k = camera.intrinsics;
+    let o = SoftPositOptions::for_focal((k.fx * k.fy).sqrt());
+    let default_start;
+    let starts = if initial.is_empty() {
+        let n = T::lit(model.len().max(1) as f64);
+        let c = model.iter().fold(Vector3::zeros(), |a, p| a + p) / n;
+        let r = model.iter().fold(T::zero(), |a, p| a.max((p - c).norm()));
+        if !(r > T::zero()) {
+            return Err(Error::Degenerate { reason: "the model points coincide" });
+        }
+        default_start =
+            [Se3::new(crate::Rotation::identity(), Vector3::new(T::zero(), T::zero(), T::lit(10.0) * r) - c)];
+        &default_start[..]
+    } else {
+        initial
+    };
+    let (mm, kk) = (model.len(), m.len());
+    let mut ws = alloc::vec![T::zero(); workspace_len(mm, kk)];
+    let r = softposit(model, &m, starts, &o, &mut ws)?;
+    let assign: Vec<Option<usize>> =
+        (0..kk).map(|j| correspondence(&ws, mm, kk, j, o.match_threshold)).collect();
+    let (a3, a2): (Vec<Vector3<T>>, Vec<Vector2<T>>) =
+        assign.iter().zip(pixels).filter_map(|(a, q)| a.map(|i| (model[i], *q))).unzip();
+    let est = PoseEstimate {
+        pose: r.pose,
+        rms_px: rms_px(camera, &r.pose, &a3, &a2),
+        iterations: 0,
+        covariance: None,
+        method: "softposit",
+    };
+    Ok((est, assign))
+}
+
+/// Refines a given pose (an extrinsic guess, the previous frame's pose) on pixels with the
+/// solver of `options`, as OpenCV's `useExtrinsicGuess`.
+///
+/// ```
+/// use pose_core::solve::refine_pnp_pixels;
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// let px: Vec<Vector2<f64>> = pts.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+/// let guess = Se3::new(Rotation::identity(), Vector3::new(0.0, 0.0, 4.0));
+/// let e = refine_pnp_pixels(&pts, &px, &cam, &guess, &Default::default()).unwrap();
+/// assert!(e.pose.rotation.angle_to(&truth.rotation) < 1e-9);
+/// ```
+pub fn refine_pnp_pixels<T: Real>(
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    camera: &Camera<T>,
+    initial: &Se3<T>,
+    options: &Options<T>,
+) -> Result<PoseEstimate<T>> {
+    if points.len() != pixels.len() {
+        return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
+    }
+    let m = normalize_pixels(camera, pixels)?;
+    let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
+    let s = refine(&problem, initial, options)?;
+    let rms = checked_rms(camera, &s.pose, points, pixels)?;
+    Ok(PoseEstimate {
+        pose: s.pose,
+        rms_px: rms,
+        iterations: s.iterations,
+        covariance: s.covariance,
+        method: "refine",
+    })
+}
+
+/// A robust loss whose scale is given in pixels, converted to the solver's normalized residuals
+/// for `camera` (divided by the geometric mean focal length).
+pub fn loss_px<T: Real>(camera: &Camera<T>, loss: crate::refine::Loss<T>) -> Result<crate::refine::Loss<T>> {
+    use crate::refine::Loss;
+    let k = camera.intrinsics;
+    let f = (k.fx * k.fy).sqrt();
+    let check = |s: T| {
+        if s.finite() && s > T::zero() {
+            Ok(s / f)
+        } else {
+            Err(Error::InvalidArgument { what: "loss scale", reason: "must be finite and positive (pixels)" })
+        }
+    };
+    Ok(match loss {
+        Loss::Huber(s) => Loss::Huber(check(s)?),
+        Loss::Cauchy(s) => Loss::Cauchy(check(s)?),
+        l => l,
+    })
+}
