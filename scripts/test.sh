@@ -31,6 +31,10 @@ cargo test -p pose-core
 step "tests: the whole workspace with every feature (unit, integration, doc tests)"
 cargo test --workspace --all-features
 
+step "Python: a fresh .venv, the posekit wheel (maturin), pytest against OpenCV, scipy, real data"
+source scripts/python_env.sh
+python -m pytest -q crates/pose-py/tests
+
 step "the main job (README's first command)"
 cargo run --release --example demo >/dev/null
 

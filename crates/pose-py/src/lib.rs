@@ -1400,6 +1400,47 @@ fn _overhead_probe(
     Ok(Pose { inner: Se3::identity(), rms_px: 0.0, iterations: 0, covariance: None, method: "probe".into() })
 }
 
+/// Benchmark support (benches/peers): the core's own time per solve in nanoseconds, measured in
+/// a Rust loop (arguments converted once), so that the binding's overhead is not in it.
+/// ``kind`` is a method name, ``"planar"`` or ``"ransac"`` (threshold 4 px, seed 0).
+#[pyfunction]
+#[pyo3(signature = (points3d, points2d, camera, kind, repeats, dist=None))]
+fn _time_core<'py>(
+    py: Python<'py>,
+    points3d: &Bound<'py, PyAny>,
+    points2d: &Bound<'py, PyAny>,
+    camera: &Bound<'py, PyAny>,
+    kind: &str,
+    repeats: usize,
+    dist: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let p3 = to_points3(&rows::<3>(points3d, "points3d")?);
+    let p2 = to_points2(&rows::<2>(points2d, "points2d")?);
+    let cam = camera_arg(camera, dist)?;
+    let o = Options::default();
+    let ro = ransac_options_px(&cam, DEFAULT_RANSAC_THRESHOLD_PX).map_err(|e| err("threshold", e))?;
+    let method = if kind == "planar" || kind == "ransac" {
+        None
+    } else {
+        Some(Method::parse(kind).map_err(|e| err("kind", e))?)
+    };
+    let times = py.detach(|| {
+        let mut t = Vec::with_capacity(repeats);
+        for _ in 0..repeats {
+            let start = std::time::Instant::now();
+            let ok = match method {
+                Some(m) => solve_pnp_pixels(&p3, &p2, &cam, m, &o).map(|e| e.pose).is_ok(),
+                None if kind == "planar" => solve_planar_pixels(&p3, &p2, &cam, &o).is_ok(),
+                None => solve_pnp_ransac_pixels(&p3, &p2, &cam, &ro, &o).is_ok(),
+            };
+            t.push(start.elapsed().as_nanos() as f64);
+            std::hint::black_box(ok);
+        }
+        t
+    });
+    Ok(times.to_pyarray(py))
+}
+
 #[pymodule]
 fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SolveError", m.py().get_type::<SolveError>())?;
@@ -1422,6 +1463,7 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(se3_exp, m)?)?;
     m.add_function(wrap_pyfunction!(se3_log, m)?)?;
     m.add_function(wrap_pyfunction!(_overhead_probe, m)?)?;
+    m.add_function(wrap_pyfunction!(_time_core, m)?)?;
     m.add("METHODS", pose_core::solve::METHOD_NAMES.to_vec())?;
     Ok(())
 }

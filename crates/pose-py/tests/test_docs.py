@@ -31,3 +31,14 @@ def test_module_examples(mod):
 def test_quaternion_order_stated_wherever_one_is_taken_or_returned():
     for f in [posekit.Rotation.from_quat, posekit.Rotation.as_quat, posekit.Pose.quat, posekit.Rotation]:
         assert "(x, y, z, w)" in f.__doc__ and "scalar_first" in f.__doc__, f
+
+
+def test_stubs_cover_the_module():
+    import pathlib
+    import re
+
+    stub = (pathlib.Path(posekit.__file__).parent / "_posekit.pyi").read_text()
+    names = set(re.findall(r"^(?:def|class) (\w+)|^(\w+):", stub, re.M))
+    names = {a or b for a, b in names}
+    assert set(posekit.__all__) - {"cv"} <= names
+    assert (pathlib.Path(posekit.__file__).parent / "py.typed").exists()

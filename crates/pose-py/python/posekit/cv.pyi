@@ -1,0 +1,38 @@
+from typing import Optional, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+SOLVEPNP_ITERATIVE: int
+SOLVEPNP_EPNP: int
+SOLVEPNP_P3P: int
+SOLVEPNP_AP3P: int
+SOLVEPNP_IPPE: int
+SOLVEPNP_IPPE_SQUARE: int
+SOLVEPNP_SQPNP: int
+
+def solvePnP(
+    objectPoints: npt.ArrayLike,
+    imagePoints: npt.ArrayLike,
+    cameraMatrix: npt.ArrayLike,
+    distCoeffs: Optional[npt.ArrayLike],
+    rvec: Optional[npt.ArrayLike] = None,
+    tvec: Optional[npt.ArrayLike] = None,
+    useExtrinsicGuess: bool = False,
+    flags: int = ...,
+) -> Tuple[bool, npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def solvePnPRansac(
+    objectPoints: npt.ArrayLike,
+    imagePoints: npt.ArrayLike,
+    cameraMatrix: npt.ArrayLike,
+    distCoeffs: Optional[npt.ArrayLike],
+    rvec: Optional[npt.ArrayLike] = None,
+    tvec: Optional[npt.ArrayLike] = None,
+    useExtrinsicGuess: bool = False,
+    iterationsCount: int = 100,
+    reprojectionError: float = 8.0,
+    confidence: float = 0.99,
+    inliers: Optional[npt.ArrayLike] = None,
+    flags: int = ...,
+) -> Tuple[bool, npt.NDArray[np.float64], npt.NDArray[np.float64], Optional[npt.NDArray[np.int32]]]: ...
+def Rodrigues(src: npt.ArrayLike) -> Tuple[npt.NDArray[np.float64], None]: ...
