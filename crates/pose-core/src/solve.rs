@@ -241,9 +241,15 @@ pub fn solve_pnp_pixels<T: Real>(
                 return Err(Error::TooFewPoints { needed: 4, got: points.len() });
             }
             if is_planar(points)? {
-                // Both planar poses refined; the lower cost wins.
+                // Both planar poses refined, the lower cost wins; the second only when its IPPE
+                // error is within AMBIGUOUS_RATIO of the first's (each IPPE pose already sits
+                // near the minimum of its branch, so a clearly worse one cannot win; at N = 1000
+                // this halves the time, BENCHMARKS.md).
+                let cands = planar_pose(points, &m)?;
+                let (lo, hi) = if cands[0].rms <= cands[1].rms { (0, 1) } else { (1, 0) };
+                let ambiguous = cands[hi].rms <= T::lit(AMBIGUOUS_RATIO) * cands[lo].rms;
                 let mut best: Option<Solution<T>> = None;
-                for c in planar_pose(points, &m)? {
+                for c in [&cands[lo], &cands[hi]].into_iter().take(if ambiguous { 2 } else { 1 }) {
                     if let Ok(s) = refine(&problem, &c.pose, options) {
                         if best.as_ref().is_none_or(|b| s.cost < b.cost) {
                             best = Some(s);
@@ -265,6 +271,10 @@ pub fn solve_pnp_pixels<T: Real>(
     let rms = checked_rms(camera, &pose, points, pixels)?;
     Ok(PoseEstimate { pose, rms_px: rms, iterations, covariance, method: name })
 }
+
+/// Within this ratio of RMS errors the two IPPE poses of a planar target are both refined by
+/// the `auto` method.
+pub const AMBIGUOUS_RATIO: f64 = 2.0;
 
 /// Both poses of a planar target from pixels, best first, each refined by the default solver.
 pub fn solve_planar_pixels<T: Real>(
