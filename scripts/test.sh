@@ -36,6 +36,7 @@ source scripts/python_env.sh
 python -m pytest -q crates/pose-py/tests
 
 step "the main job (README's first command)"
+cargo run --release -p pose-cli -- demo >/dev/null
 cargo run --release --example demo >/dev/null
 
 printf '\nall tests passed in %ss\n' "$(($(date +%s) - start))"

@@ -461,3 +461,61 @@ pub fn loss_px<T: Real>(camera: &Camera<T>, loss: crate::refine::Loss<T>) -> Res
         l => l,
     })
 }
+
+/// A tracked frame whose refined RMS error exceeds this (pixels) is taken as lost, and the frame
+/// is solved again from scratch.
+pub const DEFAULT_LOST_RMS_PX: f64 = 5.0;
+
+/// How [`track_step`] got its pose.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrackEvent {
+    /// Refined from the previous frame's pose (the patent's tracking setting).
+    Tracked,
+    /// No previous pose: solved from scratch.
+    Started,
+    /// Refining from the previous pose failed or ended above the lost threshold; solved from
+    /// scratch instead.
+    Reacquired,
+}
+
+/// One frame of tracking: refine from `previous` with `options`; if there is none, the
+/// refinement fails, or its RMS error exceeds `lost_rms_px`, solve the frame from scratch with
+/// `method`.
+///
+/// ```
+/// use pose_core::solve::{track_step, Method, TrackEvent, DEFAULT_LOST_RMS_PX};
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// let mut previous = None;
+/// for k in 0..3 {
+///     let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.0, 0.05 * k as f64, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 5.0));
+///     let px: Vec<Vector2<f64>> = pts.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+///     let (e, event) = track_step(&pts, &px, &cam, previous.as_ref(), Method::Auto, &Default::default(), DEFAULT_LOST_RMS_PX).unwrap();
+///     assert_eq!(event, if k == 0 { TrackEvent::Started } else { TrackEvent::Tracked });
+///     assert!(e.pose.rotation.angle_to(&truth.rotation) < 1e-9);
+///     previous = Some(e.pose);
+/// }
+/// ```
+pub fn track_step<T: Real>(
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    camera: &Camera<T>,
+    previous: Option<&Se3<T>>,
+    method: Method,
+    options: &Options<T>,
+    lost_rms_px: T,
+) -> Result<(PoseEstimate<T>, TrackEvent)> {
+    if let Some(start) = previous {
+        if let Ok(e) = refine_pnp_pixels(points, pixels, camera, start, options) {
+            if e.rms_px <= lost_rms_px {
+                return Ok((PoseEstimate { method: "track", ..e }, TrackEvent::Tracked));
+            }
+        }
+        let e = solve_pnp_pixels(points, pixels, camera, method, options)?;
+        return Ok((e, TrackEvent::Reacquired));
+    }
+    Ok((solve_pnp_pixels(points, pixels, camera, method, options)?, TrackEvent::Started))
+}

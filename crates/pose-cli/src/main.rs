@@ -1,0 +1,599 @@
+//! `pose`: camera poses from CSV files (design.md, the CLI contract). Every computation is the
+//! core's (`pose_core::solve`, `pose_core::calib`); this crate reads, reports and writes.
+
+mod camera;
+mod convert;
+mod error;
+mod input;
+mod output;
+mod plot;
+
+use camera::CameraArgs;
+use clap::{Parser, Subcommand};
+use error::CliError;
+use input::{Frame, FrameReader};
+use nalgebra::Vector2;
+use output::{Format, PoseRecord, Sink};
+use pose_core::camera::Camera;
+use pose_core::refine::Options;
+use pose_core::solve::{
+    ransac_options_px, solve_pnp_pixels, solve_pnp_ransac_pixels, track_step, Method, PoseEstimate,
+    TrackEvent, DEFAULT_LOST_RMS_PX, DEFAULT_RANSAC_THRESHOLD_PX,
+};
+use pose_core::Se3;
+use rayon::prelude::*;
+use std::io::IsTerminal;
+
+const ABOUT: &str = "Camera poses from 2D-3D correspondences in CSV files.
+
+A pose maps world to camera: X_cam = R X + t (OpenCV's convention; rvec/tvec are not the camera
+position, camera_center = -R^T t is). Quaternions are printed as w, x, y, z.";
+
+const EXAMPLES: &str = "Examples:
+  pose demo
+  pose solve points.csv --camera ipad-2@960x720
+  pose solve points.csv --intrinsics 800,800,320,240 --dist -0.2,0.05,0,0 --format csv --output poses.csv
+  pose solve noisy.csv --camera iphone-4 --ransac --threshold 3 --plot fit.svg
+  pose track video.csv --camera-file calib.json
+  pose calibrate corners.csv --radial 2 --output calib.json
+  pose convert --from quat --to euler:ZYX 0.9239 0 0 0.3827
+  pose presets";
+
+#[derive(Parser, Debug)]
+#[command(name = "pose", version, about = ABOUT, after_help = EXAMPLES, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(clap::Args, Debug)]
+struct SolveArgs {
+    /// CSV with a header and the columns X,Y,Z,u,v (any order; optional `frame` and `id`; `#`
+    /// comments); `-` reads standard input.
+    file: String,
+    #[command(flatten)]
+    camera: CameraArgs,
+    /// The method: dlt, posit, posit-coplanar, p3p, epnp, gn, lm, gn-fixed, gn-fixed-pinv,
+    /// lm-fixed, lm-fixed-eigen, auto.
+    #[arg(long, default_value = "auto")]
+    method: String,
+    /// JSON Lines (one object per frame) or CSV (one row per frame).
+    #[arg(long, value_enum, default_value = "json")]
+    format: Format,
+    /// Write here instead of standard output (whole or not at all).
+    #[arg(long, short)]
+    output: Option<String>,
+    /// An SVG of observed against reprojected points and the residuals, per frame.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<String>,
+}
+
+#[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  pose solve points.csv --camera ipad-2
+  pose solve frames.csv --camera iphone-4@352x288 --format csv -o poses.csv
+  pose solve outliers.csv --intrinsics 800,800,320,240 --ransac --threshold 3 --seed 7
+  cat points.csv | pose solve - --camera-file left_intrinsics.yml --plot fit.svg")]
+struct SolveCmd {
+    #[command(flatten)]
+    common: SolveArgs,
+    /// RANSAC (P3P samples, the solver on the inliers) for data with outliers.
+    #[arg(long)]
+    ransac: bool,
+    /// RANSAC inlier threshold in pixels (default: the core's DEFAULT_RANSAC_THRESHOLD_PX).
+    #[arg(long, value_name = "PX", requires = "ransac", allow_hyphen_values = true)]
+    threshold: Option<f64>,
+    /// RANSAC confidence in (0, 1) (default: the core's).
+    #[arg(long, value_name = "C", requires = "ransac", allow_hyphen_values = true)]
+    confidence: Option<f64>,
+    /// RANSAC seed (runs are reproducible).
+    #[arg(long, value_name = "S", requires = "ransac")]
+    seed: Option<u64>,
+}
+
+#[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  pose track video.csv --camera ipad-2@960x720
+  pose track video.csv --camera-file calib.json --lost-rms 3 --format csv -o track.csv")]
+struct TrackCmd {
+    #[command(flatten)]
+    common: SolveArgs,
+    /// A frame whose refined RMS error exceeds this (pixels) is lost and solved again from
+    /// scratch (default: the core's DEFAULT_LOST_RMS_PX).
+    #[arg(long, value_name = "PX", allow_hyphen_values = true)]
+    lost_rms: Option<f64>,
+}
+
+#[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  pose calibrate corners.csv --output calib.json
+  pose calibrate corners.csv --radial 3 --tangential --plot views.svg
+  pose solve points.csv --camera-file calib.json")]
+struct CalibrateCmd {
+    /// CSV with a header and the columns view,X,Y,u,v (a planar target) or view,X,Y,Z,u,v with Z = 0.
+    file: String,
+    /// Radial coefficients (0-3; Brown-Conrady k1..k3, or the thesis' polynomial terms).
+    #[arg(long, default_value_t = 2)]
+    radial: usize,
+    /// Estimate the skew.
+    #[arg(long)]
+    skew: bool,
+    /// Estimate tangential distortion p1, p2.
+    #[arg(long)]
+    tangential: bool,
+    /// The distortion model.
+    #[arg(long, default_value = "brown", value_parser = ["brown", "polynomial"])]
+    dist_model: String,
+    /// Write the calibration JSON here (whole or not at all) instead of standard output.
+    #[arg(long, short)]
+    output: Option<String>,
+    /// An SVG of observed against reprojected corners and the residuals, per view.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<String>,
+}
+
+#[derive(clap::Args, Debug)]
+#[command(
+    after_help = "Representations: quat (= quat-wxyz, scalar first), quat-xyzw (scalar last, as scipy),
+matrix (9 numbers, row-major), rotvec (radians, OpenCV's rvec), axis-angle (x y z angle),
+euler:SEQ (a scipy sequence: ZYX intrinsic, xyz extrinsic). Angles of euler and axis-angle are
+in degrees unless --radians.
+
+Examples:
+  pose convert --from quat --to euler:ZYX 0.9239 0 0 0.3827
+  pose convert --from euler:ZYX --to matrix 45 0 0
+  pose convert --from rotvec --to quat-xyzw 0 0 0.785398
+  pose convert --from matrix --to axis-angle 0,-1,0,1,0,0,0,0,1"
+)]
+struct ConvertCmd {
+    #[arg(long, value_parser = convert::parse_repr)]
+    from: convert::Repr,
+    #[arg(long, value_parser = convert::parse_repr)]
+    to: convert::Repr,
+    /// Angles in radians (default degrees) for euler and axis-angle.
+    #[arg(long)]
+    radians: bool,
+    /// For euler output, print the second solution too.
+    #[arg(long)]
+    all: bool,
+    /// The numbers (spaces or commas).
+    #[arg(required = true, allow_hyphen_values = true, num_args = 1..)]
+    values: Vec<String>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Solve one pose per frame (frames in parallel, output in frame order).
+    Solve(SolveCmd),
+    /// Solve frames in order, each from the previous pose; report lost frames.
+    Track(TrackCmd),
+    /// Zhang's calibration from views of a planar target.
+    Calibrate(CalibrateCmd),
+    /// Convert a rotation between representations.
+    Convert(ConvertCmd),
+    /// List the built-in cameras (the thesis' devices).
+    Presets,
+    /// Solve the bundled sample scene with the iPad 2 preset and print the pose.
+    Demo,
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let r = match cli.command {
+        Command::Solve(c) => solve(c),
+        Command::Track(c) => track(c),
+        Command::Calibrate(c) => calibrate(c),
+        Command::Convert(c) => convert::convert(&c.from, &c.to, &c.values, c.radians, c.all).map(|lines| {
+            for l in lines {
+                println!("{l}");
+            }
+        }),
+        Command::Presets => {
+            presets();
+            Ok(())
+        }
+        Command::Demo => demo(),
+    };
+    if let Err(e) = r {
+        eprintln!("pose: {e}");
+        std::process::exit(e.status());
+    }
+}
+
+/// Frames are solved in parallel in chunks of this many, so that memory stays bounded by a
+/// chunk whatever the input's size.
+const CHUNK_FRAMES: usize = 256;
+const CHUNK_POINTS: usize = 1 << 18;
+
+fn progress(len: Option<u64>) -> indicatif::ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(len.unwrap_or(0));
+    pb.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {bytes}/{total_bytes} {wide_bar} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    pb
+}
+
+fn residual_panel(
+    f: &Frame,
+    cam: &Camera<f64>,
+    pose: &Se3<f64>,
+    rms: f64,
+    inlier: Option<Vec<bool>>,
+    title: String,
+) -> plot::Panel {
+    let reprojected =
+        f.points.iter().enumerate().map(|(i, p)| cam.project(&pose.transform_point(p), i).ok()).collect();
+    plot::Panel { title, observed: f.pixels.clone(), reprojected, inlier, rms_px: Some(rms) }
+}
+
+const MAX_PLOT: usize = 24;
+
+/// A frame's estimate and, for RANSAC, its inlier mask.
+type FrameResult = Result<(PoseEstimate<f64>, Option<Vec<bool>>), pose_core::Error>;
+
+struct Report {
+    file: String,
+    failed: Vec<String>,
+    total: usize,
+}
+
+impl Report {
+    fn fail(&mut self, f: &Frame, reason: &str) {
+        eprintln!("{}:{}: frame {}: {reason}", self.file, f.line, f.id);
+        self.failed.push(f.id.clone());
+    }
+    fn finish(self, what: &str) -> Result<(), CliError> {
+        if self.failed.is_empty() {
+            return Ok(());
+        }
+        let list: Vec<&str> = self.failed.iter().take(10).map(String::as_str).collect();
+        Err(CliError::Frames(format!(
+            "{} of {} frames have no {what} ({}{})",
+            self.failed.len(),
+            self.total,
+            list.join(", "),
+            if self.failed.len() > 10 { ", ..." } else { "" }
+        )))
+    }
+}
+
+fn solve(c: SolveCmd) -> Result<(), CliError> {
+    let a = &c.common;
+    let cam = a.camera.camera()?;
+    let method = Method::parse(&a.method).map_err(|_| {
+        CliError::Usage(format!(
+            "--method {}: expected one of {}",
+            a.method,
+            pose_core::solve::METHOD_NAMES.join(", ")
+        ))
+    })?;
+    if c.ransac && a.method != "auto" {
+        return Err(CliError::Usage(
+            "--ransac samples with P3P and refines with the default solver; --method does not apply".into(),
+        ));
+    }
+    let mut ro = ransac_options_px(&cam, c.threshold.unwrap_or(DEFAULT_RANSAC_THRESHOLD_PX))
+        .map_err(|e| CliError::Usage(format!("--threshold: {e}")))?;
+    if let Some(conf) = c.confidence {
+        if !(conf > 0.0 && conf < 1.0) {
+            return Err(CliError::Usage(format!("--confidence: must be in (0, 1), got {conf}")));
+        }
+        ro.confidence = conf;
+    }
+    if let Some(s) = c.seed {
+        ro.seed = s;
+    }
+    let (mut reader, len) = FrameReader::new(&a.file, "frame", false, true)?;
+    let mut sink = Sink::new(a.output.as_deref(), a.format)?;
+    let pb = progress(len);
+    let options = Options::default();
+    let mut report = Report { file: a.file.clone(), failed: vec![], total: 0 };
+    let mut panels = vec![];
+    let mut chunk: Vec<Frame> = Vec::with_capacity(CHUNK_FRAMES);
+    let mut end = false;
+    while !end {
+        chunk.clear();
+        let mut points = 0;
+        while chunk.len() < CHUNK_FRAMES && points < CHUNK_POINTS {
+            match reader.next_frame()? {
+                Some(f) => {
+                    points += f.points.len();
+                    chunk.push(f);
+                }
+                None => {
+                    end = true;
+                    break;
+                }
+            }
+        }
+        let results: Vec<FrameResult> = chunk
+            .par_iter()
+            .map(|f| {
+                if c.ransac {
+                    solve_pnp_ransac_pixels(&f.points, &f.pixels, &cam, &ro, &options)
+                        .map(|(e, m)| (e, Some(m)))
+                } else {
+                    solve_pnp_pixels(&f.points, &f.pixels, &cam, method, &options).map(|e| (e, None))
+                }
+            })
+            .collect();
+        for (f, r) in chunk.iter().zip(results) {
+            report.total += 1;
+            match r {
+                Ok((e, mask)) => {
+                    let inliers = mask.as_ref().map_or(f.points.len(), |m| m.iter().filter(|x| **x).count());
+                    sink.pose(&PoseRecord::new(&f.id, &e, inliers))?;
+                    if a.plot.is_some() && panels.len() < MAX_PLOT {
+                        panels.push(residual_panel(
+                            f,
+                            &cam,
+                            &e.pose,
+                            e.rms_px,
+                            mask,
+                            format!("frame {}", f.id),
+                        ));
+                    }
+                }
+                Err(e) => {
+                    report.fail(f, &e.to_string());
+                    sink.failure(&f.id, &e.to_string())?;
+                }
+            }
+        }
+        pb.set_position(reader.position);
+    }
+    pb.finish_and_clear();
+    if report.total == 0 {
+        return Err(CliError::Input {
+            file: a.file.clone(),
+            line: 1,
+            reason: "no data rows after the header".into(),
+        });
+    }
+    sink.finish()?;
+    if let Some(p) = &a.plot {
+        plot::write(p, &panels, cam.size, "solve")?;
+    }
+    report.finish("pose")
+}
+
+fn track(c: TrackCmd) -> Result<(), CliError> {
+    let a = &c.common;
+    let cam = a.camera.camera()?;
+    let method = Method::parse(&a.method).map_err(|_| {
+        CliError::Usage(format!(
+            "--method {}: expected one of {}",
+            a.method,
+            pose_core::solve::METHOD_NAMES.join(", ")
+        ))
+    })?;
+    let lost = c.lost_rms.unwrap_or(DEFAULT_LOST_RMS_PX);
+    if !(lost.is_finite() && lost > 0.0) {
+        return Err(CliError::Usage(format!("--lost-rms: must be finite and positive, got {lost}")));
+    }
+    // The tracking refinement uses the named iterative method's options ("auto": the default).
+    let options = match method {
+        Method::Iterative(name) => Options::method(name)?,
+        _ => Options::default(),
+    };
+    let (mut reader, len) = FrameReader::new(&a.file, "frame", false, true)?;
+    let mut sink = Sink::new(a.output.as_deref(), a.format)?;
+    let pb = progress(len);
+    let mut report = Report { file: a.file.clone(), failed: vec![], total: 0 };
+    let (mut previous, mut reacquired, mut panels) = (None, 0usize, vec![]);
+    while let Some(f) = reader.next_frame()? {
+        report.total += 1;
+        match track_step(&f.points, &f.pixels, &cam, previous.as_ref(), method, &options, lost) {
+            Ok((e, event)) => {
+                let mut rec = PoseRecord::new(&f.id, &e, f.points.len());
+                rec.tracking = Some(match event {
+                    TrackEvent::Tracked => "tracked",
+                    TrackEvent::Started => "started",
+                    TrackEvent::Reacquired => "reacquired",
+                });
+                if event == TrackEvent::Reacquired {
+                    reacquired += 1;
+                    eprintln!("{}:{}: frame {}: track lost (refining from the previous pose failed or ended above {lost} px); solved again", a.file, f.line, f.id);
+                }
+                sink.pose(&rec)?;
+                if a.plot.is_some() && panels.len() < MAX_PLOT {
+                    panels.push(residual_panel(&f, &cam, &e.pose, e.rms_px, None, format!("frame {}", f.id)));
+                }
+                previous = Some(e.pose);
+            }
+            Err(e) => {
+                report.fail(&f, &format!("lost: {e}"));
+                sink.failure(&f.id, &e.to_string())?;
+                previous = None;
+            }
+        }
+        pb.set_position(reader.position);
+    }
+    pb.finish_and_clear();
+    if report.total == 0 {
+        return Err(CliError::Input {
+            file: a.file.clone(),
+            line: 1,
+            reason: "no data rows after the header".into(),
+        });
+    }
+    sink.finish()?;
+    if let Some(p) = &a.plot {
+        plot::write(p, &panels, cam.size, "track")?;
+    }
+    if reacquired > 0 {
+        eprintln!("pose track: {} frames, {reacquired} reacquired after the track was lost", report.total);
+    }
+    report.finish("pose")
+}
+
+fn calibrate(c: CalibrateCmd) -> Result<(), CliError> {
+    use pose_core::calib::{calibrate, CalibrationOptions, LensModel, View};
+    let (mut reader, _) = FrameReader::new(&c.file, "view", true, false)?;
+    reader.require_zero_z = true;
+    let mut views: Vec<Frame> = vec![];
+    while let Some(f) = reader.next_frame()? {
+        views.push(f);
+    }
+    let mut opt = CalibrationOptions::<f64>::default();
+    opt.skew = c.skew;
+    if c.radial > 3 {
+        return Err(CliError::Usage(format!("--radial: 0 to 3, got {}", c.radial)));
+    }
+    opt.lens = match c.dist_model.as_str() {
+        "polynomial" => LensModel::Polynomial { terms: c.radial },
+        _ => LensModel::BrownConrady { radial: c.radial, tangential: c.tangential },
+    };
+    let objects: Vec<Vec<Vector2<f64>>> =
+        views.iter().map(|v| v.points.iter().map(|p| p.xy()).collect()).collect();
+    let vs: Vec<View<'_, f64>> =
+        views.iter().zip(&objects).map(|(v, o)| View { object: o, image: &v.pixels }).collect();
+    let cal =
+        calibrate(&vs, &opt).map_err(|e| CliError::Frames(format!("{}: calibration failed: {e}", c.file)))?;
+    let k = cal.camera.intrinsics;
+    let dist: Vec<f64> = match &cal.camera.distortion {
+        pose_core::camera::Distortion::None => vec![],
+        pose_core::camera::Distortion::BrownConrady(b) => b.to_opencv().to_vec(),
+        pose_core::camera::Distortion::Polynomial(p) => p.coefficients().to_vec(),
+    };
+    let model = if matches!(cal.camera.distortion, pose_core::camera::Distortion::Polynomial(_)) {
+        "polynomial"
+    } else {
+        "brown"
+    };
+    let view_json: Vec<serde_json::Value> = views
+        .iter()
+        .zip(&cal.poses)
+        .zip(&cal.per_view_rms_px)
+        .map(|((v, p), r)| {
+            let w = p.rotation.log();
+            serde_json::json!({ "view": output::frame_value(&v.id), "rvec": [w.x, w.y, w.z],
+                "tvec": [p.translation.x, p.translation.y, p.translation.z], "rms_px": r })
+        })
+        .collect();
+    let std: serde_json::Map<String, serde_json::Value> = cal
+        .parameter_names
+        .iter()
+        .zip(&cal.std)
+        .map(|(n, s)| (n.to_string(), serde_json::json!(s)))
+        .collect();
+    let doc = serde_json::json!({
+        "format": "posekit-calibration-1",
+        "camera": { "fx": k.fx, "fy": k.fy, "cx": k.cx, "cy": k.cy, "skew": k.skew, "model": model, "dist": dist },
+        "rms_px": cal.rms_px,
+        "iterations": cal.iterations,
+        "std": std,
+        "views": view_json,
+    });
+    let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Io(e.to_string()))? + "\n";
+    match &c.output {
+        Some(p) => {
+            output::write_atomic(p, &text)?;
+            eprintln!(
+                "pose calibrate: {} views, RMS {:.4} px, fx {:.3} fy {:.3} cx {:.3} cy {:.3}; wrote {p}",
+                views.len(),
+                cal.rms_px,
+                k.fx,
+                k.fy,
+                k.cx,
+                k.cy
+            );
+        }
+        None => print!("{text}"),
+    }
+    if let Some(p) = &c.plot {
+        let panels: Vec<plot::Panel> = views
+            .iter()
+            .zip(&cal.poses)
+            .zip(&cal.per_view_rms_px)
+            .take(MAX_PLOT)
+            .map(|((v, pose), r)| residual_panel(v, &cal.camera, pose, *r, None, format!("view {}", v.id)))
+            .collect();
+        plot::write(p, &panels, None, "calibrate")?;
+    }
+    Ok(())
+}
+
+fn presets() {
+    println!(
+        "{:<14} {:<28} {:>9} {:>11} {:>11} {:>11} {:>11}  source",
+        "name", "device", "size", "fx", "fy", "cx", "cy"
+    );
+    for p in pose_core::camera::presets::PRESETS {
+        println!(
+            "{:<14} {:<28} {:>9} {:>11.5} {:>11.5} {:>11.5} {:>11.5}  {}",
+            p.name,
+            p.device,
+            format!("{}x{}", p.width, p.height),
+            p.k[0],
+            p.k[1],
+            p.k[2],
+            p.k[3],
+            p.source
+        );
+    }
+    println!("\nAnother resolution of a calibrated aspect ratio is scaled from the nearest one: --camera NAME@WxH.");
+}
+
+/// The bundled sample: a 3D target seen by an iPad 2 at 960x720, 0.5 px noise (see data/demo.csv).
+const DEMO: &str = include_str!("../data/demo.csv");
+
+fn demo() -> Result<(), CliError> {
+    let cam = camera::parse_preset("ipad-2@960x720")?;
+    let mut reader =
+        FrameReader::from_reader("data/demo.csv", Box::new(DEMO.as_bytes()), "frame", false, true)?;
+    let truth: Vec<Vec<f64>> = DEMO
+        .lines()
+        .filter_map(|l| l.strip_prefix("# truth "))
+        .map(|l| l.split_whitespace().skip(1).filter_map(|x| x.parse().ok()).collect())
+        .collect();
+    println!("pose demo: the bundled sample (data/demo.csv) with the iPad 2 preset at 960x720");
+    println!(
+        "(fx {:.3}, fy {:.3}, cx {:.3}, cy {:.3}); world to camera, X_cam = R X + t\n",
+        cam.intrinsics.fx, cam.intrinsics.fy, cam.intrinsics.cx, cam.intrinsics.cy
+    );
+    let mut k = 0;
+    while let Some(f) = reader.next_frame()? {
+        let e = solve_pnp_pixels(&f.points, &f.pixels, &cam, Method::Auto, &Options::default())?;
+        let r = PoseRecord::new(&f.id, &e, f.points.len());
+        println!(
+            "frame {}: {} points, method {}, {} iterations, RMS {:.3} px",
+            f.id,
+            f.points.len(),
+            r.method,
+            r.iterations,
+            r.rms_px
+        );
+        for row in &r.r {
+            println!("  R  [{:>10.6} {:>10.6} {:>10.6}]", row[0], row[1], row[2]);
+        }
+        println!("  t  [{:>10.6} {:>10.6} {:>10.6}]", r.t[0], r.t[1], r.t[2]);
+        println!(
+            "  quaternion wxyz {:.6} {:.6} {:.6} {:.6}",
+            r.quaternion_wxyz[0], r.quaternion_wxyz[1], r.quaternion_wxyz[2], r.quaternion_wxyz[3]
+        );
+        println!(
+            "  euler ZYX (deg) {:.4} {:.4} {:.4}",
+            r.euler_zyx_deg[0], r.euler_zyx_deg[1], r.euler_zyx_deg[2]
+        );
+        println!(
+            "  camera centre   {:.6} {:.6} {:.6}",
+            r.camera_center[0], r.camera_center[1], r.camera_center[2]
+        );
+        if let Some(t) = truth.get(k).filter(|t| t.len() == 6) {
+            let tr = pose_core::Rotation::from_rotation_vector(&nalgebra::Vector3::new(t[0], t[1], t[2]))?;
+            let dt = (e.pose.translation - nalgebra::Vector3::new(t[3], t[4], t[5])).norm();
+            println!(
+                "  against the truth: rotation {:.4} deg, translation {:.5}\n",
+                e.pose.rotation.angle_to(&tr).to_degrees(),
+                dt
+            );
+        }
+        k += 1;
+    }
+    Ok(())
+}
