@@ -172,8 +172,10 @@ enum Command {
     /// Convert a rotation between representations.
     Convert(ConvertCmd),
     /// List the built-in cameras (the thesis' devices).
+    #[command(after_help = "Examples:\n  pose presets\n  pose solve points.csv --camera ipad-2@480x360")]
     Presets,
     /// Solve the bundled sample scene with the iPad 2 preset and print the pose.
+    #[command(after_help = "Examples:\n  pose demo")]
     Demo,
 }
 
@@ -214,6 +216,7 @@ fn progress(len: Option<u64>) -> indicatif::ProgressBar {
         indicatif::ProgressStyle::with_template("{spinner} {bytes}/{total_bytes} {wide_bar} {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
+    pb.tick(); // drawn at once, however short the run
     pb
 }
 

@@ -726,3 +726,27 @@ fn real_data_calibrate_and_solve_round_trip() {
         }
     }
 }
+
+#[test]
+fn progress_bar_on_a_terminal() {
+    // util-linux's `script` gives the command a pseudo-terminal (Debian: bsdutils, essential).
+    if Command::new("script").arg("--version").output().is_err() {
+        eprintln!("skipping: no `script` to make a terminal");
+        return;
+    }
+    let d = dir("tty");
+    let (csv, _) = scene_csv(3000, 30, &cam(), 14, 0.0);
+    let f = write(&d, "s.csv", &csv);
+    let log = d.join("tty.log");
+    let out = d.join("o.json");
+    let cmd = format!(
+        "{} solve {f} --intrinsics 800,800,320,240 --output {}",
+        env!("CARGO_BIN_EXE_pose"),
+        out.display()
+    );
+    let o = Command::new("script").args(["-qec", &cmd, &log.to_string_lossy()]).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let tty = std::fs::read_to_string(&log).unwrap();
+    assert!(tty.contains("MiB") || tty.contains("KiB"), "no progress bar on the terminal: {tty:?}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap().lines().count(), 3000);
+}
