@@ -55,7 +55,7 @@ fn controls<T: Real>(points: &[Vector3<T>]) -> Result<Controls<T>> {
         let d = p - c0;
         cov += d * d.transpose();
     }
-    cov /= T::lit(points.len() as f64);
+    cov /= T::from_count(points.len());
     let eig = nalgebra::SymmetricEigen::new(cov);
     let mut idx = [0usize, 1, 2];
     idx.sort_unstable_by(|a, b| {
@@ -156,7 +156,7 @@ fn rms<T: Real>(pose: &Se3<T>, points3d: &[Vector3<T>], normalized: &[Vector2<T>
         }
         err += (Vector2::new(q.x / q.z, q.y / q.z) - m).norm_squared();
     }
-    (err / T::lit(points3d.len() as f64)).sqrt()
+    (err / T::from_count(points3d.len())).sqrt()
 }
 
 /// The null-space candidates for `C` control points (`U = 3 C` unknowns).

@@ -217,7 +217,7 @@ impl<T: Real> Normalize3<T> {
             c += p;
             count += 1;
         }
-        let n = T::lit(count as f64);
+        let n = T::from_count(count);
         c /= n;
         let mut cov = Matrix3::zeros();
         for p in points.clone() {
@@ -288,7 +288,7 @@ impl<T: Real> Normalize2<T> {
             c += p;
             count += 1;
         }
-        let n = T::lit(count as f64);
+        let n = T::from_count(count);
         c /= n;
         let m = points.clone().fold(T::zero(), |m, p| m.max((p - c).amax()));
         if !(m > T::zero()) {

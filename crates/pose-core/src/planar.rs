@@ -204,7 +204,7 @@ fn rms_error<T: Real>(pose: &Se3<T>, points: &[Vector3<T>], image: &[Vector2<T>]
         }
         s += (Vector2::new(c.x / c.z, c.y / c.z) - m).norm_squared();
     }
-    (s / T::lit(points.len() as f64)).sqrt()
+    (s / T::from_count(points.len())).sqrt()
 }
 
 /// Both poses of the planar ambiguity (IPPE), best first, from coplanar 3D points and their
@@ -285,7 +285,7 @@ fn homography_from_iter<T: Real, I: Iterator<Item = Vector2<T>> + Clone>(
     image: &[Vector2<T>],
 ) -> Result<Matrix3<T>> {
     // Normalization of the plane coordinates, computed in one pass over the iterator.
-    let n = T::lit(image.len() as f64);
+    let n = T::from_count(image.len());
     let mut c = Vector2::zeros();
     let mut m = T::zero();
     for u in plane.clone() {

@@ -133,7 +133,7 @@ fn rms<T: Real>(pose: &Se3<T>, points: &[Vector3<T>], image: &[Vector2<T>]) -> T
         }
         e += (Vector2::new(q.x / q.z, q.y / q.z) - m).norm_squared();
     }
-    (e / T::lit(points.len() as f64)).sqrt()
+    (e / T::from_count(points.len())).sqrt()
 }
 
 /// POSIT for at least 4 non-coplanar points and their normalized image points

@@ -290,7 +290,7 @@ pub fn ransac_in<T: Real, E: Estimator<T>>(
             }
             if best.is_none_or(|b| cand.0 < b.0) {
                 best = Some(cand);
-                needed = trials_needed(opt.confidence, T::lit(cand.1 as f64) / T::lit(n as f64), s);
+                needed = trials_needed(opt.confidence, T::from_count(cand.1) / T::from_count(n), s);
             }
         }
         if let (Some(c), Some(b)) = (opt.consensus, best) {

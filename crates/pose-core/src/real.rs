@@ -25,6 +25,12 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
     fn to_f64(self) -> f64;
     /// `true` when the value is neither NaN nor infinite.
     fn finite(self) -> bool;
+    /// Converts a count (exact below 2^24 in f32). Unlike `lit(n as f64)` it never goes
+    /// through `f64`, which on a Cortex-M4F is a software routine (issue 10).
+    fn from_count(n: usize) -> Self;
+    /// Uniform in `[0, 1)` from 64 random bits, with the type's full mantissa, computed in
+    /// the type itself (no `f64` step in f32).
+    fn unit_from_bits(bits: u64) -> Self;
 
     /// Below this angle the trigonometric coefficients of exp, log and their Jacobians are
     /// evaluated by their Taylor series (kept to the `theta^8` term). `eps^(1/8)`: the first
@@ -73,6 +79,29 @@ impl Real for f64 {
     fn finite(self) -> bool {
         self.is_finite()
     }
+    #[inline(always)]
+    fn from_count(n: usize) -> Self {
+        n as f64
+    }
+    #[inline(always)]
+    fn unit_from_bits(bits: u64) -> Self {
+        (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+    // The tolerances as constants: `powf` is a library call that the compiler does not fold,
+    // and `taylor_threshold` sits on the path of every exp/log (the `real_constants` test
+    // checks these against the formulas of the trait's defaults).
+    #[inline(always)]
+    fn taylor_threshold() -> Self {
+        0.011_048_543_456_039_806
+    }
+    #[inline(always)]
+    fn unit_tolerance() -> Self {
+        6.055_454_452_393_343e-6
+    }
+    #[inline(always)]
+    fn degeneracy_tolerance() -> Self {
+        1.490_116_119_384_765_6e-8
+    }
     fn gimbal_tolerance() -> Self {
         1e-7
     }
@@ -93,6 +122,27 @@ impl Real for f32 {
     fn finite(self) -> bool {
         self.is_finite()
     }
+    #[inline(always)]
+    fn from_count(n: usize) -> Self {
+        n as f32
+    }
+    #[inline(always)]
+    fn unit_from_bits(bits: u64) -> Self {
+        // The top 24 bits; a u32 converts with one instruction on an M4F.
+        ((bits >> 40) as u32) as f32 * (1.0 / (1u32 << 24) as f32)
+    }
+    #[inline(always)]
+    fn taylor_threshold() -> Self {
+        0.136_313_47
+    }
+    #[inline(always)]
+    fn unit_tolerance() -> Self {
+        0.004_921_566_6
+    }
+    #[inline(always)]
+    fn degeneracy_tolerance() -> Self {
+        3.452_669_8e-4
+    }
     fn gimbal_tolerance() -> Self {
         16.0 * f32::EPSILON
     }
@@ -101,4 +151,27 @@ impl Real for f32 {
 /// `true` when every entry of the slice is finite.
 pub(crate) fn all_finite<T: Real>(xs: &[T]) -> bool {
     xs.iter().all(|x| x.finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Real;
+
+    /// The constants of both impls are the trait's formulas, to the type's rounding.
+    fn constants<T: Real>() {
+        let close = |a: T, b: T| (a - b).abs() <= T::lit(4.0) * T::EPS * b.abs();
+        assert!(close(T::taylor_threshold(), T::EPS.powf(T::lit(0.125))));
+        assert!(close(T::unit_tolerance(), T::EPS.powf(T::lit(1.0 / 3.0))));
+        assert!(close(T::degeneracy_tolerance(), T::EPS.sqrt()));
+        assert_eq!(T::from_count(1 << 20), T::lit((1u64 << 20) as f64));
+        assert_eq!(T::unit_from_bits(0), T::zero());
+        assert!(T::unit_from_bits(u64::MAX) < T::one());
+        assert_eq!(T::unit_from_bits(1 << 63), T::lit(0.5));
+    }
+
+    #[test]
+    fn real_constants() {
+        constants::<f32>();
+        constants::<f64>();
+    }
 }

@@ -49,12 +49,7 @@ impl Rng {
 
     /// Uniform in `[0, 1)`, with the type's full mantissa (53 bits in f64, 24 in f32).
     pub fn uniform<T: Real>(&mut self) -> T {
-        let bits = self.next_u64();
-        if T::EPS > T::lit(1e-10) {
-            T::lit(((bits >> 40) as f64) / (1u64 << 24) as f64)
-        } else {
-            T::lit(((bits >> 11) as f64) / (1u64 << 53) as f64)
-        }
+        T::unit_from_bits(self.next_u64())
     }
 
     /// Uniform in `[lo, hi)`.

@@ -273,7 +273,7 @@ fn run_points<T: Real>(
     let mut beta = opt.beta0;
     // The slack's prior weight (the paper initialises it to a constant; a small one keeps the
     // true matches dominant from the start).
-    let slack = T::one() / T::lit((m.max(k) + 1) as f64);
+    let slack = T::one() / T::from_count(m.max(k) + 1);
     while beta <= opt.beta_final {
         // 1. The assignment at the current pose.
         for (c, p) in model.iter().enumerate() {
@@ -342,7 +342,7 @@ fn score_points<T: Real>(
             }
         }
     }
-    (n, if n > 0 { (e / T::lit(n as f64)).sqrt() } else { T::max_value().unwrap_or(T::one() / T::EPS) })
+    (n, if n > 0 { (e / T::from_count(n)).sqrt() } else { T::max_value().unwrap_or(T::one() / T::EPS) })
 }
 
 /// A 3D model segment.
@@ -440,7 +440,7 @@ fn run_lines<T: Real>(
         return None;
     }
     let mut beta = opt.beta0;
-    let slack = T::one() / T::lit((m.max(k) + 1) as f64);
+    let slack = T::one() / T::from_count(m.max(k) + 1);
     while beta <= opt.beta_final {
         for (c, (pa, pb)) in model.iter().enumerate() {
             let (ua, wa) = sop(&pose, pa);
@@ -526,5 +526,5 @@ fn score_lines<T: Real>(
             }
         }
     }
-    (n, if n > 0 { (e / T::lit((2 * n) as f64)).sqrt() } else { T::max_value().unwrap_or(T::one() / T::EPS) })
+    (n, if n > 0 { (e / T::from_count(2 * n)).sqrt() } else { T::max_value().unwrap_or(T::one() / T::EPS) })
 }

@@ -123,7 +123,7 @@ pub fn rms_px<T: Real>(camera: &Camera<T>, pose: &Se3<T>, points: &[Vector3<T>],
             Err(_) => return T::max_value().unwrap_or(T::one() / T::EPS),
         }
     }
-    (s / T::lit(points.len().max(1) as f64)).sqrt()
+    (s / T::from_count(points.len().max(1))).sqrt()
 }
 
 /// Normalized image points `m = K^-1 p` with the distortion removed; an error naming the first
@@ -374,7 +374,7 @@ pub fn softposit_pixels<T: Real>(
     let o = SoftPositOptions::for_focal((k.fx * k.fy).sqrt());
     let default_start;
     let starts = if initial.is_empty() {
-        let n = T::lit(model.len().max(1) as f64);
+        let n = T::from_count(model.len().max(1));
         let c = model.iter().fold(Vector3::zeros(), |a, p| a + p) / n;
         let r = model.iter().fold(T::zero(), |a, p| a.max((p - c).norm()));
         if !(r > T::zero()) {

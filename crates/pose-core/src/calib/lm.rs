@@ -378,17 +378,17 @@ pub(super) fn refine<T: Real>(
     // Standard deviations: sigma^2 S^-1 with the undamped Schur complement (the intrinsic block
     // of (J^T J)^-1), sigma^2 = SSE / (2 M - parameters).
     let dof = 2 * total as isize - (p + 6 * views.len()) as isize;
-    let sigma2 = if dof > 0 { cur.cost / T::lit(dof as f64) } else { T::zero() };
+    let sigma2 = if dof > 0 { cur.cost / T::from_count(dof as usize) } else { T::zero() };
     let std = schur(&cur, T::zero())
         .and_then(|(sm, _, _)| sm.try_inverse())
         .map(|inv| (0..p).map(|a| (inv[(a, a)] * sigma2).max(T::zero()).sqrt()).collect())
         .unwrap_or_else(|| vec![T::zero(); p]);
     let per_view_rms_px =
-        views.iter().zip(&cur.per_view).map(|(v, e)| (*e / T::lit(v.object.len() as f64)).sqrt()).collect();
+        views.iter().zip(&cur.per_view).map(|(v, e)| (*e / T::from_count(v.object.len())).sqrt()).collect();
     Ok(Calibration {
         camera,
         poses,
-        rms_px: (cur.cost / T::lit(total as f64)).sqrt(),
+        rms_px: (cur.cost / T::from_count(total)).sqrt(),
         per_view_rms_px,
         std,
         parameter_names: names(skew, lens),

@@ -668,7 +668,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     // parameters (all but the three translation-like ones first), which the constraint acts
     // on, so that it is commensurate with them whatever the units of the translation
     // (regression `lm_in_kilometres`; the mean over all of them mixed in 1/Z^2).
-    let kappa2 = (3..D).fold(T::zero(), |a, k| a + cur.q[k][k]) / T::lit((D - 3) as f64);
+    let kappa2 = (3..D).fold(T::zero(), |a, k| a + cur.q[k][k]) / T::from_count(D - 3);
     let ones = [T::one(); D];
     let q0 = finish_q(&cur.q, U::constraint(&state), kappa2, T::zero(), &ones);
     let singular =
@@ -804,7 +804,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     // `1 + |t|` as the scale a scene in micrometres stopped at 3e-4 relative error).
     let length = {
         let p0 = U::pose(&state);
-        ctx.points.iter().fold(T::zero(), |a, p| a + p0.transform_point(p).norm()) / T::lit(n.max(1) as f64)
+        ctx.points.iter().fold(T::zero(), |a, p| a + p0.transform_point(p).norm()) / T::from_count(n.max(1))
     };
     let small_step = |d: &[T; D]| {
         let (mut st, mut sr) = (T::zero(), T::zero());
@@ -958,7 +958,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     // Euler compositional share [I | -[q]x] at d = 0), else one more pass.
     // Points with zero weight (RANSAC's outliers) do not count.
     let used = ctx.weights.map_or(n, |w| w.iter().filter(|x| **x > T::zero()).count());
-    let rows = T::lit((used * R) as f64);
+    let rows = T::from_count(used * R);
     let sigma2 = if used * R > 6 { cur.wsq / (rows - T::lit(6.0)) } else { T::zero() };
     let se3_like = D == 6
         && matches!(opt.parametrization, Parametrization::Se3 | Parametrization::EulerR3)
@@ -995,7 +995,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
         let inv = cholesky_inverse(&l);
         Matrix6::from_fn(|a, b| inv[a][b] * sigma2)
     });
-    let nn = T::lit(used.max(1) as f64);
+    let nn = T::from_count(used.max(1));
     Ok(Solution {
         pose,
         iterations,
