@@ -551,6 +551,23 @@ impl<T: Real> Estimator<T> for HomographyEstimator<'_, T> {
     }
 }
 
+/// The default RANSAC inlier threshold of the faces, in pixels (a few times the 1 px noise of a
+/// corner detector; the thesis leaves `t` to the user).
+pub const DEFAULT_RANSAC_THRESHOLD_PX: f64 = 4.0;
+
+/// RANSAC options with the threshold given in pixels, converted for `camera` (divided by the
+/// geometric mean focal length); the other fields keep [`RansacOptions::new`]'s defaults.
+pub fn ransac_options_px<T: Real>(
+    camera: &crate::camera::Camera<T>,
+    threshold_px: T,
+) -> Result<RansacOptions<T>> {
+    if !(threshold_px.finite() && threshold_px > T::zero()) {
+        return Err(Error::InvalidArgument { what: "threshold_px", reason: "must be finite and positive" });
+    }
+    let k = camera.intrinsics;
+    Ok(RansacOptions::new(threshold_px / (k.fx * k.fy).sqrt()))
+}
+
 /// P3P RANSAC on 2D-3D correspondences then the patent's solver on the inliers (feature
 /// `alloc`). Returns the refined solution and the inlier mask.
 #[cfg(feature = "alloc")]

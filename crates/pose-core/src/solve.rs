@@ -314,19 +314,7 @@ pub fn solve_planar_pixels<T: Real>(
     Ok(out)
 }
 
-/// The default RANSAC inlier threshold of the faces, in pixels (a few times the 1 px noise of a
-/// corner detector; the thesis leaves `t` to the user).
-pub const DEFAULT_RANSAC_THRESHOLD_PX: f64 = 4.0;
-
-/// RANSAC options with the threshold given in pixels, converted for `camera` (divided by the
-/// geometric mean focal length); the other fields keep [`RansacOptions::new`]'s defaults.
-pub fn ransac_options_px<T: Real>(camera: &Camera<T>, threshold_px: T) -> Result<RansacOptions<T>> {
-    if !(threshold_px.finite() && threshold_px > T::zero()) {
-        return Err(Error::InvalidArgument { what: "threshold_px", reason: "must be finite and positive" });
-    }
-    let k = camera.intrinsics;
-    Ok(RansacOptions::new(threshold_px / (k.fx * k.fy).sqrt()))
-}
+pub use crate::ransac::{ransac_options_px, DEFAULT_RANSAC_THRESHOLD_PX};
 
 /// P3P RANSAC from pixels ([`crate::ransac::solve_pnp_ransac`] after undistortion), then the
 /// solver on the inliers: the estimate (its `rms_px` over the inliers) and the inlier mask.

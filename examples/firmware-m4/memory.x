@@ -1,0 +1,6 @@
+/* QEMU mps2-an386 (AN386, Cortex-M4): SSRAM1 at 0x0 holds code, SSRAM2/3 at 0x20000000 data. */
+MEMORY
+{
+  FLASH : ORIGIN = 0x00000000, LENGTH = 4M
+  RAM   : ORIGIN = 0x20000000, LENGTH = 4M
+}
