@@ -70,7 +70,7 @@ fn controls<T: Real>(points: &[Vector3<T>]) -> Result<Controls<T>> {
     let mut c = [c0; 4];
     let mut axes = Matrix3::zeros();
     for k in 0..count - 1 {
-        let v = eig.eigenvectors.column(idx[k]).into_owned() * l[k].sqrt();
+        let v = eig.eigenvectors.column(idx[k]).into_owned() * l[k].fsqrt();
         c[k + 1] = c0 + v;
         axes.set_column(k, &v);
     }
@@ -156,7 +156,7 @@ fn rms<T: Real>(pose: &Se3<T>, points3d: &[Vector3<T>], normalized: &[Vector2<T>
         }
         err += (Vector2::new(q.x / q.z, q.y / q.z) - m).norm_squared();
     }
-    (err / T::from_count(points3d.len())).sqrt()
+    (err / T::from_count(points3d.len())).fsqrt()
 }
 
 /// The null-space candidates for `C` control points (`U = 3 C` unknowns).
@@ -230,7 +230,7 @@ where
             den += d * d;
         }
         if den > T::zero() {
-            consider(&[(num / den).sqrt()], 1, &mut best);
+            consider(&[(num / den).fsqrt()], 1, &mut best);
         }
     }
     // N = 2 and N = 3: the linearized systems in the products beta_a beta_b.
@@ -259,7 +259,7 @@ where
         if !(b00 > T::zero()) {
             continue;
         }
-        let b0 = b00.sqrt();
+        let b0 = b00.fsqrt();
         let mut betas = [T::zero(); 3];
         betas[0] = b0;
         // Products beta_0 beta_a sit at columns 1..nk.
@@ -284,7 +284,7 @@ where
         let tol = T::EPS * T::lit(1e3) * l.amax();
         if let Ok(sol) = svd.solve(&rho, tol) {
             if sol[0] > T::zero() {
-                let b0 = sol[0].sqrt();
+                let b0 = sol[0].fsqrt();
                 let betas = [b0, sol[1] / b0, sol[2] / b0, sol[3] / b0];
                 consider(&betas, 4, &mut best);
             }

@@ -35,7 +35,8 @@
 //! assert!((e.solutions[0][0] - core::f64::consts::FRAC_PI_2).abs() < 1e-15);
 //! ```
 #![no_std]
-#![forbid(unsafe_code)]
+// One `unsafe` block exists: the hardware square root on 32-bit ARM FPUs (real.rs, `arm`).
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 // `!(x > 0)` is deliberate throughout: unlike `x <= 0` it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

@@ -35,7 +35,7 @@ impl<T: Real, const N: usize> StreamingQr<T, N> {
             let d = self.r[(k, k)];
             // sqrt rather than hypot (several times slower): the callers' rows are Hartley-
             // normalized, so neither square can overflow or underflow.
-            let h = (d * d + b * b).sqrt();
+            let h = (d * d + b * b).fsqrt();
             let (c, s) = (d / h, b / h);
             self.r[(k, k)] = h;
             for (j, aj) in a.iter_mut().enumerate().skip(k + 1) {
@@ -82,7 +82,7 @@ impl<T: Real, const N: usize> StreamingQr<T, N> {
         };
         let mut x = [T::zero(); N];
         for (i, v) in x.iter_mut().enumerate() {
-            *v = T::lit(1.0 + 0.1 * i as f64);
+            *v = T::one() + T::lit(0.1) * T::from_count(i);
         }
         let tol = T::lit(16.0) * T::EPS;
         for _ in 0..40 {
@@ -106,7 +106,7 @@ impl<T: Real, const N: usize> StreamingQr<T, N> {
             if !(m > T::zero()) || !m.finite() {
                 return None;
             }
-            let n = z.iter().fold(T::zero(), |a, v| a + (*v / m) * (*v / m)).sqrt() * m;
+            let n = z.iter().fold(T::zero(), |a, v| a + (*v / m) * (*v / m)).fsqrt() * m;
             let sign = if z.iter().zip(&x).fold(T::zero(), |a, (p, q)| a + *p * *q) < T::zero() {
                 -T::one()
             } else {
@@ -237,13 +237,13 @@ impl<T: Real> Normalize3<T> {
                 cov += d * d.transpose();
             }
             let ms = cov.trace() / n;
-            return Ok((Self { c, s: T::lit(3.0).sqrt() / (ms.sqrt() * m) }, eigen_ratios(&cov)));
+            return Ok((Self { c, s: T::lit(3.0).fsqrt() / (ms.fsqrt() * m) }, eigen_ratios(&cov)));
         }
         if !(tr > T::zero()) {
             return Err(Error::Degenerate { reason: "all 3D points are equal" });
         }
         tr /= n;
-        Ok((Self { c, s: T::lit(3.0).sqrt() / tr.sqrt() }, eigen_ratios(&cov)))
+        Ok((Self { c, s: T::lit(3.0).fsqrt() / tr.fsqrt() }, eigen_ratios(&cov)))
     }
 
     /// `s (X - c)`.
@@ -295,7 +295,7 @@ impl<T: Real> Normalize2<T> {
             return Err(Error::Degenerate { reason: "all image points are equal" });
         }
         let ms = points.fold(T::zero(), |a, p| a + ((p - c) / m).norm_squared()) / n;
-        Ok(Self { c, s: T::lit(2.0).sqrt() / (ms.sqrt() * m) })
+        Ok(Self { c, s: T::lit(2.0).fsqrt() / (ms.fsqrt() * m) })
     }
     /// `s (x - c)`.
     #[inline]
@@ -332,7 +332,7 @@ pub(crate) fn eigen_ratios<T: Real>(a: &Matrix3<T>) -> [T; 3] {
         // A multiple of the identity.
         return [T::one(), T::one(), T::one()];
     }
-    let p = (p2 / T::lit(6.0)).sqrt();
+    let p = (p2 / T::lit(6.0)).fsqrt();
     let b = (a - Matrix3::identity() * q) / p;
     let r = (b.determinant() / T::lit(2.0)).max(-T::one()).min(T::one());
     let phi = r.acos() / T::lit(3.0);
@@ -363,7 +363,7 @@ pub fn cholesky<T: Real, const D: usize>(a: &Sym<T, D>) -> Option<Sym<T, D>> {
                 if !(s > T::zero()) {
                     return None;
                 }
-                l[i][i] = s.sqrt();
+                l[i][i] = s.fsqrt();
             } else {
                 l[i][j] = s / l[j][j];
             }
@@ -427,7 +427,7 @@ pub fn symmetric_eigen<T: Real, const D: usize>(a: &Sym<T, D>) -> Option<([T; D]
                 off += *x * *x;
             }
         }
-        if off.sqrt() <= T::EPS * scale {
+        if off.fsqrt() <= T::EPS * scale {
             let mut vals = [T::zero(); D];
             for i in 0..D {
                 vals[i] = m[i][i];
@@ -441,9 +441,9 @@ pub fn symmetric_eigen<T: Real, const D: usize>(a: &Sym<T, D>) -> Option<([T; D]
                     continue;
                 }
                 let theta = (m[q][q] - m[p][p]) / (T::lit(2.0) * apq);
-                let t = theta.signum() / (theta.abs() + (theta * theta + T::one()).sqrt());
+                let t = theta.signum() / (theta.abs() + (theta * theta + T::one()).fsqrt());
                 let t = if theta == T::zero() { T::one() } else { t };
-                let c = T::one() / (t * t + T::one()).sqrt();
+                let c = T::one() / (t * t + T::one()).fsqrt();
                 let s = t * c;
                 for k in 0..D {
                     let (mkp, mkq) = (m[k][p], m[k][q]);
@@ -484,12 +484,12 @@ pub(crate) fn smallest_eigenvector12<T: Real>(m: &Sym<T, 12>) -> Option<[T; 12]>
     // A fixed start with no special alignment to the problem's axes.
     let mut x = [T::zero(); 12];
     for (i, v) in x.iter_mut().enumerate() {
-        *v = T::lit(1.0 + 0.1 * i as f64);
+        *v = T::one() + T::lit(0.1) * T::from_count(i);
     }
     let tol = T::lit(16.0) * T::EPS;
     for _ in 0..40 {
         let y = cholesky_solve(&l, &x);
-        let n = y.iter().fold(T::zero(), |s, v| s + *v * *v).sqrt();
+        let n = y.iter().fold(T::zero(), |s, v| s + *v * *v).fsqrt();
         if !(n > T::zero()) || !n.finite() {
             return None;
         }

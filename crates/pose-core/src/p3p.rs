@@ -50,8 +50,8 @@ fn cubic_roots<T: Real>(a: T, b: T, c: T) -> ([T; 3], usize) {
     let shift = a / three;
     let q3 = q * q * q;
     if r * r < q3 {
-        let th = (r / q3.sqrt()).max(-T::one()).min(T::one()).acos();
-        let m = T::lit(-2.0) * q.sqrt();
+        let th = (r / q3.fsqrt()).max(-T::one()).min(T::one()).acos();
+        let m = T::lit(-2.0) * q.fsqrt();
         (
             [
                 m * (th / three).cos() - shift,
@@ -61,7 +61,7 @@ fn cubic_roots<T: Real>(a: T, b: T, c: T) -> ([T; 3], usize) {
             3,
         )
     } else {
-        let big = -(r.signum()) * (r.abs() + (r * r - q3).sqrt()).powf(T::one() / three);
+        let big = -(r.signum()) * (r.abs() + (r * r - q3).fsqrt()).powf(T::one() / three);
         let small = if big == T::zero() { T::zero() } else { q / big };
         ([big + small - shift, T::zero(), T::zero()], 1)
     }
@@ -73,7 +73,7 @@ fn quadratic_roots<T: Real>(b: T, c: T) -> Option<(T, T)> {
     if d < T::zero() {
         return None;
     }
-    let q = -T::lit(0.5) * (b + b.signum() * d.sqrt());
+    let q = -T::lit(0.5) * (b + b.signum() * d.fsqrt());
     if q == T::zero() {
         return Some((T::zero(), T::zero()));
     }
@@ -243,7 +243,7 @@ pub fn p3p<T: Real>(world: &[Vector3<T>; 3], bearings: &[Vector3<T>; 3]) -> P3pS
     if l0 == T::zero() {
         return out;
     }
-    let v = (-l1 / l0).max(T::zero()).sqrt();
+    let v = (-l1 / l0).max(T::zero()).fsqrt();
     let mut depths = [Vector3::zeros(); 4];
     let mut nd = 0;
     for s in [v, -v] {
@@ -269,7 +269,7 @@ pub fn p3p<T: Real>(world: &[Vector3<T>; 3], bearings: &[Vector3<T>; 3]) -> P3pS
             if !(d > T::zero()) {
                 continue;
             }
-            let l2 = d.sqrt();
+            let l2 = d.fsqrt();
             let l3 = tau * l2;
             let l1 = w0 * l2 + w1 * l3;
             if l1 >= T::zero() && nd < 4 {
@@ -304,7 +304,7 @@ pub fn p3p<T: Real>(world: &[Vector3<T>; 3], bearings: &[Vector3<T>; 3]) -> P3pS
             let pose = Se3::new(rot, cam[0] - rot * x1);
             // Reject depth triples that do not reproduce the triangle (spurious roots).
             let err = (0..3).fold(T::zero(), |e, i| e.max((pose.transform_point(&world[i]) - cam[i]).norm()));
-            if err <= T::unit_tolerance() * (a12 + a13 + a23).sqrt() && out.len < 4 {
+            if err <= T::unit_tolerance() * (a12 + a13 + a23).fsqrt() && out.len < 4 {
                 out.poses[out.len] = pose;
                 out.len += 1;
             }

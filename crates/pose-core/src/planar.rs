@@ -168,7 +168,7 @@ fn plane_frame<T: Real>(points: &[Vector3<T>]) -> Result<PlaneFrame<T>> {
         return Err(Error::Degenerate { reason: "the 3D points are collinear" });
     }
     // Coplanar to unit_tolerance of the extent: RMS thickness over RMS extent.
-    if l[2].abs().sqrt() > T::unit_tolerance() * l[0].sqrt() {
+    if l[2].abs().fsqrt() > T::unit_tolerance() * l[0].fsqrt() {
         return Err(Error::Degenerate { reason: "the 3D points are not coplanar: use a non-planar solver" });
     }
     let e1 = eig.eigenvectors.column(idx[0]).into_owned();
@@ -204,7 +204,7 @@ fn rms_error<T: Real>(pose: &Se3<T>, points: &[Vector3<T>], image: &[Vector2<T>]
         }
         s += (Vector2::new(c.x / c.z, c.y / c.z) - m).norm_squared();
     }
-    (s / T::from_count(points.len())).sqrt()
+    (s / T::from_count(points.len())).fsqrt()
 }
 
 /// Both poses of the planar ambiguity (IPPE), best first, from coplanar 3D points and their
@@ -302,7 +302,7 @@ fn homography_from_iter<T: Real, I: Iterator<Item = Vector2<T>> + Clone>(
     for u in plane.clone() {
         ms += ((u - c) / m).norm_squared();
     }
-    let nu = Normalize2 { c, s: T::lit(2.0).sqrt() / ((ms / n).sqrt() * m) };
+    let nu = Normalize2 { c, s: T::lit(2.0).fsqrt() / ((ms / n).fsqrt() * m) };
     let nm = Normalize2::fit(image)?;
     let mut qr = StreamingQr::<T, 9>::new();
     let (z, o) = (T::zero(), T::one());
@@ -354,13 +354,13 @@ fn ippe_rotations<T: Real>(h: &Matrix3<T>) -> Result<[Matrix3<T>; 2]> {
     // gamma = largest singular value of A.
     let ata = a.transpose() * a;
     let (p, q, r) = (ata[(0, 0)], ata[(0, 1)], ata[(1, 1)]);
-    let gamma2 = T::lit(0.5) * (p + r + ((p - r) * (p - r) + T::lit(4.0) * q * q).sqrt());
+    let gamma2 = T::lit(0.5) * (p + r + ((p - r) * (p - r) + T::lit(4.0) * q * q).fsqrt());
     if !(gamma2 > T::zero()) {
         return Err(Error::Degenerate { reason: "the homography's Jacobian is zero" });
     }
-    let rt = a / gamma2.sqrt();
-    let b1 = (T::one() - rt[(0, 0)] * rt[(0, 0)] - rt[(1, 0)] * rt[(1, 0)]).max(T::zero()).sqrt();
-    let mut b2 = (T::one() - rt[(0, 1)] * rt[(0, 1)] - rt[(1, 1)] * rt[(1, 1)]).max(T::zero()).sqrt();
+    let rt = a / gamma2.fsqrt();
+    let b1 = (T::one() - rt[(0, 0)] * rt[(0, 0)] - rt[(1, 0)] * rt[(1, 0)]).max(T::zero()).fsqrt();
+    let mut b2 = (T::one() - rt[(0, 1)] * rt[(0, 1)] - rt[(1, 1)] * rt[(1, 1)]).max(T::zero()).fsqrt();
     if rt[(0, 0)] * rt[(0, 1)] + rt[(1, 0)] * rt[(1, 1)] > T::zero() {
         b2 = -b2;
     }

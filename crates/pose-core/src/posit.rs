@@ -114,7 +114,7 @@ fn pose_from_ij<T: Real>(i: &Vector3<T>, j: &Vector3<T>, m0: &Vector3<T>, p0: &V
     if !(ni > T::zero() && nj > T::zero()) {
         return None;
     }
-    let s = (ni * nj).sqrt();
+    let s = (ni * nj).fsqrt();
     let (r1, r2) = (i / ni, j / nj);
     let r3 = r1.cross(&r2);
     // The nearest rotation to [r1; r2; r3] (r1 and r2 need not be exactly orthogonal).
@@ -133,7 +133,7 @@ fn rms<T: Real>(pose: &Se3<T>, points: &[Vector3<T>], image: &[Vector2<T>]) -> T
         }
         e += (Vector2::new(q.x / q.z, q.y / q.z) - m).norm_squared();
     }
-    (e / T::from_count(points.len())).sqrt()
+    (e / T::from_count(points.len())).fsqrt()
 }
 
 /// POSIT for at least 4 non-coplanar points and their normalized image points
@@ -243,7 +243,7 @@ pub fn posit_coplanar<T: Real>(
         // lambda^2 - mu^2 = |J0|^2 - |I0|^2, lambda mu = -I0 . J0: (lambda + i mu)^2 = a + i b.
         let a = j0.norm_squared() - i0.norm_squared();
         let b = T::lit(-2.0) * i0.dot(&j0);
-        let rho = (a * a + b * b).sqrt().sqrt();
+        let rho = (a * a + b * b).fsqrt().fsqrt();
         let th = T::lit(0.5) * b.atan2(a);
         let (lam, mu) = (rho * th.cos(), rho * th.sin());
         [(i0 + u * lam, j0 + u * mu), (i0 - u * lam, j0 - u * mu)]

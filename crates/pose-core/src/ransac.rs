@@ -565,7 +565,7 @@ pub fn ransac_options_px<T: Real>(
         return Err(Error::InvalidArgument { what: "threshold_px", reason: "must be finite and positive" });
     }
     let k = camera.intrinsics;
-    Ok(RansacOptions::new(threshold_px / (k.fx * k.fy).sqrt()))
+    Ok(RansacOptions::new(threshold_px / (k.fx * k.fy).fsqrt()))
 }
 
 /// P3P RANSAC on 2D-3D correspondences then the patent's solver on the inliers (feature
@@ -591,7 +591,7 @@ pub fn solve_pnp_ransac<T: Real>(
     if let Ok(cands) = crate::planar::planar_pose(&inl3, &inl2) {
         for c in cands {
             if let Ok(alt) = refine_in(&p, &c.pose, refine, &mut ws) {
-                if alt.cost < sol.cost * (T::one() - T::EPS.sqrt()) {
+                if alt.cost < sol.cost * (T::one() - T::EPS.fsqrt()) {
                     sol = alt;
                 }
             }

@@ -28,6 +28,19 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
     /// Converts a count (exact below 2^24 in f32). Unlike `lit(n as f64)` it never goes
     /// through `f64`, which on a Cortex-M4F is a software routine (issue 10).
     fn from_count(n: usize) -> Self;
+    /// The square root, correctly rounded like `sqrt` (the two are bit-identical). On 32-bit
+    /// ARM with a hardware FPU (`eabihf`: Cortex-M4F, M7) it is f32's `vsqrt.f32` instruction;
+    /// `sqrt` there is libm's software loop, 76 instructions per call and a quarter of the
+    /// whole solve at N = 20 (BENCHMARKS.md, ARM). Elsewhere it is `sqrt`.
+    ///
+    /// ```
+    /// use pose_core::Real;
+    /// assert_eq!(2.0f32.fsqrt(), 2.0f32.sqrt());
+    /// assert_eq!(2.0f64.fsqrt(), 2.0f64.sqrt());
+    /// ```
+    fn fsqrt(self) -> Self {
+        self.sqrt()
+    }
     /// Uniform in `[0, 1)` from 64 random bits, with the type's full mantissa, computed in
     /// the type itself (no `f64` step in f32).
     fn unit_from_bits(bits: u64) -> Self;
@@ -54,7 +67,7 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
     /// `sqrt(eps)`, 1.5e-8 in f64 and 3.5e-4 in f32. A ratio of eigenvalues of a covariance
     /// below it means a thickness below `eps^(1/4)` of the extent.
     fn degeneracy_tolerance() -> Self {
-        Self::EPS.sqrt()
+        Self::EPS.fsqrt()
     }
 
     /// Distance of the middle Euler angle from its singular value (+-pi/2 for Tait-Bryan
@@ -126,6 +139,11 @@ impl Real for f32 {
     fn from_count(n: usize) -> Self {
         n as f32
     }
+    #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+    #[inline(always)]
+    fn fsqrt(self) -> Self {
+        arm::vsqrt(self)
+    }
     #[inline(always)]
     fn unit_from_bits(bits: u64) -> Self {
         // The top 24 bits; a u32 converts with one instruction on an M4F.
@@ -148,6 +166,34 @@ impl Real for f32 {
     }
 }
 
+#[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+#[allow(unsafe_code)]
+mod arm {
+    /// `vsqrt.f32` (VFPv2 and later; every `eabihf` target has it). The one `unsafe` of
+    /// pose-core: stable Rust offers no hardware square root without std (`core_float_math` is
+    /// unstable) and does not expose the VFP register class on these targets, so the value
+    /// passes through `s0`, saved and restored around the instruction.
+    #[inline(always)]
+    pub(super) fn vsqrt(x: f32) -> f32 {
+        let bits: u32;
+        // SAFETY: touches only s0 (saved on the stack and restored) and the two core
+        // registers given; reads and writes no memory Rust can see; sets no condition flags.
+        unsafe {
+            core::arch::asm!(
+                "vpush {{s0}}",
+                "vmov s0, {x}",
+                "vsqrt.f32 s0, s0",
+                "vmov {r}, s0",
+                "vpop {{s0}}",
+                x = in(reg) x.to_bits(),
+                r = lateout(reg) bits,
+                options(pure, nomem, preserves_flags),
+            );
+        }
+        f32::from_bits(bits)
+    }
+}
+
 /// `true` when every entry of the slice is finite.
 pub(crate) fn all_finite<T: Real>(xs: &[T]) -> bool {
     xs.iter().all(|x| x.finite())
@@ -162,7 +208,7 @@ mod tests {
         let close = |a: T, b: T| (a - b).abs() <= T::lit(4.0) * T::EPS * b.abs();
         assert!(close(T::taylor_threshold(), T::EPS.powf(T::lit(0.125))));
         assert!(close(T::unit_tolerance(), T::EPS.powf(T::lit(1.0 / 3.0))));
-        assert!(close(T::degeneracy_tolerance(), T::EPS.sqrt()));
+        assert!(close(T::degeneracy_tolerance(), T::EPS.fsqrt()));
         assert_eq!(T::from_count(1 << 20), T::lit((1u64 << 20) as f64));
         assert_eq!(T::unit_from_bits(0), T::zero());
         assert!(T::unit_from_bits(u64::MAX) < T::one());

@@ -62,7 +62,7 @@ impl Rng {
         // 1 - u is in (0, 1], so the logarithm is finite.
         let u1 = T::one() - self.uniform::<T>();
         let u2 = self.uniform::<T>();
-        (T::lit(-2.0) * u1.ln()).sqrt() * (T::two_pi() * u2).cos()
+        (T::lit(-2.0) * u1.ln()).fsqrt() * (T::two_pi() * u2).cos()
     }
 
     /// Uniform integer in `[0, n)` (Lemire's multiply-shift with rejection); 0 when `n = 0`.

@@ -165,7 +165,7 @@ fn pose_from_q<T: Real>(q1: &Vector4<T>, q2: &Vector4<T>) -> Option<Se3<T>> {
     if !(ni > T::zero() && nj > T::zero()) {
         return None;
     }
-    let s = (ni * nj).sqrt();
+    let s = (ni * nj).fsqrt();
     let (r1, r2) = (i / ni, j / nj);
     let r =
         Rotation::project(&Matrix3::from_rows(&[r1.transpose(), r2.transpose(), r1.cross(&r2).transpose()]))
@@ -342,7 +342,7 @@ fn score_points<T: Real>(
             }
         }
     }
-    (n, if n > 0 { (e / T::from_count(n)).sqrt() } else { T::max_value().unwrap_or(T::one() / T::EPS) })
+    (n, if n > 0 { (e / T::from_count(n)).fsqrt() } else { T::max_value().unwrap_or(T::one() / T::EPS) })
 }
 
 /// A 3D model segment.
@@ -526,5 +526,5 @@ fn score_lines<T: Real>(
             }
         }
     }
-    (n, if n > 0 { (e / T::from_count(2 * n)).sqrt() } else { T::max_value().unwrap_or(T::one() / T::EPS) })
+    (n, if n > 0 { (e / T::from_count(2 * n)).fsqrt() } else { T::max_value().unwrap_or(T::one() / T::EPS) })
 }

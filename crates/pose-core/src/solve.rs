@@ -123,7 +123,7 @@ pub fn rms_px<T: Real>(camera: &Camera<T>, pose: &Se3<T>, points: &[Vector3<T>],
             Err(_) => return T::max_value().unwrap_or(T::one() / T::EPS),
         }
     }
-    (s / T::from_count(points.len().max(1))).sqrt()
+    (s / T::from_count(points.len().max(1))).fsqrt()
 }
 
 /// Normalized image points `m = K^-1 p` with the distortion removed; an error naming the first
@@ -359,7 +359,7 @@ pub fn softposit_pixels<T: Real>(
     }
     let m = normalize_pixels(camera, pixels)?;
     let k = camera.intrinsics;
-    let o = SoftPositOptions::for_focal((k.fx * k.fy).sqrt());
+    let o = SoftPositOptions::for_focal((k.fx * k.fy).fsqrt());
     let default_start;
     let starts = if initial.is_empty() {
         let n = T::from_count(model.len().max(1));
@@ -435,7 +435,7 @@ pub fn refine_pnp_pixels<T: Real>(
 pub fn loss_px<T: Real>(camera: &Camera<T>, loss: crate::refine::Loss<T>) -> Result<crate::refine::Loss<T>> {
     use crate::refine::Loss;
     let k = camera.intrinsics;
-    let f = (k.fx * k.fy).sqrt();
+    let f = (k.fx * k.fy).fsqrt();
     let check = |s: T| {
         if s.finite() && s > T::zero() {
             Ok(s / f)

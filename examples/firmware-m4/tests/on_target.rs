@@ -170,10 +170,32 @@ fn bad_input_is_an_error<T: Real>() -> Check {
     Ok(())
 }
 
+/// `Real::fsqrt` (the `vsqrt.f32` instruction here) is bit-identical to libm's correctly rounded
+/// `sqrt` over 20,000 values spread across the exponent range, zero, infinity and NaN.
+fn fsqrt_is_sqrt<T: Real>() -> Check {
+    let mut rng = Rng::new(9);
+    for i in 0..20_000 {
+        let x: T = rng.uniform::<T>() * T::lit(2.0).powi((i % 200) - 100);
+        if x.fsqrt() != x.sqrt() {
+            hprintln!("    sqrt({:e}): {:e} against {:e}", x.to_f64(), x.fsqrt().to_f64(), x.sqrt().to_f64());
+            return Err("differs");
+        }
+    }
+    let special = [T::zero(), T::lit(f64::INFINITY), T::lit(f64::MIN_POSITIVE), T::lit(-1.0)];
+    for x in special {
+        let (a, b) = (x.fsqrt(), x.sqrt());
+        if !(a == b || (a != a && b != b)) {
+            return Err("differs on a special value");
+        }
+    }
+    Ok(())
+}
+
 macro_rules! suite {
     ($t:ty) => {
         [
-            ("rotation_round_trips", rotation_round_trips::<$t> as fn() -> Check),
+            ("fsqrt_is_sqrt", fsqrt_is_sqrt::<$t> as fn() -> Check),
+            ("rotation_round_trips", rotation_round_trips::<$t>),
             ("dlt_recovers_the_camera", dlt_recovers_the_camera::<$t>),
             ("solver_recovers_the_pose", solver_recovers_the_pose::<$t>),
             ("p3p_finds_the_truth", p3p_finds_the_truth::<$t>),

@@ -381,14 +381,14 @@ pub(super) fn refine<T: Real>(
     let sigma2 = if dof > 0 { cur.cost / T::from_count(dof as usize) } else { T::zero() };
     let std = schur(&cur, T::zero())
         .and_then(|(sm, _, _)| sm.try_inverse())
-        .map(|inv| (0..p).map(|a| (inv[(a, a)] * sigma2).max(T::zero()).sqrt()).collect())
+        .map(|inv| (0..p).map(|a| (inv[(a, a)] * sigma2).max(T::zero()).fsqrt()).collect())
         .unwrap_or_else(|| vec![T::zero(); p]);
     let per_view_rms_px =
-        views.iter().zip(&cur.per_view).map(|(v, e)| (*e / T::from_count(v.object.len())).sqrt()).collect();
+        views.iter().zip(&cur.per_view).map(|(v, e)| (*e / T::from_count(v.object.len())).fsqrt()).collect();
     Ok(Calibration {
         camera,
         poses,
-        rms_px: (cur.cost / T::from_count(total)).sqrt(),
+        rms_px: (cur.cost / T::from_count(total)).fsqrt(),
         per_view_rms_px,
         std,
         parameter_names: names(skew, lens),

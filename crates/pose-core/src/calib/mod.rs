@@ -158,7 +158,7 @@ fn refine_homography<T: Real>(h: &Matrix3<T>, obj: &[Vector2<T>], img: &[Vector2
             h[(k / 3, k % 3)] += d[k];
         }
         // The DLT start is close: stop once the step is at rounding level of the entries.
-        if d.iter().zip(h.iter()).all(|(dk, hk)| dk.abs() <= T::EPS.sqrt() * (T::one() + hk.abs())) {
+        if d.iter().zip(h.iter()).all(|(dk, hk)| dk.abs() <= T::EPS.fsqrt() * (T::one() + hk.abs())) {
             return h;
         }
     }
@@ -185,8 +185,8 @@ fn k_from_b<T: Real>(b: &[T; 6], skew: bool) -> Result<Intrinsics<T>> {
     if !(lambda / b11 > T::zero()) {
         return Err(bad);
     }
-    let alpha = (lambda / b11).sqrt();
-    let beta = (lambda * b11 / d).sqrt();
+    let alpha = (lambda / b11).fsqrt();
+    let beta = (lambda * b11 / d).fsqrt();
     let gamma = -b12 * alpha * alpha * beta / lambda;
     let u0 = gamma * v0 / beta - b13 * alpha * alpha / lambda;
     Intrinsics::with_skew(alpha, beta, u0, v0, if skew { gamma } else { T::zero() })

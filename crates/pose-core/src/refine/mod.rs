@@ -127,7 +127,7 @@ impl<T: Real> Loss<T> {
                 if s <= k2 {
                     (s, T::one())
                 } else {
-                    let r = s.sqrt();
+                    let r = s.fsqrt();
                     (T::lit(2.0) * k * r - k2, k / r)
                 }
             }
@@ -237,7 +237,7 @@ impl<T: Real> Default for Options<T> {
             loss: Loss::Squared,
             max_iterations: 50,
             step_tolerance: T::EPS.powf(T::lit(0.75)),
-            cost_tolerance: T::EPS.sqrt(),
+            cost_tolerance: T::EPS.fsqrt(),
             lambda_initial: T::lit(1e-3),
             polish: Polish::Auto,
             polish_steps: 10,

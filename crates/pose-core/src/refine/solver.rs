@@ -682,7 +682,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     // `lambda I` a scene in kilometres had its translation block (~1/Z^2) swamped and LM
     // stopped at 2.4 px instead of 1.3 px (regression test `lm_in_kilometres`).
     let dscale: [T; D] = core::array::from_fn(|k| q0[k][k]);
-    let sinv: [T; D] = core::array::from_fn(|k| T::one() / dscale[k].sqrt());
+    let sinv: [T; D] = core::array::from_fn(|k| T::one() / dscale[k].fsqrt());
     use Algorithm::{GaussNewton as Gn, LevenbergMarquardt as Lm};
     use JacobianStrategy as J;
     let fixed = match (strategy, opt.algorithm) {
@@ -804,7 +804,8 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     // `1 + |t|` as the scale a scene in micrometres stopped at 3e-4 relative error).
     let length = {
         let p0 = U::pose(&state);
-        ctx.points.iter().fold(T::zero(), |a, p| a + p0.transform_point(p).norm()) / T::from_count(n.max(1))
+        ctx.points.iter().fold(T::zero(), |a, p| a + p0.transform_point(p).norm_squared().fsqrt())
+            / T::from_count(n.max(1))
     };
     let small_step = |d: &[T; D]| {
         let (mut st, mut sr) = (T::zero(), T::zero());
@@ -815,7 +816,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
                 sr += *x * *x;
             }
         }
-        sr.sqrt() <= opt.step_tolerance && st.sqrt() <= opt.step_tolerance * length
+        sr.fsqrt() <= opt.step_tolerance && st.fsqrt() <= opt.step_tolerance * length
     };
     // lambda is relative to diag(Q(T1)), so dimensionless.
     let mut lambda = opt.lambda_initial;
@@ -873,7 +874,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
                     // minimum of the cost, so near it the steps oscillate by about the bias
                     // (BENCHMARKS.md: 1e-6 of the RMS at N = 100).
                     if let Some(ev) = ev {
-                        if ev.cost <= cur.cost * (T::one() + opt.cost_tolerance.sqrt()) {
+                        if ev.cost <= cur.cost * (T::one() + opt.cost_tolerance.fsqrt()) {
                             termination = Termination::SmallCostDecrease;
                             break;
                         }
@@ -1001,8 +1002,8 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
         iterations,
         initial_cost,
         cost: cur.cost,
-        rms: (cur.sq / nn).sqrt(),
-        rms_px: ctx.intrinsics.filter(|_| R == 2).map(|_| (cur.px / nn).sqrt()),
+        rms: (cur.sq / nn).fsqrt(),
+        rms_px: ctx.intrinsics.filter(|_| R == 2).map(|_| (cur.px / nn).fsqrt()),
         termination,
         covariance,
     })
@@ -1018,7 +1019,7 @@ fn well_conditioned<T: Real, const D: usize>(q: &Sym<T, D>) -> bool {
         if !(q[i][i] > T::zero()) || !q[i][i].finite() {
             return false;
         }
-        d[i] = q[i][i].sqrt();
+        d[i] = q[i][i].fsqrt();
     }
     let mut scaled = *q;
     for i in 0..D {

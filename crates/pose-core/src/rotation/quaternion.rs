@@ -65,7 +65,7 @@ impl<T: Real> UnitQuaternion<T> {
     /// ```
     pub fn try_new(w: T, x: T, y: T, z: T) -> Result<Self> {
         let q = Self::normalize(w, x, y, z)?;
-        let n = (w * w + x * x + y * y + z * z).sqrt();
+        let n = (w * w + x * x + y * y + z * z).fsqrt();
         if (n - T::one()).abs() > T::unit_tolerance() {
             return Err(Error::NotUnit { what: "quaternion", norm: n.to_f64() });
         }
@@ -89,7 +89,7 @@ impl<T: Real> UnitQuaternion<T> {
             return Err(Error::Zero { what: "quaternion" });
         }
         let (w, x, y, z) = (w / m, x / m, y / m, z / m);
-        let n = (w * w + x * x + y * y + z * z).sqrt();
+        let n = (w * w + x * x + y * y + z * z).fsqrt();
         Ok(Self { w: w / n, x: x / n, y: y / n, z: z / n })
     }
 
@@ -303,7 +303,7 @@ impl<T: Real> UnitQuaternion<T> {
         let one = T::one();
         let quarter = T::lit(0.25);
         let q = if tr >= m00 && tr >= m11 && tr >= m22 {
-            let s = (one + tr).sqrt() * T::lit(2.0); // 4w
+            let s = (one + tr).fsqrt() * T::lit(2.0); // 4w
             [
                 quarter * s,
                 (m[(2, 1)] - m[(1, 2)]) / s,
@@ -311,7 +311,7 @@ impl<T: Real> UnitQuaternion<T> {
                 (m[(1, 0)] - m[(0, 1)]) / s,
             ]
         } else if m00 >= m11 && m00 >= m22 {
-            let s = (one + m00 - m11 - m22).sqrt() * T::lit(2.0); // 4x
+            let s = (one + m00 - m11 - m22).fsqrt() * T::lit(2.0); // 4x
             [
                 (m[(2, 1)] - m[(1, 2)]) / s,
                 quarter * s,
@@ -319,7 +319,7 @@ impl<T: Real> UnitQuaternion<T> {
                 (m[(0, 2)] + m[(2, 0)]) / s,
             ]
         } else if m11 >= m22 {
-            let s = (one + m11 - m00 - m22).sqrt() * T::lit(2.0); // 4y
+            let s = (one + m11 - m00 - m22).fsqrt() * T::lit(2.0); // 4y
             [
                 (m[(0, 2)] - m[(2, 0)]) / s,
                 (m[(0, 1)] + m[(1, 0)]) / s,
@@ -327,7 +327,7 @@ impl<T: Real> UnitQuaternion<T> {
                 (m[(1, 2)] + m[(2, 1)]) / s,
             ]
         } else {
-            let s = (one + m22 - m00 - m11).sqrt() * T::lit(2.0); // 4z
+            let s = (one + m22 - m00 - m11).fsqrt() * T::lit(2.0); // 4z
             [
                 (m[(1, 0)] - m[(0, 1)]) / s,
                 (m[(0, 2)] + m[(2, 0)]) / s,
@@ -336,7 +336,7 @@ impl<T: Real> UnitQuaternion<T> {
             ]
         };
         // Renormalise: the matrix is orthonormal only to rounding.
-        let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+        let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).fsqrt();
         Self { w: q[0] / n, x: q[1] / n, y: q[2] / n, z: q[3] / n }.canonical()
     }
 }

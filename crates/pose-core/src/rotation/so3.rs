@@ -16,21 +16,21 @@ use super::quaternion::UnitQuaternion;
 use crate::{real::all_finite, Error, Real, Result};
 use nalgebra::{Matrix3, Vector3, SVD};
 
-/// Evaluates a Taylor polynomial `c0 + c1 x2 + c2 x2^2 + ...` in `x2 = theta^2` (Horner).
+/// Evaluates a Taylor polynomial `c0 + c1 x2 + c2 x2^2 + c3 x2^3 + c4 x2^4` in `x2 = theta^2`
+/// (Horner). Written out rather than looped so that every `T::lit(c[k])` is a constant after
+/// inlining: a loop at `opt-level = "s"` converted the f64 coefficients at run time, which on
+/// an M4F is a software `__aeabi_d2f` call per coefficient (issue 10).
 #[inline(always)]
-fn series<T: Real>(x2: T, c: &[f64]) -> T {
-    let mut acc = T::zero();
-    for &ci in c.iter().rev() {
-        acc = acc * x2 + T::lit(ci);
-    }
-    acc
+fn series<T: Real>(x2: T, c: [f64; 5]) -> T {
+    let k = |i: usize| T::lit(c[i]);
+    k(0) + x2 * (k(1) + x2 * (k(2) + x2 * (k(3) + x2 * k(4))))
 }
 
 /// `sin(x) / x`, exact at 0.
 #[inline]
 pub(crate) fn sinc<T: Real>(x: T) -> T {
     if x.abs() < T::taylor_threshold() {
-        series(x * x, &[1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0])
+        series(x * x, [1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0])
     } else {
         x.sin() / x
     }
@@ -47,7 +47,7 @@ pub(crate) fn one_minus_cos_over_x2<T: Real>(x: T) -> T {
 #[inline]
 pub(crate) fn x_minus_sin_over_x3<T: Real>(x: T) -> T {
     if x.abs() < T::taylor_threshold() {
-        series(x * x, &[1.0 / 6.0, -1.0 / 120.0, 1.0 / 5040.0, -1.0 / 362880.0, 1.0 / 39916800.0])
+        series(x * x, [1.0 / 6.0, -1.0 / 120.0, 1.0 / 5040.0, -1.0 / 362880.0, 1.0 / 39916800.0])
     } else {
         (x - x.sin()) / (x * x * x)
     }
@@ -58,7 +58,7 @@ pub(crate) fn x_minus_sin_over_x3<T: Real>(x: T) -> T {
 #[inline]
 pub(crate) fn jinv_coefficient<T: Real>(x: T) -> T {
     if x.abs() < T::taylor_threshold() {
-        series(x * x, &[1.0 / 12.0, 1.0 / 720.0, 1.0 / 30240.0, 1.0 / 1209600.0, 1.0 / 47900160.0])
+        series(x * x, [1.0 / 12.0, 1.0 / 720.0, 1.0 / 30240.0, 1.0 / 1209600.0, 1.0 / 47900160.0])
     } else {
         let h = x * T::lit(0.5);
         (T::one() - h * h.cos() / h.sin()) / (x * x)
@@ -125,7 +125,7 @@ fn check_jinv_domain<T: Real>(w: &Vector3<T>) -> Result<T> {
     let th = w.norm();
     // Jl is singular at theta = 2 pi k, k >= 1; refuse a neighbourhood of relative size
     // sqrt(eps) where the inverse would have entries beyond 1/sqrt(eps).
-    if th >= T::two_pi() * (T::one() - T::EPS.sqrt()) {
+    if th >= T::two_pi() * (T::one() - T::EPS.fsqrt()) {
         return Err(Error::Singular { what: "SO(3) Jacobian at |w| >= 2 pi" });
     }
     Ok(th)
@@ -389,8 +389,8 @@ impl<T: Real> Rotation<T> {
     pub fn from_uniform(u1: T, u2: T, u3: T) -> Self {
         let c = |u: T| if u.finite() { u.max(T::zero()).min(T::one()) } else { T::zero() };
         let (u1, u2, u3) = (c(u1), c(u2), c(u3));
-        let a = (T::one() - u1).sqrt();
-        let b = u1.sqrt();
+        let a = (T::one() - u1).fsqrt();
+        let b = u1.fsqrt();
         let (t2, t3) = (T::two_pi() * u2, T::two_pi() * u3);
         UnitQuaternion::new_unchecked(b * t3.cos(), a * t2.sin(), a * t2.cos(), b * t3.sin()).into()
     }
