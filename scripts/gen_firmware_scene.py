@@ -9,6 +9,7 @@ reproducible and needs no numpy.
 import math
 import pathlib
 import random
+import struct
 
 rng = random.Random(20261213)
 W, H, F, CX, CY = 640, 480, 520.0, 320.0, 240.0
@@ -52,7 +53,13 @@ for i in outliers:
 
 
 def f(x):
-    return f"{x:.7e}"
+    """The shortest decimal that reads back as the same f32 (clippy: no excess precision)."""
+    f32 = struct.unpack("f", struct.pack("f", x))[0]
+    for digits in range(1, 10):
+        s = f"{f32:.{digits}g}"
+        if struct.unpack("f", struct.pack("f", float(s)))[0] == f32:
+            return s if ("." in s or "e" in s) else s + ".0"
+    return repr(f32)
 
 
 out = pathlib.Path(__file__).resolve().parent.parent / "examples/firmware-m4/src/scene.rs"

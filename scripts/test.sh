@@ -7,9 +7,21 @@ cd "$(dirname "$0")/.."
 step() { printf '\n==> %s\n' "$*"; }
 start=$(date +%s)
 
-step "toolchain: rustfmt, clippy and the Cortex-M4F target"
-rustup component add rustfmt clippy
-rustup target add thumbv7em-none-eabihf
+step "toolchain: rustfmt, clippy, llvm-tools and the ARM targets"
+rustup component add rustfmt clippy llvm-tools
+rustup target add thumbv7em-none-eabihf aarch64-unknown-linux-gnu aarch64-linux-android aarch64-apple-ios
+
+step "Debian's cross tools: aarch64 linker and libc, qemu-user, qemu-system-arm"
+need=()
+command -v aarch64-linux-gnu-gcc >/dev/null || need+=(gcc-aarch64-linux-gnu)
+[ -e /usr/aarch64-linux-gnu/lib/libc.so.6 ] || need+=(libc6-dev-arm64-cross)
+command -v qemu-aarch64 >/dev/null || need+=(qemu-user)
+command -v qemu-system-arm >/dev/null || need+=(qemu-system-arm)
+if [ ${#need[@]} -gt 0 ]; then
+    sudo=$([ "$(id -u)" = 0 ] || echo sudo)
+    $sudo apt-get update -q
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${need[@]}"
+fi
 
 step "cargo fmt --check"
 cargo fmt --all -- --check
@@ -27,6 +39,23 @@ cargo build --manifest-path ci/nostd-consumer/Cargo.toml --target thumbv7em-none
 
 step "tests: pose-core with no features (the firmware configuration)"
 cargo test -p pose-core
+
+step "tests: pose-core's whole suite on aarch64 (phones), under qemu-aarch64 (.cargo/config.toml)"
+cargo test -p pose-core --features alloc --target aarch64-unknown-linux-gnu
+
+step "pose-core as a library for Android and iOS (aarch64; a library build needs no linker)"
+cargo build -p pose-core --features alloc --target aarch64-linux-android
+cargo build -p pose-core --features alloc --target aarch64-apple-ios
+
+step "Cortex-M4F firmware under qemu-system-arm (mps2-an386): the pipeline, the on-target tests"
+(
+    cd examples/firmware-m4
+    cargo fmt -- --check
+    cargo clippy --release --all-targets -- -D warnings
+    cargo run --release --bin firmware
+    cargo test --release
+)
+python3 scripts/arm_report.py --check
 
 step "tests: the whole workspace with every feature (unit, integration, doc tests)"
 cargo test --workspace --all-features

@@ -141,7 +141,7 @@ fn trials_needed<T: Real>(confidence: T, w: T, s: usize) -> usize {
     if !k.finite() || k > T::lit(1e9) {
         usize::MAX
     } else {
-        k.ceil().to_f64() as usize
+        k.ceil().to_count()
     }
 }
 

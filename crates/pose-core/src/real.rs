@@ -28,6 +28,9 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
     /// Converts a count (exact below 2^24 in f32). Unlike `lit(n as f64)` it never goes
     /// through `f64`, which on a Cortex-M4F is a software routine (issue 10).
     fn from_count(n: usize) -> Self;
+    /// Truncates toward zero to a count, saturating (negative and NaN give 0), without an
+    /// `f64` step.
+    fn to_count(self) -> usize;
     /// The square root, correctly rounded like `sqrt` (the two are bit-identical). On 32-bit
     /// ARM with a hardware FPU (`eabihf`: Cortex-M4F, M7) it is f32's `vsqrt.f32` instruction;
     /// `sqrt` there is libm's software loop, 76 instructions per call and a quarter of the
@@ -97,6 +100,10 @@ impl Real for f64 {
         n as f64
     }
     #[inline(always)]
+    fn to_count(self) -> usize {
+        self as usize
+    }
+    #[inline(always)]
     fn unit_from_bits(bits: u64) -> Self {
         (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
@@ -138,6 +145,10 @@ impl Real for f32 {
     #[inline(always)]
     fn from_count(n: usize) -> Self {
         n as f32
+    }
+    #[inline(always)]
+    fn to_count(self) -> usize {
+        self as usize
     }
     #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
     #[inline(always)]
@@ -210,6 +221,9 @@ mod tests {
         assert!(close(T::unit_tolerance(), T::EPS.powf(T::lit(1.0 / 3.0))));
         assert!(close(T::degeneracy_tolerance(), T::EPS.fsqrt()));
         assert_eq!(T::from_count(1 << 20), T::lit((1u64 << 20) as f64));
+        assert_eq!(T::lit(7.9).to_count(), 7);
+        assert_eq!(T::lit(-3.0).to_count(), 0);
+        assert_eq!(T::lit(f64::NAN).to_count(), 0);
         assert_eq!(T::unit_from_bits(0), T::zero());
         assert!(T::unit_from_bits(u64::MAX) < T::one());
         assert_eq!(T::unit_from_bits(1 << 63), T::lit(0.5));

@@ -184,7 +184,7 @@ fn fsqrt_is_sqrt<T: Real>() -> Check {
     let special = [T::zero(), T::lit(f64::INFINITY), T::lit(f64::MIN_POSITIVE), T::lit(-1.0)];
     for x in special {
         let (a, b) = (x.fsqrt(), x.sqrt());
-        if !(a == b || (a != a && b != b)) {
+        if !(a == b || (a.to_f64().is_nan() && b.to_f64().is_nan())) {
             return Err("differs on a special value");
         }
     }

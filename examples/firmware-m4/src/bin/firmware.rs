@@ -23,9 +23,10 @@ use posekit_firmware_m4::kernels::pose_error;
 const N: usize = fw::scene::WORLD.len();
 const INLIERS: usize = N - fw::scene::OUTLIERS.len();
 
-/// Bounds for 0.5 px of noise on about 40 points 4 m away: the f64 estimate errs by about
-/// 0.05 degrees and 0.3 % (`cargo run --example insn_count -- accuracy` on the host); f32
-/// adds 1e-4 degrees. Ten times the f64 error fails only a broken pipeline.
+/// Bounds for 0.5 px of noise: BENCHMARKS.md's f32 accuracy table (200 scenes like this one)
+/// has a median rotation error of 0.25 degrees at N = 20 and 0.11 at N = 100, 95th percentiles
+/// 0.49 and 0.20; this fixed scene (42 inliers) gives 0.14 degrees and 0.14 % of the distance.
+/// The scene is fixed, so the bounds fail a broken pipeline, never an unlucky draw.
 const MAX_ROTATION_DEG: f32 = 0.5;
 const MAX_TRANSLATION_REL: f32 = 0.02;
 
