@@ -68,4 +68,7 @@ step "the main job (README's first command)"
 cargo run --release -p pose-cli -- demo >/dev/null
 cargo run --release --example demo >/dev/null
 
+step "the parametrization paper's three experiments, short run (BENCHMARKS.md has the full one)"
+cargo run --release --example reproduce_paper -- --quick >/dev/null
+
 printf '\nall tests passed in %ss\n' "$(($(date +%s) - start))"
