@@ -209,8 +209,9 @@ fn experiment2<T: Real>(c: &Config) -> Vec<f64> {
 
 // ---------------------------------------------------------------- experiment 3 (tables 3, 4)
 
-/// The penalty weight on the squared unit constraint (the paper does not give its value).
-const PENALTY: f64 = 10.0;
+/// Penalty weights on the squared unit constraint: the paper does not give its value, and the
+/// iteration counts of the constrained formulations depend on it (BENCHMARKS.md).
+const PENALTIES: [f64; 2] = [10.0, 1e4];
 /// Scilab's `nap` as the paper sets it: at most 2000 calls of the cost function.
 const MAX_EVALS: usize = 2000;
 
@@ -298,6 +299,7 @@ struct Fit<'a> {
     r: &'a [Vector3<f64>],
     start: Rotation<f64>,
     truth: Rotation<f64>,
+    penalty: f64,
 }
 
 impl FormulationVisitor<f64> for Fit<'_> {
@@ -308,9 +310,13 @@ impl FormulationVisitor<f64> for Fit<'_> {
             let mut params = P::from_rotation(&self.start).params();
             params.as_mut().copy_from_slice(x);
             let f = P::from_params(params);
-            let e: f64 = self.p.iter().zip(self.r).map(|(p, r)| (r - f.rotate(p)).norm_squared()).sum();
+            // The cloud at once, as the paper's vectorised Scilab does: the matrix
+            // formulations evaluate their sines and cosines once per cost, not per point.
+            let mut turned = [Vector3::zeros(); 20];
+            let _ = f.rotate_cloud(self.p, &mut turned[..self.p.len()]);
+            let e: f64 = turned.iter().zip(self.r).map(|(q, r)| (r - q).norm_squared()).sum();
             if penalised {
-                e + PENALTY * f.constraint().powi(2)
+                e + self.penalty * f.constraint().powi(2)
             } else {
                 e
             }
@@ -329,7 +335,7 @@ impl FormulationVisitor<f64> for Fit<'_> {
 
 /// Per formulation: the statistics of `fits` problems; `near_z` puts the true axis within 1
 /// degree of z (the singular case of (3'), (7) and (12')).
-fn experiment3(c: &Config, near_z: bool) -> Vec<Vec<FitStats>> {
+fn experiment3(c: &Config, near_z: bool, penalty: f64) -> Vec<Vec<FitStats>> {
     let mut rng = Rng::new(if near_z { 4 } else { 3 });
     let mut out = vec![Vec::new(); Formulation::ALL.len()];
     for _ in 0..c.fits {
@@ -353,7 +359,7 @@ fn experiment3(c: &Config, near_z: bool) -> Vec<Vec<FitStats>> {
         let start = Rotation::from_axis_angle(&(axis * Vector3::z()), rng.range(0.1, 3.0))
             .unwrap_or(Rotation::identity());
         for (k, f) in Formulation::ALL.iter().enumerate() {
-            out[k].push(f.visit(Fit { p: &p, r: &r, start, truth }));
+            out[k].push(f.visit(Fit { p: &p, r: &r, start, truth, penalty }));
         }
     }
     out
@@ -478,15 +484,20 @@ fn report(c: &Config, quick: bool, svg: &str) -> String {
     let _ = writeln!(
         out,
         "\n### Experiment 3 (tables 3 and 4): a rotation fitted to 20 noisy pairs by BFGS\n\n\
-         {} problems, noise 0.01 on unit-cube points, penalty {PENALTY} x g^2 for the constrained formulations, \
-         random starting angle (0.1..3 rad) and axis; at most {MAX_EVALS} evaluations. Ours in microseconds, the paper's \
-         (Scilab on an i5) in seconds and milliseconds; \"converged\" counts runs that stopped by the criterion within 1 \
-         degree of the truth.\n",
+         {} problems, noise 0.01 on unit-cube points, random starting angle (0.1..3 rad) and axis; at most \
+         {MAX_EVALS} evaluations; the constrained formulations add `mu g^2`. Ours in microseconds, the paper's \
+         (Scilab on an i5) in seconds and milliseconds; \"converged\" counts runs that stopped by the criterion \
+         within 1 degree of the truth.\n",
         c.fits
     );
-    fit_table(&mut out, &experiment3(c, false));
-    let _ = writeln!(out, "\nThe singular case: the true axis within 1 degree of z.\n");
-    fit_table(&mut out, &experiment3(c, true));
+    for mu in PENALTIES {
+        let _ = writeln!(out, "Penalty `mu = {mu}`:\n");
+        fit_table(&mut out, &experiment3(c, false, mu));
+        let _ = writeln!(out);
+    }
+    let _ =
+        writeln!(out, "The singular case: the true axis within 1 degree of z (`mu = {}`).\n", PENALTIES[0]);
+    fit_table(&mut out, &experiment3(c, true, PENALTIES[0]));
     out
 }
 
