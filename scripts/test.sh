@@ -29,6 +29,9 @@ cargo fmt --all -- --check
 step "cargo clippy (every target, every feature, warnings are errors)"
 cargo clippy --workspace --all-targets --all-features -- -D warnings
 
+step "cargo doc (the documentation builds without a warning: broken links are errors)"
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace --all-features
+
 step "pose-core for thumbv7em-none-eabihf, no default features (no std, no allocator)"
 cargo build -p pose-core --no-default-features --target thumbv7em-none-eabihf
 cargo build -p pose-core --no-default-features --features glam --target thumbv7em-none-eabihf

@@ -344,7 +344,7 @@ pub fn solve_pnp_ransac_pixels<T: Real>(
 }
 
 /// SoftPOSIT from pixels: pose and correspondences of model points and unordered pixels, with
-/// the paper's pixel settings scaled to the camera ([`SoftPositOptions::for_focal`]). With no
+/// the paper's pixel settings scaled to the camera ([`SoftPositOptions::for_focal`](crate::softposit::SoftPositOptions::for_focal)). With no
 /// `initial` pose the model starts centred on the optical axis, ten model radii away. Returns
 /// the estimate (`rms_px` over the matched pairs) and, per pixel, the matched model index.
 pub fn softposit_pixels<T: Real>(
