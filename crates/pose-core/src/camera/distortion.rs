@@ -15,11 +15,25 @@ pub const MAX_UNDISTORT_ITERATIONS: usize = 50;
 
 /// Undistortion tolerance in pixels: 1e-10 in f64; in f32, where image coordinates up to 2048
 /// have an ulp of 2.4e-4, four ulp of 2048 (9.8e-4 px).
+///
+/// ```
+/// use pose_core::camera::distortion::pixel_tolerance;
+/// assert_eq!(pixel_tolerance::<f64>(), 1e-10);
+/// assert!((pixel_tolerance::<f32>() - 9.8e-4).abs() < 1e-5);
+/// ```
 pub fn pixel_tolerance<T: Real>() -> T {
     T::lit(1e-10).max(T::lit(4.0 * 2048.0) * T::EPS)
 }
 
 /// A lens model.
+///
+/// ```
+/// use pose_core::camera::{BrownConrady, Distortion, RadialPolynomial};
+/// let none = Distortion::<f64>::None;
+/// let thesis = Distortion::Polynomial(RadialPolynomial::new(&[1e-4_f64, -2e-7]).unwrap());
+/// let opencv = Distortion::BrownConrady(BrownConrady::new(-0.1_f64, 0.01, 0.0, 0.0, 0.0).unwrap());
+/// assert!(none != thesis && thesis != opencv);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Distortion<T> {
     /// No distortion.
@@ -54,6 +68,13 @@ impl<T> RadialPolynomial<T> {
 
 impl<T: Real> RadialPolynomial<T> {
     /// From `k1, k2, ...` (at most [`RadialPolynomial::MAX`], all finite).
+    ///
+    /// ```
+    /// use pose_core::camera::RadialPolynomial;
+    /// assert_eq!(RadialPolynomial::new(&[1e-4_f64, -2e-7]).unwrap().coefficients(), &[1e-4, -2e-7]);
+    /// assert!(RadialPolynomial::new(&[f64::NAN]).is_err());
+    /// assert!(RadialPolynomial::new(&[0.0_f64; 9]).is_err()); // at most 8
+    /// ```
     pub fn new(k: &[T]) -> Result<Self> {
         if k.len() > Self::MAX {
             return Err(Error::InvalidArgument {
@@ -70,6 +91,11 @@ impl<T: Real> RadialPolynomial<T> {
     }
 
     /// The coefficients `k1..kn`.
+    ///
+    /// ```
+    /// use pose_core::camera::RadialPolynomial;
+    /// assert_eq!(RadialPolynomial::new(&[0.5_f32]).unwrap().coefficients(), &[0.5]);
+    /// ```
     pub fn coefficients(&self) -> &[T] {
         &self.k[..self.n]
     }
@@ -87,12 +113,29 @@ impl<T: Real> RadialPolynomial<T> {
     }
 
     /// Distorts a pixel offset from the principal point.
+    ///
+    /// ```
+    /// use pose_core::camera::RadialPolynomial;
+    /// use nalgebra::Vector2;
+    /// // L(r) = 1 + 1e-3 r: 100 px from the centre moves to 110 px.
+    /// let l = RadialPolynomial::new(&[1e-3_f64]).unwrap();
+    /// assert!((l.distort(&Vector2::new(60.0, 80.0)) - Vector2::new(66.0, 88.0)).amax() < 1e-12);
+    /// ```
     pub fn distort(&self, u: &Vector2<T>) -> Vector2<T> {
         u * self.eval(u.norm()).0
     }
 
     /// Jacobian of [`RadialPolynomial::distort`]: `L(r) I + (L'(r)/r) u u^T` (the identity at
     /// `r = 0`).
+    ///
+    /// ```
+    /// use pose_core::camera::RadialPolynomial;
+    /// use nalgebra::Vector2;
+    /// let l = RadialPolynomial::new(&[1e-3_f64, 1e-6]).unwrap();
+    /// let (u, h) = (Vector2::new(60.0, 80.0), 1e-4);
+    /// let fd = (l.distort(&(u + Vector2::new(0.0, h))) - l.distort(&(u - Vector2::new(0.0, h)))) / (2.0 * h);
+    /// assert!((l.jacobian(&u).column(1) - fd).amax() < 1e-8);
+    /// ```
     pub fn jacobian(&self, u: &Vector2<T>) -> Matrix2<T> {
         let r = u.norm();
         let (l, dl) = self.eval(r);
@@ -104,6 +147,13 @@ impl<T: Real> RadialPolynomial<T> {
 
     /// Undistorts a pixel offset: the radius `rho` solving `rho L(rho) = |d|` by Newton's
     /// method (the direction is unchanged by a radial model).
+    ///
+    /// ```
+    /// use pose_core::camera::RadialPolynomial;
+    /// use nalgebra::Vector2;
+    /// let l = RadialPolynomial::new(&[1e-3_f64]).unwrap();
+    /// assert!((l.undistort(&Vector2::new(66.0, 88.0), 1e-10).unwrap() - Vector2::new(60.0, 80.0)).amax() < 1e-9);
+    /// ```
     pub fn undistort(&self, d: &Vector2<T>, tol_px: T) -> Result<Vector2<T>> {
         if !all_finite(d.as_slice()) {
             return Err(Error::NonFinite { what: "image point" });
@@ -145,6 +195,16 @@ impl<T: Real> RadialPolynomial<T> {
     }
 
     /// The same lens for images scaled by `s`: `k_i / s^i`.
+    ///
+    /// ```
+    /// use pose_core::camera::RadialPolynomial;
+    /// use nalgebra::Vector2;
+    /// // The same lens on an image of half the size: offsets halve, k_i doubles per power.
+    /// let l = RadialPolynomial::new(&[1e-3_f64, 1e-6]).unwrap();
+    /// let half = l.rescaled(0.5);
+    /// let u = Vector2::new(60.0, 80.0);
+    /// assert!((half.distort(&(u * 0.5)) - l.distort(&u) * 0.5).amax() < 1e-12);
+    /// ```
     pub fn rescaled(&self, s: T) -> Self {
         let mut out = *self;
         let mut p = T::one();
@@ -185,6 +245,13 @@ pub struct BrownConrady<T> {
 
 impl<T: Real> BrownConrady<T> {
     /// From OpenCV's order `(k1, k2, p1, p2, k3)`; all finite.
+    ///
+    /// ```
+    /// use pose_core::camera::BrownConrady;
+    /// let b = BrownConrady::new(-0.1_f64, 0.01, 1e-3, -1e-3, 0.0).unwrap();
+    /// assert_eq!(b.k1, -0.1);
+    /// assert!(BrownConrady::new(f64::INFINITY, 0.0, 0.0, 0.0, 0.0).is_err());
+    /// ```
     pub fn new(k1: T, k2: T, p1: T, p2: T, k3: T) -> Result<Self> {
         if !all_finite(&[k1, k2, p1, p2, k3]) {
             return Err(Error::NonFinite { what: "distortion coefficients" });
@@ -217,11 +284,25 @@ impl<T: Real> BrownConrady<T> {
     }
 
     /// OpenCV's `(k1, k2, p1, p2, k3)`.
+    ///
+    /// ```
+    /// use pose_core::camera::BrownConrady;
+    /// let b = BrownConrady::new(-0.1_f64, 0.01, 1e-3, -1e-3, 0.002).unwrap();
+    /// assert_eq!(b.to_opencv(), [-0.1, 0.01, 1e-3, -1e-3, 0.002]); // OpenCV's distCoeffs order
+    /// ```
     pub fn to_opencv(&self) -> [T; 5] {
         [self.k1, self.k2, self.p1, self.p2, self.k3]
     }
 
     /// Distorts a normalized point, in OpenCV's order of operations.
+    ///
+    /// ```
+    /// use pose_core::camera::BrownConrady;
+    /// use nalgebra::Vector2;
+    /// // Radial only, r^2 = 0.25: x (1 + k1 r^2) = 0.5 (1 - 0.025).
+    /// let b = BrownConrady::new(-0.1_f64, 0.0, 0.0, 0.0, 0.0).unwrap();
+    /// assert!((b.distort(&Vector2::new(0.5, 0.0)) - Vector2::new(0.4875, 0.0)).amax() < 1e-15);
+    /// ```
     #[inline]
     pub fn distort(&self, m: &Vector2<T>) -> Vector2<T> {
         let (x, y) = (m.x, m.y);
@@ -237,6 +318,15 @@ impl<T: Real> BrownConrady<T> {
     }
 
     /// Jacobian of [`BrownConrady::distort`] with respect to the normalized point.
+    ///
+    /// ```
+    /// use pose_core::camera::BrownConrady;
+    /// use nalgebra::Vector2;
+    /// let b = BrownConrady::new(-0.1_f64, 0.01, 1e-3, -1e-3, 0.0).unwrap();
+    /// let (m, h) = (Vector2::new(0.3, -0.2), 1e-6);
+    /// let fd = (b.distort(&(m + Vector2::new(h, 0.0))) - b.distort(&(m - Vector2::new(h, 0.0)))) / (2.0 * h);
+    /// assert!((b.jacobian(&m).column(0) - fd).amax() < 1e-9);
+    /// ```
     pub fn jacobian(&self, m: &Vector2<T>) -> Matrix2<T> {
         let (x, y) = (m.x, m.y);
         let two = T::lit(2.0);
@@ -254,6 +344,14 @@ impl<T: Real> BrownConrady<T> {
 
     /// Undistorts a normalized point to `tol` (normalized units) by Newton's method started
     /// at the distorted point, with step halving.
+    ///
+    /// ```
+    /// use pose_core::camera::BrownConrady;
+    /// use nalgebra::Vector2;
+    /// let b = BrownConrady::new(-0.1_f64, 0.01, 1e-3, -1e-3, 0.0).unwrap();
+    /// let m = Vector2::new(0.3, -0.2);
+    /// assert!((b.undistort(&b.distort(&m), 1e-12).unwrap() - m).amax() < 1e-11);
+    /// ```
     pub fn undistort(&self, d: &Vector2<T>, tol: T) -> Result<Vector2<T>> {
         if !all_finite(d.as_slice()) {
             return Err(Error::NonFinite { what: "image point" });

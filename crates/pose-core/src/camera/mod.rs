@@ -43,6 +43,13 @@ pub struct Intrinsics<T> {
 
 impl<T: Real> Intrinsics<T> {
     /// Zero-skew intrinsics; see [`Intrinsics::with_skew`].
+    ///
+    /// ```
+    /// use pose_core::camera::Intrinsics;
+    /// let k = Intrinsics::new(800.0_f64, 800.0, 320.0, 240.0).unwrap();
+    /// assert_eq!(k.skew, 0.0);
+    /// assert!(Intrinsics::new(0.0_f64, 800.0, 320.0, 240.0).is_err()); // zero focal length
+    /// ```
     pub fn new(fx: T, fy: T, cx: T, cy: T) -> Result<Self> {
         Self::with_skew(fx, fy, cx, cy, T::zero())
     }
@@ -96,12 +103,24 @@ impl<T: Real> Intrinsics<T> {
     }
 
     /// `K`.
+    ///
+    /// ```
+    /// use pose_core::camera::Intrinsics;
+    /// let k = Intrinsics::new(800.0_f64, 700.0, 320.0, 240.0).unwrap().matrix();
+    /// assert_eq!((k[(0, 0)], k[(1, 1)], k[(0, 2)], k[(2, 2)]), (800.0, 700.0, 320.0, 1.0));
+    /// ```
     pub fn matrix(&self) -> Matrix3<T> {
         let (z, o) = (T::zero(), T::one());
         Matrix3::new(self.fx, self.skew, self.cx, z, self.fy, self.cy, z, z, o)
     }
 
     /// `K^-1`, in closed form.
+    ///
+    /// ```
+    /// use pose_core::camera::Intrinsics;
+    /// let k = Intrinsics::with_skew(800.0_f64, 700.0, 320.0, 240.0, 2.0).unwrap();
+    /// assert!((k.matrix() * k.inverse_matrix() - nalgebra::Matrix3::identity()).amax() < 1e-12);
+    /// ```
     pub fn inverse_matrix(&self) -> Matrix3<T> {
         let (z, o) = (T::zero(), T::one());
         let (ifx, ify) = (o / self.fx, o / self.fy);
@@ -110,12 +129,26 @@ impl<T: Real> Intrinsics<T> {
     }
 
     /// `p = K m` for a normalized point `m`.
+    ///
+    /// ```
+    /// use pose_core::camera::Intrinsics;
+    /// use nalgebra::Vector2;
+    /// let k = Intrinsics::new(800.0_f64, 800.0, 320.0, 240.0).unwrap();
+    /// assert_eq!(k.normalized_to_pixel(&Vector2::new(0.1, -0.05)), Vector2::new(400.0, 200.0));
+    /// ```
     #[inline]
     pub fn normalized_to_pixel(&self, m: &Vector2<T>) -> Vector2<T> {
         Vector2::new(self.fx * m.x + self.skew * m.y + self.cx, self.fy * m.y + self.cy)
     }
 
     /// `m = K^-1 p` for a pixel `p`.
+    ///
+    /// ```
+    /// use pose_core::camera::Intrinsics;
+    /// use nalgebra::Vector2;
+    /// let k = Intrinsics::new(800.0_f64, 800.0, 320.0, 240.0).unwrap();
+    /// assert_eq!(k.pixel_to_normalized(&Vector2::new(400.0, 200.0)), Vector2::new(0.1, -0.05));
+    /// ```
     #[inline]
     pub fn pixel_to_normalized(&self, p: &Vector2<T>) -> Vector2<T> {
         let y = (p.y - self.cy) / self.fy;
@@ -123,11 +156,23 @@ impl<T: Real> Intrinsics<T> {
     }
 
     /// Jacobian of [`Intrinsics::normalized_to_pixel`], `[[fx, s], [0, fy]]` (constant).
+    ///
+    /// ```
+    /// use pose_core::camera::Intrinsics;
+    /// let j = Intrinsics::with_skew(800.0_f64, 700.0, 320.0, 240.0, 2.0).unwrap().jacobian();
+    /// assert_eq!((j[(0, 0)], j[(0, 1)], j[(1, 0)], j[(1, 1)]), (800.0, 2.0, 0.0, 700.0));
+    /// ```
     pub fn jacobian(&self) -> Matrix2<T> {
         Matrix2::new(self.fx, self.skew, T::zero(), self.fy)
     }
 
     /// Jacobian of [`Intrinsics::pixel_to_normalized`], the inverse of [`Intrinsics::jacobian`].
+    ///
+    /// ```
+    /// use pose_core::camera::Intrinsics;
+    /// let k = Intrinsics::with_skew(800.0_f64, 700.0, 320.0, 240.0, 2.0).unwrap();
+    /// assert!((k.jacobian() * k.inverse_jacobian() - nalgebra::Matrix2::identity()).amax() < 1e-12);
+    /// ```
     pub fn inverse_jacobian(&self) -> Matrix2<T> {
         let (ifx, ify) = (T::one() / self.fx, T::one() / self.fy);
         Matrix2::new(ifx, -self.skew * ifx * ify, T::zero(), ify)
@@ -226,16 +271,38 @@ pub struct Camera<T> {
 
 impl<T: Real> Camera<T> {
     /// A camera with unknown image size.
+    ///
+    /// ```
+    /// use pose_core::camera::{BrownConrady, Camera, Distortion, Intrinsics};
+    /// let k = Intrinsics::new(800.0_f64, 800.0, 320.0, 240.0).unwrap();
+    /// let cam = Camera::new(k, Distortion::BrownConrady(BrownConrady::new(-0.1, 0.01, 0.0, 0.0, 0.0).unwrap()));
+    /// assert_eq!(cam.size, None);
+    /// ```
     pub fn new(intrinsics: Intrinsics<T>, distortion: Distortion<T>) -> Self {
         Self { intrinsics, distortion, size: None }
     }
 
     /// A distortion-free camera.
+    ///
+    /// ```
+    /// use pose_core::camera::{Camera, Distortion, Intrinsics};
+    /// let cam = Camera::pinhole(Intrinsics::new(800.0_f64, 800.0, 320.0, 240.0).unwrap());
+    /// assert!(matches!(cam.distortion, Distortion::None));
+    /// ```
     pub fn pinhole(intrinsics: Intrinsics<T>) -> Self {
         Self::new(intrinsics, Distortion::None)
     }
 
     /// Pixel of a normalized point (distortion applied).
+    ///
+    /// ```
+    /// use pose_core::camera::{BrownConrady, Camera, Distortion, Intrinsics};
+    /// use nalgebra::Vector2;
+    /// let k = Intrinsics::new(800.0_f64, 800.0, 320.0, 240.0).unwrap();
+    /// let cam = Camera::new(k, Distortion::BrownConrady(BrownConrady::new(-0.1, 0.0, 0.0, 0.0, 0.0).unwrap()));
+    /// // r^2 = 0.01: the point moves in by 0.1 %.
+    /// assert!((cam.normalized_to_pixel(&Vector2::new(0.1, 0.0)).x - (320.0 + 80.0 * 0.999)).abs() < 1e-12);
+    /// ```
     pub fn normalized_to_pixel(&self, m: &Vector2<T>) -> Vector2<T> {
         let k = &self.intrinsics;
         match &self.distortion {
@@ -249,6 +316,16 @@ impl<T: Real> Camera<T> {
     }
 
     /// Jacobian of [`Camera::normalized_to_pixel`] with respect to the normalized point.
+    ///
+    /// ```
+    /// use pose_core::camera::{BrownConrady, Camera, Distortion, Intrinsics};
+    /// use nalgebra::Vector2;
+    /// let k = Intrinsics::new(800.0_f64, 800.0, 320.0, 240.0).unwrap();
+    /// let cam = Camera::new(k, Distortion::BrownConrady(BrownConrady::new(-0.1, 0.02, 1e-3, 0.0, 0.0).unwrap()));
+    /// let (m, h) = (Vector2::new(0.2, -0.1), 1e-6);
+    /// let fd = (cam.normalized_to_pixel(&(m + Vector2::new(h, 0.0))) - cam.normalized_to_pixel(&(m - Vector2::new(h, 0.0)))) / (2.0 * h);
+    /// assert!((cam.normalized_to_pixel_jacobian(&m).column(0) - fd).amax() < 1e-6);
+    /// ```
     pub fn normalized_to_pixel_jacobian(&self, m: &Vector2<T>) -> Matrix2<T> {
         let k = &self.intrinsics;
         match &self.distortion {
@@ -262,6 +339,14 @@ impl<T: Real> Camera<T> {
     }
 
     /// Pixel of a camera-frame point; an error when it is behind the camera.
+    ///
+    /// ```
+    /// use pose_core::camera::{Camera, Intrinsics};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let cam = Camera::pinhole(Intrinsics::new(800.0_f64, 800.0, 320.0, 240.0).unwrap());
+    /// assert_eq!(cam.project(&Vector3::new(0.5, -0.25, 5.0), 0).unwrap(), Vector2::new(400.0, 200.0));
+    /// assert!(cam.project(&Vector3::new(0.0, 0.0, -1.0), 7).is_err()); // behind the camera
+    /// ```
     pub fn project(&self, p_cam: &Vector3<T>, index: usize) -> Result<Vector2<T>> {
         let (m, _) = project_normalized(p_cam, index)?;
         Ok(self.normalized_to_pixel(&m))
@@ -270,6 +355,15 @@ impl<T: Real> Camera<T> {
     /// Normalized coordinates `m` of a pixel (the patent's `m = K^-1 p`, with the distortion
     /// removed iteratively; see [`Distortion`]). An error when the iteration does not reach
     /// [`distortion::pixel_tolerance`] (1e-10 px in f64).
+    ///
+    /// ```
+    /// use pose_core::camera::{BrownConrady, Camera, Distortion, Intrinsics};
+    /// use nalgebra::Vector2;
+    /// let k = Intrinsics::new(800.0_f64, 800.0, 320.0, 240.0).unwrap();
+    /// let cam = Camera::new(k, Distortion::BrownConrady(BrownConrady::new(-0.1, 0.01, 0.0, 0.0, 0.0).unwrap()));
+    /// let m = Vector2::new(0.2, -0.1);
+    /// assert!((cam.unproject(&cam.normalized_to_pixel(&m)).unwrap() - m).amax() < 1e-12);
+    /// ```
     pub fn unproject(&self, p: &Vector2<T>) -> Result<Vector2<T>> {
         if !all_finite(p.as_slice()) {
             return Err(Error::NonFinite { what: "image point" });
@@ -313,6 +407,14 @@ impl<T: Real> Camera<T> {
     /// The camera for images scaled by `(sx, sy)` (thesis 1.5.3): intrinsics by
     /// [`Intrinsics::scaled`], the pixel-space polynomial's coefficients rescaled so the lens
     /// is the same, Brown-Conrady unchanged (it works in normalized coordinates).
+    ///
+    /// ```
+    /// use pose_core::camera::{Camera, Intrinsics};
+    /// let mut cam = Camera::pinhole(Intrinsics::new(800.0_f64, 800.0, 319.5, 239.5).unwrap());
+    /// cam.size = Some((640, 480));
+    /// let half = cam.scaled(0.5, 0.5).unwrap();
+    /// assert_eq!((half.intrinsics.fx, half.size), (400.0, Some((320, 240))));
+    /// ```
     pub fn scaled(&self, sx: T, sy: T) -> Result<Self> {
         let distortion = match &self.distortion {
             Distortion::Polynomial(p) => {
