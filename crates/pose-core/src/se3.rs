@@ -33,11 +33,25 @@ pub struct Se3<T> {
 
 impl<T: Real> Se3<T> {
     /// The identity.
+    ///
+    /// ```
+    /// use pose_core::Se3;
+    /// use nalgebra::Vector3;
+    /// let p = Vector3::new(1.0_f64, 2.0, 3.0);
+    /// assert_eq!(Se3::<f64>::identity() * p, p);
+    /// ```
     pub fn identity() -> Self {
         Self { rotation: Rotation::identity(), translation: Vector3::zeros() }
     }
 
     /// From rotation and translation.
+    ///
+    /// ```
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::Vector3;
+    /// let t = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2)).unwrap(), Vector3::new(1.0, 0.0, 0.0));
+    /// assert!((t * Vector3::new(1.0, 0.0, 0.0) - Vector3::new(1.0, 1.0, 0.0)).norm() < 1e-15);
+    /// ```
     pub fn new(rotation: Rotation<T>, translation: Vector3<T>) -> Self {
         Self { rotation, translation }
     }
@@ -62,6 +76,13 @@ impl<T: Real> Se3<T> {
 
     /// The logarithm `[v; w]` with `|w|` in `[0, pi]`. An error only for a non-finite
     /// translation.
+    ///
+    /// ```
+    /// use pose_core::Se3;
+    /// use nalgebra::Vector6;
+    /// let xi = Vector6::new(0.3, -1.0, 2.0, 0.4, 0.1, -0.5);
+    /// assert!((Se3::exp(&xi).unwrap().log().unwrap() - xi).norm() < 1e-14);
+    /// ```
     pub fn log(&self) -> Result<Vector6<T>> {
         if !all_finite(self.translation.as_slice()) {
             return Err(Error::NonFinite { what: "translation" });
@@ -73,18 +94,41 @@ impl<T: Real> Se3<T> {
     }
 
     /// The inverse motion `[R^T, -R^T t]`.
+    ///
+    /// ```
+    /// use pose_core::Se3;
+    /// use nalgebra::{Vector3, Vector6};
+    /// let t = Se3::exp(&Vector6::new(0.3, -1.0, 2.0, 0.4, 0.1, -0.5)).unwrap();
+    /// let p = Vector3::new(1.0, 2.0, 3.0);
+    /// assert!((t.inverse() * (t * p) - p).norm() < 1e-14);
+    /// ```
     pub fn inverse(&self) -> Self {
         let ri = self.rotation.inverse();
         Self { rotation: ri, translation: -(ri * self.translation) }
     }
 
     /// `R p + t`.
+    ///
+    /// ```
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::Vector3;
+    /// let t = Se3::new(Rotation::identity(), Vector3::new(0.0, 0.0, 5.0));
+    /// assert_eq!(t.transform_point(&Vector3::new(1.0_f64, 0.0, 0.0)), Vector3::new(1.0, 0.0, 5.0));
+    /// ```
     pub fn transform_point(&self, p: &Vector3<T>) -> Vector3<T> {
         self.rotation * *p + self.translation
     }
 
     /// For a camera pose (`camera_from_world`): the camera centre in world coordinates,
     /// `-R^T t`.
+    ///
+    /// ```
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::Vector3;
+    /// // A camera 5 units in front of the world origin, looking at it.
+    /// let camera_from_world = Se3::new(Rotation::identity(), Vector3::new(0.0_f64, 0.0, 5.0));
+    /// assert_eq!(camera_from_world.camera_center(), Vector3::new(0.0, 0.0, -5.0));
+    /// ```
     pub fn camera_center(&self) -> Vector3<T> {
         -(self.rotation.inverse() * self.translation)
     }
@@ -112,6 +156,13 @@ impl<T: Real> Se3<T> {
     }
 
     /// The 4x4 homogeneous matrix.
+    ///
+    /// ```
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::Vector3;
+    /// let m = Se3::new(Rotation::identity(), Vector3::new(1.0_f64, 2.0, 3.0)).to_matrix();
+    /// assert_eq!((m[(0, 3)], m[(1, 3)], m[(2, 3)], m[(3, 3)]), (1.0, 2.0, 3.0, 1.0));
+    /// ```
     pub fn to_matrix(&self) -> Matrix4<T> {
         let mut m = Matrix4::identity();
         m.fixed_view_mut::<3, 3>(0, 0).copy_from(self.rotation.matrix());
@@ -201,6 +252,17 @@ pub fn left_jacobian<T: Real>(xi: &Vector6<T>) -> Matrix6<T> {
 }
 
 /// Right Jacobian of SE(3): `exp(xi + d) = exp(xi) exp(Jr(xi) d)`; `Jr(xi) = Jl(-xi)`.
+///
+/// ```
+/// use pose_core::se3::right_jacobian;
+/// use pose_core::Se3;
+/// use nalgebra::Vector6;
+/// let xi = Vector6::new(0.3, -1.0, 2.0, 0.4, 0.1, -0.5);
+/// let d = Vector6::new(1.0, -2.0, 0.5, 0.3, 0.2, -0.1) * 1e-7;
+/// let lhs = Se3::exp(&(xi + d)).unwrap();
+/// let rhs = Se3::exp(&xi).unwrap() * Se3::exp(&(right_jacobian(&xi) * d)).unwrap();
+/// assert!((lhs.to_matrix() - rhs.to_matrix()).amax() < 1e-12);
+/// ```
 pub fn right_jacobian<T: Real>(xi: &Vector6<T>) -> Matrix6<T> {
     left_jacobian(&-xi)
 }
