@@ -7,6 +7,12 @@ use super::{Camera, Distortion, Intrinsics};
 use crate::{Error, Real, Result};
 
 /// One calibration of the thesis.
+///
+/// ```
+/// use pose_core::camera::presets::PRESETS;
+/// let ipad = PRESETS.iter().find(|p| p.name == "ipad-2").unwrap();
+/// assert_eq!((ipad.width, ipad.height) > (0, 0), true);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Preset {
     /// Device name as [`preset`] looks it up.
@@ -77,6 +83,13 @@ pub const PRESETS: &[Preset] = &[
 
 impl Preset {
     /// The camera of this calibration.
+    ///
+    /// ```
+    /// use pose_core::camera::presets::PRESETS;
+    /// let cam = PRESETS[0].camera::<f64>();
+    /// assert_eq!(cam.size, Some((PRESETS[0].width, PRESETS[0].height)));
+    /// assert_eq!(cam.intrinsics.fx, PRESETS[0].k[0]);
+    /// ```
     pub fn camera<T: Real>(&self) -> Camera<T> {
         let [fx, fy, cx, cy] = self.k.map(T::lit);
         Camera {

@@ -177,44 +177,97 @@ impl<T: Real> UnitQuaternion<T> {
     }
 
     /// Components `[w, x, y, z]`.
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// assert_eq!(UnitQuaternion::try_new(0.5_f64, 0.5, 0.5, 0.5).unwrap().wxyz(), [0.5; 4]);
+    /// ```
     pub fn wxyz(&self) -> [T; 4] {
         [self.w, self.x, self.y, self.z]
     }
     /// Components `[x, y, z, w]` (scipy's and glam's order).
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// let q = UnitQuaternion::new_unchecked(0.6_f64, 0.8, 0.0, 0.0);
+    /// assert_eq!(q.xyzw(), [0.8, 0.0, 0.0, 0.6]); // scipy's as_quat() order
+    /// ```
     pub fn xyzw(&self) -> [T; 4] {
         [self.x, self.y, self.z, self.w]
     }
     /// Scalar part.
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// assert_eq!(UnitQuaternion::new_unchecked(0.6_f64, 0.8, 0.0, 0.0).w(), 0.6);
+    /// ```
     pub fn w(&self) -> T {
         self.w
     }
     /// First vector component.
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// assert_eq!(UnitQuaternion::new_unchecked(0.6_f64, 0.8, 0.0, 0.0).x(), 0.8);
+    /// ```
     pub fn x(&self) -> T {
         self.x
     }
     /// Second vector component.
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// assert_eq!(UnitQuaternion::new_unchecked(0.6_f64, 0.0, 0.8, 0.0).y(), 0.8);
+    /// ```
     pub fn y(&self) -> T {
         self.y
     }
     /// Third vector component.
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// assert_eq!(UnitQuaternion::new_unchecked(0.6_f64, 0.0, 0.0, 0.8).z(), 0.8);
+    /// ```
     pub fn z(&self) -> T {
         self.z
     }
     /// Vector part `(x, y, z)`.
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// assert_eq!(UnitQuaternion::new_unchecked(0.6_f64, 0.0, 0.0, 0.8).vector(), nalgebra::Vector3::new(0.0, 0.0, 0.8));
+    /// ```
     pub fn vector(&self) -> Vector3<T> {
         Vector3::new(self.x, self.y, self.z)
     }
 
     /// The conjugate `(w, -x, -y, -z)`, which is the inverse rotation.
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// assert_eq!(UnitQuaternion::new_unchecked(0.6_f64, 0.0, 0.0, 0.8).conjugate().wxyz(), [0.6, 0.0, 0.0, -0.8]);
+    /// ```
     pub fn conjugate(&self) -> Self {
         Self { w: self.w, x: -self.x, y: -self.y, z: -self.z }
     }
     /// The inverse rotation (the conjugate).
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// let q = UnitQuaternion::new_unchecked(0.6_f64, 0.0, 0.0, 0.8);
+    /// assert!((q * q.inverse()).angle() < 1e-15);
+    /// ```
     pub fn inverse(&self) -> Self {
         self.conjugate()
     }
 
     /// Rotation angle in `[0, pi]`.
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// // w = cos(angle / 2).
+    /// assert!((UnitQuaternion::try_new(0.5_f64, 0.5, 0.5, 0.5).unwrap().angle() - 2.0 * std::f64::consts::PI / 3.0).abs() < 1e-15);
+    /// ```
     pub fn angle(&self) -> T {
         T::lit(2.0) * self.vector().norm().atan2(self.w.abs())
     }
@@ -233,6 +286,12 @@ impl<T: Real> UnitQuaternion<T> {
     }
 
     /// `q` with `w >= 0` (the same rotation).
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// let q = UnitQuaternion::new_unchecked(-0.6_f64, 0.0, 0.0, 0.8);
+    /// assert_eq!(q.canonical().wxyz(), [0.6, -0.0, -0.0, -0.8]);
+    /// ```
     pub fn canonical(&self) -> Self {
         if self.w < T::zero() {
             Self { w: -self.w, x: -self.x, y: -self.y, z: -self.z }
@@ -242,6 +301,12 @@ impl<T: Real> UnitQuaternion<T> {
     }
 
     /// Four-dimensional dot product.
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// let q = UnitQuaternion::new_unchecked(0.6_f64, 0.0, 0.0, 0.8);
+    /// assert!((q.dot(&q) - 1.0).abs() < 1e-15);
+    /// ```
     pub fn dot(&self, o: &Self) -> T {
         self.w * o.w + self.x * o.x + self.y * o.y + self.z * o.z
     }
@@ -269,6 +334,15 @@ impl<T: Real> UnitQuaternion<T> {
     }
 
     /// Turns a point: `q p q*`, evaluated as `p + 2w (v x p) + 2 v x (v x p)` (15 multiplies).
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// use nalgebra::Vector3;
+    /// // A quarter turn about z: (cos 45, 0, 0, sin 45).
+    /// let h = 0.5_f64.sqrt();
+    /// let q = UnitQuaternion::try_new(h, 0.0, 0.0, h).unwrap();
+    /// assert!((q.rotate(&Vector3::x()) - Vector3::y()).norm() < 1e-15);
+    /// ```
     pub fn rotate(&self, p: &Vector3<T>) -> Vector3<T> {
         let v = self.vector();
         let t = v.cross(p) * T::lit(2.0);
@@ -276,6 +350,14 @@ impl<T: Real> UnitQuaternion<T> {
     }
 
     /// The rotation matrix, paper eq. (11).
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// use nalgebra::Vector3;
+    /// let q = UnitQuaternion::try_new(0.5_f64, 0.5, 0.5, 0.5).unwrap();
+    /// let p = Vector3::new(1.0, 2.0, 3.0);
+    /// assert!((q.to_matrix() * p - q.rotate(&p)).norm() < 1e-14);
+    /// ```
     pub fn to_matrix(&self) -> Matrix3<T> {
         let (a, x, y, z) = (self.w, self.x, self.y, self.z);
         let two = T::lit(2.0);
@@ -297,6 +379,14 @@ impl<T: Real> UnitQuaternion<T> {
     /// from the trace and the diagonal and the others are computed from it, so no square
     /// root of a small difference is ever taken (stable for every rotation). Returns
     /// `w >= 0`. The matrix is trusted to be a rotation; see [`Rotation::try_from_matrix`].
+    ///
+    /// ```
+    /// use pose_core::{Rotation, UnitQuaternion};
+    /// use nalgebra::Vector3;
+    /// let r = Rotation::from_rotation_vector(&Vector3::new(0.3_f64, -0.2, 3.0)).unwrap();
+    /// let q = UnitQuaternion::from_matrix_unchecked(r.matrix());
+    /// assert!((q.to_matrix() - r.matrix()).amax() < 1e-15);
+    /// ```
     pub fn from_matrix_unchecked(m: &Matrix3<T>) -> Self {
         let (m00, m11, m22) = (m[(0, 0)], m[(1, 1)], m[(2, 2)]);
         let tr = m00 + m11 + m22;

@@ -220,6 +220,14 @@ impl<T: Real> Rotation<T> {
     }
 
     /// Wraps a matrix without checking it. The caller guarantees a rotation.
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// use nalgebra::Matrix3;
+    /// // A quarter turn about z, known to be a rotation: no check, no projection.
+    /// let r = Rotation::from_matrix_unchecked(Matrix3::new(0.0_f64, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0));
+    /// assert!((r.angle() - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    /// ```
     pub fn from_matrix_unchecked(m: Matrix3<T>) -> Self {
         Self { m }
     }
@@ -241,6 +249,15 @@ impl<T: Real> Rotation<T> {
 
     /// [`Rotation::project`] and the singular values of `m` (in no particular order), from
     /// one SVD.
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// use nalgebra::Matrix3;
+    /// // A scaled rotation: the nearest rotation is the identity, the singular values are the scales.
+    /// let (r, sv) = Rotation::project_with_singular_values(&Matrix3::from_diagonal(&nalgebra::Vector3::new(2.0_f64, 3.0, 4.0))).unwrap();
+    /// assert!(r.angle() < 1e-15);
+    /// assert!((sv.sum() - 9.0).abs() < 1e-12);
+    /// ```
     pub fn project_with_singular_values(m: &Matrix3<T>) -> Result<(Self, Vector3<T>)> {
         if !all_finite(m.as_slice()) {
             return Err(Error::NonFinite { what: "matrix" });
@@ -314,6 +331,13 @@ impl<T: Real> Rotation<T> {
 
     /// The logarithm: the rotation vector with angle in `[0, pi]`, through the quaternion
     /// (full precision near 0 and near pi).
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// use nalgebra::Vector3;
+    /// let w = Vector3::new(0.3_f64, -0.2, 1.1);
+    /// assert!((Rotation::from_rotation_vector(&w).unwrap().log() - w).norm() < 1e-15);
+    /// ```
     pub fn log(&self) -> Vector3<T> {
         UnitQuaternion::from_matrix_unchecked(&self.m).to_rotation_vector()
     }
@@ -331,6 +355,13 @@ impl<T: Real> Rotation<T> {
     }
 
     /// Unit axis and angle in `[0, pi]`. At angle 0 the axis is undefined and `z` is returned.
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// use nalgebra::Vector3;
+    /// let (axis, angle) = Rotation::from_rotation_vector(&Vector3::new(0.0_f64, 0.0, -0.5)).unwrap().to_axis_angle();
+    /// assert!((axis - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-15 && (angle - 0.5).abs() < 1e-15);
+    /// ```
     pub fn to_axis_angle(&self) -> (Vector3<T>, T) {
         let w = self.log();
         let th = w.norm();
@@ -342,16 +373,34 @@ impl<T: Real> Rotation<T> {
     }
 
     /// The matrix.
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// assert_eq!(Rotation::<f64>::identity().matrix(), &nalgebra::Matrix3::identity());
+    /// ```
     pub fn matrix(&self) -> &Matrix3<T> {
         &self.m
     }
 
     /// The inverse rotation (the transpose).
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// use nalgebra::Vector3;
+    /// let r = Rotation::from_rotation_vector(&Vector3::new(0.3_f64, -0.2, 1.1)).unwrap();
+    /// assert!((r * r.inverse()).angle() < 1e-15);
+    /// ```
     pub fn inverse(&self) -> Self {
         Self { m: self.m.transpose() }
     }
 
     /// Rotation angle in `[0, pi]`.
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// use nalgebra::Vector3;
+    /// assert!((Rotation::from_rotation_vector(&Vector3::new(0.0_f64, 3.0, 4.0)).unwrap().angle() - (5.0 - 2.0 * std::f64::consts::PI).abs()).abs() < 1e-14);
+    /// ```
     pub fn angle(&self) -> T {
         self.log().norm()
     }
@@ -368,11 +417,25 @@ impl<T: Real> Rotation<T> {
     }
 
     /// Turns a point.
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// use nalgebra::Vector3;
+    /// let r = Rotation::from_rotation_vector(&Vector3::new(0.0_f64, 0.0, std::f64::consts::FRAC_PI_2)).unwrap();
+    /// assert!((r.rotate(&Vector3::x()) - Vector3::y()).norm() < 1e-15);
+    /// ```
     pub fn rotate(&self, p: &Vector3<T>) -> Vector3<T> {
         self.m * p
     }
 
     /// The unit quaternion (w >= 0).
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// use nalgebra::Vector3;
+    /// let q = Rotation::from_rotation_vector(&Vector3::new(0.0_f64, 0.0, std::f64::consts::PI / 3.0)).unwrap().to_quaternion();
+    /// assert!((q.w() - 0.75_f64.sqrt()).abs() < 1e-15 && (q.z() - 0.5).abs() < 1e-15);
+    /// ```
     pub fn to_quaternion(&self) -> UnitQuaternion<T> {
         UnitQuaternion::from_matrix_unchecked(&self.m)
     }
