@@ -20,16 +20,41 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
     const NAME: &'static str;
 
     /// Converts an `f64` constant (a literal, a coefficient) to this type.
+    ///
+    /// ```
+    /// use pose_core::Real;
+    /// assert_eq!(f32::lit(0.1), 0.1f32);
+    /// ```
     fn lit(x: f64) -> Self;
     /// Converts to `f64` (for reports and errors; never used inside the maths).
+    ///
+    /// ```
+    /// use pose_core::Real;
+    /// assert_eq!(0.5f32.to_f64(), 0.5);
+    /// ```
     fn to_f64(self) -> f64;
     /// `true` when the value is neither NaN nor infinite.
+    ///
+    /// ```
+    /// use pose_core::Real;
+    /// assert!(1.0f64.finite() && !f64::NAN.finite() && !f32::INFINITY.finite());
+    /// ```
     fn finite(self) -> bool;
     /// Converts a count (exact below 2^24 in f32). Unlike `lit(n as f64)` it never goes
     /// through `f64`, which on a Cortex-M4F is a software routine (issue 10).
+    ///
+    /// ```
+    /// use pose_core::Real;
+    /// assert_eq!(f32::from_count(100), 100.0);
+    /// ```
     fn from_count(n: usize) -> Self;
     /// Truncates toward zero to a count, saturating (negative and NaN give 0), without an
     /// `f64` step.
+    ///
+    /// ```
+    /// use pose_core::Real;
+    /// assert_eq!((7.9f32.to_count(), (-1.0f64).to_count(), f64::NAN.to_count()), (7, 0, 0));
+    /// ```
     fn to_count(self) -> usize;
     /// The square root, correctly rounded like `sqrt` (the two are bit-identical). On 32-bit
     /// ARM with a hardware FPU (`eabihf`: Cortex-M4F, M7) it is f32's `vsqrt.f32` instruction;
@@ -46,6 +71,12 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
     }
     /// Uniform in `[0, 1)` from 64 random bits, with the type's full mantissa, computed in
     /// the type itself (no `f64` step in f32).
+    ///
+    /// ```
+    /// use pose_core::Real;
+    /// assert_eq!(f64::unit_from_bits(1 << 63), 0.5);
+    /// assert!(f32::unit_from_bits(u64::MAX) < 1.0);
+    /// ```
     fn unit_from_bits(bits: u64) -> Self;
 
     /// Below this angle the trigonometric coefficients of exp, log and their Jacobians are
@@ -53,6 +84,11 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
     /// neglected term is then `O(eps^(5/4))`, far below one ulp, while the closed forms
     /// above it lose at most `eps / theta^2 = eps^(3/4)` relative to cancellation, on
     /// coefficients that are multiplied by `theta^2` (so an absolute error of about `eps`).
+    ///
+    /// ```
+    /// use pose_core::Real;
+    /// assert!((<f64 as Real>::taylor_threshold() - 2f64.powf(-6.5)).abs() < 1e-17); // eps^(1/8)
+    /// ```
     fn taylor_threshold() -> Self {
         Self::EPS.powf(Self::lit(0.125))
     }
@@ -61,6 +97,11 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
     /// and still be accepted (then normalised): `eps^(1/3)`, 6e-6 in f64 and 5e-3 in f32.
     /// It accepts values printed with 6 significant digits; it rejects vectors that were
     /// never normalised.
+    ///
+    /// ```
+    /// use pose_core::Real;
+    /// assert!(<f32 as Real>::unit_tolerance() > 1e-3 && <f64 as Real>::unit_tolerance() < 1e-5);
+    /// ```
     fn unit_tolerance() -> Self {
         Self::EPS.powf(Self::lit(1.0 / 3.0))
     }
@@ -69,6 +110,11 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
     /// that input is degenerate (coplanar, collinear, a rank-deficient linear system):
     /// `sqrt(eps)`, 1.5e-8 in f64 and 3.5e-4 in f32. A ratio of eigenvalues of a covariance
     /// below it means a thickness below `eps^(1/4)` of the extent.
+    ///
+    /// ```
+    /// use pose_core::Real;
+    /// assert_eq!(<f64 as Real>::degeneracy_tolerance(), f64::EPSILON.sqrt());
+    /// ```
     fn degeneracy_tolerance() -> Self {
         Self::EPS.fsqrt()
     }
@@ -77,6 +123,11 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
     /// sequences, 0 or pi for proper Euler sequences) under which a decomposition reports
     /// gimbal lock: scipy's 1e-7 rad in f64, and 16 ulp (1.9e-6) in f32, which cannot
     /// resolve 1e-7 rad near pi/2.
+    ///
+    /// ```
+    /// use pose_core::Real;
+    /// assert_eq!(<f64 as Real>::gimbal_tolerance(), 1e-7); // scipy's
+    /// ```
     fn gimbal_tolerance() -> Self;
 }
 

@@ -42,6 +42,13 @@ use nalgebra::{Matrix3, Vector3};
 use so3::Rotation;
 
 /// The feasible set `Lambda` of a formulation (paper table 1).
+///
+/// ```
+/// use pose_core::rotation::FeasibleSet;
+/// use pose_core::Formulation;
+/// assert_eq!(Formulation::QuatMatrix.feasible_set(), FeasibleSet::UnitQuaternion);
+/// assert_eq!(Formulation::RotationVector.feasible_set(), FeasibleSet::Free);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FeasibleSet {
     /// All of R^3.
@@ -71,27 +78,96 @@ pub trait Parametrization<T: Real>: Copy + core::fmt::Debug {
     const FORMULATION: Formulation;
 
     /// Wraps parameters without validating them (see the module docs).
+    ///
+    /// ```
+    /// use pose_core::rotation::{Parametrization, QuatMatrix};
+    /// // Off the feasible set on purpose (an optimiser's trial point): no check.
+    /// let f = QuatMatrix::<f64>::from_params([2.0, 0.0, 0.0, 0.0]);
+    /// assert_eq!(f.constraint(), 3.0);
+    /// ```
     fn from_params(p: Self::Params) -> Self;
     /// The parameters.
+    ///
+    /// ```
+    /// use pose_core::rotation::{Parametrization, RotationVector};
+    /// use pose_core::Rotation;
+    /// let r = Rotation::from_rotation_vector(&nalgebra::Vector3::new(0.1_f64, 0.2, 0.3)).unwrap();
+    /// assert!((RotationVector::from_rotation(&r).params()[2] - 0.3).abs() < 1e-15);
+    /// ```
     fn params(&self) -> Self::Params;
     /// The equality constraint `g = 0` of the feasible set: `|axis|^2 - 1`,
     /// `|q|^2 - 1`, or 0 for the free formulations. The paper's experiment 3 penalises it.
+    ///
+    /// ```
+    /// use pose_core::rotation::{AxisAngle, Parametrization};
+    /// assert_eq!(AxisAngle::<f64>::from_params([0.5, 0.0, 0.0, 2.0]).constraint(), 3.0); // |axis|^2 - 1
+    /// ```
     fn constraint(&self) -> T;
     /// The same rotation with its parameters moved onto the feasible set (axis or quaternion
     /// normalised). An error when they are not finite or the axis/quaternion is zero.
+    ///
+    /// ```
+    /// use pose_core::rotation::{Parametrization, QuatComponents};
+    /// let f = QuatComponents::<f64>::from_params([2.0, 0.0, 0.0, 0.0]).normalized().unwrap();
+    /// assert_eq!(f.params(), [1.0, 0.0, 0.0, 0.0]);
+    /// ```
     fn normalized(&self) -> Result<Self>;
     /// The formulation's own matrix, as a raw evaluation of its expression (off the feasible
     /// set it need not be orthogonal).
+    ///
+    /// ```
+    /// use pose_core::rotation::{EulerZyxFrame, Parametrization};
+    /// use pose_core::Rotation;
+    /// let r = Rotation::from_rotation_vector(&nalgebra::Vector3::new(0.1_f64, 0.2, 0.3)).unwrap();
+    /// assert!((EulerZyxFrame::from_rotation(&r).matrix() - r.matrix()).amax() < 1e-15);
+    /// ```
     fn matrix(&self) -> Matrix3<T>;
     /// Turns one point by the formulation's own formula.
+    ///
+    /// ```
+    /// use pose_core::rotation::{Parametrization, QuatScalarVector};
+    /// use pose_core::Rotation;
+    /// use nalgebra::Vector3;
+    /// let r = Rotation::from_rotation_vector(&Vector3::new(0.1_f64, 0.2, 0.3)).unwrap();
+    /// let p = Vector3::new(1.0, 2.0, 3.0);
+    /// assert!((QuatScalarVector::from_rotation(&r).rotate(&p) - r * p).norm() < 1e-14);
+    /// ```
     fn rotate(&self, p: &Vector3<T>) -> Vector3<T>;
     /// Turns a cloud, hoisting what depends only on the parameters (the matrix, the sines and
     /// cosines) out of the loop. `dst` must be as long as `src`.
+    ///
+    /// ```
+    /// use pose_core::rotation::{Parametrization, Rodrigues};
+    /// use pose_core::Rotation;
+    /// use nalgebra::Vector3;
+    /// let r = Rotation::from_rotation_vector(&Vector3::new(0.1_f64, 0.2, 0.3)).unwrap();
+    /// let src = [Vector3::x(), Vector3::y()];
+    /// let mut dst = [Vector3::zeros(); 2];
+    /// Rodrigues::from_rotation(&r).rotate_cloud(&src, &mut dst).unwrap();
+    /// assert!((dst[1] - r * Vector3::y()).norm() < 1e-15);
+    /// assert!(Rodrigues::from_rotation(&r).rotate_cloud(&src, &mut dst[..1]).is_err()); // lengths differ
+    /// ```
     fn rotate_cloud(&self, src: &[Vector3<T>], dst: &mut [Vector3<T>]) -> Result<()>;
     /// Canonical parameters of a rotation (angles in their principal ranges; at singular
     /// points the documented canonical choice).
+    ///
+    /// ```
+    /// use pose_core::rotation::{AxisAngleSpherical, Parametrization};
+    /// use pose_core::Rotation;
+    /// // About z: the spherical axis has eta = 0 (the canonical phi is 0 there).
+    /// let r = Rotation::from_rotation_vector(&nalgebra::Vector3::new(0.0_f64, 0.0, 0.5)).unwrap();
+    /// let [theta, eta, _phi] = AxisAngleSpherical::from_rotation(&r).params();
+    /// assert!((theta - 0.5).abs() < 1e-15 && eta.abs() < 1e-15);
+    /// ```
     fn from_rotation(r: &Rotation<T>) -> Self;
     /// The rotation, after moving the parameters onto the feasible set.
+    ///
+    /// ```
+    /// use pose_core::rotation::{Parametrization, QuatMatrix};
+    /// // Projected onto the feasible set first: (2, 0, 0, 0) is the identity.
+    /// let r = QuatMatrix::<f64>::from_params([2.0, 0.0, 0.0, 0.0]).to_rotation().unwrap();
+    /// assert!(r.angle() < 1e-15);
+    /// ```
     fn to_rotation(&self) -> Result<Rotation<T>> {
         let n = self.normalized()?;
         let m = n.matrix();
@@ -158,10 +234,32 @@ pub enum Formulation {
 
 /// Generic code to run for one formulation type, chosen at run time by
 /// [`Formulation::visit`].
+///
+/// ```
+/// use pose_core::rotation::{FormulationVisitor, Parametrization};
+/// use pose_core::Formulation;
+/// struct Count;
+/// impl FormulationVisitor<f64> for Count {
+///     type Output = usize;
+///     fn visit<P: Parametrization<f64>>(self) -> usize { P::FORMULATION.parameter_count() }
+/// }
+/// assert_eq!(Formulation::Rodrigues.visit(Count), 4);
+/// ```
 pub trait FormulationVisitor<T: Real> {
     /// What the visit returns.
     type Output;
     /// Runs with the formulation's type.
+    ///
+    /// ```
+    /// use pose_core::rotation::{FormulationVisitor, Parametrization};
+    /// use pose_core::Formulation;
+    /// struct Name;
+    /// impl FormulationVisitor<f32> for Name {
+    ///     type Output = &'static str;
+    ///     fn visit<P: Parametrization<f32>>(self) -> &'static str { P::FORMULATION.equation() }
+    /// }
+    /// assert_eq!(Formulation::QuatMatrix.visit(Name), "11");
+    /// ```
     fn visit<P: Parametrization<T>>(self) -> Self::Output;
 }
 
@@ -181,6 +279,11 @@ impl Formulation {
     ];
 
     /// The paper's equation number (its legend): `"3"`, `"3'"`, ..., `"13"`.
+    ///
+    /// ```
+    /// use pose_core::Formulation;
+    /// assert_eq!(Formulation::AxisAngleSpherical.equation(), "3'");
+    /// ```
     pub fn equation(self) -> &'static str {
         match self {
             Formulation::AxisAngle => "3",
@@ -197,11 +300,22 @@ impl Formulation {
     }
 
     /// Looks a formulation up by its equation number.
+    ///
+    /// ```
+    /// use pose_core::Formulation;
+    /// assert_eq!(Formulation::from_equation("10.8"), Some(Formulation::QuatComponents));
+    /// assert_eq!(Formulation::from_equation("4"), None);
+    /// ```
     pub fn from_equation(eq: &str) -> Option<Formulation> {
         Self::ALL.into_iter().find(|f| f.equation() == eq)
     }
 
     /// A short description.
+    ///
+    /// ```
+    /// use pose_core::Formulation;
+    /// assert_eq!(Formulation::RotationVector.description(), "rotation vector");
+    /// ```
     pub fn description(self) -> &'static str {
         match self {
             Formulation::AxisAngle => "angle + unit axis, matrix (3)",
@@ -218,6 +332,11 @@ impl Formulation {
     }
 
     /// Number of parameters (3 or 4).
+    ///
+    /// ```
+    /// use pose_core::Formulation;
+    /// assert_eq!((Formulation::EulerZyxFrame.parameter_count(), Formulation::AxisAngle.parameter_count()), (3, 4));
+    /// ```
     pub fn parameter_count(self) -> usize {
         match self.feasible_set() {
             FeasibleSet::Free => 3,
@@ -226,6 +345,11 @@ impl Formulation {
     }
 
     /// The feasible set of the parameters (paper table 1).
+    ///
+    /// ```
+    /// use pose_core::{rotation::FeasibleSet, Formulation};
+    /// assert_eq!(Formulation::Rodrigues.feasible_set(), FeasibleSet::UnitAxis);
+    /// ```
     pub fn feasible_set(self) -> FeasibleSet {
         match self {
             Formulation::AxisAngle | Formulation::Rodrigues => FeasibleSet::UnitAxis,
@@ -237,6 +361,20 @@ impl Formulation {
     }
 
     /// Runs generic code with this formulation's type.
+    ///
+    /// ```
+    /// use pose_core::rotation::{FormulationVisitor, Parametrization};
+    /// use pose_core::{Formulation, Rotation};
+    /// use nalgebra::Vector3;
+    /// // Every formulation turns a point the same way.
+    /// struct Turn(Rotation<f64>);
+    /// impl FormulationVisitor<f64> for Turn {
+    ///     type Output = Vector3<f64>;
+    ///     fn visit<P: Parametrization<f64>>(self) -> Vector3<f64> { P::from_rotation(&self.0).rotate(&Vector3::x()) }
+    /// }
+    /// let r = Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, 0.3)).unwrap();
+    /// assert!(Formulation::ALL.iter().all(|f| (f.visit(Turn(r)) - r * Vector3::x()).norm() < 1e-14));
+    /// ```
     pub fn visit<T: Real, V: FormulationVisitor<T>>(self, v: V) -> V::Output {
         match self {
             Formulation::AxisAngle => v.visit::<AxisAngle<T>>(),
