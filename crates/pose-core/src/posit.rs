@@ -25,6 +25,13 @@ use crate::{real::all_finite, Error, Real, Result, Rotation, Se3};
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 /// Iteration limit and tolerance of POSIT.
+///
+/// ```
+/// use pose_core::posit::PositOptions;
+/// let mut o = PositOptions::<f64>::default();
+/// assert_eq!(o.max_iterations, 200);
+/// o.max_iterations = 50; // a tighter budget for a frame loop
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct PositOptions<T> {
@@ -43,6 +50,17 @@ impl<T: Real> Default for PositOptions<T> {
 }
 
 /// A POSIT pose and how the iteration ended.
+///
+/// ```
+/// use pose_core::posit::{posit, PositOptions};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.2, -0.1, 0.3)).unwrap(), Vector3::new(0.1, -0.2, 8.0));
+/// let pts: Vec<Vector3<f64>> = (0..10).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.3 * f).cos(), (0.7 * f).sin()) }).collect();
+/// let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let r = posit(&pts, &m, &PositOptions::default()).unwrap();
+/// assert!(r.converged && r.iterations < 200 && r.rms < 1e-9);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PositResult<T> {
     /// `camera_from_world`.
@@ -57,6 +75,17 @@ pub struct PositResult<T> {
 }
 
 /// Both coplanar POSIT poses, best first.
+///
+/// ```
+/// use pose_core::posit::{posit_coplanar, PositOptions};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, -0.2, 0.1)).unwrap(), Vector3::new(0.1, -0.1, 6.0));
+/// let pts: Vec<Vector3<f64>> = (0..12).map(|i| Vector3::new((i % 4) as f64 * 0.5, (i / 4) as f64 * 0.5, 0.0)).collect();
+/// let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let r = posit_coplanar(&pts, &m, &PositOptions::default()).unwrap();
+/// assert!(r.solutions[0].rms <= r.solutions[1].rms); // best first
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CoplanarResult<T> {
     /// The two branches' results, best (lowest reprojection error) first.

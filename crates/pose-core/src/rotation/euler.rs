@@ -32,6 +32,13 @@ use crate::{real::all_finite, Error, Real, Result};
 use nalgebra::Matrix3;
 
 /// A coordinate axis.
+///
+/// ```
+/// use pose_core::rotation::euler::axis_rotation;
+/// use pose_core::Axis;
+/// let m = axis_rotation(Axis::Z, std::f64::consts::FRAC_PI_2);
+/// assert!((m * nalgebra::Vector3::x() - nalgebra::Vector3::y()).norm() < 1e-15);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Axis {
     /// x.
@@ -75,6 +82,14 @@ pub const ALL_SEQUENCES: [&str; 24] = [
 impl EulerSequence {
     /// Parses scipy's names: three letters from `xyz`, all upper case (intrinsic) or all lower
     /// case (extrinsic), no letter twice in a row.
+    ///
+    /// ```
+    /// use pose_core::EulerSequence;
+    /// assert!(EulerSequence::parse("ZYX").is_ok()); // intrinsic, scipy's upper case
+    /// assert!(EulerSequence::parse("xyz").is_ok()); // extrinsic
+    /// assert!(EulerSequence::parse("XYX").unwrap().is_proper());
+    /// assert!(EulerSequence::parse("XXY").is_err() && EulerSequence::parse("Zyx").is_err());
+    /// ```
     pub fn parse(name: &str) -> Result<Self> {
         let b = name.as_bytes();
         if b.len() != 3 {
@@ -98,6 +113,11 @@ impl EulerSequence {
     }
 
     /// The name as three ASCII bytes (`b"ZYX"`, `b"xyz"`).
+    ///
+    /// ```
+    /// use pose_core::EulerSequence;
+    /// assert_eq!(&EulerSequence::parse("zyx").unwrap().name(), b"zyx");
+    /// ```
     pub fn name(&self) -> [u8; 3] {
         let c = |a: Axis| {
             let l = [b'x', b'y', b'z'][a.index()];
@@ -111,6 +131,11 @@ impl EulerSequence {
     }
 
     /// `true` for proper Euler sequences (first axis = last axis, e.g. `"ZYZ"`).
+    ///
+    /// ```
+    /// use pose_core::EulerSequence;
+    /// assert!(EulerSequence::parse("ZXZ").unwrap().is_proper() && !EulerSequence::parse("ZYX").unwrap().is_proper());
+    /// ```
     pub fn is_proper(&self) -> bool {
         self.axes[0] == self.axes[2]
     }
@@ -137,6 +162,13 @@ pub struct EulerDecomposition<T> {
 }
 
 /// Active right-handed rotation about an axis.
+///
+/// ```
+/// use pose_core::rotation::euler::axis_rotation;
+/// use pose_core::Axis;
+/// let m = axis_rotation(Axis::X, 0.3_f64);
+/// assert!((m[(1, 1)] - 0.3_f64.cos()).abs() < 1e-15 && (m[(2, 1)] - 0.3_f64.sin()).abs() < 1e-15);
+/// ```
 pub fn axis_rotation<T: Real>(axis: Axis, angle: T) -> Matrix3<T> {
     let (s, c) = angle.sin_cos();
     let (o, z) = (T::one(), T::zero());

@@ -22,6 +22,13 @@ use crate::{real::all_finite, Error, Real, Result};
 use nalgebra::{Matrix3, Vector3};
 
 /// The paper's basic frame rotation (6) about an axis: the transpose of the active one.
+///
+/// ```
+/// use pose_core::rotation::euler::axis_rotation;
+/// use pose_core::rotation::frames::frame_rotation;
+/// use pose_core::Axis;
+/// assert_eq!(frame_rotation(Axis::Y, 0.4_f64), axis_rotation(Axis::Y, 0.4_f64).transpose());
+/// ```
 pub fn frame_rotation<T: Real>(axis: Axis, angle: T) -> Matrix3<T> {
     axis_rotation(axis, -angle)
 }
@@ -58,6 +65,12 @@ pub struct EulerZyxFrame<T> {
 
 impl<T: Real> EulerZyxFrame<T> {
     /// Builds from `(alpha, beta, gamma)`.
+    ///
+    /// ```
+    /// use pose_core::rotation::{EulerZyxFrame, Parametrization};
+    /// let f = EulerZyxFrame::new(0.1_f64, 0.2, 0.3);
+    /// assert_eq!(f.params(), [0.1, 0.2, 0.3]);
+    /// ```
     pub fn new(alpha: T, beta: T, gamma: T) -> Self {
         Self { alpha, beta, gamma }
     }
@@ -122,6 +135,13 @@ pub struct ZyzyzComposition<T> {
 
 impl<T: Real> ZyzyzComposition<T> {
     /// Builds from `(theta, eta, phi)`.
+    ///
+    /// ```
+    /// use pose_core::rotation::{Parametrization, ZyzyzComposition};
+    /// // theta about the axis with spherical angles (eta, phi); about z, eta = 0.
+    /// let f = ZyzyzComposition::new(0.5_f64, 0.0, 0.0);
+    /// assert!((f.to_rotation().unwrap().angle() - 0.5).abs() < 1e-15);
+    /// ```
     pub fn new(theta: T, eta: T, phi: T) -> Self {
         Self { theta, eta, phi }
     }
@@ -165,6 +185,16 @@ impl<T: Real> Parametrization<T> for ZyzyzComposition<T> {
 
 /// Eq. (7) exactly as printed, `Rz(phi) Ry(eta) Rz(theta) Ry(eta) Rz(phi)` with the paper's
 /// frame matrices. Kept to document (and test) that it is not the rotation the text means.
+///
+/// ```
+/// use pose_core::rotation::frames::eq7_as_printed;
+/// use pose_core::rotation::{Parametrization, ZyzyzComposition};
+/// // The printed product is a rotation, but not by theta about the axis (eta, phi).
+/// let printed = eq7_as_printed(0.5_f64, 0.7, 0.2);
+/// let meant = ZyzyzComposition::new(0.5_f64, 0.7, 0.2).matrix();
+/// assert!((printed * printed.transpose() - nalgebra::Matrix3::identity()).amax() < 1e-14);
+/// assert!((printed - meant).amax() > 0.1);
+/// ```
 pub fn eq7_as_printed<T: Real>(theta: T, eta: T, phi: T) -> Matrix3<T> {
     frame_rotation(Axis::Z, phi)
         * frame_rotation(Axis::Y, eta)
