@@ -358,6 +358,18 @@ pub fn linear_pose<T: Real>(points3d: &[Vector3<T>], normalized: &[Vector2<T>]) 
 
 /// [`linear_pose`] from every `step`-th correspondence (the solver's subset for large N); the
 /// depth check still covers every point.
+///
+/// ```
+/// use pose_core::dlt::linear_pose_strided;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// let pts: Vec<Vector3<f64>> = (0..40).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// // Every 4th correspondence: 10 of the 40.
+/// let t1 = linear_pose_strided(&pts, &m, 4).unwrap();
+/// assert!(t1.rotation.angle_to(&truth.rotation) < 1e-9);
+/// ```
 pub fn linear_pose_strided<T: Real>(
     points3d: &[Vector3<T>],
     normalized: &[Vector2<T>],

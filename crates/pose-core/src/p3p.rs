@@ -27,6 +27,17 @@ use crate::{real::all_finite, Real, Se3};
 use nalgebra::{Matrix3, Vector3};
 
 /// Up to four `camera_from_world` poses and how many are valid.
+///
+/// ```
+/// use pose_core::p3p::p3p;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, 0.3)).unwrap(), Vector3::new(0.0, 0.0, 5.0));
+/// let world = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0), Vector3::new(0.0, 1.0, 0.5)];
+/// let rays = world.map(|p| truth * p); // bearings need not be unit
+/// let sols = p3p(&world, &rays);
+/// assert!(sols.len >= 1 && sols.len <= 4);
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct P3pSolutions<T> {
     /// The poses; only the first `len` are meaningful.
@@ -37,6 +48,16 @@ pub struct P3pSolutions<T> {
 
 impl<T: Real> P3pSolutions<T> {
     /// The valid solutions.
+    ///
+    /// ```
+    /// use pose_core::p3p::p3p;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::Vector3;
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, 0.3)).unwrap(), Vector3::new(0.0, 0.0, 5.0));
+    /// let world = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0), Vector3::new(0.0, 1.0, 0.5)];
+    /// let sols = p3p(&world, &world.map(|p| truth * p));
+    /// assert!(sols.as_slice().iter().any(|s| s.rotation.angle_to(&truth.rotation) < 1e-9));
+    /// ```
     pub fn as_slice(&self) -> &[Se3<T>] {
         &self.poses[..self.len]
     }

@@ -27,6 +27,17 @@ use nalgebra::{Matrix2, Matrix3, SymmetricEigen, Vector2, Vector3};
 pub const PLANAR_MIN_POINTS: usize = 4;
 
 /// One candidate pose of the planar ambiguity.
+///
+/// ```
+/// use pose_core::planar::planar_pose;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.1)).unwrap(), Vector3::new(0.1, -0.1, 4.0));
+/// let pts: Vec<Vector3<f64>> = (0..9).map(|i| Vector3::new((i % 3) as f64 * 0.5, (i / 3) as f64 * 0.5, 0.0)).collect();
+/// let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let c = planar_pose(&pts, &m).unwrap();
+/// assert!(c[0].rms <= c[1].rms && c[0].pose.rotation.angle_to(&truth.rotation) < 1e-9);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanarCandidate<T> {
     /// `camera_from_world`.

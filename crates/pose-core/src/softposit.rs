@@ -30,6 +30,14 @@ use nalgebra::{Matrix3, Matrix4, Vector2, Vector3, Vector4};
 
 /// SoftPOSIT's parameters, in normalized image units (pixel values divided by the focal
 /// length). The defaults are the paper's for a focal length of 800 px.
+///
+/// ```
+/// use pose_core::softposit::SoftPositOptions;
+/// // The paper's settings are in pixels; the solver works on normalized points, so they are
+/// // scaled by the focal length (the default is an 800 px camera's).
+/// let o = SoftPositOptions::<f64>::for_focal(1600.0);
+/// assert_eq!(o.noise * 2.0, SoftPositOptions::<f64>::default().noise);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct SoftPositOptions<T> {
@@ -83,6 +91,18 @@ impl<T: Real> Default for SoftPositOptions<T> {
 }
 
 /// A SoftPOSIT solution.
+///
+/// ```
+/// use pose_core::softposit::{softposit, workspace_len, SoftPositOptions};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::identity(), Vector3::new(0.0, 0.0, 8.0));
+/// let model: Vec<Vector3<f64>> = (0..8).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.3 * f).cos(), (0.7 * f).sin()) }).collect();
+/// let image: Vec<Vector2<f64>> = model.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let mut ws = vec![0.0; workspace_len(8, 8)];
+/// let r = softposit(&model, &image, &[truth], &SoftPositOptions::default(), &mut ws).unwrap();
+/// assert_eq!((r.matches, r.start), (8, 0));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SoftPositResult<T> {
     /// `camera_from_world` (model frame to camera).
@@ -97,6 +117,11 @@ pub struct SoftPositResult<T> {
 
 /// Numbers of workspace for `m` model and `k` image features: two `(k + 1) x (m + 1)`
 /// assignments (the best run's, first, and the current run's).
+///
+/// ```
+/// use pose_core::softposit::workspace_len;
+/// assert_eq!(workspace_len(30, 20), 2 * 21 * 31); // two (K + 1) x (M + 1) assignments
+/// ```
 pub fn workspace_len(m: usize, k: usize) -> usize {
     2 * assignment_len(m, k)
 }
@@ -107,6 +132,15 @@ fn assignment_len(m: usize, k: usize) -> usize {
 
 /// The model feature matched to image feature `j` in the final assignment (after
 /// [`softposit`] or [`softposit_lines`] returned), or `None`.
+///
+/// ```
+/// use pose_core::softposit::correspondence;
+/// // A hand-made 2 x 2 assignment (rows: image features, columns: model features + slack).
+/// let ws = [0.1_f64, 0.9, 0.0, 0.8, 0.1, 0.1, 0.0, 0.0, 0.0];
+/// assert_eq!(correspondence(&ws, 2, 2, 0, 0.5), Some(1));
+/// assert_eq!(correspondence(&ws, 2, 2, 1, 0.5), Some(0));
+/// assert_eq!(correspondence(&ws, 2, 2, 1, 0.9), None); // below the threshold
+/// ```
 pub fn correspondence<T: Real>(workspace: &[T], m: usize, k: usize, j: usize, threshold: T) -> Option<usize> {
     let cols = m + 1;
     let row = &workspace[j * cols..j * cols + m];

@@ -29,6 +29,12 @@ use alloc::vec::Vec;
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 /// The lens model to calibrate.
+///
+/// ```
+/// use pose_core::calib::{CalibrationOptions, LensModel};
+/// let mut o = CalibrationOptions::<f64>::default();
+/// o.lens = LensModel::BrownConrady { radial: 3, tangential: true }; // OpenCV's five coefficients
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LensModel {
     /// Brown-Conrady with `radial` coefficients `k1..k_radial` (0 to 3) and, when `tangential`,
@@ -81,6 +87,15 @@ impl<T: Real> Default for CalibrationOptions<T> {
 }
 
 /// One view: model points on the plane `Z = 0` and their image points in pixels.
+///
+/// ```
+/// use pose_core::calib::View;
+/// use nalgebra::Vector2;
+/// let object = [Vector2::new(0.0, 0.0), Vector2::new(0.1, 0.0), Vector2::new(0.0, 0.1), Vector2::new(0.1, 0.1)];
+/// let image = [Vector2::new(300.0, 200.0), Vector2::new(380.0, 201.0), Vector2::new(299.0, 281.0), Vector2::new(381.0, 282.0)];
+/// let v: View<f64> = View { object: &object, image: &image };
+/// assert_eq!(v.object.len(), v.image.len());
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct View<'a, T> {
     /// `(X, Y)` on the target.
@@ -90,6 +105,25 @@ pub struct View<'a, T> {
 }
 
 /// The result of a calibration.
+///
+/// ```
+/// use pose_core::calib::{calibrate, CalibrationOptions, View};
+/// use pose_core::camera::Intrinsics;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let k = Intrinsics::new(800.0, 780.0, 320.0, 240.0).unwrap();
+/// let grid: Vec<Vector2<f64>> = (0..54).map(|i| Vector2::new((i % 9) as f64 * 0.1, (i / 9) as f64 * 0.1)).collect();
+/// let poses = [(0.3, 0.1), (-0.2, 0.3), (0.1, -0.35), (-0.3, -0.2)].map(|(a, b)|
+///     Se3::new(Rotation::from_rotation_vector(&Vector3::new(a, b, 0.1)).unwrap(), Vector3::new(-0.4, -0.25, 2.0)));
+/// let images: Vec<Vec<Vector2<f64>>> = poses.iter().map(|t| grid.iter().map(|g| {
+///     let c = t.transform_point(&Vector3::new(g.x, g.y, 0.0));
+///     k.normalized_to_pixel(&Vector2::new(c.x / c.z, c.y / c.z))
+/// }).collect()).collect();
+/// let views: Vec<View<f64>> = images.iter().map(|im| View { object: &grid, image: im }).collect();
+/// let c = calibrate(&views, &CalibrationOptions::default()).unwrap();
+/// assert_eq!(c.poses.len(), 4); // camera_from_target per view
+/// assert!(c.poses[2].rotation.angle_to(&poses[2].rotation) < 1e-8);
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Calibration<T> {
     /// The camera (intrinsics and distortion).
