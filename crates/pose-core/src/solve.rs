@@ -22,6 +22,12 @@ use alloc::vec::Vec;
 use nalgebra::{Matrix6, Vector2, Vector3};
 
 /// The pose methods by name.
+///
+/// ```
+/// use pose_core::solve::Method;
+/// assert_eq!(Method::parse("gn-fixed").unwrap(), Method::Iterative("gn-fixed"));
+/// assert_eq!(Method::Auto.name(), "auto");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
     /// The patent's linear pose (calibrated DLT).
@@ -86,6 +92,11 @@ impl Method {
     }
 
     /// The contract name.
+    ///
+    /// ```
+    /// use pose_core::solve::{Method, METHOD_NAMES};
+    /// assert!(METHOD_NAMES.iter().all(|n| Method::parse(n).unwrap().name() == *n));
+    /// ```
     pub fn name(&self) -> &'static str {
         match self {
             Method::Dlt => "dlt",
@@ -100,6 +111,20 @@ impl Method {
 }
 
 /// A pose with what the faces report about it.
+///
+/// ```
+/// use pose_core::solve::{solve_pnp_pixels, Method};
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::refine::Options;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// let pts: Vec<Vector3<f64>> = (0..12).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// let px: Vec<_> = pts.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+/// let e = solve_pnp_pixels(&pts, &px, &cam, Method::Auto, &Options::default()).unwrap();
+/// assert!(e.rms_px < 1e-9 && e.covariance.is_some());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PoseEstimate<T> {
     /// `camera_from_world`.
@@ -115,6 +140,18 @@ pub struct PoseEstimate<T> {
 }
 
 /// RMS reprojection error in pixels through the camera (infinite when a point is behind).
+///
+/// ```
+/// use pose_core::solve::rms_px;
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::Se3;
+/// use nalgebra::{Vector2, Vector3};
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// let pose = Se3::new(pose_core::Rotation::identity(), Vector3::new(0.0, 0.0, 4.0));
+/// // The point projects to (320, 240); the observation is 3 px to the right.
+/// let e: f64 = rms_px(&cam, &pose, &[Vector3::zeros()], &[Vector2::new(323.0, 240.0)]);
+/// assert!((e - 3.0).abs() < 1e-12);
+/// ```
 pub fn rms_px<T: Real>(camera: &Camera<T>, pose: &Se3<T>, points: &[Vector3<T>], pixels: &[Vector2<T>]) -> T {
     let mut s = T::zero();
     for (i, (p, q)) in points.iter().zip(pixels).enumerate() {
@@ -128,6 +165,15 @@ pub fn rms_px<T: Real>(camera: &Camera<T>, pose: &Se3<T>, points: &[Vector3<T>],
 
 /// Normalized image points `m = K^-1 p` with the distortion removed; an error naming the first
 /// pixel that cannot be undistorted.
+///
+/// ```
+/// use pose_core::solve::normalize_pixels;
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use nalgebra::Vector2;
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// assert_eq!(normalize_pixels(&cam, &[Vector2::new(400.0, 240.0)]).unwrap()[0], Vector2::new(0.1, 0.0));
+/// assert!(normalize_pixels(&cam, &[Vector2::new(f64::NAN, 0.0)]).is_err());
+/// ```
 pub fn normalize_pixels<T: Real>(camera: &Camera<T>, pixels: &[Vector2<T>]) -> Result<Vec<Vector2<T>>> {
     pixels.iter().map(|p| camera.unproject(p)).collect()
 }
@@ -277,6 +323,20 @@ pub fn solve_pnp_pixels<T: Real>(
 pub const AMBIGUOUS_RATIO: f64 = 2.0;
 
 /// Both poses of a planar target from pixels, best first, each refined by the default solver.
+///
+/// ```
+/// use pose_core::solve::solve_planar_pixels;
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::refine::Options;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.1)).unwrap(), Vector3::new(0.1, -0.1, 4.0));
+/// let pts: Vec<Vector3<f64>> = (0..9).map(|i| Vector3::new((i % 3) as f64 * 0.5, (i / 3) as f64 * 0.5, 0.0)).collect();
+/// let px: Vec<_> = pts.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+/// let [best, other] = solve_planar_pixels(&pts, &px, &cam, &Options::default()).unwrap();
+/// assert!(best.rms_px <= other.rms_px && best.pose.rotation.angle_to(&truth.rotation) < 1e-9);
+/// ```
 pub fn solve_planar_pixels<T: Real>(
     points: &[Vector3<T>],
     pixels: &[Vector2<T>],
@@ -319,6 +379,22 @@ pub use crate::ransac::{ransac_options_px, DEFAULT_RANSAC_THRESHOLD_PX};
 /// P3P RANSAC from pixels ([`crate::ransac::solve_pnp_ransac`] after undistortion), then the
 /// solver on the inliers: the estimate (its `rms_px` over the inliers) and the inlier mask.
 /// `options.threshold` is in normalized units; see [`ransac_options_px`].
+///
+/// ```
+/// use pose_core::solve::{ransac_options_px, solve_pnp_ransac_pixels, DEFAULT_RANSAC_THRESHOLD_PX};
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::refine::Options;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// let pts: Vec<Vector3<f64>> = (0..30).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// let mut px: Vec<_> = pts.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+/// px[3] += Vector2::new(80.0, -50.0); // an outlier
+/// let o = ransac_options_px(&cam, DEFAULT_RANSAC_THRESHOLD_PX).unwrap();
+/// let (e, inliers) = solve_pnp_ransac_pixels(&pts, &px, &cam, &o, &Options::default()).unwrap();
+/// assert!(!inliers[3] && inliers.iter().filter(|b| **b).count() == 29 && e.rms_px < 1e-9);
+/// ```
 pub fn solve_pnp_ransac_pixels<T: Real>(
     points: &[Vector3<T>],
     pixels: &[Vector2<T>],
@@ -347,6 +423,22 @@ pub fn solve_pnp_ransac_pixels<T: Real>(
 /// the paper's pixel settings scaled to the camera ([`SoftPositOptions::for_focal`](crate::softposit::SoftPositOptions::for_focal)). With no
 /// `initial` pose the model starts centred on the optical axis, ten model radii away. Returns
 /// the estimate (`rms_px` over the matched pairs) and, per pixel, the matched model index.
+///
+/// ```
+/// use pose_core::solve::softposit_pixels;
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.2, -0.1, 0.1)).unwrap(), Vector3::new(0.0, 0.0, 8.0));
+/// let model: Vec<Vector3<f64>> = (0..12).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.3 * f).cos(), (0.7 * f).sin()) }).collect();
+/// // The pixels in another order: SoftPOSIT finds which is which.
+/// let px: Vec<_> = (0..12).rev().map(|i| cam.project(&(truth * model[i]), i).unwrap()).collect();
+/// let start = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 8.5));
+/// let (e, matched) = softposit_pixels(&model, &px, &cam, &[start]).unwrap();
+/// assert_eq!(matched[0], Some(11));
+/// assert!(e.pose.rotation.angle_to(&truth.rotation) < 1e-3);
+/// ```
 pub fn softposit_pixels<T: Real>(
     model: &[Vector3<T>],
     pixels: &[Vector2<T>],
@@ -432,6 +524,15 @@ pub fn refine_pnp_pixels<T: Real>(
 
 /// A robust loss whose scale is given in pixels, converted to the solver's normalized residuals
 /// for `camera` (divided by the geometric mean focal length).
+///
+/// ```
+/// use pose_core::solve::loss_px;
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::refine::Loss;
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// assert_eq!(loss_px(&cam, Loss::Huber(2.0)).unwrap(), Loss::Huber(2.0 / 800.0));
+/// assert!(loss_px(&cam, Loss::Cauchy(-1.0)).is_err());
+/// ```
 pub fn loss_px<T: Real>(camera: &Camera<T>, loss: crate::refine::Loss<T>) -> Result<crate::refine::Loss<T>> {
     use crate::refine::Loss;
     let k = camera.intrinsics;
@@ -455,6 +556,13 @@ pub fn loss_px<T: Real>(camera: &Camera<T>, loss: crate::refine::Loss<T>) -> Res
 pub const DEFAULT_LOST_RMS_PX: f64 = 5.0;
 
 /// How [`track_step`] got its pose.
+///
+/// ```
+/// use pose_core::solve::TrackEvent;
+/// // The first frame of a track has no previous pose.
+/// let first = TrackEvent::Started;
+/// assert_ne!(first, TrackEvent::Tracked);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TrackEvent {
     /// Refined from the previous frame's pose (the patent's tracking setting).
