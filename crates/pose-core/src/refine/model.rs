@@ -22,6 +22,15 @@ use crate::{Real, Rotation, Se3, UnitQuaternion};
 use nalgebra::{Matrix3, Vector3, Vector6};
 
 /// How an update vector of `D` numbers changes the pose.
+///
+/// ```
+/// use pose_core::refine::model::{Se3Compositional, UpdateModel};
+/// use pose_core::Se3;
+/// // The identity update leaves the pose alone.
+/// let s = <Se3Compositional as UpdateModel<f64, 6>>::init(&Se3::identity());
+/// let s = <Se3Compositional as UpdateModel<f64, 6>>::apply(&s, &[0.0; 6]);
+/// assert_eq!(<Se3Compositional as UpdateModel<f64, 6>>::pose(&s), Se3::identity());
+/// ```
 pub trait UpdateModel<T: Real, const D: usize> {
     /// What the model keeps between iterations (the pose, and its parameters for additive
     /// models).
@@ -30,15 +39,61 @@ pub trait UpdateModel<T: Real, const D: usize> {
     /// solver then uses its closed-form 2D-3D kernels.
     const LEFT_SE3: bool = false;
     /// The state of a pose.
+    ///
+    /// ```
+    /// use pose_core::refine::model::{EulerAdditive, UpdateModel};
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::Vector3;
+    /// let pose = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, 0.3)).unwrap(), Vector3::new(1.0, 2.0, 3.0));
+    /// let s = <EulerAdditive as UpdateModel<f64, 6>>::init(&pose);
+    /// let back = <EulerAdditive as UpdateModel<f64, 6>>::pose(&s);
+    /// assert!(back.rotation.angle_to(&pose.rotation) < 1e-15);
+    /// ```
     fn init(pose: &Se3<T>) -> Self::State;
     /// The pose of a state.
+    ///
+    /// ```
+    /// use pose_core::refine::model::{QuaternionAdditive, UpdateModel};
+    /// use pose_core::Se3;
+    /// let s = <QuaternionAdditive as UpdateModel<f64, 7>>::init(&Se3::identity());
+    /// assert_eq!(<QuaternionAdditive as UpdateModel<f64, 7>>::pose(&s), Se3::identity());
+    /// ```
     fn pose(s: &Self::State) -> Se3<T>;
     /// `dQ/dd` at `d = 0`, 3 rows of `D`, for the reference point `p` and `q = T p`.
+    ///
+    /// ```
+    /// use pose_core::refine::model::{Se3Compositional, UpdateModel};
+    /// use pose_core::Se3;
+    /// use nalgebra::Vector3;
+    /// // At the identity, a translation update moves the point by itself: the first 3 columns are I.
+    /// let s = <Se3Compositional as UpdateModel<f64, 6>>::init(&Se3::identity());
+    /// let p = Vector3::new(1.0, 2.0, 3.0);
+    /// let j = <Se3Compositional as UpdateModel<f64, 6>>::point_jacobian(&s, &p, &p);
+    /// assert_eq!((j[0][0], j[1][1], j[2][2], j[0][1]), (1.0, 1.0, 1.0, 0.0));
+    /// ```
     fn point_jacobian(s: &Self::State, p: &Vector3<T>, q: &Vector3<T>) -> [[T; D]; 3];
     /// The state after the update `d`.
+    ///
+    /// ```
+    /// use pose_core::refine::model::{Se3Compositional, UpdateModel};
+    /// use pose_core::Se3;
+    /// use nalgebra::Vector3;
+    /// let s = <Se3Compositional as UpdateModel<f64, 6>>::init(&Se3::identity());
+    /// let s = <Se3Compositional as UpdateModel<f64, 6>>::apply(&s, &[0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+    /// assert_eq!(<Se3Compositional as UpdateModel<f64, 6>>::pose(&s).translation, Vector3::new(0.0, 0.0, 1.0));
+    /// ```
     fn apply(s: &Self::State, d: &[T; D]) -> Self::State;
     /// The constraint row: its value and its gradient with respect to `d` at `d = 0`, for the
     /// models with a redundant parameter; scaled by the caller.
+    ///
+    /// ```
+    /// use pose_core::refine::model::{QuaternionAdditive, Se3Compositional, UpdateModel};
+    /// use pose_core::Se3;
+    /// let q = <QuaternionAdditive as UpdateModel<f64, 7>>::init(&Se3::identity());
+    /// assert!(<QuaternionAdditive as UpdateModel<f64, 7>>::constraint(&q).is_some()); // |q| = 1
+    /// let s = <Se3Compositional as UpdateModel<f64, 6>>::init(&Se3::identity());
+    /// assert!(<Se3Compositional as UpdateModel<f64, 6>>::constraint(&s).is_none());
+    /// ```
     fn constraint(_s: &Self::State) -> Option<(T, [T; D])> {
         None
     }
@@ -63,6 +118,27 @@ fn left_point_jacobian<T: Real, const D: usize>(q: &Vector3<T>) -> [[T; D]; 3] {
 }
 
 /// se(3), compositional: `T <- exp(d) T`.
+///
+/// ```
+/// use pose_core::refine::model::{UpdateModel, Se3Compositional};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// // point_jacobian against central differences taken through the model's own update.
+/// let pose = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.5)).unwrap(), Vector3::new(0.1, 0.2, 3.0));
+/// let s = <Se3Compositional as UpdateModel<f64, 6>>::init(&pose);
+/// let p = Vector3::new(0.5, -0.4, 0.2);
+/// let j = <Se3Compositional as UpdateModel<f64, 6>>::point_jacobian(&s, &p, &(pose * p));
+/// let h = 1e-6;
+/// for k in 0..6 {
+///     let (mut dp, mut dm) = ([0.0; 6], [0.0; 6]);
+///     dp[k] = h;
+///     dm[k] = -h;
+///     let qp = <Se3Compositional as UpdateModel<f64, 6>>::pose(&<Se3Compositional as UpdateModel<f64, 6>>::apply(&s, &dp)) * p;
+///     let qm = <Se3Compositional as UpdateModel<f64, 6>>::pose(&<Se3Compositional as UpdateModel<f64, 6>>::apply(&s, &dm)) * p;
+///     let fd = (qp - qm) / (2.0 * h);
+///     assert!((0..3).all(|r| (j[r][k] - fd[r]).abs() < 1e-7));
+/// }
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct Se3Compositional;
 impl<T: Real> UpdateModel<T, 6> for Se3Compositional {
@@ -86,6 +162,27 @@ impl<T: Real> UpdateModel<T, 6> for Se3Compositional {
 }
 
 /// se(3), additive: `xi <- xi + d`, `T = exp(xi)`.
+///
+/// ```
+/// use pose_core::refine::model::{UpdateModel, Se3Additive};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// // point_jacobian against central differences taken through the model's own update.
+/// let pose = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.5)).unwrap(), Vector3::new(0.1, 0.2, 3.0));
+/// let s = <Se3Additive as UpdateModel<f64, 6>>::init(&pose);
+/// let p = Vector3::new(0.5, -0.4, 0.2);
+/// let j = <Se3Additive as UpdateModel<f64, 6>>::point_jacobian(&s, &p, &(pose * p));
+/// let h = 1e-6;
+/// for k in 0..6 {
+///     let (mut dp, mut dm) = ([0.0; 6], [0.0; 6]);
+///     dp[k] = h;
+///     dm[k] = -h;
+///     let qp = <Se3Additive as UpdateModel<f64, 6>>::pose(&<Se3Additive as UpdateModel<f64, 6>>::apply(&s, &dp)) * p;
+///     let qm = <Se3Additive as UpdateModel<f64, 6>>::pose(&<Se3Additive as UpdateModel<f64, 6>>::apply(&s, &dm)) * p;
+///     let fd = (qp - qm) / (2.0 * h);
+///     assert!((0..3).all(|r| (j[r][k] - fd[r]).abs() < 1e-7));
+/// }
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct Se3Additive;
 impl<T: Real> UpdateModel<T, 6> for Se3Additive {
@@ -124,6 +221,27 @@ fn euler_matrix<T: Real>(a4: T, a5: T, a6: T) -> Matrix3<T> {
 }
 
 /// Euler angles and R^3, compositional: `T <- dT(d) T` with the patent's Euler `dT`.
+///
+/// ```
+/// use pose_core::refine::model::{UpdateModel, EulerCompositional};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// // point_jacobian against central differences taken through the model's own update.
+/// let pose = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.5)).unwrap(), Vector3::new(0.1, 0.2, 3.0));
+/// let s = <EulerCompositional as UpdateModel<f64, 6>>::init(&pose);
+/// let p = Vector3::new(0.5, -0.4, 0.2);
+/// let j = <EulerCompositional as UpdateModel<f64, 6>>::point_jacobian(&s, &p, &(pose * p));
+/// let h = 1e-6;
+/// for k in 0..6 {
+///     let (mut dp, mut dm) = ([0.0; 6], [0.0; 6]);
+///     dp[k] = h;
+///     dm[k] = -h;
+///     let qp = <EulerCompositional as UpdateModel<f64, 6>>::pose(&<EulerCompositional as UpdateModel<f64, 6>>::apply(&s, &dp)) * p;
+///     let qm = <EulerCompositional as UpdateModel<f64, 6>>::pose(&<EulerCompositional as UpdateModel<f64, 6>>::apply(&s, &dm)) * p;
+///     let fd = (qp - qm) / (2.0 * h);
+///     assert!((0..3).all(|r| (j[r][k] - fd[r]).abs() < 1e-7));
+/// }
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct EulerCompositional;
 impl<T: Real> UpdateModel<T, 6> for EulerCompositional {
@@ -147,6 +265,27 @@ impl<T: Real> UpdateModel<T, 6> for EulerCompositional {
 }
 
 /// Euler angles and R^3, additive: `(t, a) <- (t, a) + d`. Singular at `a5 = +-pi/2`.
+///
+/// ```
+/// use pose_core::refine::model::{UpdateModel, EulerAdditive};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// // point_jacobian against central differences taken through the model's own update.
+/// let pose = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.5)).unwrap(), Vector3::new(0.1, 0.2, 3.0));
+/// let s = <EulerAdditive as UpdateModel<f64, 6>>::init(&pose);
+/// let p = Vector3::new(0.5, -0.4, 0.2);
+/// let j = <EulerAdditive as UpdateModel<f64, 6>>::point_jacobian(&s, &p, &(pose * p));
+/// let h = 1e-6;
+/// for k in 0..6 {
+///     let (mut dp, mut dm) = ([0.0; 6], [0.0; 6]);
+///     dp[k] = h;
+///     dm[k] = -h;
+///     let qp = <EulerAdditive as UpdateModel<f64, 6>>::pose(&<EulerAdditive as UpdateModel<f64, 6>>::apply(&s, &dp)) * p;
+///     let qm = <EulerAdditive as UpdateModel<f64, 6>>::pose(&<EulerAdditive as UpdateModel<f64, 6>>::apply(&s, &dm)) * p;
+///     let fd = (qp - qm) / (2.0 * h);
+///     assert!((0..3).all(|r| (j[r][k] - fd[r]).abs() < 1e-7));
+/// }
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct EulerAdditive;
 impl<T: Real> UpdateModel<T, 6> for EulerAdditive {
@@ -185,6 +324,27 @@ impl<T: Real> UpdateModel<T, 6> for EulerAdditive {
 
 /// Quaternion (7 entries), compositional: `T <- [R(q_d) | t_d] T` with
 /// `q_d = (1 + d4, d5, d6, d7)` normalised. The constraint row removes `d4`'s freedom.
+///
+/// ```
+/// use pose_core::refine::model::{UpdateModel, QuaternionCompositional};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// // point_jacobian against central differences taken through the model's own update.
+/// let pose = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.5)).unwrap(), Vector3::new(0.1, 0.2, 3.0));
+/// let s = <QuaternionCompositional as UpdateModel<f64, 7>>::init(&pose);
+/// let p = Vector3::new(0.5, -0.4, 0.2);
+/// let j = <QuaternionCompositional as UpdateModel<f64, 7>>::point_jacobian(&s, &p, &(pose * p));
+/// let h = 1e-6;
+/// for k in 0..7 {
+///     let (mut dp, mut dm) = ([0.0; 7], [0.0; 7]);
+///     dp[k] = h;
+///     dm[k] = -h;
+///     let qp = <QuaternionCompositional as UpdateModel<f64, 7>>::pose(&<QuaternionCompositional as UpdateModel<f64, 7>>::apply(&s, &dp)) * p;
+///     let qm = <QuaternionCompositional as UpdateModel<f64, 7>>::pose(&<QuaternionCompositional as UpdateModel<f64, 7>>::apply(&s, &dm)) * p;
+///     let fd = (qp - qm) / (2.0 * h);
+///     assert!((0..3).all(|r| (j[r][k] - fd[r]).abs() < 1e-7));
+/// }
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct QuaternionCompositional;
 impl<T: Real> UpdateModel<T, 7> for QuaternionCompositional {
@@ -221,6 +381,27 @@ impl<T: Real> UpdateModel<T, 7> for QuaternionCompositional {
 }
 
 /// Quaternion (7 entries), additive: `(t, q) <- (t, q) + d`, `q` renormalised after the step.
+///
+/// ```
+/// use pose_core::refine::model::{UpdateModel, QuaternionAdditive};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// // point_jacobian against central differences taken through the model's own update.
+/// let pose = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.5)).unwrap(), Vector3::new(0.1, 0.2, 3.0));
+/// let s = <QuaternionAdditive as UpdateModel<f64, 7>>::init(&pose);
+/// let p = Vector3::new(0.5, -0.4, 0.2);
+/// let j = <QuaternionAdditive as UpdateModel<f64, 7>>::point_jacobian(&s, &p, &(pose * p));
+/// let h = 1e-6;
+/// for k in 0..7 {
+///     let (mut dp, mut dm) = ([0.0; 7], [0.0; 7]);
+///     dp[k] = h;
+///     dm[k] = -h;
+///     let qp = <QuaternionAdditive as UpdateModel<f64, 7>>::pose(&<QuaternionAdditive as UpdateModel<f64, 7>>::apply(&s, &dp)) * p;
+///     let qm = <QuaternionAdditive as UpdateModel<f64, 7>>::pose(&<QuaternionAdditive as UpdateModel<f64, 7>>::apply(&s, &dm)) * p;
+///     let fd = (qp - qm) / (2.0 * h);
+///     assert!((0..3).all(|r| (j[r][k] - fd[r]).abs() < 1e-7));
+/// }
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct QuaternionAdditive;
 impl<T: Real> UpdateModel<T, 7> for QuaternionAdditive {
