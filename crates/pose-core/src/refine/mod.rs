@@ -54,6 +54,11 @@ use crate::{real::all_finite, Error, Real, Result, Se3};
 use nalgebra::{Matrix6, Vector2, Vector3};
 
 /// Gauss-Newton or Levenberg-Marquardt (patent figs. 2 and 4).
+///
+/// ```
+/// use pose_core::refine::{Algorithm, Options};
+/// assert_eq!(Options::<f64>::method("lm").unwrap().algorithm, Algorithm::LevenbergMarquardt);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Algorithm {
     /// Gauss-Newton: `J d = e`.
@@ -63,6 +68,12 @@ pub enum Algorithm {
 }
 
 /// When the Jacobian is computed (see the module docs).
+///
+/// ```
+/// use pose_core::refine::{JacobianStrategy, Options};
+/// // The patent's fig. 10: J fixed at T1, Q = J^T J eigen-decomposed once.
+/// assert_eq!(Options::<f64>::method("lm-fixed-eigen").unwrap().jacobian, JacobianStrategy::FixedEigen);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JacobianStrategy {
     /// Every iteration (figs. 2-5).
@@ -76,6 +87,19 @@ pub enum JacobianStrategy {
 }
 
 /// The parametrization of the update `d` (patent, "La parametrizacion").
+///
+/// ```
+/// use pose_core::refine::{solve_pnp, Options, Parametrization};
+/// # use nalgebra::{Vector2, Vector3};
+/// # use pose_core::{Rotation, Se3};
+/// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// # let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let mut o = Options::method("gn").unwrap();
+/// o.parametrization = Parametrization::Quaternion; // 7 entries and the unit-norm row
+/// let s = solve_pnp(&pose_core::refine::Problem::pnp(&pts, &m), &o).unwrap();
+/// assert!(s.pose.rotation.angle_to(&truth.rotation) < 1e-10);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Parametrization {
     /// se(3), the Lie algebra (claims 9-11).
@@ -87,6 +111,18 @@ pub enum Parametrization {
 }
 
 /// Compositional `T <- dT(d) T` or additive update of the parameters.
+///
+/// ```
+/// use pose_core::refine::{solve_pnp, Options, Problem, Update};
+/// # use nalgebra::{Vector2, Vector3};
+/// # use pose_core::{Rotation, Se3};
+/// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// # let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let mut o = Options::method("gn").unwrap();
+/// o.update = Update::Additive;
+/// assert!(solve_pnp(&Problem::pnp(&pts, &m), &o).unwrap().pose.rotation.angle_to(&truth.rotation) < 1e-10);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Update {
     /// `T <- dT(d) T` (claim 4).
@@ -97,6 +133,18 @@ pub enum Update {
 
 /// Analytic Jacobians, or central differences taken through the same update (for checking
 /// and for models without an analytic Jacobian).
+///
+/// ```
+/// use pose_core::refine::{solve_pnp, Derivatives, Options, Problem};
+/// # use nalgebra::{Vector2, Vector3};
+/// # use pose_core::{Rotation, Se3};
+/// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// # let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let mut o = Options::method("lm").unwrap();
+/// o.derivatives = Derivatives::CentralDifferences; // the analytic J's check
+/// assert!(solve_pnp(&Problem::pnp(&pts, &m), &o).unwrap().pose.rotation.angle_to(&truth.rotation) < 1e-9);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Derivatives {
     /// Closed form.
@@ -106,6 +154,23 @@ pub enum Derivatives {
 }
 
 /// The loss `rho(s)` of a squared residual `s = |e_i|^2` (per point).
+///
+/// ```
+/// use pose_core::refine::{solve_pnp, Loss, Options, Problem};
+/// # use nalgebra::{Vector2, Vector3};
+/// # use pose_core::{Rotation, Se3};
+/// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// # let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let mut bad = m.clone();
+/// bad[4] += Vector2::new(0.05, -0.03); // an outlier (40 px at f = 800)
+/// let squared = solve_pnp(&Problem::pnp(&pts, &bad), &Options::method("gn").unwrap()).unwrap();
+/// let mut o = Options::method("gn").unwrap();
+/// o.loss = Loss::Huber(2.0 / 800.0); // 2 px, in normalized units
+/// let huber = solve_pnp(&Problem::pnp(&pts, &bad), &o).unwrap();
+/// let err = |s: &pose_core::refine::Solution<f64>| s.pose.rotation.angle_to(&truth.rotation);
+/// assert!(err(&huber) < err(&squared) / 3.0);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Loss<T> {
     /// `rho(s) = s`.
@@ -140,6 +205,12 @@ impl<T: Real> Loss<T> {
 }
 
 /// When a fixed-Jacobian solve is polished on the updated Jacobian ([`Options::polish`]).
+///
+/// ```
+/// use pose_core::refine::{Options, Polish};
+/// assert_eq!(Options::<f64>::default().polish, Polish::Auto);
+/// assert_eq!(Options::<f64>::method("gn-fixed").unwrap().polish, Polish::Never); // the patent's iteration as is
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Polish {
     /// Never: the patent's iteration as it is.
@@ -158,6 +229,17 @@ pub enum Polish {
 pub const POLISH_BELOW: usize = 30;
 
 /// Why the iteration stopped.
+///
+/// ```
+/// use pose_core::refine::{solve_pnp, Options, Problem, Termination};
+/// # use nalgebra::{Vector2, Vector3};
+/// # use pose_core::{Rotation, Se3};
+/// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// # let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let s = solve_pnp(&Problem::pnp(&pts, &m), &Options::method("lm").unwrap()).unwrap();
+/// assert_ne!(s.termination, Termination::MaxIterations);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Termination {
     /// The step fell below [`Options::step_tolerance`].
@@ -256,6 +338,13 @@ impl<T: Real> Options<T> {
     /// `"gn-fixed"` (fig. 6), `"gn-fixed-pinv"` (fig. 7), `"lm-fixed"` (fig. 8),
     /// `"lm-fixed-eigen"` (fig. 10), all se(3) compositional and, being the patent's
     /// iterations, never polished; `"auto"` is [`Options::default`].
+    ///
+    /// ```
+    /// use pose_core::refine::{Algorithm, JacobianStrategy, Options};
+    /// let o = Options::<f32>::method("gn-fixed").unwrap();
+    /// assert_eq!((o.algorithm, o.jacobian), (Algorithm::GaussNewton, JacobianStrategy::Fixed));
+    /// assert!(Options::<f32>::method("newton").is_err());
+    /// ```
     pub fn method(name: &str) -> Result<Self> {
         if name == "auto" {
             return Ok(Self::default());
@@ -279,6 +368,14 @@ impl<T: Real> Options<T> {
 }
 
 /// What the camera observed.
+///
+/// ```
+/// use pose_core::refine::{Observations, Problem};
+/// use nalgebra::{Vector2, Vector3};
+/// let (p, m) = ([Vector3::<f64>::zeros(); 3], [Vector2::zeros(); 3]);
+/// assert!(matches!(Problem::pnp(&p, &m).observations, Observations::Normalized(_)));
+/// assert!(matches!(Problem::registration(&p, &p).observations, Observations::Points(_)));
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub enum Observations<'a, T> {
     /// Normalized image points `m_i = K^-1 p_i` (undistorted): 2D-3D.
@@ -312,33 +409,96 @@ pub struct Problem<'a, T> {
 
 impl<'a, T: Real> Problem<'a, T> {
     /// 2D-3D: points and their normalized image points.
+    ///
+    /// ```
+    /// use pose_core::refine::Problem;
+    /// use nalgebra::{Vector2, Vector3};
+    /// let (p, m) = ([Vector3::<f64>::zeros(); 6], [Vector2::zeros(); 6]);
+    /// assert_eq!((Problem::pnp(&p, &m).len(), Problem::pnp(&p, &m).rows_per_point()), (6, 2));
+    /// ```
     pub fn pnp(points: &'a [Vector3<T>], normalized: &'a [Vector2<T>]) -> Self {
         Self { points, observations: Observations::Normalized(normalized), weights: None, intrinsics: None }
     }
     /// 3D-3D: `target ~ T source`.
+    ///
+    /// ```
+    /// use pose_core::refine::Problem;
+    /// use nalgebra::Vector3;
+    /// let p = [Vector3::<f64>::zeros(); 4];
+    /// assert_eq!(Problem::registration(&p, &p).rows_per_point(), 3);
+    /// ```
     pub fn registration(source: &'a [Vector3<T>], target: &'a [Vector3<T>]) -> Self {
         Self { points: source, observations: Observations::Points(target), weights: None, intrinsics: None }
     }
     /// With per-point weights.
+    ///
+    /// ```
+    /// use pose_core::refine::{solve_pnp, Options, Problem};
+    /// # use nalgebra::{Vector2, Vector3};
+    /// # use pose_core::{Rotation, Se3};
+    /// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+    /// # let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+    /// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+    /// let mut bad = m.clone();
+    /// bad[4] += Vector2::new(0.05, -0.03);
+    /// let mut w = vec![1.0; 20];
+    /// w[4] = 0.0; // the outlier does not count
+    /// let s = solve_pnp(&Problem::pnp(&pts, &bad).with_weights(&w), &Options::default()).unwrap();
+    /// assert!(s.pose.rotation.angle_to(&truth.rotation) < 1e-10);
+    /// ```
     pub fn with_weights(mut self, w: &'a [T]) -> Self {
         self.weights = Some(w);
         self
     }
     /// With intrinsics (for the RMS in pixels).
+    ///
+    /// ```
+    /// use pose_core::refine::{solve_pnp, Options, Problem};
+    /// use pose_core::camera::Intrinsics;
+    /// # use nalgebra::{Vector2, Vector3};
+    /// # use pose_core::{Rotation, Se3};
+    /// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+    /// # let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+    /// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+    /// let k = Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap();
+    /// let s = solve_pnp(&Problem::pnp(&pts, &m).with_intrinsics(k), &Options::default()).unwrap();
+    /// assert!(s.rms_px.unwrap() < 1e-9); // reported in pixels too
+    /// ```
     pub fn with_intrinsics(mut self, k: Intrinsics<T>) -> Self {
         self.intrinsics = Some(k);
         self
     }
     /// Number of correspondences.
+    ///
+    /// ```
+    /// use pose_core::refine::Problem;
+    /// use nalgebra::{Vector2, Vector3};
+    /// assert_eq!(Problem::pnp(&[Vector3::<f32>::zeros(); 7], &[Vector2::zeros(); 7]).len(), 7);
+    /// ```
     pub fn len(&self) -> usize {
         self.points.len()
     }
     /// `true` without correspondences.
+    ///
+    /// ```
+    /// use pose_core::refine::Problem;
+    /// use nalgebra::{Vector2, Vector3};
+    /// assert!(Problem::<f64>::pnp(&[], &[] as &[Vector2<f64>]).is_empty());
+    /// assert!(!Problem::pnp(&[Vector3::<f64>::zeros()], &[Vector2::zeros()]).is_empty());
+    /// ```
     pub fn is_empty(&self) -> bool {
         self.points.is_empty()
     }
 
     /// Residual rows per point: 2 (image) or 3 (3D).
+    ///
+    /// ```
+    /// use pose_core::refine::Problem;
+    /// use nalgebra::{Vector2, Vector3};
+    /// let p = [Vector3::<f64>::zeros(); 2];
+    /// assert_eq!(Problem::pnp(&p, &[Vector2::zeros(); 2]).rows_per_point(), 2); // u and v
+    /// assert_eq!(Problem::registration(&p, &p).rows_per_point(), 3); // x, y and z
+    /// ```
     pub fn rows_per_point(&self) -> usize {
         match self.observations {
             Observations::Normalized(_) => 2,
@@ -385,6 +545,17 @@ impl<'a, T: Real> Problem<'a, T> {
 }
 
 /// The result of a solve.
+///
+/// ```
+/// use pose_core::refine::{solve_pnp, Options, Problem};
+/// # use nalgebra::{Vector2, Vector3};
+/// # use pose_core::{Rotation, Se3};
+/// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// # let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let s = solve_pnp(&Problem::pnp(&pts, &m), &Options::method("lm").unwrap()).unwrap();
+/// assert!(s.cost <= s.initial_cost && s.rms < 1e-12 && s.iterations > 0);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Solution<T> {
     /// `camera_from_world`.
@@ -470,6 +641,17 @@ pub fn register_in<T: Real>(
 }
 
 /// [`solve_pnp_in`] with a workspace it allocates (feature `alloc`).
+///
+/// ```
+/// use pose_core::refine::{solve_pnp, Options, Problem};
+/// # use nalgebra::{Vector2, Vector3};
+/// # use pose_core::{Rotation, Se3};
+/// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// # let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// let s = solve_pnp(&Problem::pnp(&pts, &m), &Options::default()).unwrap();
+/// assert!(s.pose.rotation.angle_to(&truth.rotation) < 1e-12);
+/// ```
 #[cfg(feature = "alloc")]
 pub fn solve_pnp<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) -> Result<Solution<T>> {
     let mut ws = alloc::vec![T::zero(); workspace_len(problem, options)];
