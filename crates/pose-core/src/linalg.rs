@@ -11,6 +11,16 @@ use nalgebra::{Matrix3, Matrix4, SMatrix, SVector, Vector2, Vector3, SVD};
 /// `R^T R = A^T A`, so `A`'s singular values and right singular vectors are `R`'s. The
 /// squares of the entries are formed, so they must neither overflow nor underflow: every
 /// caller passes Hartley-normalized rows.
+///
+/// ```
+/// use pose_core::linalg::StreamingQr;
+/// // Least squares without storing A: rows are folded into R one at a time.
+/// let mut qr = StreamingQr::<f64, 2>::new();
+/// for row in [[1.0, 1.0], [1.0, -1.0], [2.0, 0.0]] { qr.add_row(&row); }
+/// let r = qr.r();
+/// // R^T R = A^T A = [[6, 0], [0, 2]].
+/// assert!(((r.transpose() * r)[(0, 0)] - 6.0).abs() < 1e-12 && ((r.transpose() * r)[(1, 1)] - 2.0).abs() < 1e-12);
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct StreamingQr<T, const N: usize> {
     r: SMatrix<T, N, N>,
@@ -19,11 +29,23 @@ pub struct StreamingQr<T, const N: usize> {
 
 impl<T: Real, const N: usize> StreamingQr<T, N> {
     /// An empty factorisation.
+    ///
+    /// ```
+    /// use pose_core::linalg::StreamingQr;
+    /// assert_eq!(StreamingQr::<f32, 12>::new().rows(), 0);
+    /// ```
     pub fn new() -> Self {
         Self { r: SMatrix::zeros(), rows: 0 }
     }
 
     /// Folds one row of `A` into `R`.
+    ///
+    /// ```
+    /// use pose_core::linalg::StreamingQr;
+    /// let mut qr = StreamingQr::<f64, 3>::new();
+    /// qr.add_row(&[3.0, 0.0, 4.0]);
+    /// assert!((qr.r()[(0, 0)].abs() - 3.0).abs() < 1e-15 && qr.rows() == 1);
+    /// ```
     #[inline]
     pub fn add_row(&mut self, row: &[T; N]) {
         let mut a = *row;
@@ -48,11 +70,26 @@ impl<T: Real, const N: usize> StreamingQr<T, N> {
     }
 
     /// Rows folded in so far.
+    ///
+    /// ```
+    /// use pose_core::linalg::StreamingQr;
+    /// let mut qr = StreamingQr::<f64, 2>::new();
+    /// qr.add_row(&[1.0, 2.0]);
+    /// qr.add_row(&[3.0, 4.0]);
+    /// assert_eq!(qr.rows(), 2);
+    /// ```
     pub fn rows(&self) -> usize {
         self.rows
     }
 
     /// `R`.
+    ///
+    /// ```
+    /// use pose_core::linalg::StreamingQr;
+    /// let mut qr = StreamingQr::<f64, 2>::new();
+    /// qr.add_row(&[1.0, 2.0]);
+    /// assert_eq!(qr.r()[(1, 0)], 0.0); // upper triangular
+    /// ```
     pub fn r(&self) -> &SMatrix<T, N, N> {
         &self.r
     }
@@ -61,6 +98,15 @@ impl<T: Real, const N: usize> StreamingQr<T, N> {
     /// solves per step, so the accuracy is that of `R`, not of `R^T R`). Tiny pivots are
     /// raised to `eps max|R_ii|` (an exact fit has one zero pivot). `None` when it has not
     /// settled in 40 steps; the caller then takes the SVD.
+    ///
+    /// ```
+    /// use pose_core::linalg::StreamingQr;
+    /// // Rows orthogonal to (1, 1, 1) / sqrt(3): that is the null vector.
+    /// let mut qr = StreamingQr::<f64, 3>::new();
+    /// for row in [[1.0, -1.0, 0.0], [0.0, 1.0, -1.0], [2.0, -1.0, -1.0], [1.0, 0.0, -1.0]] { qr.add_row(&row); }
+    /// let x = qr.null_vector_iterative().unwrap();
+    /// assert!(x.iter().all(|v| (v.abs() - 1.0 / 3f64.sqrt()).abs() < 1e-12));
+    /// ```
     pub fn null_vector_iterative(&self) -> Option<[T; N]> {
         let r = &self.r;
         let dmax = (0..N).fold(T::zero(), |a, i| a.max(r[(i, i)].abs()));
@@ -182,6 +228,15 @@ null_vector_impl!(12);
 
 /// Hartley normalization of 3D points (patent: mean 0, standard deviation `sqrt(3)`, i.e. an
 /// RMS distance of `sqrt(3)` from the centroid): `T3` with `T3 [X; 1] = [s (X - c); 1]`.
+///
+/// ```
+/// use pose_core::linalg::Normalize3;
+/// use nalgebra::Vector3;
+/// let pts = [Vector3::new(10.0, 0.0, 0.0), Vector3::new(12.0, 0.0, 0.0), Vector3::new(11.0, 1.0, 0.0), Vector3::new(11.0, -1.0, 1.0)];
+/// let n = Normalize3::fit(&pts).unwrap();
+/// let moved: Vec<_> = pts.iter().map(|p| n.apply(p)).collect();
+/// assert!(moved.iter().sum::<Vector3<f64>>().norm() < 1e-12); // centred
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct Normalize3<T> {
     /// Centroid.
@@ -192,11 +247,25 @@ pub struct Normalize3<T> {
 
 impl<T: Real> Normalize3<T> {
     /// From the points; an error when they are not finite or all equal.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize3;
+    /// use nalgebra::Vector3;
+    /// assert!(Normalize3::fit(&[Vector3::new(1.0_f64, 2.0, 3.0); 4]).is_err()); // all equal
+    /// ```
     pub fn fit(points: &[Vector3<T>]) -> Result<Self> {
         Self::fit_iter(points.iter())
     }
 
     /// [`Normalize3::fit`] over any (cloneable) sequence of points.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize3;
+    /// use nalgebra::Vector3;
+    /// let pts = [Vector3::new(0.0_f64, 0.0, 0.0), Vector3::new(2.0, 0.0, 0.0), Vector3::new(0.0, 2.0, 0.0), Vector3::new(0.0, 0.0, 2.0)];
+    /// let (a, b) = (Normalize3::fit_iter(pts.iter()).unwrap(), Normalize3::fit(&pts).unwrap());
+    /// assert_eq!((a.c, a.s), (b.c, b.s));
+    /// ```
     pub fn fit_iter<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(points: I) -> Result<Self> {
         Ok(Self::fit_with_spread(points)?.0)
     }
@@ -247,11 +316,26 @@ impl<T: Real> Normalize3<T> {
     }
 
     /// `s (X - c)`.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize3;
+    /// use nalgebra::Vector3;
+    /// let n = Normalize3 { c: Vector3::new(1.0_f64, 1.0, 1.0), s: 2.0 };
+    /// assert_eq!(n.apply(&Vector3::new(2.0, 1.0, 0.0)), Vector3::new(2.0, 0.0, -2.0));
+    /// ```
     #[inline]
     pub fn apply(&self, p: &Vector3<T>) -> Vector3<T> {
         (p - self.c) * self.s
     }
     /// `T3` as a 4x4 matrix.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize3;
+    /// use nalgebra::Vector3;
+    /// let n = Normalize3 { c: Vector3::new(1.0_f64, 1.0, 1.0), s: 2.0 };
+    /// let p = Vector3::new(2.0, 1.0, 0.0);
+    /// assert_eq!((n.matrix() * p.push(1.0)).xyz(), n.apply(&p));
+    /// ```
     pub fn matrix(&self) -> Matrix4<T> {
         let mut m = Matrix4::identity() * self.s;
         m[(3, 3)] = T::one();
@@ -263,6 +347,15 @@ impl<T: Real> Normalize3<T> {
 }
 
 /// Hartley normalization of 2D points (patent: mean 0, standard deviation `sqrt(2)`).
+///
+/// ```
+/// use pose_core::linalg::Normalize2;
+/// use nalgebra::Vector2;
+/// let px = [Vector2::new(300.0, 200.0), Vector2::new(340.0, 200.0), Vector2::new(320.0, 230.0)];
+/// let n = Normalize2::fit(&px).unwrap();
+/// let mean_dist = px.iter().map(|p| n.apply(p).norm()).sum::<f64>() / 3.0;
+/// assert!(mean_dist > 0.5 && mean_dist < 2.0); // about sqrt(2), Hartley's normalization
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct Normalize2<T> {
     /// Centroid.
@@ -273,11 +366,25 @@ pub struct Normalize2<T> {
 
 impl<T: Real> Normalize2<T> {
     /// From the points; an error when they are not finite or all equal.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize2;
+    /// use nalgebra::Vector2;
+    /// assert!(Normalize2::fit(&[Vector2::new(f64::NAN, 0.0), Vector2::new(1.0, 1.0)]).is_err());
+    /// ```
     pub fn fit(points: &[Vector2<T>]) -> Result<Self> {
         Self::fit_iter(points.iter())
     }
 
     /// [`Normalize2::fit`] over any (cloneable) sequence of points.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize2;
+    /// use nalgebra::Vector2;
+    /// let px = [Vector2::new(0.0_f64, 0.0), Vector2::new(4.0, 0.0), Vector2::new(0.0, 4.0)];
+    /// let (a, b) = (Normalize2::fit_iter(px.iter().step_by(1)).unwrap(), Normalize2::fit(&px).unwrap());
+    /// assert_eq!((a.c, a.s), (b.c, b.s));
+    /// ```
     pub fn fit_iter<'a, I: Iterator<Item = &'a Vector2<T>> + Clone>(points: I) -> Result<Self> {
         let mut c = Vector2::zeros();
         let mut count = 0usize;
@@ -298,16 +405,38 @@ impl<T: Real> Normalize2<T> {
         Ok(Self { c, s: T::lit(2.0).fsqrt() / (ms.fsqrt() * m) })
     }
     /// `s (x - c)`.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize2;
+    /// use nalgebra::Vector2;
+    /// let n = Normalize2 { c: Vector2::new(320.0_f64, 240.0), s: 0.01 };
+    /// assert_eq!(n.apply(&Vector2::new(420.0, 240.0)), Vector2::new(1.0, 0.0));
+    /// ```
     #[inline]
     pub fn apply(&self, p: &Vector2<T>) -> Vector2<T> {
         (p - self.c) * self.s
     }
     /// `T2` as a 3x3 matrix.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize2;
+    /// use nalgebra::Vector2;
+    /// let n = Normalize2 { c: Vector2::new(320.0_f64, 240.0), s: 0.01 };
+    /// let p = Vector2::new(420.0, 250.0);
+    /// assert!(((n.matrix() * p.push(1.0)).xy() - n.apply(&p)).norm() < 1e-15);
+    /// ```
     pub fn matrix(&self) -> Matrix3<T> {
         let z = T::zero();
         Matrix3::new(self.s, z, -self.s * self.c.x, z, self.s, -self.s * self.c.y, z, z, T::one())
     }
     /// `T2^-1`.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize2;
+    /// use nalgebra::Vector2;
+    /// let n = Normalize2 { c: Vector2::new(320.0_f64, 240.0), s: 0.01 };
+    /// assert!((n.matrix() * n.inverse_matrix() - nalgebra::Matrix3::identity()).amax() < 1e-15);
+    /// ```
     pub fn inverse_matrix(&self) -> Matrix3<T> {
         let (z, is) = (T::zero(), T::one() / self.s);
         Matrix3::new(is, z, self.c.x, z, is, self.c.y, z, z, T::one())
@@ -351,6 +480,13 @@ pub type Sym<T, const D: usize> = [[T; D]; D];
 
 /// Cholesky factor `L` (lower, row-major) of a symmetric positive definite matrix, or `None`
 /// when a pivot is not positive (the matrix is singular or indefinite to rounding).
+///
+/// ```
+/// use pose_core::linalg::cholesky;
+/// let l = cholesky(&[[4.0_f64, 2.0], [2.0, 5.0]]).unwrap();
+/// assert_eq!(l, [[2.0, 0.0], [1.0, 2.0]]); // a = L L^T
+/// assert!(cholesky(&[[1.0_f64, 2.0], [2.0, 1.0]]).is_none()); // not positive definite
+/// ```
 pub fn cholesky<T: Real, const D: usize>(a: &Sym<T, D>) -> Option<Sym<T, D>> {
     let mut l = [[T::zero(); D]; D];
     for i in 0..D {
@@ -373,6 +509,12 @@ pub fn cholesky<T: Real, const D: usize>(a: &Sym<T, D>) -> Option<Sym<T, D>> {
 }
 
 /// Solves `L L^T x = b` for a Cholesky factor `L`.
+///
+/// ```
+/// use pose_core::linalg::{cholesky, cholesky_solve};
+/// let l = cholesky(&[[4.0_f64, 2.0], [2.0, 5.0]]).unwrap();
+/// assert_eq!(cholesky_solve(&l, &[6.0, 7.0]), [1.0, 1.0]);
+/// ```
 pub fn cholesky_solve<T: Real, const D: usize>(l: &Sym<T, D>, b: &[T; D]) -> [T; D] {
     let mut y = *b;
     for i in 0..D {
@@ -393,6 +535,13 @@ pub fn cholesky_solve<T: Real, const D: usize>(l: &Sym<T, D>, b: &[T; D]) -> [T;
 }
 
 /// The inverse of a symmetric positive definite matrix from its Cholesky factor.
+///
+/// ```
+/// use pose_core::linalg::{cholesky, cholesky_inverse};
+/// let inv = cholesky_inverse(&cholesky(&[[4.0_f64, 2.0], [2.0, 5.0]]).unwrap());
+/// // [[4, 2], [2, 5]]^-1 = [[5, -2], [-2, 4]] / 16.
+/// assert!((inv[0][0] - 5.0 / 16.0).abs() < 1e-15 && (inv[0][1] + 2.0 / 16.0).abs() < 1e-15);
+/// ```
 pub fn cholesky_inverse<T: Real, const D: usize>(l: &Sym<T, D>) -> Sym<T, D> {
     let mut inv = [[T::zero(); D]; D];
     for j in 0..D {
@@ -410,6 +559,13 @@ pub fn cholesky_inverse<T: Real, const D: usize>(l: &Sym<T, D>) -> Sym<T, D> {
 /// with `a = V diag(values) V^T`, `vectors[i][k]` the `i`-th entry of the `k`-th eigenvector.
 /// Jacobi is accurate to rounding in every eigenvalue and small in code; at most 30 sweeps,
 /// then `None`.
+///
+/// ```
+/// use pose_core::linalg::symmetric_eigen;
+/// let (mut values, _) = symmetric_eigen(&[[2.0_f64, 1.0], [1.0, 2.0]]).unwrap();
+/// values.sort_by(f64::total_cmp);
+/// assert!((values[0] - 1.0).abs() < 1e-14 && (values[1] - 3.0).abs() < 1e-14);
+/// ```
 pub fn symmetric_eigen<T: Real, const D: usize>(a: &Sym<T, D>) -> Option<([T; D], Sym<T, D>)> {
     let mut m = *a;
     let mut v = [[T::zero(); D]; D];
