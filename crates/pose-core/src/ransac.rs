@@ -30,34 +30,198 @@ pub const MAX_SAMPLE: usize = 8;
 pub const MAX_MODELS: usize = 4;
 
 /// A model that RANSAC can estimate.
+///
+/// ```
+/// use pose_core::ransac::{ransac, Estimator, RansacOptions, MAX_MODELS};
+/// /// A constant level, one number per sample (the simplest model there is).
+/// struct Level<'a>(&'a [f64]);
+/// impl Estimator<f64> for Level<'_> {
+///     type Model = f64;
+///     const SAMPLE_SIZE: usize = 1;
+///     fn len(&self) -> usize { self.0.len() }
+///     fn fit(&self, s: &[usize], out: &mut [Option<f64>; MAX_MODELS]) -> usize { out[0] = Some(self.0[s[0]]); 1 }
+///     fn residual(&self, m: &f64, i: usize) -> f64 { (self.0[i] - m).powi(2) }
+///     fn refit(&self, _m: &f64, inl: &[bool], _s: &mut [f64]) -> Option<f64> {
+///         let v: Vec<f64> = self.0.iter().zip(inl).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+///         Some(v.iter().sum::<f64>() / v.len() as f64)
+///     }
+/// }
+/// let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
+/// let (r, mask) = ransac(&Level(&data), &RansacOptions::new(0.1)).unwrap();
+/// assert_eq!((r.inliers, mask[3], mask[5]), (6, false, false));
+/// assert!((r.model - 1.0).abs() < 0.01);
+/// ```
 pub trait Estimator<T: Real> {
     /// The model.
     type Model: Copy;
     /// Points in a minimal sample.
     const SAMPLE_SIZE: usize;
     /// Number of data points.
+    ///
+    /// ```
+    /// # use pose_core::ransac::{Estimator, MAX_MODELS};
+    /// # /// A constant level, one number per sample (the simplest model there is).
+    /// # struct Level<'a>(&'a [f64]);
+    /// # impl Estimator<f64> for Level<'_> {
+    /// #     type Model = f64;
+    /// #     const SAMPLE_SIZE: usize = 1;
+    /// #     fn len(&self) -> usize { self.0.len() }
+    /// #     fn fit(&self, s: &[usize], out: &mut [Option<f64>; MAX_MODELS]) -> usize { out[0] = Some(self.0[s[0]]); 1 }
+    /// #     fn residual(&self, m: &f64, i: usize) -> f64 { (self.0[i] - m).powi(2) }
+    /// #     fn refit(&self, _m: &f64, inl: &[bool], _s: &mut [f64]) -> Option<f64> {
+    /// #         let v: Vec<f64> = self.0.iter().zip(inl).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+    /// #         Some(v.iter().sum::<f64>() / v.len() as f64)
+    /// #     }
+    /// # }
+    /// # let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
+    /// assert_eq!(Level(&data).len(), 8);
+    /// ```
     fn len(&self) -> usize;
     /// `true` when there are no data points.
+    ///
+    /// ```
+    /// # use pose_core::ransac::{Estimator, MAX_MODELS};
+    /// # /// A constant level, one number per sample (the simplest model there is).
+    /// # struct Level<'a>(&'a [f64]);
+    /// # impl Estimator<f64> for Level<'_> {
+    /// #     type Model = f64;
+    /// #     const SAMPLE_SIZE: usize = 1;
+    /// #     fn len(&self) -> usize { self.0.len() }
+    /// #     fn fit(&self, s: &[usize], out: &mut [Option<f64>; MAX_MODELS]) -> usize { out[0] = Some(self.0[s[0]]); 1 }
+    /// #     fn residual(&self, m: &f64, i: usize) -> f64 { (self.0[i] - m).powi(2) }
+    /// #     fn refit(&self, _m: &f64, inl: &[bool], _s: &mut [f64]) -> Option<f64> {
+    /// #         let v: Vec<f64> = self.0.iter().zip(inl).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+    /// #         Some(v.iter().sum::<f64>() / v.len() as f64)
+    /// #     }
+    /// # }
+    /// # let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
+    /// assert!(Level(&[]).is_empty() && !Level(&data).is_empty());
+    /// ```
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
     /// `true` when a sample cannot determine a model (collinear, repeated points).
+    ///
+    /// ```
+    /// # use pose_core::ransac::{Estimator, MAX_MODELS};
+    /// # /// A constant level, one number per sample (the simplest model there is).
+    /// # struct Level<'a>(&'a [f64]);
+    /// # impl Estimator<f64> for Level<'_> {
+    /// #     type Model = f64;
+    /// #     const SAMPLE_SIZE: usize = 1;
+    /// #     fn len(&self) -> usize { self.0.len() }
+    /// #     fn fit(&self, s: &[usize], out: &mut [Option<f64>; MAX_MODELS]) -> usize { out[0] = Some(self.0[s[0]]); 1 }
+    /// #     fn residual(&self, m: &f64, i: usize) -> f64 { (self.0[i] - m).powi(2) }
+    /// #     fn refit(&self, _m: &f64, inl: &[bool], _s: &mut [f64]) -> Option<f64> {
+    /// #         let v: Vec<f64> = self.0.iter().zip(inl).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+    /// #         Some(v.iter().sum::<f64>() / v.len() as f64)
+    /// #     }
+    /// # }
+    /// # let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
+    /// assert!(!Level(&data).is_degenerate(&[0])); // the default: no sample is degenerate
+    /// ```
     fn is_degenerate(&self, _sample: &[usize]) -> bool {
         false
     }
     /// The models of a minimal sample, written to `out`; returns how many.
+    ///
+    /// ```
+    /// # use pose_core::ransac::{Estimator, MAX_MODELS};
+    /// # /// A constant level, one number per sample (the simplest model there is).
+    /// # struct Level<'a>(&'a [f64]);
+    /// # impl Estimator<f64> for Level<'_> {
+    /// #     type Model = f64;
+    /// #     const SAMPLE_SIZE: usize = 1;
+    /// #     fn len(&self) -> usize { self.0.len() }
+    /// #     fn fit(&self, s: &[usize], out: &mut [Option<f64>; MAX_MODELS]) -> usize { out[0] = Some(self.0[s[0]]); 1 }
+    /// #     fn residual(&self, m: &f64, i: usize) -> f64 { (self.0[i] - m).powi(2) }
+    /// #     fn refit(&self, _m: &f64, inl: &[bool], _s: &mut [f64]) -> Option<f64> {
+    /// #         let v: Vec<f64> = self.0.iter().zip(inl).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+    /// #         Some(v.iter().sum::<f64>() / v.len() as f64)
+    /// #     }
+    /// # }
+    /// # let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
+    /// let mut out = [None; MAX_MODELS];
+    /// assert_eq!(Level(&data).fit(&[3], &mut out), 1);
+    /// assert_eq!(out[0], Some(7.0));
+    /// ```
     fn fit(&self, sample: &[usize], out: &mut [Option<Self::Model>; MAX_MODELS]) -> usize;
     /// The squared residual of point `i` (in the squared threshold's units).
+    ///
+    /// ```
+    /// # use pose_core::ransac::{Estimator, MAX_MODELS};
+    /// # /// A constant level, one number per sample (the simplest model there is).
+    /// # struct Level<'a>(&'a [f64]);
+    /// # impl Estimator<f64> for Level<'_> {
+    /// #     type Model = f64;
+    /// #     const SAMPLE_SIZE: usize = 1;
+    /// #     fn len(&self) -> usize { self.0.len() }
+    /// #     fn fit(&self, s: &[usize], out: &mut [Option<f64>; MAX_MODELS]) -> usize { out[0] = Some(self.0[s[0]]); 1 }
+    /// #     fn residual(&self, m: &f64, i: usize) -> f64 { (self.0[i] - m).powi(2) }
+    /// #     fn refit(&self, _m: &f64, inl: &[bool], _s: &mut [f64]) -> Option<f64> {
+    /// #         let v: Vec<f64> = self.0.iter().zip(inl).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+    /// #         Some(v.iter().sum::<f64>() / v.len() as f64)
+    /// #     }
+    /// # }
+    /// # let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
+    /// assert!((Level(&data).residual(&1.0, 3) - 36.0).abs() < 1e-12); // squared
+    /// ```
     fn residual(&self, model: &Self::Model, i: usize) -> T;
     /// Numbers of scratch [`Estimator::refit`] needs.
+    ///
+    /// ```
+    /// # use pose_core::ransac::{Estimator, MAX_MODELS};
+    /// # /// A constant level, one number per sample (the simplest model there is).
+    /// # struct Level<'a>(&'a [f64]);
+    /// # impl Estimator<f64> for Level<'_> {
+    /// #     type Model = f64;
+    /// #     const SAMPLE_SIZE: usize = 1;
+    /// #     fn len(&self) -> usize { self.0.len() }
+    /// #     fn fit(&self, s: &[usize], out: &mut [Option<f64>; MAX_MODELS]) -> usize { out[0] = Some(self.0[s[0]]); 1 }
+    /// #     fn residual(&self, m: &f64, i: usize) -> f64 { (self.0[i] - m).powi(2) }
+    /// #     fn refit(&self, _m: &f64, inl: &[bool], _s: &mut [f64]) -> Option<f64> {
+    /// #         let v: Vec<f64> = self.0.iter().zip(inl).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+    /// #         Some(v.iter().sum::<f64>() / v.len() as f64)
+    /// #     }
+    /// # }
+    /// # let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
+    /// assert_eq!(Level(&data).scratch_len(), 0); // the default
+    /// ```
     fn scratch_len(&self) -> usize {
         0
     }
     /// The model refitted on the points marked in `inliers`, starting from `model`.
+    ///
+    /// ```
+    /// # use pose_core::ransac::{Estimator, MAX_MODELS};
+    /// # /// A constant level, one number per sample (the simplest model there is).
+    /// # struct Level<'a>(&'a [f64]);
+    /// # impl Estimator<f64> for Level<'_> {
+    /// #     type Model = f64;
+    /// #     const SAMPLE_SIZE: usize = 1;
+    /// #     fn len(&self) -> usize { self.0.len() }
+    /// #     fn fit(&self, s: &[usize], out: &mut [Option<f64>; MAX_MODELS]) -> usize { out[0] = Some(self.0[s[0]]); 1 }
+    /// #     fn residual(&self, m: &f64, i: usize) -> f64 { (self.0[i] - m).powi(2) }
+    /// #     fn refit(&self, _m: &f64, inl: &[bool], _s: &mut [f64]) -> Option<f64> {
+    /// #         let v: Vec<f64> = self.0.iter().zip(inl).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+    /// #         Some(v.iter().sum::<f64>() / v.len() as f64)
+    /// #     }
+    /// # }
+    /// # let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
+    /// let inl = [true, true, true, false, true, false, true, true];
+    /// assert!((Level(&data).refit(&1.0, &inl, &mut []).unwrap() - 1.0).abs() < 1e-12);
+    /// ```
     fn refit(&self, model: &Self::Model, inliers: &[bool], scratch: &mut [T]) -> Option<Self::Model>;
 }
 
 /// How hypotheses are scored.
+///
+/// ```
+/// use pose_core::ransac::{RansacOptions, Scoring};
+/// let mut o = RansacOptions::<f64>::new(0.01);
+/// assert_eq!(o.scoring, Scoring::Msac);
+/// o.scoring = Scoring::Ransac; // count inliers only, as the thesis does
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Scoring {
     /// The number of inliers (the thesis' consensus set).
@@ -102,6 +266,12 @@ pub struct RansacOptions<T> {
 impl<T: Real> RansacOptions<T> {
     /// Defaults for a threshold: confidence 0.999, at most 10 000 trials, MSAC scoring, local
     /// optimization on, no early consensus, seed 0.
+    ///
+    /// ```
+    /// use pose_core::ransac::RansacOptions;
+    /// let o = RansacOptions::<f64>::new(4.0 / 800.0); // 4 px at f = 800, in normalized units
+    /// assert!(o.confidence > 0.99 && o.local_optimization && o.max_trials >= o.min_trials);
+    /// ```
     pub fn new(threshold: T) -> Self {
         Self {
             threshold,
@@ -118,6 +288,27 @@ impl<T: Real> RansacOptions<T> {
 }
 
 /// The result of a RANSAC search.
+///
+/// ```
+/// # use pose_core::ransac::{Estimator, MAX_MODELS};
+/// # /// A constant level, one number per sample (the simplest model there is).
+/// # struct Level<'a>(&'a [f64]);
+/// # impl Estimator<f64> for Level<'_> {
+/// #     type Model = f64;
+/// #     const SAMPLE_SIZE: usize = 1;
+/// #     fn len(&self) -> usize { self.0.len() }
+/// #     fn fit(&self, s: &[usize], out: &mut [Option<f64>; MAX_MODELS]) -> usize { out[0] = Some(self.0[s[0]]); 1 }
+/// #     fn residual(&self, m: &f64, i: usize) -> f64 { (self.0[i] - m).powi(2) }
+/// #     fn refit(&self, _m: &f64, inl: &[bool], _s: &mut [f64]) -> Option<f64> {
+/// #         let v: Vec<f64> = self.0.iter().zip(inl).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+/// #         Some(v.iter().sum::<f64>() / v.len() as f64)
+/// #     }
+/// # }
+/// # let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
+/// use pose_core::ransac::{ransac, RansacOptions};
+/// let (r, _) = ransac(&Level(&data), &RansacOptions::new(0.1)).unwrap();
+/// assert!(r.trials >= 1 && r.inliers == 6);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RansacResult<M> {
     /// The refitted best model.
@@ -331,6 +522,27 @@ pub fn ransac_in<T: Real, E: Estimator<T>>(
 }
 
 /// [`ransac_in`] with the mask and scratch it allocates (feature `alloc`); returns the mask.
+///
+/// ```
+/// # use pose_core::ransac::{Estimator, MAX_MODELS};
+/// # /// A constant level, one number per sample (the simplest model there is).
+/// # struct Level<'a>(&'a [f64]);
+/// # impl Estimator<f64> for Level<'_> {
+/// #     type Model = f64;
+/// #     const SAMPLE_SIZE: usize = 1;
+/// #     fn len(&self) -> usize { self.0.len() }
+/// #     fn fit(&self, s: &[usize], out: &mut [Option<f64>; MAX_MODELS]) -> usize { out[0] = Some(self.0[s[0]]); 1 }
+/// #     fn residual(&self, m: &f64, i: usize) -> f64 { (self.0[i] - m).powi(2) }
+/// #     fn refit(&self, _m: &f64, inl: &[bool], _s: &mut [f64]) -> Option<f64> {
+/// #         let v: Vec<f64> = self.0.iter().zip(inl).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+/// #         Some(v.iter().sum::<f64>() / v.len() as f64)
+/// #     }
+/// # }
+/// # let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
+/// use pose_core::ransac::{ransac, RansacOptions};
+/// let (r, mask) = ransac(&Level(&data), &RansacOptions::new(0.1)).unwrap();
+/// assert_eq!(mask.iter().filter(|m| **m).count(), r.inliers);
+/// ```
 #[cfg(feature = "alloc")]
 pub fn ransac<T: Real, E: Estimator<T>>(
     est: &E,
@@ -366,6 +578,18 @@ fn collinear<T: Real>(a: &Vector3<T>, b: &Vector3<T>, c: &Vector3<T>) -> bool {
 /// The P3P pose from 2D-3D correspondences (normalized image points), refitted with the
 /// patent's solver (`Options`, by default the fixed-Jacobian Gauss-Newton) on the consensus
 /// set; residuals are squared reprojection errors in normalized units.
+///
+/// ```
+/// use pose_core::ransac::{ransac, PnpEstimator, RansacOptions};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// let pts: Vec<Vector3<f64>> = (0..30).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// let mut m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// for i in (0..30).step_by(5) { m[i] += Vector2::new(0.05, -0.04); } // 6 outliers
+/// let (r, mask) = ransac(&PnpEstimator::new(&pts, &m).unwrap(), &RansacOptions::new(4.0 / 800.0)).unwrap();
+/// assert!(r.inliers == 24 && !mask[0] && r.model.rotation.angle_to(&truth.rotation) < 1e-9);
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct PnpEstimator<'a, T> {
     points: &'a [Vector3<T>],
@@ -375,11 +599,26 @@ pub struct PnpEstimator<'a, T> {
 
 impl<'a, T: Real> PnpEstimator<'a, T> {
     /// From points and normalized image points (checked for lengths and finiteness).
+    ///
+    /// ```
+    /// use pose_core::ransac::PnpEstimator;
+    /// use nalgebra::{Vector2, Vector3};
+    /// assert!(PnpEstimator::new(&[Vector3::<f64>::zeros(); 3], &[Vector2::zeros(); 2]).is_err()); // lengths differ
+    /// ```
     pub fn new(points: &'a [Vector3<T>], normalized: &'a [Vector2<T>]) -> Result<Self> {
         check_pairs(points, normalized)?;
         Ok(Self { points, normalized, refine: Options::default() })
     }
     /// With other solver options for the refits.
+    ///
+    /// ```
+    /// use pose_core::ransac::PnpEstimator;
+    /// use pose_core::refine::Options;
+    /// use nalgebra::{Vector2, Vector3};
+    /// let (p, m) = ([Vector3::<f64>::new(0.0, 0.0, 1.0); 4], [Vector2::zeros(); 4]);
+    /// // Refit the consensus with the updated-Jacobian LM instead of the fixed-Jacobian default.
+    /// let _est = PnpEstimator::new(&p, &m).unwrap().with_refine(Options::method("lm").unwrap());
+    /// ```
     pub fn with_refine(mut self, o: Options<T>) -> Self {
         self.refine = o;
         self
@@ -438,6 +677,18 @@ impl<T: Real> Estimator<T> for PnpEstimator<'_, T> {
 /// 3D-3D registration `target ~ T source` from 3 pairs (Kabsch), refitted by the weighted
 /// closed form and then the patent's solver on the consensus set; residuals are squared
 /// distances.
+///
+/// ```
+/// use pose_core::ransac::{ransac, RansacOptions, RegistrationEstimator};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 1.0)).unwrap(), Vector3::new(1.0, 2.0, 3.0));
+/// let src: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (0.7 * f).cos(), 0.1 * f) }).collect();
+/// let mut dst: Vec<Vector3<f64>> = src.iter().map(|p| truth * p).collect();
+/// dst[7] += Vector3::new(1.0, 0.0, 0.0);
+/// let (r, mask) = ransac(&RegistrationEstimator::new(&src, &dst).unwrap(), &RansacOptions::new(1e-6)).unwrap();
+/// assert!(!mask[7] && r.inliers == 19);
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct RegistrationEstimator<'a, T> {
     source: &'a [Vector3<T>],
@@ -446,6 +697,12 @@ pub struct RegistrationEstimator<'a, T> {
 
 impl<'a, T: Real> RegistrationEstimator<'a, T> {
     /// From the two point sets (checked for lengths and finiteness).
+    ///
+    /// ```
+    /// use pose_core::ransac::RegistrationEstimator;
+    /// use nalgebra::Vector3;
+    /// assert!(RegistrationEstimator::new(&[Vector3::new(f64::NAN, 0.0, 0.0)], &[Vector3::zeros()]).is_err());
+    /// ```
     pub fn new(source: &'a [Vector3<T>], target: &'a [Vector3<T>]) -> Result<Self> {
         check_pairs(source, target)?;
         Ok(Self { source, target })
@@ -492,6 +749,17 @@ impl<T: Real> Estimator<T> for RegistrationEstimator<'_, T> {
 
 /// A homography `image ~ H plane` from 4 pairs; residuals are squared transfer errors in the
 /// image; the refit is the normalized DLT on the consensus set.
+///
+/// ```
+/// use pose_core::ransac::{ransac, HomographyEstimator, RansacOptions};
+/// use nalgebra::{Matrix3, Vector2};
+/// let h = Matrix3::new(1.1, 0.1, 0.2, -0.05, 0.9, 0.1, 0.01, 0.02, 1.0);
+/// let plane: Vec<Vector2<f64>> = (0..16).map(|i| Vector2::new((i % 4) as f64, (i / 4) as f64)).collect();
+/// let mut image: Vec<Vector2<f64>> = plane.iter().map(|p| { let q = h * p.push(1.0); Vector2::new(q.x / q.z, q.y / q.z) }).collect();
+/// image[5] += Vector2::new(0.5, 0.5);
+/// let (r, mask) = ransac(&HomographyEstimator::new(&plane, &image).unwrap(), &RansacOptions::new(1e-6)).unwrap();
+/// assert!(!mask[5] && r.inliers == 15);
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct HomographyEstimator<'a, T> {
     plane: &'a [Vector2<T>],
@@ -500,6 +768,12 @@ pub struct HomographyEstimator<'a, T> {
 
 impl<'a, T: Real> HomographyEstimator<'a, T> {
     /// From plane and image points (checked for lengths and finiteness).
+    ///
+    /// ```
+    /// use pose_core::ransac::HomographyEstimator;
+    /// use nalgebra::Vector2;
+    /// assert!(HomographyEstimator::new(&[Vector2::<f64>::zeros(); 4], &[Vector2::zeros(); 5]).is_err());
+    /// ```
     pub fn new(plane: &'a [Vector2<T>], image: &'a [Vector2<T>]) -> Result<Self> {
         check_pairs(plane, image)?;
         Ok(Self { plane, image })
@@ -557,6 +831,14 @@ pub const DEFAULT_RANSAC_THRESHOLD_PX: f64 = 4.0;
 
 /// RANSAC options with the threshold given in pixels, converted for `camera` (divided by the
 /// geometric mean focal length); the other fields keep [`RansacOptions::new`]'s defaults.
+///
+/// ```
+/// use pose_core::ransac::{ransac_options_px, DEFAULT_RANSAC_THRESHOLD_PX};
+/// use pose_core::camera::{Camera, Intrinsics};
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// assert_eq!(ransac_options_px(&cam, DEFAULT_RANSAC_THRESHOLD_PX).unwrap().threshold, 4.0 / 800.0);
+/// assert!(ransac_options_px(&cam, 0.0).is_err());
+/// ```
 pub fn ransac_options_px<T: Real>(
     camera: &crate::camera::Camera<T>,
     threshold_px: T,
@@ -570,6 +852,19 @@ pub fn ransac_options_px<T: Real>(
 
 /// P3P RANSAC on 2D-3D correspondences then the patent's solver on the inliers (feature
 /// `alloc`). Returns the refined solution and the inlier mask.
+///
+/// ```
+/// use pose_core::ransac::{solve_pnp_ransac, RansacOptions};
+/// use pose_core::refine::Options;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// let pts: Vec<Vector3<f64>> = (0..30).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+/// let mut m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
+/// m[2] += Vector2::new(0.05, -0.04);
+/// let (s, mask) = solve_pnp_ransac(&pts, &m, &RansacOptions::new(4.0 / 800.0), &Options::default()).unwrap();
+/// assert!(!mask[2] && s.pose.rotation.angle_to(&truth.rotation) < 1e-10);
+/// ```
 #[cfg(feature = "alloc")]
 pub fn solve_pnp_ransac<T: Real>(
     points: &[Vector3<T>],
