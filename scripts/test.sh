@@ -31,6 +31,7 @@ cargo clippy --workspace --all-targets --all-features -- -D warnings
 
 step "cargo doc (the documentation builds without a warning: broken links are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace --all-features
+./scripts/doc_examples.sh
 
 step "pose-core for thumbv7em-none-eabihf, no default features (no std, no allocator)"
 cargo build -p pose-core --no-default-features --target thumbv7em-none-eabihf

@@ -71,6 +71,11 @@ macro_rules! angle_axis_type {
         impl<T: Real> $name<T> {
             /// Builds from angle and axis; the axis must be unit to within
             /// [`Real::unit_tolerance`] (and is renormalised).
+            ///
+            #[doc = concat!("```\nuse pose_core::rotation::", stringify!($name), ";\nuse nalgebra::Vector3;\n",
+                "let f = ", stringify!($name), "::try_new(0.5_f64, Vector3::z()).unwrap();\n",
+                "assert_eq!((f.theta, f.axis), (0.5, Vector3::z()));\n",
+                "assert!(", stringify!($name), "::try_new(0.5_f64, Vector3::new(0.0, 0.0, 2.0)).is_err()); // not unit\n```")]
             pub fn try_new(theta: T, axis: Vector3<T>) -> Result<Self> {
                 check_finite(&[theta, axis.x, axis.y, axis.z])?;
                 let n = axis.norm();
@@ -182,10 +187,18 @@ macro_rules! spherical_type {
 
         impl<T: Real> $name<T> {
             /// Builds from `(theta, eta, phi)` (every triple is feasible).
+            ///
+            #[doc = concat!("```\nuse pose_core::rotation::{", stringify!($name), ", Parametrization};\n",
+                "let f = ", stringify!($name), "::new(0.5_f64, 0.0, 0.0); // about z\n",
+                "assert!((f.to_rotation().unwrap().angle() - 0.5).abs() < 1e-15);\n```")]
             pub fn new(theta: T, eta: T, phi: T) -> Self {
                 Self { theta, eta, phi }
             }
             /// The unit axis, paper eq. (4).
+            ///
+            #[doc = concat!("```\nuse pose_core::rotation::", stringify!($name), ";\n",
+                "let f = ", stringify!($name), "::new(0.5_f64, std::f64::consts::FRAC_PI_2, 0.0); // eta = 90 deg, phi = 0: x\n",
+                "assert!((f.axis() - nalgebra::Vector3::x()).norm() < 1e-15);\n```")]
             pub fn axis(&self) -> Vector3<T> {
                 spherical_axis(self.eta, self.phi)
             }
@@ -306,6 +319,12 @@ pub struct RotationVector<T> {
 
 impl<T: Real> RotationVector<T> {
     /// Wraps a rotation vector.
+    ///
+    /// ```
+    /// use pose_core::rotation::{Parametrization, RotationVector};
+    /// let f = RotationVector::new(nalgebra::Vector3::new(0.0_f64, 0.3, 0.4));
+    /// assert!((f.to_rotation().unwrap().angle() - 0.5).abs() < 1e-15);
+    /// ```
     pub fn new(u: Vector3<T>) -> Self {
         Self { u }
     }

@@ -31,6 +31,11 @@ macro_rules! quat_type {
 
         impl<T: Real> $name<T> {
             /// Wraps a unit quaternion.
+            ///
+            #[doc = concat!("```\nuse pose_core::rotation::{", stringify!($name), ", Parametrization};\n",
+                "use pose_core::UnitQuaternion;\n",
+                "let f = ", stringify!($name), "::new(UnitQuaternion::try_new(0.5_f64, 0.5, 0.5, 0.5).unwrap());\n",
+                "assert_eq!(f.params(), [0.5; 4]);\n```")]
             pub fn new(q: UnitQuaternion<T>) -> Self {
                 Self { q: q.wxyz() }
             }
