@@ -32,7 +32,7 @@ pub const MAX_MODELS: usize = 4;
 /// A model that RANSAC can estimate.
 ///
 /// ```
-/// use pose_core::ransac::{ransac, Estimator, RansacOptions, MAX_MODELS};
+/// use pose_core::ransac::{ransac_in, Estimator, RansacOptions, MAX_MODELS};
 /// /// A constant level, one number per sample (the simplest model there is).
 /// struct Level<'a>(&'a [f64]);
 /// impl Estimator<f64> for Level<'_> {
@@ -47,7 +47,7 @@ pub const MAX_MODELS: usize = 4;
 ///     }
 /// }
 /// let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
-/// let (r, mask) = ransac(&Level(&data), &RansacOptions::new(0.1)).unwrap();
+/// let (r, mask) = { let e = Level(&data); let mut m = vec![false; e.len()]; let mut s = vec![0.0; e.scratch_len()]; (ransac_in(&e, &RansacOptions::new(0.1), &mut m, &mut s).unwrap(), m) };
 /// assert_eq!((r.inliers, mask[3], mask[5]), (6, false, false));
 /// assert!((r.model - 1.0).abs() < 0.01);
 /// ```
@@ -305,8 +305,8 @@ impl<T: Real> RansacOptions<T> {
 /// #     }
 /// # }
 /// # let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
-/// use pose_core::ransac::{ransac, RansacOptions};
-/// let (r, _) = ransac(&Level(&data), &RansacOptions::new(0.1)).unwrap();
+/// use pose_core::ransac::{ransac_in, Estimator as _, RansacOptions};
+/// let (r, _) = { let e = Level(&data); let mut m = vec![false; e.len()]; let mut s = vec![0.0; e.scratch_len()]; (ransac_in(&e, &RansacOptions::new(0.1), &mut m, &mut s).unwrap(), m) };
 /// assert!(r.trials >= 1 && r.inliers == 6);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -580,14 +580,14 @@ fn collinear<T: Real>(a: &Vector3<T>, b: &Vector3<T>, c: &Vector3<T>) -> bool {
 /// set; residuals are squared reprojection errors in normalized units.
 ///
 /// ```
-/// use pose_core::ransac::{ransac, PnpEstimator, RansacOptions};
+/// use pose_core::ransac::{ransac_in, Estimator as _, PnpEstimator, RansacOptions};
 /// use pose_core::{Rotation, Se3};
 /// use nalgebra::{Vector2, Vector3};
 /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
 /// let pts: Vec<Vector3<f64>> = (0..30).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
 /// let mut m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
 /// for i in (0..30).step_by(5) { m[i] += Vector2::new(0.05, -0.04); } // 6 outliers
-/// let (r, mask) = ransac(&PnpEstimator::new(&pts, &m).unwrap(), &RansacOptions::new(4.0 / 800.0)).unwrap();
+/// let (r, mask) = { let e = PnpEstimator::new(&pts, &m).unwrap(); let mut m = vec![false; e.len()]; let mut s = vec![0.0; e.scratch_len()]; (ransac_in(&e, &RansacOptions::new(4.0 / 800.0), &mut m, &mut s).unwrap(), m) };
 /// assert!(r.inliers == 24 && !mask[0] && r.model.rotation.angle_to(&truth.rotation) < 1e-9);
 /// ```
 #[derive(Clone, Copy, Debug)]
@@ -679,14 +679,14 @@ impl<T: Real> Estimator<T> for PnpEstimator<'_, T> {
 /// distances.
 ///
 /// ```
-/// use pose_core::ransac::{ransac, RansacOptions, RegistrationEstimator};
+/// use pose_core::ransac::{ransac_in, Estimator as _, RansacOptions, RegistrationEstimator};
 /// use pose_core::{Rotation, Se3};
 /// use nalgebra::Vector3;
 /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 1.0)).unwrap(), Vector3::new(1.0, 2.0, 3.0));
 /// let src: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (0.7 * f).cos(), 0.1 * f) }).collect();
 /// let mut dst: Vec<Vector3<f64>> = src.iter().map(|p| truth * p).collect();
 /// dst[7] += Vector3::new(1.0, 0.0, 0.0);
-/// let (r, mask) = ransac(&RegistrationEstimator::new(&src, &dst).unwrap(), &RansacOptions::new(1e-6)).unwrap();
+/// let (r, mask) = { let e = RegistrationEstimator::new(&src, &dst).unwrap(); let mut m = vec![false; e.len()]; let mut s = vec![0.0; e.scratch_len()]; (ransac_in(&e, &RansacOptions::new(1e-6), &mut m, &mut s).unwrap(), m) };
 /// assert!(!mask[7] && r.inliers == 19);
 /// ```
 #[derive(Clone, Copy, Debug)]
@@ -751,13 +751,13 @@ impl<T: Real> Estimator<T> for RegistrationEstimator<'_, T> {
 /// image; the refit is the normalized DLT on the consensus set.
 ///
 /// ```
-/// use pose_core::ransac::{ransac, HomographyEstimator, RansacOptions};
+/// use pose_core::ransac::{ransac_in, Estimator as _, HomographyEstimator, RansacOptions};
 /// use nalgebra::{Matrix3, Vector2};
 /// let h = Matrix3::new(1.1, 0.1, 0.2, -0.05, 0.9, 0.1, 0.01, 0.02, 1.0);
 /// let plane: Vec<Vector2<f64>> = (0..16).map(|i| Vector2::new((i % 4) as f64, (i / 4) as f64)).collect();
 /// let mut image: Vec<Vector2<f64>> = plane.iter().map(|p| { let q = h * p.push(1.0); Vector2::new(q.x / q.z, q.y / q.z) }).collect();
 /// image[5] += Vector2::new(0.5, 0.5);
-/// let (r, mask) = ransac(&HomographyEstimator::new(&plane, &image).unwrap(), &RansacOptions::new(1e-6)).unwrap();
+/// let (r, mask) = { let e = HomographyEstimator::new(&plane, &image).unwrap(); let mut m = vec![false; e.len()]; let mut s = vec![0.0; e.scratch_len()]; (ransac_in(&e, &RansacOptions::new(1e-6), &mut m, &mut s).unwrap(), m) };
 /// assert!(!mask[5] && r.inliers == 15);
 /// ```
 #[derive(Clone, Copy, Debug)]

@@ -89,7 +89,7 @@ pub enum JacobianStrategy {
 /// The parametrization of the update `d` (patent, "La parametrizacion").
 ///
 /// ```
-/// use pose_core::refine::{solve_pnp, Options, Parametrization};
+/// use pose_core::refine::{solve_pnp_in, workspace_len, Options, Parametrization};
 /// # use nalgebra::{Vector2, Vector3};
 /// # use pose_core::{Rotation, Se3};
 /// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
@@ -97,7 +97,8 @@ pub enum JacobianStrategy {
 /// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
 /// let mut o = Options::method("gn").unwrap();
 /// o.parametrization = Parametrization::Quaternion; // 7 entries and the unit-norm row
-/// let s = solve_pnp(&pose_core::refine::Problem::pnp(&pts, &m), &o).unwrap();
+/// let p = pose_core::refine::Problem::pnp(&pts, &m);
+/// let s = pose_core::refine::solve_pnp_in(&p, &o, &mut vec![0.0; pose_core::refine::workspace_len(&p, &o)]).unwrap();
 /// assert!(s.pose.rotation.angle_to(&truth.rotation) < 1e-10);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -113,7 +114,7 @@ pub enum Parametrization {
 /// Compositional `T <- dT(d) T` or additive update of the parameters.
 ///
 /// ```
-/// use pose_core::refine::{solve_pnp, Options, Problem, Update};
+/// use pose_core::refine::{solve_pnp_in, workspace_len, Options, Problem, Update};
 /// # use nalgebra::{Vector2, Vector3};
 /// # use pose_core::{Rotation, Se3};
 /// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
@@ -121,7 +122,7 @@ pub enum Parametrization {
 /// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
 /// let mut o = Options::method("gn").unwrap();
 /// o.update = Update::Additive;
-/// assert!(solve_pnp(&Problem::pnp(&pts, &m), &o).unwrap().pose.rotation.angle_to(&truth.rotation) < 1e-10);
+/// assert!({ let (p, o) = (Problem::pnp(&pts, &m), o); solve_pnp_in(&p, &o, &mut vec![0.0; workspace_len(&p, &o)]) }.unwrap().pose.rotation.angle_to(&truth.rotation) < 1e-10);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Update {
@@ -135,7 +136,7 @@ pub enum Update {
 /// and for models without an analytic Jacobian).
 ///
 /// ```
-/// use pose_core::refine::{solve_pnp, Derivatives, Options, Problem};
+/// use pose_core::refine::{solve_pnp_in, workspace_len, Derivatives, Options, Problem};
 /// # use nalgebra::{Vector2, Vector3};
 /// # use pose_core::{Rotation, Se3};
 /// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
@@ -143,7 +144,7 @@ pub enum Update {
 /// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
 /// let mut o = Options::method("lm").unwrap();
 /// o.derivatives = Derivatives::CentralDifferences; // the analytic J's check
-/// assert!(solve_pnp(&Problem::pnp(&pts, &m), &o).unwrap().pose.rotation.angle_to(&truth.rotation) < 1e-9);
+/// assert!({ let (p, o) = (Problem::pnp(&pts, &m), o); solve_pnp_in(&p, &o, &mut vec![0.0; workspace_len(&p, &o)]) }.unwrap().pose.rotation.angle_to(&truth.rotation) < 1e-9);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Derivatives {
@@ -156,7 +157,7 @@ pub enum Derivatives {
 /// The loss `rho(s)` of a squared residual `s = |e_i|^2` (per point).
 ///
 /// ```
-/// use pose_core::refine::{solve_pnp, Loss, Options, Problem};
+/// use pose_core::refine::{solve_pnp_in, workspace_len, Loss, Options, Problem};
 /// # use nalgebra::{Vector2, Vector3};
 /// # use pose_core::{Rotation, Se3};
 /// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
@@ -164,10 +165,10 @@ pub enum Derivatives {
 /// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
 /// let mut bad = m.clone();
 /// bad[4] += Vector2::new(0.05, -0.03); // an outlier (40 px at f = 800)
-/// let squared = solve_pnp(&Problem::pnp(&pts, &bad), &Options::method("gn").unwrap()).unwrap();
+/// let squared = { let (p, o) = (Problem::pnp(&pts, &bad), Options::method("gn").unwrap()); solve_pnp_in(&p, &o, &mut vec![0.0; workspace_len(&p, &o)]) }.unwrap();
 /// let mut o = Options::method("gn").unwrap();
 /// o.loss = Loss::Huber(2.0 / 800.0); // 2 px, in normalized units
-/// let huber = solve_pnp(&Problem::pnp(&pts, &bad), &o).unwrap();
+/// let huber = { let (p, o) = (Problem::pnp(&pts, &bad), o); solve_pnp_in(&p, &o, &mut vec![0.0; workspace_len(&p, &o)]) }.unwrap();
 /// let err = |s: &pose_core::refine::Solution<f64>| s.pose.rotation.angle_to(&truth.rotation);
 /// assert!(err(&huber) < err(&squared) / 3.0);
 /// ```
@@ -231,13 +232,13 @@ pub const POLISH_BELOW: usize = 30;
 /// Why the iteration stopped.
 ///
 /// ```
-/// use pose_core::refine::{solve_pnp, Options, Problem, Termination};
+/// use pose_core::refine::{solve_pnp_in, workspace_len, Options, Problem, Termination};
 /// # use nalgebra::{Vector2, Vector3};
 /// # use pose_core::{Rotation, Se3};
 /// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
 /// # let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
 /// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
-/// let s = solve_pnp(&Problem::pnp(&pts, &m), &Options::method("lm").unwrap()).unwrap();
+/// let s = { let (p, o) = (Problem::pnp(&pts, &m), Options::method("lm").unwrap()); solve_pnp_in(&p, &o, &mut vec![0.0; workspace_len(&p, &o)]) }.unwrap();
 /// assert_ne!(s.termination, Termination::MaxIterations);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -433,7 +434,7 @@ impl<'a, T: Real> Problem<'a, T> {
     /// With per-point weights.
     ///
     /// ```
-    /// use pose_core::refine::{solve_pnp, Options, Problem};
+    /// use pose_core::refine::{solve_pnp_in, workspace_len, Options, Problem};
     /// # use nalgebra::{Vector2, Vector3};
     /// # use pose_core::{Rotation, Se3};
     /// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
@@ -443,7 +444,7 @@ impl<'a, T: Real> Problem<'a, T> {
     /// bad[4] += Vector2::new(0.05, -0.03);
     /// let mut w = vec![1.0; 20];
     /// w[4] = 0.0; // the outlier does not count
-    /// let s = solve_pnp(&Problem::pnp(&pts, &bad).with_weights(&w), &Options::default()).unwrap();
+    /// let s = { let (p, o) = (Problem::pnp(&pts, &bad).with_weights(&w), Options::default()); solve_pnp_in(&p, &o, &mut vec![0.0; workspace_len(&p, &o)]) }.unwrap();
     /// assert!(s.pose.rotation.angle_to(&truth.rotation) < 1e-10);
     /// ```
     pub fn with_weights(mut self, w: &'a [T]) -> Self {
@@ -453,7 +454,7 @@ impl<'a, T: Real> Problem<'a, T> {
     /// With intrinsics (for the RMS in pixels).
     ///
     /// ```
-    /// use pose_core::refine::{solve_pnp, Options, Problem};
+    /// use pose_core::refine::{solve_pnp_in, workspace_len, Options, Problem};
     /// use pose_core::camera::Intrinsics;
     /// # use nalgebra::{Vector2, Vector3};
     /// # use pose_core::{Rotation, Se3};
@@ -461,7 +462,7 @@ impl<'a, T: Real> Problem<'a, T> {
     /// # let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
     /// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
     /// let k = Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap();
-    /// let s = solve_pnp(&Problem::pnp(&pts, &m).with_intrinsics(k), &Options::default()).unwrap();
+    /// let s = { let (p, o) = (Problem::pnp(&pts, &m).with_intrinsics(k), Options::default()); solve_pnp_in(&p, &o, &mut vec![0.0; workspace_len(&p, &o)]) }.unwrap();
     /// assert!(s.rms_px.unwrap() < 1e-9); // reported in pixels too
     /// ```
     pub fn with_intrinsics(mut self, k: Intrinsics<T>) -> Self {
@@ -547,13 +548,13 @@ impl<'a, T: Real> Problem<'a, T> {
 /// The result of a solve.
 ///
 /// ```
-/// use pose_core::refine::{solve_pnp, Options, Problem};
+/// use pose_core::refine::{solve_pnp_in, workspace_len, Options, Problem};
 /// # use nalgebra::{Vector2, Vector3};
 /// # use pose_core::{Rotation, Se3};
 /// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
 /// # let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
 /// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
-/// let s = solve_pnp(&Problem::pnp(&pts, &m), &Options::method("lm").unwrap()).unwrap();
+/// let s = { let (p, o) = (Problem::pnp(&pts, &m), Options::method("lm").unwrap()); solve_pnp_in(&p, &o, &mut vec![0.0; workspace_len(&p, &o)]) }.unwrap();
 /// assert!(s.cost <= s.initial_cost && s.rms < 1e-12 && s.iterations > 0);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
