@@ -206,7 +206,23 @@ pub fn p3p<T: Real>(world: &[Vector3<T>; 3], bearings: &[Vector3<T>; 3]) -> P3pS
         }
         y[i] = bearings[i] / n;
     }
-    let (x1, x2, x3) = (world[0], world[1], world[2]);
+    // The world points scaled by a power of two into [2^-16, 2^16]: the quartic's coefficients
+    // are products of up to six squared lengths, which overflow or underflow f32 for a scene in
+    // units 1e9 or 1e-9 of its size (the degenerate-scene catalogue). A power of two scales
+    // exactly, so ordinary scenes compute the very same numbers; the pose maps back exactly,
+    // `R x / scale + t'` being `(R x + scale t') / scale`.
+    let size = world.iter().fold(T::zero(), |m, x| m.max(x.amax()));
+    if !(size > T::zero() && size.finite()) {
+        return out;
+    }
+    let (step, mut scale) = (T::lit(65536.0), T::one());
+    while size / scale > step {
+        scale *= step;
+    }
+    while size / scale < T::one() / step {
+        scale /= step;
+    }
+    let (x1, x2, x3) = (world[0] / scale, world[1] / scale, world[2] / scale);
     let (d12, d13, d23) = (x1 - x2, x1 - x3, x2 - x3);
     let (a12, a13, a23) = (d12.norm_squared(), d13.norm_squared(), d23.norm_squared());
     // Collinear or repeated world points: no unique pose.
@@ -319,13 +335,14 @@ pub fn p3p<T: Real>(world: &[Vector3<T>; 3], bearings: &[Vector3<T>; 3]) -> P3pS
         let rot = if ortho <= T::unit_tolerance() {
             Some(crate::Rotation::from(crate::UnitQuaternion::from_matrix_unchecked(&r)))
         } else {
-            register_3d3d(world, &cam, None).ok().map(|p| p.rotation)
+            register_3d3d(&[x1, x2, x3], &cam, None).ok().map(|p| p.rotation)
         };
         if let Some(rot) = rot {
-            let pose = Se3::new(rot, cam[0] - rot * x1);
+            let pose = Se3::new(rot, (cam[0] - rot * x1) * scale);
             // Reject depth triples that do not reproduce the triangle (spurious roots).
-            let err = (0..3).fold(T::zero(), |e, i| e.max((pose.transform_point(&world[i]) - cam[i]).norm()));
-            if err <= T::unit_tolerance() * (a12 + a13 + a23).fsqrt() && out.len < 4 {
+            let err = (0..3)
+                .fold(T::zero(), |e, i| e.max((pose.transform_point(&world[i]) - cam[i] * scale).norm()));
+            if err <= T::unit_tolerance() * (a12 + a13 + a23).fsqrt() * scale && out.len < 4 {
                 out.poses[out.len] = pose;
                 out.len += 1;
             }

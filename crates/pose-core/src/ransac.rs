@@ -56,6 +56,12 @@ pub trait Estimator<T: Real> {
     type Model: Copy;
     /// Points in a minimal sample.
     const SAMPLE_SIZE: usize;
+    /// Fewest inliers a model must gather to be returned: the minimal sample and three points
+    /// that verify it. A sample fits itself exactly, so random data always reach the sample
+    /// size (the degenerate-scene catalogue's "all pixels outliers" did: a P3P pose from three
+    /// unrelated points, returned as a success); three more within 4 px in a 640x480 image
+    /// happen by chance about once in 10^5 searches of 20 points.
+    const MIN_CONSENSUS: usize = Self::SAMPLE_SIZE + 3;
     /// Number of data points.
     ///
     /// ```
@@ -257,7 +263,7 @@ pub struct RansacOptions<T> {
     pub scoring: Scoring,
     /// Local optimization of each new best hypothesis.
     pub local_optimization: bool,
-    /// Fewer inliers than this at the end is no model (at least the sample size).
+    /// Fewer inliers than this at the end is no model (at least [`Estimator::MIN_CONSENSUS`]).
     pub min_inliers: usize,
     /// The generator's seed.
     pub seed: u64,
@@ -491,7 +497,7 @@ pub fn ransac_in<T: Real, E: Estimator<T>>(
         }
     }
     let Some((_, _, model)) = best else {
-        return Err(Error::NoConsensus { best: 0, needed: opt.min_inliers.max(s) });
+        return Err(Error::NoConsensus { best: 0, needed: opt.min_inliers.max(E::MIN_CONSENSUS) });
     };
     // The thesis' final step: refit on the largest consensus set (twice, re-collecting it).
     let mut model = model;
@@ -514,7 +520,7 @@ pub fn ransac_in<T: Real, E: Estimator<T>>(
         }
         count = tmp;
     }
-    let needed_inliers = opt.min_inliers.max(s);
+    let needed_inliers = opt.min_inliers.max(E::MIN_CONSENSUS);
     if count < needed_inliers {
         return Err(Error::NoConsensus { best: count, needed: needed_inliers });
     }
@@ -598,7 +604,8 @@ pub struct PnpEstimator<'a, T> {
 }
 
 impl<'a, T: Real> PnpEstimator<'a, T> {
-    /// From points and normalized image points (checked for lengths and finiteness).
+    /// From points and normalized image points (checked for lengths and finiteness; at least
+    /// four, since three fit up to four poses).
     ///
     /// ```
     /// use pose_core::ransac::PnpEstimator;
@@ -607,6 +614,11 @@ impl<'a, T: Real> PnpEstimator<'a, T> {
     /// ```
     pub fn new(points: &'a [Vector3<T>], normalized: &'a [Vector2<T>]) -> Result<Self> {
         check_pairs(points, normalized)?;
+        // A minimal sample of three fits up to four poses exactly: without a fourth point the
+        // consensus cannot tell them apart (the degenerate-scene catalogue).
+        if points.len() < 4 {
+            return Err(Error::TooFewPoints { needed: 4, got: points.len() });
+        }
         Ok(Self { points, normalized, refine: Options::default() })
     }
     /// With other solver options for the refits.

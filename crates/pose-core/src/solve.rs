@@ -254,8 +254,10 @@ pub fn solve_pnp_pixels<T: Real>(
             (r.solutions[0].pose, r.solutions[0].iterations, None, "posit-coplanar")
         }
         Method::P3p => {
-            if points.len() < 3 {
-                return Err(Error::TooFewPoints { needed: 3, got: points.len() });
+            // Three points admit up to four poses that fit them exactly; a fourth picks one
+            // (OpenCV's SOLVEPNP_P3P also takes four).
+            if points.len() < 4 {
+                return Err(Error::TooFewPoints { needed: 4, got: points.len() });
             }
             let w = [points[0], points[1], points[2]];
             let rays = [m[0].push(T::one()), m[1].push(T::one()), m[2].push(T::one())];
