@@ -64,6 +64,9 @@ python3 scripts/arm_report.py --check
 step "tests: the whole workspace with every feature (unit, integration, doc tests)"
 cargo test --workspace --all-features
 
+step "fuzzing: every target 30 s on its stored corpus (cargo-fuzz, nightly, libFuzzer)"
+./fuzz/run.sh 30 --ci
+
 step "Python: a fresh .venv, the posekit wheel (maturin), pytest against OpenCV, scipy, real data"
 source scripts/python_env.sh
 python -m pytest -q crates/pose-py/tests

@@ -992,10 +992,14 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
         c6.pass::<6, Se3Compositional>(&pose, Pass::Full { store: false }, &mut [])
             .map(|e| finish_q(&e.q, None, T::zero(), T::zero(), &[T::one(); 6]))
     };
-    let covariance = q_cov.and_then(|q| cholesky(&q)).map(|l| {
-        let inv = cholesky_inverse(&l);
-        Matrix6::from_fn(|a, b| inv[a][b] * sigma2)
-    });
+    // None rather than a matrix of infinities (a huge cost over a tiny pivot: fuzzing).
+    let covariance = q_cov
+        .and_then(|q| cholesky(&q))
+        .map(|l| {
+            let inv = cholesky_inverse(&l);
+            Matrix6::from_fn(|a, b| inv[a][b] * sigma2)
+        })
+        .filter(|c| c.iter().all(|x| x.finite()));
     let nn = T::from_count(used.max(1));
     Ok(Solution {
         pose,

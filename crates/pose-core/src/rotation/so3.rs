@@ -101,8 +101,28 @@ pub fn vee<T: Real>(m: &Matrix3<T>) -> Vector3<T> {
 /// ```
 pub fn left_jacobian<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
     let th = w.norm();
+    if !(th <= T::lit(LARGE_ANGLE)) {
+        // In the unit axis: `k k` would overflow for |w| above 1e19 (f32) or 1e154 (f64).
+        let (a, th) = unit_axis(w);
+        let k = hat(&a);
+        return Matrix3::identity() + k * ((T::one() - th.cos()) / th) + k * k * (T::one() - th.sin() / th);
+    }
     let k = hat(w);
     Matrix3::identity() + k * one_minus_cos_over_x2(th) + k * k * x_minus_sin_over_x3(th)
+}
+
+/// Above this angle (radians) exp and the left Jacobian work with the unit axis and the angle
+/// reduced modulo 2 pi: the products of `hat(w)` overflow for huge `w` (fuzzing found
+/// `from_rotation_vector` returning NaN for finite input). Far above any angle a solver meets.
+const LARGE_ANGLE: f64 = 1e4;
+
+/// The unit axis and the norm of a finite `w`, computed without overflow (scaled by its largest
+/// component). The norm is infinite only when it exceeds the type's range.
+fn unit_axis<T: Real>(w: &Vector3<T>) -> (Vector3<T>, T) {
+    let s = w.amax();
+    let u = w / s;
+    let n = u.norm();
+    (u / n, s * n)
 }
 
 /// Right Jacobian of SO(3): `exp(w + d) = exp(w) exp(Jr(w) d)` to first order;
@@ -303,6 +323,20 @@ impl<T: Real> Rotation<T> {
             d[(imin, imin)] = -T::one();
             r = u * d * vt;
         }
+        // The SVD's factors can come back non-finite on a matrix whose entries span many
+        // orders of magnitude (fuzzing found a NaN "rotation" in the fuzzer's build): refuse
+        // anything that is not a rotation rather than return it.
+        let ortho = (r.transpose() * r - Matrix3::identity()).amax();
+        if !all_finite(r.as_slice()) || !(ortho <= T::unit_tolerance()) {
+            return Err(Error::Singular {
+                what: "SVD of the 3x3 matrix (non-finite or non-orthogonal factors)",
+            });
+        }
+        // An ill-conditioned SVD leaves its product up to 1e-4 from orthonormal in f32: the
+        // quaternion round trip (Shepperd, normalised) makes it a rotation to rounding.
+        if ortho > T::lit(16.0) * T::EPS {
+            r = super::quaternion::UnitQuaternion::from_matrix_unchecked(&r).to_matrix();
+        }
         Ok((Self { m: r }, s * scale))
     }
 
@@ -316,7 +350,7 @@ impl<T: Real> Rotation<T> {
     /// assert!((r.log() - w).norm() < 1e-15);
     /// ```
     pub fn from_rotation_vector(w: &Vector3<T>) -> Result<Self> {
-        if !all_finite(w.as_slice()) {
+        if !all_finite(w.as_slice()) || !unit_axis(w).1.finite() && w.amax() > T::zero() {
             return Err(Error::NonFinite { what: "rotation vector" });
         }
         Ok(Self::exp_unchecked(w))
@@ -325,6 +359,11 @@ impl<T: Real> Rotation<T> {
     /// exp for finite `w` (unchecked).
     pub(crate) fn exp_unchecked(w: &Vector3<T>) -> Self {
         let th = w.norm();
+        if !(th <= T::lit(LARGE_ANGLE)) {
+            let (a, th) = unit_axis(w);
+            let th = if th.finite() { th % T::two_pi() } else { T::zero() };
+            return Self::exp_unchecked(&(a * th));
+        }
         let k = hat(w);
         Self { m: Matrix3::identity() + k * sinc(th) + k * k * one_minus_cos_over_x2(th) }
     }
