@@ -65,7 +65,7 @@ pub fn check_estimate<T: Real>(
     pixels: &[Vector2<T>],
 ) {
     let m = e.pose.to_matrix();
-    assert!(m.iter().all(|x| x.finite()), "non-finite pose {m}");
+    assert!(m.iter().all(|x| x.finite()), "{}: non-finite pose {m}", e.method);
     assert!(e.rms_px.finite() && e.rms_px >= T::zero(), "rms {}", e.rms_px);
     let again = pose_core::solve::rms_px(camera, &e.pose, points, pixels);
     // The same formula on the same numbers, but a pixel may be re-projected through Newton

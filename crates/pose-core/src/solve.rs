@@ -186,12 +186,22 @@ fn checked_rms<T: Real>(
     points: &[Vector3<T>],
     pixels: &[Vector2<T>],
 ) -> Result<T> {
+    finite_pose(pose)?;
     let rms = rms_px(camera, pose, points, pixels);
     if !rms.finite() || rms == T::max_value().unwrap_or(T::one() / T::EPS) {
         let idx = points.iter().position(|p| !(pose.transform_point(p).z > T::zero())).unwrap_or(0);
         return Err(Error::BehindCamera { index: idx });
     }
     Ok(rms)
+}
+
+/// A pose with an infinite or NaN entry (input at the edge of the type's range) is an error.
+fn finite_pose<T: Real>(pose: &Se3<T>) -> Result<()> {
+    if all_finite(pose.rotation.matrix().as_slice()) && all_finite(pose.translation.as_slice()) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite { what: "pose (the input exceeds the scalar type's range)" })
+    }
 }
 
 fn is_planar<T: Real>(points: &[Vector3<T>]) -> Result<bool> {
@@ -373,6 +383,12 @@ pub fn solve_planar_pixels<T: Real>(
     if out[1].rms_px < out[0].rms_px {
         out.swap(0, 1);
     }
+    for e in &out {
+        finite_pose(&e.pose)?;
+        if !e.rms_px.finite() {
+            return Err(Error::NonFinite { what: "planar pose's reprojection error" });
+        }
+    }
     Ok(out)
 }
 
@@ -462,8 +478,12 @@ pub fn softposit_pixels<T: Real>(
         if !(r > T::zero()) {
             return Err(Error::Degenerate { reason: "the model points coincide" });
         }
-        default_start =
-            [Se3::new(crate::Rotation::identity(), Vector3::new(T::zero(), T::zero(), T::lit(10.0) * r) - c)];
+        let start =
+            Se3::new(crate::Rotation::identity(), Vector3::new(T::zero(), T::zero(), T::lit(10.0) * r) - c);
+        if !all_finite(start.translation.as_slice()) {
+            return Err(Error::NonFinite { what: "model points (too large for the default start)" });
+        }
+        default_start = [start];
         &default_start[..]
     } else {
         initial
@@ -471,6 +491,8 @@ pub fn softposit_pixels<T: Real>(
     let (mm, kk) = (model.len(), m.len());
     let mut ws = alloc::vec![T::zero(); workspace_len(mm, kk)];
     let r = softposit(model, &m, starts, &o, &mut ws)?;
+    // Fuzzing: a model at the edge of f32's range annealed to an infinite translation.
+    finite_pose(&r.pose)?;
     let assign: Vec<Option<usize>> =
         (0..kk).map(|j| correspondence(&ws, mm, kk, j, o.match_threshold)).collect();
     let (a3, a2): (Vec<Vector3<T>>, Vec<Vector2<T>>) =
