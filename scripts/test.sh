@@ -64,7 +64,7 @@ python3 scripts/arm_report.py --check
 step "tests: the whole workspace with every feature (unit, integration, doc tests)"
 cargo test --workspace --all-features
 
-step "fuzzing: every target 30 s on its stored corpus (cargo-fuzz, nightly, libFuzzer)"
+step "fuzzing: every target on its stored corpus, 150,000 seeded executions each (cargo-fuzz, nightly)"
 ./fuzz/run.sh 30 --ci
 
 step "Python: a fresh .venv, the posekit wheel (maturin), pytest against OpenCV, scipy, real data"
