@@ -427,9 +427,11 @@ pub fn solve_pnp_ransac_pixels<T: Real>(
     let (sol, mask) = crate::ransac::solve_pnp_ransac(points, &m, options, refine)?;
     let (inl3, inl2): (Vec<Vector3<T>>, Vec<Vector2<T>>) =
         points.iter().zip(pixels).zip(&mask).filter(|(_, k)| **k).map(|((p, q), _)| (*p, *q)).unzip();
+    // Checked like every other estimate (fuzzing: an infinite RMS over the inliers of a scene at
+    // the edge of f32's range was returned as a success).
     let est = PoseEstimate {
         pose: sol.pose,
-        rms_px: rms_px(camera, &sol.pose, &inl3, &inl2),
+        rms_px: checked_rms(camera, &sol.pose, &inl3, &inl2)?,
         iterations: sol.iterations,
         covariance: sol.covariance,
         method: "p3p-ransac",
@@ -499,7 +501,7 @@ pub fn softposit_pixels<T: Real>(
         assign.iter().zip(pixels).filter_map(|(a, q)| a.map(|i| (model[i], *q))).unzip();
     let est = PoseEstimate {
         pose: r.pose,
-        rms_px: rms_px(camera, &r.pose, &a3, &a2),
+        rms_px: checked_rms(camera, &r.pose, &a3, &a2)?,
         iterations: 0,
         covariance: None,
         method: "softposit",
