@@ -862,6 +862,42 @@ pub fn ransac_options_px<T: Real>(
     Ok(RansacOptions::new(threshold_px / (k.fx * k.fy).fsqrt()))
 }
 
+/// P3P RANSAC on 2D-3D correspondences, then the patent's solver on the consensus set (0/1
+/// weights), in the caller's buffers: `mask` holds one flag per point, `scratch`
+/// [`Estimator::scratch_len`] of a [`PnpEstimator`] (the weights, then the fixed Jacobian).
+/// What a firmware runs per frame; [`solve_pnp_ransac`] adds the planar-target check.
+///
+/// ```
+/// use pose_core::ransac::{solve_pnp_ransac_in, RansacOptions};
+/// use pose_core::refine::Options;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// let pts: [Vector3<f64>; 30] = core::array::from_fn(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) });
+/// let mut m = pts.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+/// m[2] += Vector2::new(0.05, -0.04);
+/// let (mut mask, mut scratch) = ([false; 30], [0.0; 30 * 13]);
+/// let (s, r) = solve_pnp_ransac_in(&pts, &m, &RansacOptions::new(4.0 / 800.0), &Options::default(), &mut mask, &mut scratch).unwrap();
+/// assert!(!mask[2] && r.inliers == 29 && s.pose.rotation.angle_to(&truth.rotation) < 1e-10);
+/// ```
+pub fn solve_pnp_ransac_in<T: Real>(
+    points: &[Vector3<T>],
+    normalized: &[Vector2<T>],
+    options: &RansacOptions<T>,
+    refine: &Options<T>,
+    mask: &mut [bool],
+    scratch: &mut [T],
+) -> Result<(crate::refine::Solution<T>, RansacResult<Se3<T>>)> {
+    let est = PnpEstimator::new(points, normalized)?.with_refine(*refine);
+    let r = ransac_in(&est, options, mask, scratch)?;
+    let (w, ws) = scratch.split_at_mut(points.len());
+    for (x, m) in w.iter_mut().zip(mask.iter()) {
+        *x = if *m { T::one() } else { T::zero() };
+    }
+    let p = Problem::pnp(points, normalized).with_weights(w);
+    Ok((refine_in(&p, &r.model, refine, ws)?, r))
+}
+
 /// P3P RANSAC on 2D-3D correspondences then the patent's solver on the inliers (feature
 /// `alloc`). Returns the refined solution and the inlier mask.
 ///
@@ -886,18 +922,18 @@ pub fn solve_pnp_ransac<T: Real>(
 ) -> Result<(crate::refine::Solution<T>, alloc::vec::Vec<bool>)> {
     use alloc::vec::Vec;
     let est = PnpEstimator::new(points, normalized)?.with_refine(*refine);
-    let (r, mut mask) = ransac(&est, options)?;
-    let w: Vec<T> = mask.iter().map(|b| if *b { T::one() } else { T::zero() }).collect();
-    let p = Problem::pnp(points, normalized).with_weights(&w);
-    let mut ws = alloc::vec![T::zero(); workspace_len(&p, refine)];
-    let mut sol = refine_in(&p, &r.model, refine, &mut ws)?;
+    let mut mask = alloc::vec![false; points.len()];
+    let mut scratch = alloc::vec![T::zero(); est.scratch_len()];
+    let (mut sol, _) = solve_pnp_ransac_in(points, normalized, options, refine, &mut mask, &mut scratch)?;
+    let (w, ws) = scratch.split_at_mut(points.len());
+    let p = Problem::pnp(points, normalized).with_weights(w);
     // A planar target has two poses that both explain its image (IPPE); when the inliers are
     // coplanar, the other one is refined too and the lower cost wins.
     let inl3: Vec<Vector3<T>> = points.iter().zip(&mask).filter(|(_, m)| **m).map(|(p, _)| *p).collect();
     let inl2: Vec<Vector2<T>> = normalized.iter().zip(&mask).filter(|(_, m)| **m).map(|(p, _)| *p).collect();
     if let Ok(cands) = crate::planar::planar_pose(&inl3, &inl2) {
         for c in cands {
-            if let Ok(alt) = refine_in(&p, &c.pose, refine, &mut ws) {
+            if let Ok(alt) = refine_in(&p, &c.pose, refine, ws) {
                 if alt.cost < sol.cost * (T::one() - T::EPS.fsqrt()) {
                     sol = alt;
                 }

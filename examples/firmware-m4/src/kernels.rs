@@ -14,7 +14,7 @@ use posekit::camera::{BrownConrady, Camera, Distortion, Intrinsics};
 use posekit::dlt::{dlt_projection, linear_pose};
 use posekit::nalgebra::{Vector2, Vector3};
 use posekit::p3p::p3p;
-use posekit::ransac::{ransac_in, ransac_options_px, PnpEstimator, DEFAULT_RANSAC_THRESHOLD_PX};
+use posekit::ransac::{ransac_options_px, solve_pnp_ransac_in, DEFAULT_RANSAC_THRESHOLD_PX};
 use posekit::refine::{refine_in, solve_pnp_in, workspace_len, Options, Problem};
 use posekit::rng::Rng;
 use posekit::{Real, Result, Rotation, Se3, UnitQuaternion};
@@ -239,17 +239,11 @@ pub fn ransac_frame<T: Real, const N: usize>(
     mask: &mut [bool],
     scratch: &mut [T],
 ) -> Option<(Se3<T>, usize, usize)> {
-    let est = PnpEstimator::new(&s.world, &s.normalized).ok()?;
     // The faces' default threshold in pixels, read from the core (design.md).
     let opt = ransac_options_px(&s.camera, T::lit(DEFAULT_RANSAC_THRESHOLD_PX)).ok()?;
-    let r = ransac_in(&est, &opt, mask, scratch).ok()?;
-    let (w, ws) = scratch.split_at_mut(N);
-    for (x, m) in w.iter_mut().zip(mask.iter()) {
-        *x = if *m { T::one() } else { T::zero() };
-    }
-    let p = Problem::pnp(&s.world, &s.normalized).with_weights(w);
-    let pose = refine_in(&p, &r.model, &Options::default(), ws).ok()?.pose;
-    Some((pose, r.trials, r.inliers))
+    let (sol, r) =
+        solve_pnp_ransac_in(&s.world, &s.normalized, &opt, &Options::default(), mask, scratch).ok()?;
+    Some((sol.pose, r.trials, r.inliers))
 }
 
 fn ransac_kernel<T: Real>(b: &mut Bench<T>) -> T {

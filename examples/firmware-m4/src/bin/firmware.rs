@@ -14,9 +14,9 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::hprintln;
 use panic_semihosting as _;
 use posekit::nalgebra::Vector2;
-use posekit::ransac::{ransac_in, ransac_options_px, PnpEstimator, DEFAULT_RANSAC_THRESHOLD_PX};
-use posekit::refine::{refine_in, solve_pnp_in, Options, Problem};
-use posekit::Se3;
+use posekit::ransac::{ransac_options_px, solve_pnp_ransac_in, DEFAULT_RANSAC_THRESHOLD_PX};
+use posekit::refine::{solve_pnp_in, Options, Problem};
+use posekit::{Real, Se3};
 use posekit_firmware_m4 as fw;
 use posekit_firmware_m4::kernels::pose_error;
 
@@ -83,20 +83,20 @@ fn run() -> posekit::Result<bool> {
     let ok1 = report("solve", &s.pose, &truth);
 
     // Frame 2: every point, with the outliers.
-    let est = PnpEstimator::new(&world, &normalized)?;
-    let k = camera.intrinsics;
     let opt = ransac_options_px(&camera, DEFAULT_RANSAC_THRESHOLD_PX as f32)?;
     let mut mask = [false; N];
     let mut scratch = [0.0f32; N + N * 12];
-    let r = ransac_in(&est, &opt, &mut mask, &mut scratch)?;
-    let (weights, ws) = scratch.split_at_mut(N);
-    for (w, m) in weights.iter_mut().zip(&mask) {
-        *w = if *m { 1.0 } else { 0.0 };
-    }
-    let problem = Problem::pnp(&world, &normalized).with_weights(weights).with_intrinsics(k);
-    let s2 = refine_in(&problem, &r.model, &options, ws)?;
+    let (s2, r) = solve_pnp_ransac_in(&world, &normalized, &opt, &options, &mut mask, &mut scratch)?;
     let true_found = (0..N).filter(|&i| mask[i] && !fw::is_outlier(i)).count();
     let false_found = (0..N).filter(|&i| mask[i] && fw::is_outlier(i)).count();
+    // RMS reprojection error over the inliers, in pixels (through the distortion).
+    let (mut sq, mut n) = (0.0f32, 0usize);
+    for i in (0..N).filter(|&i| mask[i]) {
+        let px = camera.project(&(s2.pose * world[i]), i)?;
+        sq += (px - pixels[i]).norm_squared();
+        n += 1;
+    }
+    let rms_px = (sq / n.max(1) as f32).fsqrt();
     hprintln!(
         "ransac ({} points, {} outliers): {} trials, {} inliers ({} of the {} true ones, {} outliers accepted), RMS {:.3} px",
         N,
@@ -106,7 +106,7 @@ fn run() -> posekit::Result<bool> {
         true_found,
         INLIERS,
         false_found,
-        s2.rms_px.unwrap_or(f32::NAN)
+        rms_px
     );
     let ok2 = report("ransac", &s2.pose, &truth) && false_found == 0 && true_found + 2 >= INLIERS;
     Ok(ok1 && ok2)
