@@ -54,6 +54,7 @@ pub mod camera;
 pub mod dlt;
 pub mod epnp;
 pub mod error;
+pub mod lie;
 pub mod linalg;
 pub mod p3p;
 pub mod planar;

@@ -3,7 +3,9 @@
 //! (Kabsch 1976; Umeyama 1991; Horn 1987 gives the same optimum by quaternions), then the
 //! translation between the weighted centroids: `target ~ R source + t`.
 //!
-//! Preconditions: at least 3 finite pairs with non-negative finite weights, not all collinear
+//! [`align_vectors`] (Wahba's problem) shares the rotation step, without the centroids.
+//!
+//! Preconditions of [`register_3d3d`]: at least 3 finite pairs with non-negative finite weights, not all collinear
 //! (a rotation about the common line would be free).
 
 use crate::rotation::so3::Rotation;
@@ -36,16 +38,123 @@ pub fn register_3d3d<T: Real>(
     if source.iter().chain(target).any(|p| !all_finite(p.as_slice())) {
         return Err(Error::NonFinite { what: "3D points" });
     }
+    check_weights(weights, source.len())?;
+    let w = |i: usize| weights.map_or(T::one(), |w| w[i]);
+    register_pairs((0..source.len()).map(|i| (source[i], target[i], w(i))))
+}
+
+/// Weights (optional; all 1 when absent) for `n` items: as many, finite, `>= 0`, not all zero.
+pub(crate) fn check_weights<T: Real>(weights: Option<&[T]>, n: usize) -> Result<()> {
     if let Some(w) = weights {
-        if w.len() != source.len() {
-            return Err(Error::LengthMismatch { expected: source.len(), got: w.len() });
+        if w.len() != n {
+            return Err(Error::LengthMismatch { expected: n, got: w.len() });
         }
         if w.iter().any(|x| !x.finite() || *x < T::zero()) {
             return Err(Error::InvalidArgument { what: "weights", reason: "must be finite and >= 0" });
         }
+        if !w.iter().any(|x| *x > T::zero()) {
+            return Err(Error::InvalidArgument { what: "weights", reason: "must not all be zero" });
+        }
     }
+    Ok(())
+}
+
+/// Wahba's problem (scipy's `Rotation.align_vectors`): the rotation `R` minimising
+/// `sum w_i |a_i - R b_i|^2`, and the root of that minimum (scipy's `rssd`). The same
+/// cross-covariance projection as [`register_3d3d`] without the centroids (Wahba 1965; the SVD
+/// solution of Markley 1988). The vectors are used as given, not normalised: a longer vector
+/// counts as a larger weight, as in scipy.
+///
+/// Preconditions: as many `a` as `b`, finite, weights finite and `>= 0`. One pair (or pairs all
+/// parallel to one line, with one of them the only non-zero weight) gives the shortest-arc
+/// rotation taking `b` to `a`'s direction (as scipy does for one pair); two or more pairs all
+/// parallel leave the rotation about that line free: `Degenerate`.
+///
+/// ```
+/// use pose_core::register::align_vectors;
+/// use pose_core::Rotation;
+/// use nalgebra::Vector3;
+/// let truth = Rotation::from_rotation_vector(&Vector3::new(0.2, -0.5, 0.9)).unwrap();
+/// let b = [Vector3::x(), Vector3::y(), Vector3::new(1.0, 1.0, 1.0)];
+/// let a: Vec<_> = b.iter().map(|v| truth * v).collect();
+/// let (r, rssd) = align_vectors(&a, &b, None).unwrap();
+/// assert!(r.angle_to(&truth) < 1e-14 && rssd < 1e-14);
+/// // One pair: the shortest arc from x to y, a quarter turn about z.
+/// let (r, _) = align_vectors(&[Vector3::y()], &[Vector3::x()], None).unwrap();
+/// assert!((r.log() - Vector3::new(0.0, 0.0, core::f64::consts::FRAC_PI_2)).norm() < 1e-15);
+/// ```
+pub fn align_vectors<T: Real>(
+    a: &[Vector3<T>],
+    b: &[Vector3<T>],
+    weights: Option<&[T]>,
+) -> Result<(Rotation<T>, T)> {
+    if a.len() != b.len() {
+        return Err(Error::LengthMismatch { expected: a.len(), got: b.len() });
+    }
+    if a.is_empty() {
+        return Err(Error::TooFewPoints { needed: 1, got: 0 });
+    }
+    if a.iter().chain(b).any(|p| !all_finite(p.as_slice())) {
+        return Err(Error::NonFinite { what: "vectors" });
+    }
+    check_weights(weights, a.len())?;
     let w = |i: usize| weights.map_or(T::one(), |w| w[i]);
-    register_pairs((0..source.len()).map(|i| (source[i], target[i], w(i))))
+    let used: usize = (0..a.len()).filter(|&i| w(i) > T::zero()).count();
+    let r = if used == 1 {
+        let i = (0..a.len()).find(|&i| w(i) > T::zero()).unwrap_or(0);
+        shortest_arc(&b[i], &a[i])?
+    } else {
+        best_rotation((0..a.len()).map(|i| (b[i], a[i], w(i)))).map_err(|e| match e {
+            Error::Degenerate { .. } => Error::Degenerate {
+                reason: "the vectors are all parallel to one line (or zero): the rotation about it is free",
+            },
+            other => other,
+        })?
+    };
+    let mut cost = T::zero();
+    for i in 0..a.len() {
+        cost += (a[i] - r * b[i]).norm_squared() * w(i);
+    }
+    Ok((r, cost.fsqrt()))
+}
+
+/// The smallest rotation turning direction `from` into direction `to` (both non-zero): about
+/// `from x to` by the angle between them. For opposite directions any perpendicular axis is
+/// optimal; one is chosen.
+fn shortest_arc<T: Real>(from: &Vector3<T>, to: &Vector3<T>) -> Result<Rotation<T>> {
+    let (nf, nt) = (from.norm(), to.norm());
+    if !(nf > T::zero()) || !(nt > T::zero()) || !nf.finite() || !nt.finite() {
+        return Err(Error::Degenerate { reason: "a zero vector has no direction to align" });
+    }
+    let (f, t) = (from / nf, to / nt);
+    if f.dot(&t) >= T::zero() {
+        return half_angle(&f, &t);
+    }
+    // Beyond a right angle `1 + cos` cancels. Write the rotation as a half turn about the same
+    // axis `n` (it takes f to -f) followed by the short arc from -f to t, which is accurate.
+    let n = f.cross(&t);
+    let p = if n.norm() > T::EPS.fsqrt() {
+        n.normalize()
+    } else {
+        // (Nearly) opposite: any axis perpendicular to f; take it from the least aligned basis vector.
+        let e = if f.x.abs() <= f.y.abs() && f.x.abs() <= f.z.abs() {
+            Vector3::x()
+        } else if f.y.abs() <= f.z.abs() {
+            Vector3::y()
+        } else {
+            Vector3::z()
+        };
+        f.cross(&e).normalize()
+    };
+    let half: Rotation<T> = crate::UnitQuaternion::new_unchecked(T::zero(), p.x, p.y, p.z).into();
+    Ok(half_angle(&(half * f), &t)? * half)
+}
+
+/// The shortest arc between unit vectors at most a right angle apart: the quaternion
+/// `(1 + f.t, f x t)`, normalised (its first entry is at least 1: no cancellation).
+fn half_angle<T: Real>(f: &Vector3<T>, t: &Vector3<T>) -> Result<Rotation<T>> {
+    let axis = f.cross(t);
+    Ok(crate::UnitQuaternion::normalize(T::one() + f.dot(t), axis.x, axis.y, axis.z)?.into())
 }
 
 /// [`register_3d3d`] over `(source, target, weight)` triples produced on the fly (two passes over
@@ -67,17 +176,23 @@ where
     }
     cs /= total;
     ct /= total;
-    // Cross-covariance sum w (t - ct)(s - cs)^T; the rotation nearest to it is the optimum.
-    let mut h = Matrix3::zeros();
-    for (s, t, w) in pairs {
-        h += (t - ct) * (s - cs).transpose() * w;
-    }
-    let r = Rotation::project(&h).map_err(|e| match e {
+    let r = best_rotation(pairs.map(|(s, t, w)| (s - cs, t - ct, w))).map_err(|e| match e {
         Error::Degenerate { .. } => {
             Error::Degenerate { reason: "the 3D points are collinear (or all equal)" }
         }
         other => other,
     })?;
-    // A rank-2 covariance (coplanar points) is fine; rank 1 was refused by the projection.
     Ok(Se3::new(r, ct - r * cs))
+}
+
+/// The rotation `R` maximising `sum w t^T R s` (so minimising `sum w |t - R s|^2`) over
+/// `(s, t, w)`: the rotation nearest the cross-covariance `sum w t s^T` (Kabsch; Umeyama's
+/// determinant fix). Shared by the 3D-3D registration (on centred points) and Wahba's problem.
+/// A rank-2 covariance (coplanar points, two directions) is fine; rank 1 is `Degenerate`.
+fn best_rotation<T: Real, I: Iterator<Item = (Vector3<T>, Vector3<T>, T)>>(pairs: I) -> Result<Rotation<T>> {
+    let mut h = Matrix3::zeros();
+    for (s, t, w) in pairs {
+        h += t * s.transpose() * w;
+    }
+    Rotation::project(&h)
 }

@@ -14,11 +14,15 @@ use pose_core::solve::{
     loss_px, normalize_pixels, ransac_options_px, refine_pnp_pixels, softposit_pixels, solve_planar_pixels,
     solve_pnp_pixels, solve_pnp_ransac_pixels, Method, PoseEstimate, DEFAULT_RANSAC_THRESHOLD_PX,
 };
-use pose_core::{Error, EulerSequence, Rotation as CoreRotation, Se3, UnitQuaternion};
+use pose_core::{Error, EulerSequence, Rotation as CoreRotation, Se3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use rayon::prelude::*;
+
+mod lie;
+mod rotation;
+use rotation::{Rotation, Slerp};
 
 type Arr1<'py> = Bound<'py, PyArray1<f64>>;
 type Arr2<'py> = Bound<'py, PyArray2<f64>>;
@@ -543,182 +547,6 @@ impl Pose {
             ],
         )?;
         Ok((cls, args))
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Rotation
-
-/// A rotation (scipy.spatial.transform.Rotation's names for a single rotation). Quaternions are
-/// (x, y, z, w) unless ``scalar_first=True``, as in scipy.
-///
-/// >>> import numpy as np, posekit
-/// >>> r = posekit.Rotation.from_euler("ZYX", [90, 0, 0], degrees=True)
-/// >>> np.round(r.as_quat(), 6).tolist()  # (x, y, z, w)
-/// [0.0, 0.0, 0.707107, 0.707107]
-#[pyclass(module = "posekit", frozen, from_py_object)]
-#[derive(Clone)]
-struct Rotation {
-    inner: CoreRotation<f64>,
-}
-
-#[pymethods]
-impl Rotation {
-    /// From a unit quaternion (x, y, z, w), or (w, x, y, z) with scalar_first=True. A norm far
-    /// from 1 is a ValueError (normalize it first).
-    #[staticmethod]
-    #[pyo3(signature = (quat, scalar_first=false))]
-    fn from_quat(quat: &Bound<'_, PyAny>, scalar_first: bool) -> PyResult<Self> {
-        let q = vec1(quat, "quat", 4)?;
-        let (w, x, y, z) = if scalar_first { (q[0], q[1], q[2], q[3]) } else { (q[3], q[0], q[1], q[2]) };
-        Ok(Self { inner: UnitQuaternion::try_new(w, x, y, z).map_err(|e| err("quat", e))?.into() })
-    }
-    /// From a 3x3 rotation matrix (validated; see project_matrix for any matrix).
-    #[staticmethod]
-    fn from_matrix(matrix: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(Self {
-            inner: CoreRotation::try_from_matrix(&mat3(matrix, "matrix")?).map_err(|e| err("matrix", e))?,
-        })
-    }
-    /// The rotation nearest a 3x3 matrix (SVD with the determinant fix).
-    #[staticmethod]
-    fn project_matrix(matrix: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(Self { inner: CoreRotation::project(&mat3(matrix, "matrix")?).map_err(|e| err("matrix", e))? })
-    }
-    /// From a rotation vector (radians, or degrees).
-    #[staticmethod]
-    #[pyo3(signature = (rotvec, degrees=false))]
-    fn from_rotvec(rotvec: &Bound<'_, PyAny>, degrees: bool) -> PyResult<Self> {
-        let v = vec1(rotvec, "rotvec", 3)?;
-        let k = if degrees { core::f64::consts::PI / 180.0 } else { 1.0 };
-        Ok(Self {
-            inner: CoreRotation::from_rotation_vector(&(Vector3::new(v[0], v[1], v[2]) * k))
-                .map_err(|e| err("rotvec", e))?,
-        })
-    }
-    /// From Euler angles in a scipy sequence ("ZYX" intrinsic, "xyz" extrinsic).
-    #[staticmethod]
-    #[pyo3(signature = (seq, angles, degrees=false))]
-    fn from_euler(seq: &str, angles: &Bound<'_, PyAny>, degrees: bool) -> PyResult<Self> {
-        let a = vec1(angles, "angles", 3)?;
-        let a = if degrees {
-            [a[0].to_radians(), a[1].to_radians(), a[2].to_radians()]
-        } else {
-            [a[0], a[1], a[2]]
-        };
-        Ok(Self { inner: CoreRotation::from_euler(self::seq(seq)?, a).map_err(|e| err("angles", e))? })
-    }
-    /// From a unit axis and an angle (radians).
-    #[staticmethod]
-    fn from_axis_angle(axis: &Bound<'_, PyAny>, angle: f64) -> PyResult<Self> {
-        let v = vec1(axis, "axis", 3)?;
-        Ok(Self {
-            inner: CoreRotation::from_axis_angle(&Vector3::new(v[0], v[1], v[2]), angle)
-                .map_err(|e| err("axis", e))?,
-        })
-    }
-    /// From an angle and a spherical axis (theta, eta, phi), the paper's eq. (3').
-    #[staticmethod]
-    fn from_spherical(theta: f64, eta: f64, phi: f64) -> PyResult<Self> {
-        use pose_core::rotation::{AxisAngleSpherical, Parametrization};
-        Ok(Self {
-            inner: AxisAngleSpherical::new(theta, eta, phi).to_rotation().map_err(|e| err("spherical", e))?,
-        })
-    }
-    #[staticmethod]
-    fn identity() -> Self {
-        Self { inner: CoreRotation::identity() }
-    }
-    /// The quaternion (x, y, z, w), or (w, x, y, z) with scalar_first=True; w >= 0.
-    #[pyo3(signature = (scalar_first=false))]
-    fn as_quat<'py>(&self, py: Python<'py>, scalar_first: bool) -> Bound<'py, PyArray1<f64>> {
-        let q = self.inner.to_quaternion();
-        arr1(py, &if scalar_first { q.wxyz() } else { q.xyzw() })
-    }
-    fn as_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        m3(py, self.inner.matrix())
-    }
-    #[pyo3(signature = (degrees=false))]
-    fn as_rotvec<'py>(&self, py: Python<'py>, degrees: bool) -> Bound<'py, PyArray1<f64>> {
-        let v = self.inner.log();
-        let k = if degrees { 180.0 / core::f64::consts::PI } else { 1.0 };
-        arr1(py, (v * k).as_slice())
-    }
-    /// scipy's solution of the Euler decomposition.
-    #[pyo3(signature = (seq, degrees=false))]
-    fn as_euler<'py>(
-        &self,
-        py: Python<'py>,
-        seq: &str,
-        degrees: bool,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let e = self.inner.to_euler(self::seq(seq)?).solutions[0];
-        Ok(arr1(py, &if degrees { e.map(f64::to_degrees) } else { e }))
-    }
-    /// Both Euler solutions and the gimbal-lock flag: (angles0, angles1, gimbal_lock).
-    #[pyo3(signature = (seq, degrees=false))]
-    fn as_euler_all<'py>(
-        &self,
-        py: Python<'py>,
-        seq: &str,
-        degrees: bool,
-    ) -> PyResult<(Arr1<'py>, Arr1<'py>, bool)> {
-        let d = self.inner.to_euler(self::seq(seq)?);
-        let f = |e: [f64; 3]| if degrees { e.map(f64::to_degrees) } else { e };
-        Ok((arr1(py, &f(d.solutions[0])), arr1(py, &f(d.solutions[1])), d.gimbal_lock))
-    }
-    /// (unit axis, angle in [0, pi]).
-    fn as_axis_angle<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<f64>>, f64) {
-        let (a, th) = self.inner.to_axis_angle();
-        (arr1(py, a.as_slice()), th)
-    }
-    /// (theta, eta, phi): angle and spherical axis, the paper's eq. (3').
-    fn as_spherical(&self) -> (f64, f64, f64) {
-        use pose_core::rotation::{AxisAngleSpherical, Parametrization};
-        let s = AxisAngleSpherical::from_rotation(&self.inner);
-        (s.theta, s.eta, s.phi)
-    }
-    /// The angle in radians.
-    fn magnitude(&self) -> f64 {
-        self.inner.angle()
-    }
-    /// Turns vectors: (3,) -> (3,), (N, 3) -> (N, 3).
-    fn apply<'py>(&self, py: Python<'py>, vectors: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        if let Ok(v) = vec1(vectors, "vectors", 3) {
-            let q = self.inner * Vector3::new(v[0], v[1], v[2]);
-            return Ok(arr1(py, q.as_slice()).into_any());
-        }
-        let p = rows::<3>(vectors, "vectors")?;
-        let out: Vec<Vec<f64>> = p
-            .iter()
-            .map(|r| {
-                let q = self.inner * Vector3::new(r[0], r[1], r[2]);
-                vec![q.x, q.y, q.z]
-            })
-            .collect();
-        Ok(PyArray2::from_vec2(py, &out).map_err(|e| verr(e.to_string()))?.into_any())
-    }
-    fn inv(&self) -> Self {
-        Self { inner: self.inner.inverse() }
-    }
-    /// Spherical interpolation along the shortest arc, t in [0, 1].
-    fn slerp(&self, other: &Rotation, t: f64) -> Self {
-        let (a, b) = (self.inner.to_quaternion(), other.inner.to_quaternion());
-        Self { inner: a.slerp(&b, t).into() }
-    }
-    fn __mul__(&self, other: &Rotation) -> Self {
-        Self { inner: self.inner * other.inner }
-    }
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other.extract::<Rotation>().is_ok_and(|o| o.inner == self.inner)
-    }
-    fn __repr__(&self) -> String {
-        let q = self.inner.to_quaternion().xyzw();
-        format!("Rotation.from_quat([{}, {}, {}, {}])", q[0], q[1], q[2], q[3])
-    }
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let f = py.import("posekit._posekit")?.getattr("Rotation")?.getattr("from_matrix")?;
-        Ok((f, PyTuple::new(py, [self.as_matrix(py)])?))
     }
 }
 
@@ -1447,6 +1275,9 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Camera>()?;
     m.add_class::<Pose>()?;
     m.add_class::<Rotation>()?;
+    m.add_class::<Slerp>()?;
+    m.add_function(wrap_pyfunction!(rotation::catmull_rom, m)?)?;
+    lie::register(m)?;
     m.add_class::<Calibration>()?;
     m.add_function(wrap_pyfunction!(camera_preset, m)?)?;
     m.add_function(wrap_pyfunction!(solve_pnp, m)?)?;

@@ -7,7 +7,8 @@ import pytest
 import posekit
 import posekit.cv
 
-PUBLIC = [getattr(posekit, n) for n in posekit.__all__ if n not in ("METHODS", "cv", "SolveError")]
+PUBLIC = [getattr(posekit, n) for n in posekit.__all__ if n not in ("METHODS", "cv", "SolveError", "lie")]
+PUBLIC += [getattr(posekit.lie, n) for n in posekit.lie.__all__]
 
 
 @pytest.mark.parametrize("obj", PUBLIC, ids=lambda o: getattr(o, "__name__", str(o)))
@@ -22,7 +23,7 @@ def test_docstring_example_runs(obj):
     assert ran > 0
 
 
-@pytest.mark.parametrize("mod", [posekit, posekit.cv])
+@pytest.mark.parametrize("mod", [posekit, posekit.cv, posekit.lie])
 def test_module_examples(mod):
     r = doctest.testmod(mod)
     assert r.failed == 0 and r.attempted > 0
@@ -40,5 +41,7 @@ def test_stubs_cover_the_module():
     stub = (pathlib.Path(posekit.__file__).parent / "_posekit.pyi").read_text()
     names = set(re.findall(r"^(?:def|class) (\w+)|^(\w+):", stub, re.M))
     names = {a or b for a, b in names}
-    assert set(posekit.__all__) - {"cv"} <= names
+    assert set(posekit.__all__) - {"cv", "lie"} <= names
+    lie = (pathlib.Path(posekit.__file__).parent / "lie.pyi").read_text()
+    assert set(posekit.lie.__all__) <= set(re.findall(r"^def (\w+)", lie, re.M))
     assert (pathlib.Path(posekit.__file__).parent / "py.typed").exists()

@@ -155,9 +155,8 @@ impl<T: Real> UpdateModel<T, 6> for Se3Compositional {
         left_point_jacobian(q)
     }
     fn apply(s: &Se3<T>, d: &[T; 6]) -> Se3<T> {
-        let xi = Vector6::from_row_slice(d);
-        let dt = Se3::exp(&xi).unwrap_or(Se3::identity());
-        dt * *s
+        // The left perturbation of the Jacobian toolkit, so its left Jacobians are this update's.
+        crate::lie::se3_perturb(s, &Vector6::from_row_slice(d), crate::lie::Side::Left)
     }
 }
 

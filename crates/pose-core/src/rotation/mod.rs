@@ -29,6 +29,8 @@
 pub mod axis_angle;
 pub mod euler;
 pub mod frames;
+pub mod interp;
+pub mod mean;
 pub mod quat_forms;
 pub mod quaternion;
 pub mod so3;

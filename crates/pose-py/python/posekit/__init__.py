@@ -25,8 +25,10 @@ from ._posekit import (
     Camera,
     Pose,
     Rotation,
+    Slerp,
     SolveError,
     calibrate_zhang,
+    catmull_rom,
     camera_preset,
     decompose_projection,
     dlt_projection,
@@ -41,6 +43,8 @@ from ._posekit import (
     solve_pnp_planar,
     solve_pnp_ransac,
 )
+
+from . import lie  # noqa: E402  (after the extension module it wraps)
 
 
 def __getattr__(name):
@@ -58,11 +62,14 @@ __all__ = [
     "Camera",
     "Pose",
     "Rotation",
+    "Slerp",
     "SolveError",
     "calibrate_zhang",
     "camera_preset",
+    "catmull_rom",
     "cv",
     "decompose_projection",
+    "lie",
     "dlt_projection",
     "register_3d3d",
     "se3_exp",

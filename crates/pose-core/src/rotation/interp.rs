@@ -1,0 +1,153 @@
+//! Interpolation of rotations and rigid motions.
+//!
+//! - slerp: `a exp(t log(a^-1 b))`, the constant-speed geodesic from `a` (`t = 0`) to `b`
+//!   (`t = 1`) (Shoemake, "Animating rotation with quaternion curves", SIGGRAPH 1985). On
+//!   rotations the logarithm's angle is in `[0, pi]`, so the path is the shorter of the two arcs;
+//!   at exactly 180 degrees both are as short and the logarithm's choice is taken.
+//! - nlerp: the normalised chord `(1 - t) q_a + t q_b` (with `q_b`'s sign flipped to the same
+//!   hemisphere): the same path as slerp, not at constant speed (the angle error is at most
+//!   0.0041 rad for rotations 1 rad apart, 0.016 at 90 degrees, 0.14 at 180 degrees; zero at
+//!   the ends and the middle), and cheaper.
+//! - SE(3): `A exp(t log(A^-1 B))`, the screw motion from `A` to `B` (rotation and translation
+//!   together along one helix), the geodesic of SE(3)'s left-invariant structure.
+//! - A spline through key rotations: the cumulative form of the Catmull-Rom spline on SO(3)
+//!   (Kim, Kim & Shin, "A general construction scheme for unit quaternion curves with simple
+//!   high order derivatives", SIGGRAPH 1995). It passes through every key, is C1, and reproduces
+//!   a constant-rate rotation about one axis exactly. Keys are at uniform parameter spacing.
+
+use super::quaternion::UnitQuaternion;
+use super::so3::Rotation;
+use crate::{Error, Real, Result, Se3};
+
+impl<T: Real> Rotation<T> {
+    /// Spherical linear interpolation from `self` (`t = 0`) to `other` (`t = 1`) along the
+    /// shorter arc at constant angular speed (module docs). `t` outside `[0, 1]` extrapolates
+    /// along the same geodesic.
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// use nalgebra::Vector3;
+    /// let a = Rotation::<f64>::identity();
+    /// let b = Rotation::from_rotation_vector(&Vector3::new(0.0, 0.0, 3.0)).unwrap();
+    /// assert!((a.slerp(&b, 0.25).log() - Vector3::new(0.0, 0.0, 0.75)).norm() < 1e-15);
+    /// ```
+    pub fn slerp(&self, other: &Self, t: T) -> Self {
+        *self * Self::exp_unchecked(&((self.inverse() * *other).log() * t))
+    }
+
+    /// Normalised linear interpolation of the quaternions (module docs): the same path as
+    /// [`Rotation::slerp`], not at constant speed.
+    ///
+    /// ```
+    /// use pose_core::Rotation;
+    /// use nalgebra::Vector3;
+    /// let a = Rotation::<f64>::identity();
+    /// let b = Rotation::from_rotation_vector(&Vector3::new(0.0, 0.0, 1.0)).unwrap();
+    /// // The middle is exact; elsewhere nlerp runs ahead of or behind slerp.
+    /// assert!((a.nlerp(&b, 0.5).log().z - 0.5).abs() < 1e-15);
+    /// assert!((a.nlerp(&b, 0.25).log().z - 0.25).abs() < 4.1e-3);
+    /// ```
+    pub fn nlerp(&self, other: &Self, t: T) -> Self {
+        self.to_quaternion().nlerp(&other.to_quaternion(), t).into()
+    }
+}
+
+impl<T: Real> UnitQuaternion<T> {
+    /// Normalised linear interpolation `(1 - t) self + t other`, `other`'s sign chosen so that
+    /// the path is the shorter one (module docs).
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// use nalgebra::Vector3;
+    /// let a = UnitQuaternion::<f64>::identity();
+    /// let b = UnitQuaternion::from_rotation_vector(&Vector3::new(1.0, 0.0, 0.0)).unwrap();
+    /// assert!((a.nlerp(&b, 0.5).to_rotation_vector().x - 0.5).abs() < 1e-15);
+    /// ```
+    pub fn nlerp(&self, other: &Self, t: T) -> Self {
+        let (a, mut b) = (self.wxyz(), other.wxyz());
+        if self.dot(other) < T::zero() {
+            b = b.map(|x| -x);
+        }
+        let s = T::one() - t;
+        let c = [s * a[0] + t * b[0], s * a[1] + t * b[1], s * a[2] + t * b[2], s * a[3] + t * b[3]];
+        // Same hemisphere: for t in [0, 1] the chord's norm is at least 1/sqrt(2).
+        Self::normalize(c[0], c[1], c[2], c[3]).unwrap_or(*self)
+    }
+}
+
+impl<T: Real> Se3<T> {
+    /// The screw motion from `self` (`t = 0`) to `other` (`t = 1`): `A exp(t log(A^-1 B))`
+    /// (module docs). An error only for a non-finite translation.
+    ///
+    /// ```
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::Vector3;
+    /// // A quarter turn about z while moving 1 along z: half way is an eighth turn, 0.5 up.
+    /// let a = Se3::<f64>::identity();
+    /// let b = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.0, 0.0, core::f64::consts::FRAC_PI_2)).unwrap(), Vector3::new(0.0, 0.0, 1.0));
+    /// let m = a.interpolate(&b, 0.5).unwrap();
+    /// assert!((m.rotation.angle() - core::f64::consts::FRAC_PI_4).abs() < 1e-15);
+    /// assert!((m.translation - Vector3::new(0.0, 0.0, 0.5)).norm() < 1e-15);
+    /// ```
+    pub fn interpolate(&self, other: &Self, t: T) -> Result<Self> {
+        let d = (self.inverse() * *other).log()?;
+        Ok(*self * Se3::exp(&(d * t))?)
+    }
+}
+
+/// The cumulative Catmull-Rom basis `(B1, B2, B3)` at `u` in `[0, 1]` (Kim, Kim & Shin 1995):
+/// `R(u) = R0 exp(B1 log(R0^-1 R1)) exp(B2 log(R1^-1 R2)) exp(B3 log(R2^-1 R3))`.
+fn catmull_rom_cumulative<T: Real>(u: T) -> [T; 3] {
+    let (u2, h) = (u * u, T::lit(0.5));
+    let u3 = u2 * u;
+    [T::one() + (u - T::lit(2.0) * u2 + u3) * h, (u + T::lit(3.0) * u2 - T::lit(2.0) * u3) * h, (u3 - u2) * h]
+}
+
+/// The Catmull-Rom spline through `keys` at uniform spacing, evaluated at `s` in
+/// `[0, keys.len() - 1]` (`s = i` is `keys[i]`; `s` outside is clamped): C1, through every
+/// key (module docs). The first and last segments use a key mirrored from their neighbour
+/// (`R_-1 = R_0 (R_0^-1 R_1)^-1`), so the curve starts and ends at the rate of its end segments.
+/// Neighbouring keys should be less than 180 degrees apart (each segment takes the shorter arc).
+///
+/// ```
+/// use pose_core::rotation::interp::catmull_rom;
+/// use pose_core::Rotation;
+/// use nalgebra::Vector3;
+/// let keys: Vec<_> = [[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [0.5, 0.5, 0.0], [0.0, 0.5, 0.5]]
+///     .iter().map(|w| Rotation::from_rotation_vector(&Vector3::from(*w)).unwrap()).collect();
+/// // Through the keys.
+/// assert!(catmull_rom(&keys, 2.0).unwrap().angle_to(&keys[2]) < 1e-15);
+/// let between = catmull_rom(&keys, 1.5).unwrap();
+/// assert!(between.angle_to(&keys[1]) < 0.5 && between.angle_to(&keys[2]) < 0.5);
+/// ```
+pub fn catmull_rom<T: Real>(keys: &[Rotation<T>], s: T) -> Result<Rotation<T>> {
+    let n = keys.len();
+    if n == 0 {
+        return Err(Error::InvalidArgument { what: "keys", reason: "at least one key rotation is needed" });
+    }
+    if !s.finite() {
+        return Err(Error::NonFinite { what: "spline parameter" });
+    }
+    if n == 1 {
+        return Ok(keys[0]);
+    }
+    let last = T::from_count(n - 1);
+    let s = s.max(T::zero()).min(last);
+    let mut i = s.floor().to_count().min(n - 2);
+    let mut u = s - T::from_count(i);
+    if u < T::zero() {
+        // Rounding in floor for huge counts: stay inside the segment.
+        u = T::zero();
+        i = i.min(n - 2);
+    }
+    // Segment i runs from keys[i] to keys[i + 1]; its control rotations are keys[i - 1 ..= i + 2].
+    let d1 = (keys[i].inverse() * keys[i + 1]).log();
+    let d0 = if i == 0 { d1 } else { (keys[i - 1].inverse() * keys[i]).log() };
+    let d2 = if i + 2 < n { (keys[i + 1].inverse() * keys[i + 2]).log() } else { d1 };
+    let r0 = if i == 0 { keys[0] * Rotation::exp_unchecked(&-d1) } else { keys[i - 1] };
+    let b = catmull_rom_cumulative(u);
+    Ok(r0
+        * Rotation::exp_unchecked(&(d0 * b[0]))
+        * Rotation::exp_unchecked(&(d1 * b[1]))
+        * Rotation::exp_unchecked(&(d2 * b[2])))
+}

@@ -1,0 +1,680 @@
+//! `posekit.Rotation` (one rotation or a stack, scipy's names and semantics), `posekit.Slerp`
+//! and `posekit.catmull_rom`. Every computation is the core's; this file converts shapes.
+
+use super::{err, vec1, verr, Arr1};
+use nalgebra::{Matrix3, Vector3};
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pose_core::rng::Rng;
+use pose_core::rotation::interp::catmull_rom as core_catmull_rom;
+use pose_core::rotation::mean::{chordal_mean, geodesic_mean};
+use pose_core::{register::align_vectors as core_align_vectors, EulerSequence};
+use pose_core::{Rotation as CoreRotation, UnitQuaternion};
+use pyo3::exceptions::{PyIndexError, PyTypeError};
+use pyo3::prelude::*;
+use pyo3::types::{PySlice, PyTuple};
+
+/// A float array as (flat row-major data, shape), from any array-like (float32 or float64,
+/// any memory order, lists).
+fn floats(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
+    let np = obj.py().import("numpy")?;
+    // asarray keeps a scalar 0-d (ascontiguousarray would make it 1-d).
+    let a = np
+        .call_method1("asarray", (obj, "float64"))
+        .map_err(|_| verr(format!("{name}: not convertible to a float array")))?;
+    let a: PyReadonlyArrayDyn<'_, f64> =
+        a.extract().map_err(|_| verr(format!("{name}: not a float array")))?;
+    let shape = a.shape().to_vec();
+    // Row-major (logical) order whatever the memory order.
+    let data = a.as_array().iter().copied().collect();
+    Ok((data, shape))
+}
+
+/// An array of shape `inner` (one item) or `(N, *inner)` (a stack): the data and `Some(N)` for
+/// a stack.
+fn items(obj: &Bound<'_, PyAny>, name: &str, inner: &[usize]) -> PyResult<(Vec<f64>, Option<usize>)> {
+    let (data, shape) = floats(obj, name)?;
+    if shape == inner {
+        return Ok((data, None));
+    }
+    if shape.len() == inner.len() + 1 && shape[1..] == *inner {
+        return Ok((data, Some(shape[0])));
+    }
+    let dims: Vec<String> = inner.iter().map(|n| n.to_string()).collect();
+    let (what, one) = match inner {
+        [] => ("a float".to_string(), "()".to_string()),
+        [k] => (format!("{k} values"), format!("({k},)")),
+        _ => (format!("a {} array", dims.join("x")), format!("({})", dims.join(", "))),
+    };
+    let many = format!("(N, {})", dims.join(", "));
+    Err(verr(format!("{name}: expected {what}, shape {one} or {many}, got shape {shape:?}")))
+}
+
+/// A numpy array of shape `inner` (single) or `(N, *inner)` from flat data.
+fn array<'py>(
+    py: Python<'py>,
+    single: bool,
+    data: Vec<f64>,
+    inner: &[usize],
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let n = data.len() / inner.iter().product::<usize>().max(1);
+    let mut shape = if single { vec![] } else { vec![n] };
+    shape.extend_from_slice(inner);
+    PyArray1::from_vec(py, data).reshape(shape)
+}
+
+fn seq(name: &str) -> PyResult<EulerSequence> {
+    super::seq(name)
+}
+
+/// One rotation or a stack of rotations, with scipy.spatial.transform.Rotation's names and
+/// semantics: constructors take one item (``(4,)``, ``(3, 3)``, ``(3,)``) or a stack (``(N, 4)``,
+/// ``(N, 3, 3)``, ``(N, 3)``) and the ``as_*`` methods return the same layout. Quaternions are
+/// (x, y, z, w) unless ``scalar_first=True``, as in scipy.
+///
+/// >>> import numpy as np, posekit
+/// >>> r = posekit.Rotation.from_euler("ZYX", [90, 0, 0], degrees=True)
+/// >>> np.round(r.as_quat(), 6).tolist()  # (x, y, z, w)
+/// [0.0, 0.0, 0.707107, 0.707107]
+/// >>> s = posekit.Rotation.random(100, seed=0)
+/// >>> len(s), s.as_matrix().shape, s.mean().single
+/// (100, (100, 3, 3), True)
+#[pyclass(module = "posekit", frozen, from_py_object)]
+#[derive(Clone)]
+pub(crate) struct Rotation {
+    pub(crate) inner: Vec<CoreRotation<f64>>,
+    single: bool,
+}
+
+impl Rotation {
+    pub(crate) fn one(r: CoreRotation<f64>) -> Self {
+        Self { inner: vec![r], single: true }
+    }
+    fn stack(inner: Vec<CoreRotation<f64>>) -> Self {
+        Self { inner, single: false }
+    }
+    fn build(rs: Vec<CoreRotation<f64>>, single: bool) -> Self {
+        Self { inner: rs, single }
+    }
+    /// The rotation of a single-rotation object; a ValueError naming `what` for a stack.
+    pub(crate) fn only(&self, what: &str) -> PyResult<CoreRotation<f64>> {
+        if self.single {
+            Ok(self.inner[0])
+        } else {
+            Err(verr(format!(
+                "{what} takes a single rotation; this is a stack of {} (index it first)",
+                self.inner.len()
+            )))
+        }
+    }
+    fn map_out<'py, const K: usize>(
+        &self,
+        py: Python<'py>,
+        inner: &[usize],
+        f: impl Fn(&CoreRotation<f64>) -> [f64; K],
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let data: Vec<f64> = self.inner.iter().flat_map(f).collect();
+        array(py, self.single, data, inner)
+    }
+    fn from_items(
+        obj: &Bound<'_, PyAny>,
+        name: &str,
+        inner: &[usize],
+        f: impl Fn(&[f64]) -> pose_core::Result<CoreRotation<f64>>,
+    ) -> PyResult<Self> {
+        let (data, n) = items(obj, name, inner)?;
+        let k: usize = inner.iter().product();
+        let rs = data
+            .chunks(k)
+            .enumerate()
+            .map(|(i, c)| {
+                f(c).map_err(|e| err(&if n.is_some() { format!("{name}[{i}]") } else { name.to_string() }, e))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        if n == Some(0) {
+            return Err(verr(format!("{name}: an empty stack (at least one rotation is needed)")));
+        }
+        Ok(Self::build(rs, n.is_none()))
+    }
+}
+
+fn mat(c: &[f64]) -> Matrix3<f64> {
+    Matrix3::from_row_slice(c)
+}
+
+#[pymethods]
+impl Rotation {
+    /// From unit quaternions (x, y, z, w), or (w, x, y, z) with scalar_first=True: shape (4,) or
+    /// (N, 4). A norm far from 1 is a ValueError (normalize it first).
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.from_quat([0, 0, 0, 1]).magnitude()
+    /// 0.0
+    #[staticmethod]
+    #[pyo3(signature = (quat, scalar_first=false))]
+    fn from_quat(quat: &Bound<'_, PyAny>, scalar_first: bool) -> PyResult<Self> {
+        Self::from_items(quat, "quat", &[4], |q| {
+            let (w, x, y, z) = if scalar_first { (q[0], q[1], q[2], q[3]) } else { (q[3], q[0], q[1], q[2]) };
+            Ok(UnitQuaternion::try_new(w, x, y, z)?.into())
+        })
+    }
+    /// From rotation matrices (3, 3) or (N, 3, 3) (validated; see project_matrix for any matrix).
+    ///
+    /// >>> import numpy as np, posekit
+    /// >>> posekit.Rotation.from_matrix(np.eye(3)).magnitude()
+    /// 0.0
+    #[staticmethod]
+    fn from_matrix(matrix: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::from_items(matrix, "matrix", &[3, 3], |c| CoreRotation::try_from_matrix(&mat(c)))
+    }
+    /// The rotations nearest to 3x3 matrices (SVD with the determinant fix), (3, 3) or (N, 3, 3).
+    ///
+    /// >>> import numpy as np, posekit
+    /// >>> posekit.Rotation.project_matrix(2.0 * np.eye(3)).magnitude()
+    /// 0.0
+    #[staticmethod]
+    fn project_matrix(matrix: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::from_items(matrix, "matrix", &[3, 3], |c| CoreRotation::project(&mat(c)))
+    }
+    /// From rotation vectors (radians, or degrees), (3,) or (N, 3).
+    ///
+    /// >>> import posekit
+    /// >>> round(posekit.Rotation.from_rotvec([0, 0, 90], degrees=True).magnitude(), 12)
+    /// 1.570796326795
+    #[staticmethod]
+    #[pyo3(signature = (rotvec, degrees=false))]
+    fn from_rotvec(rotvec: &Bound<'_, PyAny>, degrees: bool) -> PyResult<Self> {
+        let k = if degrees { core::f64::consts::PI / 180.0 } else { 1.0 };
+        Self::from_items(rotvec, "rotvec", &[3], |v| {
+            CoreRotation::from_rotation_vector(&(Vector3::new(v[0], v[1], v[2]) * k))
+        })
+    }
+    /// From Euler angles in a scipy sequence ("ZYX" intrinsic, "xyz" extrinsic), (3,) or (N, 3).
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.from_euler("xyz", [[0, 0, 0], [0, 0, 10]], degrees=True).as_euler("xyz", degrees=True).round(9).tolist()
+    /// [[0.0, 0.0, 0.0], [0.0, 0.0, 10.0]]
+    #[staticmethod]
+    #[pyo3(signature = (seq, angles, degrees=false))]
+    fn from_euler(seq: &str, angles: &Bound<'_, PyAny>, degrees: bool) -> PyResult<Self> {
+        let s = self::seq(seq)?;
+        Self::from_items(angles, "angles", &[3], |a| {
+            let a = if degrees {
+                [a[0].to_radians(), a[1].to_radians(), a[2].to_radians()]
+            } else {
+                [a[0], a[1], a[2]]
+            };
+            CoreRotation::from_euler(s, a)
+        })
+    }
+    /// From a unit axis and an angle (radians): one rotation.
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.from_axis_angle([0, 0, 2], 0.5).magnitude()
+    /// 0.5
+    #[staticmethod]
+    fn from_axis_angle(axis: &Bound<'_, PyAny>, angle: f64) -> PyResult<Self> {
+        let v = vec1(axis, "axis", 3)?;
+        Ok(Self::one(
+            CoreRotation::from_axis_angle(&Vector3::new(v[0], v[1], v[2]), angle)
+                .map_err(|e| err("axis", e))?,
+        ))
+    }
+    /// From an angle and a spherical axis (theta, eta, phi), the paper's eq. (3'): one rotation.
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.from_spherical(0.5, 0.0, 0.0).magnitude()
+    /// 0.5
+    #[staticmethod]
+    fn from_spherical(theta: f64, eta: f64, phi: f64) -> PyResult<Self> {
+        use pose_core::rotation::{AxisAngleSpherical, Parametrization};
+        Ok(Self::one(
+            AxisAngleSpherical::new(theta, eta, phi).to_rotation().map_err(|e| err("spherical", e))?,
+        ))
+    }
+    /// The identity, or a stack of ``num`` identities.
+    ///
+    /// >>> import posekit
+    /// >>> len(posekit.Rotation.identity(3)), posekit.Rotation.identity().single
+    /// (3, True)
+    #[staticmethod]
+    #[pyo3(signature = (num=None))]
+    fn identity(num: Option<usize>) -> Self {
+        match num {
+            None => Self::one(CoreRotation::identity()),
+            Some(n) => Self::stack(vec![CoreRotation::identity(); n]),
+        }
+    }
+    /// Uniformly distributed random rotations (Shoemake's method on posekit's seeded generator,
+    /// xoshiro256**): one rotation, or a stack of ``num``. The same ``seed`` gives the same
+    /// rotations on every platform; without one the seed is drawn from ``os.urandom``. (The
+    /// stream differs from scipy's, which draws from numpy's generator.)
+    ///
+    /// >>> import posekit
+    /// >>> a, b = posekit.Rotation.random(5, seed=42), posekit.Rotation.random(5, seed=42)
+    /// >>> a == b, len(a)
+    /// (True, 5)
+    #[staticmethod]
+    #[pyo3(signature = (num=None, seed=None))]
+    fn random(py: Python<'_>, num: Option<usize>, seed: Option<u64>) -> PyResult<Self> {
+        let seed = match seed {
+            Some(s) => s,
+            None => {
+                let b: Vec<u8> = py.import("os")?.call_method1("urandom", (8,))?.extract()?;
+                u64::from_le_bytes(b.try_into().map_err(|_| verr("os.urandom".into()))?)
+            }
+        };
+        let mut rng = Rng::new(seed);
+        Ok(match num {
+            None => Self::one(rng.rotation()),
+            Some(n) => Self::stack((0..n).map(|_| rng.rotation()).collect()),
+        })
+    }
+    /// Wahba's problem, as scipy's ``align_vectors``: the rotation ``R`` minimising
+    /// ``sum w_i |a_i - R b_i|^2`` (so ``a ~ R.apply(b)``), and the root of that minimum (rssd).
+    /// ``a`` and ``b`` are (3,) or (N, 3); one pair gives the shortest-arc rotation; pairs all
+    /// parallel to one line raise SolveError (the rotation about it is free). Weights must be
+    /// finite (scipy's infinite "primary vector" weight is not supported).
+    ///
+    /// >>> import numpy as np, posekit
+    /// >>> truth = posekit.Rotation.from_rotvec([0.1, 0.2, 0.3])
+    /// >>> b = np.eye(3)
+    /// >>> r, rssd = posekit.Rotation.align_vectors(truth.apply(b), b)
+    /// >>> bool(r.approx_equal(truth)), rssd < 1e-12
+    /// (True, True)
+    #[staticmethod]
+    #[pyo3(signature = (a, b, weights=None))]
+    fn align_vectors(
+        a: &Bound<'_, PyAny>,
+        b: &Bound<'_, PyAny>,
+        weights: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<(Self, f64)> {
+        let pts = |o: &Bound<'_, PyAny>, name: &str| -> PyResult<Vec<Vector3<f64>>> {
+            let (d, _) = items(o, name, &[3])?;
+            Ok(d.chunks(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect())
+        };
+        let (a, b) = (pts(a, "a")?, pts(b, "b")?);
+        let w = weights.map(|w| vec1(w, "weights", 0)).transpose()?;
+        let (r, rssd) = core_align_vectors(&a, &b, w.as_deref()).map_err(|e| err("align_vectors", e))?;
+        Ok((Self::one(r), rssd))
+    }
+
+    /// True for one rotation, False for a stack (of any length, one included).
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.identity().single, posekit.Rotation.identity(1).single
+    /// (True, False)
+    #[getter]
+    fn single(&self) -> bool {
+        self.single
+    }
+    fn __len__(&self) -> PyResult<usize> {
+        if self.single {
+            return Err(PyTypeError::new_err("a single rotation has no len()"));
+        }
+        Ok(self.inner.len())
+    }
+    fn __getitem__(&self, index: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if self.single {
+            return Err(PyTypeError::new_err("a single rotation is not subscriptable"));
+        }
+        let n = self.inner.len() as isize;
+        if let Ok(slice) = index.cast::<PySlice>() {
+            let s = slice.indices(n)?;
+            let mut out = Vec::new();
+            let mut i = s.start;
+            while (s.step > 0 && i < s.stop) || (s.step < 0 && i > s.stop) {
+                out.push(self.inner[i as usize]);
+                i += s.step;
+            }
+            return Ok(Self::stack(out));
+        }
+        let i: isize = index.extract().map_err(|_| PyTypeError::new_err("index with an int or a slice"))?;
+        let j = if i < 0 { i + n } else { i };
+        if j < 0 || j >= n {
+            return Err(PyIndexError::new_err(format!("index {i} is out of range for {n} rotations")));
+        }
+        Ok(Self::one(self.inner[j as usize]))
+    }
+
+    /// The quaternions (x, y, z, w), or (w, x, y, z) with scalar_first=True; w >= 0. (4,) or (N, 4).
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.identity().as_quat(scalar_first=True).tolist()
+    /// [1.0, 0.0, 0.0, 0.0]
+    #[pyo3(signature = (scalar_first=false))]
+    fn as_quat<'py>(&self, py: Python<'py>, scalar_first: bool) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.map_out(py, &[4], |r| {
+            let q = r.to_quaternion();
+            if scalar_first {
+                q.wxyz()
+            } else {
+                q.xyzw()
+            }
+        })
+    }
+    /// The matrices, (3, 3) or (N, 3, 3).
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.identity(2).as_matrix().shape
+    /// (2, 3, 3)
+    fn as_matrix<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.map_out(py, &[3, 3], |r| {
+            let m = r.matrix();
+            [
+                m[(0, 0)],
+                m[(0, 1)],
+                m[(0, 2)],
+                m[(1, 0)],
+                m[(1, 1)],
+                m[(1, 2)],
+                m[(2, 0)],
+                m[(2, 1)],
+                m[(2, 2)],
+            ]
+        })
+    }
+    /// The rotation vectors (radians, or degrees), (3,) or (N, 3).
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.from_rotvec([0, 0, 0.5]).as_rotvec().tolist()
+    /// [0.0, 0.0, 0.5]
+    #[pyo3(signature = (degrees=false))]
+    fn as_rotvec<'py>(&self, py: Python<'py>, degrees: bool) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let k = if degrees { 180.0 / core::f64::consts::PI } else { 1.0 };
+        self.map_out(py, &[3], |r| {
+            let v = r.log() * k;
+            [v.x, v.y, v.z]
+        })
+    }
+    /// scipy's solution of the Euler decomposition, (3,) or (N, 3).
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.from_euler("ZYX", [30, 20, 45], degrees=True).as_euler("ZYX", degrees=True).round(9).tolist()
+    /// [30.0, 20.0, 45.0]
+    #[pyo3(signature = (seq, degrees=false))]
+    fn as_euler<'py>(
+        &self,
+        py: Python<'py>,
+        seq: &str,
+        degrees: bool,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let s = self::seq(seq)?;
+        self.map_out(py, &[3], |r| {
+            let e = r.to_euler(s).solutions[0];
+            if degrees {
+                e.map(f64::to_degrees)
+            } else {
+                e
+            }
+        })
+    }
+    /// Both Euler solutions and the gimbal-lock flag of one rotation: (angles0, angles1, gimbal_lock).
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.from_euler("ZYX", [10, 90, 0], degrees=True).as_euler_all("ZYX")[2]
+    /// True
+    #[pyo3(signature = (seq, degrees=false))]
+    fn as_euler_all<'py>(
+        &self,
+        py: Python<'py>,
+        seq: &str,
+        degrees: bool,
+    ) -> PyResult<(Arr1<'py>, Arr1<'py>, bool)> {
+        let d = self.only("as_euler_all")?.to_euler(self::seq(seq)?);
+        let f = |e: [f64; 3]| if degrees { e.map(f64::to_degrees) } else { e };
+        Ok((super::arr1(py, &f(d.solutions[0])), super::arr1(py, &f(d.solutions[1])), d.gimbal_lock))
+    }
+    /// (unit axis, angle in [0, pi]) of one rotation.
+    ///
+    /// >>> import posekit
+    /// >>> axis, angle = posekit.Rotation.from_rotvec([0, 0, -0.5]).as_axis_angle()
+    /// >>> axis.tolist(), angle
+    /// ([0.0, 0.0, -1.0], 0.5)
+    fn as_axis_angle<'py>(&self, py: Python<'py>) -> PyResult<(Arr1<'py>, f64)> {
+        let (a, th) = self.only("as_axis_angle")?.to_axis_angle();
+        Ok((super::arr1(py, a.as_slice()), th))
+    }
+    /// (theta, eta, phi) of one rotation: angle and spherical axis, the paper's eq. (3').
+    ///
+    /// >>> import posekit
+    /// >>> round(posekit.Rotation.from_spherical(0.5, 0.2, 0.1).as_spherical()[0], 12)
+    /// 0.5
+    fn as_spherical(&self) -> PyResult<(f64, f64, f64)> {
+        use pose_core::rotation::{AxisAngleSpherical, Parametrization};
+        let s = AxisAngleSpherical::from_rotation(&self.only("as_spherical")?);
+        Ok((s.theta, s.eta, s.phi))
+    }
+    /// The angles in radians: a float, or an array (N,) for a stack.
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.from_rotvec([[0, 0, 0.5], [0.25, 0, 0]]).magnitude().tolist()
+    /// [0.5, 0.25]
+    fn magnitude<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        if self.single {
+            return Ok(self.inner[0].angle().into_pyobject(py)?.into_any());
+        }
+        Ok(self.map_out(py, &[], |r| [r.angle()])?.into_any())
+    }
+    /// Turns vectors, as scipy: one rotation turns (3,) or every row of (N, 3); a stack of N
+    /// turns one vector (3,) by each, or row i of (N, 3) by rotation i.
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.from_rotvec([0, 0, 1.5707963267948966]).apply([1, 0, 0]).round(12).tolist()
+    /// [0.0, 1.0, 0.0]
+    fn apply<'py>(
+        &self,
+        py: Python<'py>,
+        vectors: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (d, n) = items(vectors, "vectors", &[3])?;
+        let v: Vec<Vector3<f64>> = d.chunks(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect();
+        let k = self.inner.len();
+        let out: Vec<Vector3<f64>> = match (self.single, n) {
+            (true, _) => v.iter().map(|p| self.inner[0] * p).collect(),
+            (false, None) => self.inner.iter().map(|r| *r * v[0]).collect(),
+            (false, Some(m)) if m == k => self.inner.iter().zip(&v).map(|(r, p)| *r * p).collect(),
+            (false, Some(m)) => {
+                return Err(verr(format!(
+                    "vectors: {m} vectors for a stack of {k} rotations (expected {k} or one)"
+                )))
+            }
+        };
+        array(py, self.single && n.is_none(), out.iter().flat_map(|p| [p.x, p.y, p.z]).collect(), &[3])
+    }
+    /// The inverse rotations.
+    ///
+    /// >>> import posekit
+    /// >>> r = posekit.Rotation.from_rotvec([0.1, 0.2, 0.3])
+    /// >>> (r * r.inv()).magnitude() < 1e-15
+    /// True
+    fn inv(&self) -> Self {
+        Self::build(self.inner.iter().map(|r| r.inverse()).collect(), self.single)
+    }
+    /// Spherical linear interpolation from this rotation (t = 0) to ``other`` (t = 1) along the
+    /// shorter arc, at constant angular speed; ``t`` a float (one rotation) or an array (a stack).
+    /// For scipy's keyframe form see ``posekit.Slerp``.
+    ///
+    /// >>> import posekit
+    /// >>> a, b = posekit.Rotation.identity(), posekit.Rotation.from_rotvec([0, 0, 1.0])
+    /// >>> a.slerp(b, 0.25).as_rotvec().round(12).tolist()
+    /// [0.0, 0.0, 0.25]
+    fn slerp(&self, other: &Rotation, t: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let (a, b) = (self.only("slerp")?, other.only("slerp")?);
+        let (ts, n) = items(t, "t", &[])?;
+        Ok(Self::build(ts.iter().map(|t| a.slerp(&b, *t)).collect(), n.is_none()))
+    }
+    /// Normalised linear interpolation of the quaternions: the same path as slerp, not at
+    /// constant speed (at most 0.0041 rad from slerp for rotations 1 rad apart), and cheaper.
+    ///
+    /// >>> import posekit
+    /// >>> a, b = posekit.Rotation.identity(), posekit.Rotation.from_rotvec([0, 0, 1.0])
+    /// >>> a.nlerp(b, 0.5).as_rotvec().round(12).tolist()
+    /// [0.0, 0.0, 0.5]
+    fn nlerp(&self, other: &Rotation, t: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let (a, b) = (self.only("nlerp")?, other.only("nlerp")?);
+        let (ts, n) = items(t, "t", &[])?;
+        Ok(Self::build(ts.iter().map(|t| a.nlerp(&b, *t)).collect(), n.is_none()))
+    }
+    /// The weighted mean of a stack: ``method="chordal"`` (scipy's: the rotation minimising
+    /// ``sum w_i |R - R_i|_F^2``, the top eigenvector of ``sum w q q^T``) or ``"geodesic"`` (the
+    /// Karcher mean, minimising ``sum w_i angle(R, R_i)^2``, by Gauss-Newton on SO(3)). Weights
+    /// (N,) finite and >= 0. A mean that is not unique (two rotations 180 degrees apart)
+    /// raises SolveError.
+    ///
+    /// >>> import posekit
+    /// >>> r = posekit.Rotation.from_rotvec([[0, 0, 0.1], [0, 0, 0.2], [0, 0, 0.6]])
+    /// >>> r.mean().as_rotvec().round(3).tolist(), r.mean(method="geodesic").as_rotvec().round(12).tolist()
+    /// ([0.0, 0.0, 0.299], [0.0, 0.0, 0.3])
+    #[pyo3(signature = (weights=None, method="chordal"))]
+    fn mean(&self, weights: Option<&Bound<'_, PyAny>>, method: &str) -> PyResult<Self> {
+        let w = weights.map(|w| vec1(w, "weights", 0)).transpose()?;
+        let r = match method {
+            "chordal" => chordal_mean(&self.inner, w.as_deref()),
+            "geodesic" => geodesic_mean(&self.inner, w.as_deref()),
+            _ => return Err(verr(format!("method: expected \"chordal\" or \"geodesic\", got {method:?}"))),
+        };
+        Ok(Self::one(r.map_err(|e| err("mean", e))?))
+    }
+    /// Whether two rotations (or stacks, element by element, or one against a stack) are within
+    /// ``atol`` radians of each other (default 1e-8, scipy's).
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.from_rotvec([0, 0, 1e-10]).approx_equal(posekit.Rotation.identity())
+    /// True
+    #[pyo3(signature = (other, atol=None))]
+    fn approx_equal<'py>(
+        &self,
+        py: Python<'py>,
+        other: &Rotation,
+        atol: Option<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let tol = atol.unwrap_or(1e-8);
+        let p = self.pairs(other, |a, b| a.angle_to(&b))?;
+        if p.single {
+            return Ok((p.values[0] <= tol).into_pyobject(py)?.to_owned().into_any());
+        }
+        let v: Vec<bool> = p.values.iter().map(|x| *x <= tol).collect();
+        Ok(numpy::PyArray1::from_vec(py, v).into_any())
+    }
+    fn __mul__(&self, other: &Rotation) -> PyResult<Self> {
+        let p = self.pairs(other, |a, b| a * b)?;
+        Ok(Self::build(p.values, p.single))
+    }
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other.extract::<Rotation>().is_ok_and(|o| o.inner == self.inner && o.single == self.single)
+    }
+    fn __repr__(&self) -> String {
+        let q = |r: &CoreRotation<f64>| {
+            let q = r.to_quaternion().xyzw();
+            format!("[{}, {}, {}, {}]", q[0], q[1], q[2], q[3])
+        };
+        if self.single {
+            format!("Rotation.from_quat({})", q(&self.inner[0]))
+        } else {
+            format!("Rotation.from_quat([{}])", self.inner.iter().map(q).collect::<Vec<_>>().join(", "))
+        }
+    }
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let f = py.import("posekit._posekit")?.getattr("Rotation")?.getattr("from_matrix")?;
+        Ok((f, PyTuple::new(py, [self.as_matrix(py)?])?))
+    }
+}
+
+/// Element-wise results of a binary operation with scipy's broadcasting.
+struct Pairs<V> {
+    values: Vec<V>,
+    single: bool,
+}
+
+impl Rotation {
+    fn pairs<V>(
+        &self,
+        other: &Rotation,
+        f: impl Fn(CoreRotation<f64>, CoreRotation<f64>) -> V,
+    ) -> PyResult<Pairs<V>> {
+        let (n, m) = (self.inner.len(), other.inner.len());
+        let values = if self.single || other.single || n == m {
+            let k = if self.single { m } else { n };
+            (0..k)
+                .map(|i| {
+                    f(
+                        self.inner[if self.single { 0 } else { i }],
+                        other.inner[if other.single { 0 } else { i }],
+                    )
+                })
+                .collect()
+        } else {
+            return Err(verr(format!(
+                "stacks of {n} and {m} rotations: expected equal lengths or a single rotation"
+            )));
+        };
+        Ok(Pairs { values, single: self.single && other.single })
+    }
+}
+
+/// scipy's ``Slerp``: spherical linear interpolation between key rotations at increasing
+/// ``times``; calling it with times in ``[times[0], times[-1]]`` returns the interpolated
+/// rotations (one for a float, a stack for an array).
+///
+/// >>> import posekit
+/// >>> keys = posekit.Rotation.from_rotvec([[0, 0, 0], [0, 0, 1.0], [0, 1.0, 1.0]])
+/// >>> s = posekit.Slerp([0.0, 1.0, 3.0], keys)
+/// >>> s(0.5).as_rotvec().round(12).tolist(), len(s([0.0, 2.0, 3.0]))
+/// ([0.0, 0.0, 0.5], 3)
+#[pyclass(module = "posekit", frozen, from_py_object)]
+#[derive(Clone)]
+pub(crate) struct Slerp {
+    times: Vec<f64>,
+    keys: Vec<CoreRotation<f64>>,
+}
+
+#[pymethods]
+impl Slerp {
+    #[new]
+    fn new(times: &Bound<'_, PyAny>, rotations: &Rotation) -> PyResult<Self> {
+        let t = vec1(times, "times", 0)?;
+        if rotations.single || rotations.inner.len() < 2 {
+            return Err(verr("rotations: at least 2 key rotations (a stack) are needed".into()));
+        }
+        if t.len() != rotations.inner.len() {
+            return Err(verr(format!("times: {} times for {} rotations", t.len(), rotations.inner.len())));
+        }
+        if t.iter().any(|x| !x.is_finite()) || t.windows(2).any(|w| !(w[1] > w[0])) {
+            return Err(verr("times: must be finite and strictly increasing".into()));
+        }
+        Ok(Self { times: t, keys: rotations.inner.clone() })
+    }
+    fn __call__(&self, times: &Bound<'_, PyAny>) -> PyResult<Rotation> {
+        let (ts, n) = items(times, "times", &[])?;
+        let (lo, hi) = (self.times[0], self.times[self.times.len() - 1]);
+        let mut out = Vec::with_capacity(ts.len());
+        for t in ts {
+            if !(t >= lo && t <= hi) {
+                return Err(verr(format!("times: {t} is outside the key times [{lo}, {hi}]")));
+            }
+            let i = self.times.partition_point(|x| *x <= t).clamp(1, self.times.len() - 1) - 1;
+            let u = (t - self.times[i]) / (self.times[i + 1] - self.times[i]);
+            out.push(self.keys[i].slerp(&self.keys[i + 1], u));
+        }
+        Ok(Rotation::build(out, n.is_none()))
+    }
+}
+
+/// The Catmull-Rom spline on SO(3) through key rotations at uniform spacing (the cumulative form
+/// of Kim, Kim & Shin 1995), at parameters ``s`` in ``[0, len(keys) - 1]`` (``s = i`` is key i;
+/// outside is clamped): C1, through every key, exact for a constant-rate rotation. A float
+/// gives one rotation, an array a stack.
+///
+/// >>> import numpy as np, posekit
+/// >>> keys = posekit.Rotation.from_rotvec([[0, 0, 0], [0, 0, 0.4], [0, 0, 0.8], [0, 0, 1.2]])
+/// >>> posekit.catmull_rom(keys, 1.5).as_rotvec().round(12).tolist()
+/// [0.0, 0.0, 0.6]
+#[pyfunction]
+pub(crate) fn catmull_rom(keys: &Rotation, s: &Bound<'_, PyAny>) -> PyResult<Rotation> {
+    let (ss, n) = items(s, "s", &[])?;
+    let out = ss
+        .iter()
+        .map(|s| core_catmull_rom(&keys.inner, *s).map_err(|e| err("catmull_rom", e)))
+        .collect::<PyResult<Vec<_>>>()?;
+    Ok(Rotation::build(out, n.is_none()))
+}
