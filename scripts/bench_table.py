@@ -188,5 +188,37 @@ def ransac():
     print()
 
 
+def toolkit():
+    benches = [("random_rotation", "one uniform random rotation (Shoemake)"),
+               ("chordal_mean_1000", "chordal mean of 1000 (weighted)"),
+               ("geodesic_mean_1000", "geodesic (Karcher) mean of 1000 (weighted)"),
+               ("so3_exp_jacobian", "SO(3) exp Jacobian"), ("so3_log_jacobian", "SO(3) log Jacobian"),
+               ("so3_act_jacobians", "SO(3) action Jacobians (rotation, point)"),
+               ("so3_compose_jacobians", "SO(3) composition Jacobians"), ("so3_inverse_jacobian", "SO(3) inverse Jacobian"),
+               ("se3_exp_jacobian", "SE(3) exp Jacobian"), ("se3_log_jacobian", "SE(3) log Jacobian"),
+               ("se3_act_jacobians", "SE(3) action Jacobians (motion, point)"),
+               ("se3_compose_jacobians", "SE(3) composition Jacobians"), ("se3_inverse_jacobian", "SE(3) inverse Jacobian"),
+               ("align_vectors_100", "align_vectors, 100 pairs"), ("slerp", "slerp"), ("nlerp", "nlerp"),
+               ("catmull_rom", "Catmull-Rom spline, one evaluation")]
+    print(f"Machine: {cpu()}, {os.cpu_count()} cores; {rustc()}; `cargo bench --bench toolkit`.")
+    print()
+    print("Median time per call in nanoseconds (left convention; the right ones are the same expressions).")
+    print()
+    print("| what | f64 | f32 |")
+    print("|---|---|---|")
+    for bench, label in benches:
+        cells = []
+        for t in ["f64", "f32"]:
+            try:
+                path = os.path.join(ROOT, f"toolkit_{t}", bench, "new", "estimates.json")
+                with open(path) as f:
+                    ns = json.load(f)["median"]["point_estimate"]
+                cells.append(f"{ns:,.0f}" if ns >= 100 else f"{ns:.1f}")
+            except OSError:
+                cells.append("-")
+        print(f"| {label} | " + " | ".join(cells) + " |")
+    print()
+
+
 if __name__ == "__main__":
-    {"rotations": rotations, "dlt": dlt, "solver": solver, "ransac": ransac}[sys.argv[1] if len(sys.argv) > 1 else "rotations"]()
+    {"rotations": rotations, "dlt": dlt, "solver": solver, "ransac": ransac, "toolkit": toolkit}[sys.argv[1] if len(sys.argv) > 1 else "rotations"]()

@@ -22,12 +22,29 @@
 //! | `X^-1` | `-Ad_X^-1` | `-Ad_X` |
 //!
 //! `Ad_R = R` on SO(3); on SE(3) with `[v; w]` ordering [`Se3::adjoint`]. se(3) vectors are
-//! `[v; w]`, translation first (the crate convention).
+//! `[v; w]`, translation first (the crate convention). Every function that takes a vector (or an
+//! `Se3`, whose fields are public) returns `NonFinite` for NaN or infinite input instead of a NaN
+//! Jacobian.
 
 use crate::rotation::so3::{self, hat, Rotation};
 use crate::se3;
-use crate::{Real, Result, Se3};
+use crate::{real::all_finite, Error, Real, Result, Se3};
 use nalgebra::{Matrix3, Matrix3x6, Matrix6, Vector3, Vector6};
+
+fn finite<T: Real>(x: &[T], what: &'static str) -> Result<()> {
+    if all_finite(x) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite { what })
+    }
+}
+
+/// A Jacobian whose entries overflowed (finite inputs near the type's maximum: `[v]x [w]x` in
+/// SE(3), `R p + t`) is an error, not a matrix of infinities and NaNs (fuzzing found one).
+fn checked<T: Real, M: AsRef<[T]>>(m: M) -> Result<M> {
+    finite(m.as_ref(), "Jacobian (an entry exceeds the type's range)")?;
+    Ok(m)
+}
 
 /// Which side a perturbation composes on (module docs).
 ///
@@ -37,8 +54,8 @@ use nalgebra::{Matrix3, Matrix3x6, Matrix6, Vector3, Vector6};
 /// use nalgebra::Vector3;
 /// let r = Rotation::from_rotation_vector(&Vector3::new(0.0, 0.0, 1.0)).unwrap();
 /// let d = Vector3::new(0.1, 0.0, 0.0);
-/// let left = so3_perturb(&r, &d, Side::Left);   // exp(d) R
-/// let right = so3_perturb(&r, &d, Side::Right); // R exp(d)
+/// let left = so3_perturb(&r, &d, Side::Left).unwrap();   // exp(d) R
+/// let right = so3_perturb(&r, &d, Side::Right).unwrap(); // R exp(d)
 /// assert!(left.angle_to(&right) > 0.05);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -49,7 +66,7 @@ pub enum Side {
     Right,
 }
 
-/// `exp(d) R` or `R exp(d)`. A non-finite `d` leaves `R` unchanged.
+/// `exp(d) R` or `R exp(d)`; `NonFinite` for a non-finite `d`.
 ///
 /// ```
 /// use pose_core::lie::{so3_perturb, Side};
@@ -57,32 +74,32 @@ pub enum Side {
 /// use nalgebra::Vector3;
 /// let r = Rotation::<f64>::identity();
 /// let d = Vector3::new(0.0, 0.2, 0.0);
-/// assert!((so3_perturb(&r, &d, Side::Left).log() - d).norm() < 1e-15);
+/// assert!((so3_perturb(&r, &d, Side::Left).unwrap().log() - d).norm() < 1e-15);
 /// ```
-pub fn so3_perturb<T: Real>(r: &Rotation<T>, d: &Vector3<T>, side: Side) -> Rotation<T> {
-    let e = Rotation::from_rotation_vector(d).unwrap_or(Rotation::identity());
-    match side {
+pub fn so3_perturb<T: Real>(r: &Rotation<T>, d: &Vector3<T>, side: Side) -> Result<Rotation<T>> {
+    let e = Rotation::from_rotation_vector(d)?;
+    Ok(match side {
         Side::Left => e * *r,
         Side::Right => *r * e,
-    }
+    })
 }
 
-/// `exp(d) T` (the solver's update) or `T exp(d)`, `d = [v; w]`. A non-finite `d` leaves `T`
-/// unchanged.
+/// `exp(d) T` (the solver's update) or `T exp(d)`, `d = [v; w]`; `NonFinite` for a non-finite
+/// `d` (the solver keeps its pose then).
 ///
 /// ```
 /// use pose_core::lie::{se3_perturb, Side};
 /// use pose_core::Se3;
 /// use nalgebra::{Vector3, Vector6};
-/// let t = se3_perturb(&Se3::<f64>::identity(), &Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0), Side::Right);
+/// let t = se3_perturb(&Se3::<f64>::identity(), &Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0), Side::Right).unwrap();
 /// assert_eq!(t.translation, Vector3::new(1.0, 0.0, 0.0));
 /// ```
-pub fn se3_perturb<T: Real>(t: &Se3<T>, d: &Vector6<T>, side: Side) -> Se3<T> {
-    let e = Se3::exp(d).unwrap_or(Se3::identity());
-    match side {
+pub fn se3_perturb<T: Real>(t: &Se3<T>, d: &Vector6<T>, side: Side) -> Result<Se3<T>> {
+    let e = Se3::exp(d)?;
+    Ok(match side {
         Side::Left => e * *t,
         Side::Right => *t * e,
-    }
+    })
 }
 
 /// The tangent vector taking `from` to `to` on `side`: `log(to from^-1)` (left) or
@@ -94,7 +111,7 @@ pub fn se3_perturb<T: Real>(t: &Se3<T>, d: &Vector6<T>, side: Side) -> Se3<T> {
 /// use nalgebra::Vector3;
 /// let r = Rotation::from_rotation_vector(&Vector3::new(0.3, 0.1, 0.0)).unwrap();
 /// let d = Vector3::new(0.0, 0.2, -0.1);
-/// assert!((so3_difference(&r, &so3_perturb(&r, &d, Side::Right), Side::Right) - d).norm() < 1e-15);
+/// assert!((so3_difference(&r, &so3_perturb(&r, &d, Side::Right).unwrap(), Side::Right) - d).norm() < 1e-15);
 /// ```
 pub fn so3_difference<T: Real>(from: &Rotation<T>, to: &Rotation<T>, side: Side) -> Vector3<T> {
     match side {
@@ -112,7 +129,7 @@ pub fn so3_difference<T: Real>(from: &Rotation<T>, to: &Rotation<T>, side: Side)
 /// use nalgebra::Vector6;
 /// let t = Se3::exp(&Vector6::new(1.0, 2.0, 3.0, 0.3, 0.1, 0.0)).unwrap();
 /// let d = Vector6::new(0.1, 0.0, -0.2, 0.0, 0.2, -0.1);
-/// assert!((se3_difference(&t, &se3_perturb(&t, &d, Side::Left), Side::Left).unwrap() - d).norm() < 1e-14);
+/// assert!((se3_difference(&t, &se3_perturb(&t, &d, Side::Left).unwrap(), Side::Left).unwrap() - d).norm() < 1e-14);
 /// ```
 pub fn se3_difference<T: Real>(from: &Se3<T>, to: &Se3<T>, side: Side) -> Result<Vector6<T>> {
     match side {
@@ -121,18 +138,20 @@ pub fn se3_difference<T: Real>(from: &Se3<T>, to: &Se3<T>, side: Side) -> Result
     }
 }
 
-/// Jacobian of `exp` on SO(3): `Jl(w)` or `Jr(w)` (module table).
+/// Jacobian of `exp` on SO(3): `Jl(w)` or `Jr(w)` (module table); `NonFinite` for a
+/// non-finite `w`.
 ///
 /// ```
 /// use pose_core::lie::{so3_exp_jacobian, Side};
 /// use nalgebra::{Matrix3, Vector3};
-/// assert_eq!(so3_exp_jacobian(&Vector3::<f64>::zeros(), Side::Right), Matrix3::identity());
+/// assert_eq!(so3_exp_jacobian(&Vector3::<f64>::zeros(), Side::Right).unwrap(), Matrix3::identity());
 /// ```
-pub fn so3_exp_jacobian<T: Real>(w: &Vector3<T>, side: Side) -> Matrix3<T> {
-    match side {
+pub fn so3_exp_jacobian<T: Real>(w: &Vector3<T>, side: Side) -> Result<Matrix3<T>> {
+    finite(w.as_slice(), "rotation vector")?;
+    Ok(match side {
         Side::Left => so3::left_jacobian(w),
         Side::Right => so3::right_jacobian(w),
-    }
+    })
 }
 
 /// Jacobian of `log` on SO(3) at `r`: `Jl(log r)^-1` or `Jr(log r)^-1`. Defined for every
@@ -145,7 +164,7 @@ pub fn so3_exp_jacobian<T: Real>(w: &Vector3<T>, side: Side) -> Matrix3<T> {
 /// use nalgebra::{Matrix3, Vector3};
 /// let w = Vector3::new(0.4, -1.0, 0.3);
 /// let r = Rotation::from_rotation_vector(&w).unwrap();
-/// let p = so3_log_jacobian(&r, Side::Left).unwrap() * so3_exp_jacobian(&w, Side::Left);
+/// let p = so3_log_jacobian(&r, Side::Left).unwrap() * so3_exp_jacobian(&w, Side::Left).unwrap();
 /// assert!((p - Matrix3::identity()).norm() < 1e-14);
 /// ```
 pub fn so3_log_jacobian<T: Real>(r: &Rotation<T>, side: Side) -> Result<Matrix3<T>> {
@@ -157,25 +176,30 @@ pub fn so3_log_jacobian<T: Real>(r: &Rotation<T>, side: Side) -> Result<Matrix3<
 }
 
 /// Jacobians of the action `R p`: `(d/dR, d/dp)` = `(-[R p]x, R)` (left) or `(-R [p]x, R)`
-/// (right).
+/// (right); `NonFinite` for a non-finite point.
 ///
 /// ```
 /// use pose_core::lie::{so3_act_jacobians, Side};
 /// use pose_core::Rotation;
 /// use nalgebra::Vector3;
 /// let r = Rotation::<f64>::identity();
-/// let (jr, jp) = so3_act_jacobians(&r, &Vector3::x(), Side::Left);
+/// let (jr, jp) = so3_act_jacobians(&r, &Vector3::x(), Side::Left).unwrap();
 /// // Turning x about z moves it along y.
 /// assert_eq!(jr * Vector3::z(), Vector3::y());
 /// assert_eq!(jp, *r.matrix());
 /// ```
-pub fn so3_act_jacobians<T: Real>(r: &Rotation<T>, p: &Vector3<T>, side: Side) -> (Matrix3<T>, Matrix3<T>) {
+pub fn so3_act_jacobians<T: Real>(
+    r: &Rotation<T>,
+    p: &Vector3<T>,
+    side: Side,
+) -> Result<(Matrix3<T>, Matrix3<T>)> {
+    finite(p.as_slice(), "point")?;
     let m = *r.matrix();
     let jr = match side {
         Side::Left => -hat(&(m * p)),
         Side::Right => -(m * hat(p)),
     };
-    (jr, m)
+    Ok((checked(jr)?, m))
 }
 
 /// Jacobians of the composition `a b` with respect to `a` and to `b`: `(I, R_a)` (left) or
@@ -217,18 +241,19 @@ pub fn so3_inverse_jacobian<T: Real>(r: &Rotation<T>, side: Side) -> Matrix3<T> 
 }
 
 /// Jacobian of `exp` on SE(3) at `xi = [v; w]`: [`se3::left_jacobian`] or
-/// [`se3::right_jacobian`].
+/// [`se3::right_jacobian`]; `NonFinite` for a non-finite `xi`.
 ///
 /// ```
 /// use pose_core::lie::{se3_exp_jacobian, Side};
 /// use nalgebra::{Matrix6, Vector6};
-/// assert_eq!(se3_exp_jacobian(&Vector6::<f64>::zeros(), Side::Left), Matrix6::identity());
+/// assert_eq!(se3_exp_jacobian(&Vector6::<f64>::zeros(), Side::Left).unwrap(), Matrix6::identity());
 /// ```
-pub fn se3_exp_jacobian<T: Real>(xi: &Vector6<T>, side: Side) -> Matrix6<T> {
-    match side {
+pub fn se3_exp_jacobian<T: Real>(xi: &Vector6<T>, side: Side) -> Result<Matrix6<T>> {
+    finite(xi.as_slice(), "se(3) vector")?;
+    checked(match side {
         Side::Left => se3::left_jacobian(xi),
         Side::Right => se3::right_jacobian(xi),
-    }
+    })
 }
 
 /// Inverse of the SE(3) left Jacobian, `[[A^-1, -A^-1 Q A^-1], [0, A^-1]]` for
@@ -242,6 +267,7 @@ pub fn se3_exp_jacobian<T: Real>(xi: &Vector6<T>, side: Side) -> Matrix6<T> {
 /// assert!((left_jacobian(&xi) * se3_left_jacobian_inverse(&xi).unwrap() - Matrix6::identity()).norm() < 1e-13);
 /// ```
 pub fn se3_left_jacobian_inverse<T: Real>(xi: &Vector6<T>) -> Result<Matrix6<T>> {
+    finite(xi.as_slice(), "se(3) vector")?;
     let w = Vector3::new(xi[3], xi[4], xi[5]);
     let ai = so3::left_jacobian_inverse(&w)?;
     let q: Matrix3<T> = se3::left_jacobian(xi).fixed_view::<3, 3>(0, 3).into_owned();
@@ -249,7 +275,7 @@ pub fn se3_left_jacobian_inverse<T: Real>(xi: &Vector6<T>) -> Result<Matrix6<T>>
     m.fixed_view_mut::<3, 3>(0, 0).copy_from(&ai);
     m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-(ai * q * ai)));
     m.fixed_view_mut::<3, 3>(3, 3).copy_from(&ai);
-    Ok(m)
+    checked(m)
 }
 
 /// Jacobian of `log` on SE(3) at `t`: `Jl(log T)^-1` or `Jr(log T)^-1`. An error for a
@@ -261,7 +287,7 @@ pub fn se3_left_jacobian_inverse<T: Real>(xi: &Vector6<T>) -> Result<Matrix6<T>>
 /// use nalgebra::{Matrix6, Vector6};
 /// let xi = Vector6::new(1.0, -2.0, 0.5, 0.3, 0.9, -0.4);
 /// let t = Se3::exp(&xi).unwrap();
-/// let p = se3_log_jacobian(&t, Side::Right).unwrap() * se3_exp_jacobian(&xi, Side::Right);
+/// let p = se3_log_jacobian(&t, Side::Right).unwrap() * se3_exp_jacobian(&xi, Side::Right).unwrap();
 /// assert!((p - Matrix6::identity()).norm() < 1e-13);
 /// ```
 pub fn se3_log_jacobian<T: Real>(t: &Se3<T>, side: Side) -> Result<Matrix6<T>> {
@@ -273,17 +299,24 @@ pub fn se3_log_jacobian<T: Real>(t: &Se3<T>, side: Side) -> Result<Matrix6<T>> {
 }
 
 /// Jacobians of the action `T p = R p + t`: `(d/dT, d/dp)` = `([I, -[T p]x], R)` (left, the
-/// solver's point Jacobian) or `([R, -R [p]x], R)` (right).
+/// solver's point Jacobian) or `([R, -R [p]x], R)` (right); `NonFinite` for a non-finite point
+/// or translation.
 ///
 /// ```
 /// use pose_core::lie::{se3_act_jacobians, Side};
 /// use pose_core::Se3;
 /// use nalgebra::{Vector3, Vector6};
-/// let (jt, _) = se3_act_jacobians(&Se3::<f64>::identity(), &Vector3::x(), Side::Left);
+/// let (jt, _) = se3_act_jacobians(&Se3::<f64>::identity(), &Vector3::x(), Side::Left).unwrap();
 /// // A unit translation update along y moves the point by it.
 /// assert_eq!(jt * Vector6::new(0.0, 1.0, 0.0, 0.0, 0.0, 0.0), Vector3::y());
 /// ```
-pub fn se3_act_jacobians<T: Real>(t: &Se3<T>, p: &Vector3<T>, side: Side) -> (Matrix3x6<T>, Matrix3<T>) {
+pub fn se3_act_jacobians<T: Real>(
+    t: &Se3<T>,
+    p: &Vector3<T>,
+    side: Side,
+) -> Result<(Matrix3x6<T>, Matrix3<T>)> {
+    finite(p.as_slice(), "point")?;
+    finite(t.translation.as_slice(), "translation")?;
     let r = *t.rotation.matrix();
     let mut j = Matrix3x6::zeros();
     match side {
@@ -296,11 +329,11 @@ pub fn se3_act_jacobians<T: Real>(t: &Se3<T>, p: &Vector3<T>, side: Side) -> (Ma
             j.fixed_view_mut::<3, 3>(0, 3).copy_from(&-(r * hat(p)));
         }
     }
-    (j, r)
+    Ok((checked(j)?, r))
 }
 
 /// Jacobians of the composition `a b` with respect to `a` and to `b`: `(I, Ad_a)` (left) or
-/// `(Ad_b^-1, I)` (right).
+/// `(Ad_b^-1, I)` (right); `NonFinite` for a non-finite translation.
 ///
 /// ```
 /// use pose_core::lie::{se3_compose_jacobians, Side};
@@ -308,28 +341,36 @@ pub fn se3_act_jacobians<T: Real>(t: &Se3<T>, p: &Vector3<T>, side: Side) -> (Ma
 /// use nalgebra::{Matrix6, Vector6};
 /// let a = Se3::exp(&Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.5)).unwrap();
 /// let b = Se3::exp(&Vector6::new(0.0, 2.0, 0.0, 0.3, 0.0, 0.0)).unwrap();
-/// let (ja, jb) = se3_compose_jacobians(&a, &b, Side::Right);
+/// let (ja, jb) = se3_compose_jacobians(&a, &b, Side::Right).unwrap();
 /// assert_eq!((ja, jb), (b.inverse().adjoint(), Matrix6::identity()));
 /// ```
-pub fn se3_compose_jacobians<T: Real>(a: &Se3<T>, b: &Se3<T>, side: Side) -> (Matrix6<T>, Matrix6<T>) {
-    match side {
-        Side::Left => (Matrix6::identity(), a.adjoint()),
-        Side::Right => (b.inverse().adjoint(), Matrix6::identity()),
-    }
+pub fn se3_compose_jacobians<T: Real>(
+    a: &Se3<T>,
+    b: &Se3<T>,
+    side: Side,
+) -> Result<(Matrix6<T>, Matrix6<T>)> {
+    finite(a.translation.as_slice(), "translation")?;
+    finite(b.translation.as_slice(), "translation")?;
+    Ok(match side {
+        Side::Left => (Matrix6::identity(), checked(a.adjoint())?),
+        Side::Right => (checked(b.inverse().adjoint())?, Matrix6::identity()),
+    })
 }
 
-/// Jacobian of the inverse `t^-1`: `-Ad_t^-1` (left) or `-Ad_t` (right).
+/// Jacobian of the inverse `t^-1`: `-Ad_t^-1` (left) or `-Ad_t` (right); `NonFinite` for a
+/// non-finite translation.
 ///
 /// ```
 /// use pose_core::lie::{se3_inverse_jacobian, Side};
 /// use pose_core::Se3;
 /// use nalgebra::Vector6;
 /// let t = Se3::exp(&Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.5)).unwrap();
-/// assert_eq!(se3_inverse_jacobian(&t, Side::Right), -t.adjoint());
+/// assert_eq!(se3_inverse_jacobian(&t, Side::Right).unwrap(), -t.adjoint());
 /// ```
-pub fn se3_inverse_jacobian<T: Real>(t: &Se3<T>, side: Side) -> Matrix6<T> {
-    match side {
+pub fn se3_inverse_jacobian<T: Real>(t: &Se3<T>, side: Side) -> Result<Matrix6<T>> {
+    finite(t.translation.as_slice(), "translation")?;
+    checked(match side {
         Side::Left => -t.inverse().adjoint(),
         Side::Right => -t.adjoint(),
-    }
+    })
 }

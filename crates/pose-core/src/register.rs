@@ -98,24 +98,40 @@ pub fn align_vectors<T: Real>(
         return Err(Error::NonFinite { what: "vectors" });
     }
     check_weights(weights, a.len())?;
-    let w = |i: usize| weights.map_or(T::one(), |w| w[i]);
+    // The rotation does not change when a, b or the weights are scaled by positive numbers:
+    // bring each to a largest entry of 1, so that the products below neither overflow nor
+    // underflow for coordinates anywhere in the type's range.
+    let largest = |v: &[Vector3<T>]| v.iter().fold(T::zero(), |m, p| m.max(p.amax()));
+    let (sa, sb) = (largest(a), largest(b));
+    let sw = weights.map_or(T::one(), |w| w.iter().fold(T::zero(), |m, x| m.max(*x)));
+    if !(sa > T::zero()) || !(sb > T::zero()) {
+        return Err(Error::Degenerate { reason: "the vectors are all zero: no direction to align" });
+    }
+    let w = |i: usize| weights.map_or(T::one(), |w| w[i] / sw);
+    let (ua, ub) = (|i: usize| a[i] / sa, |i: usize| b[i] / sb);
     let used: usize = (0..a.len()).filter(|&i| w(i) > T::zero()).count();
     let r = if used == 1 {
         let i = (0..a.len()).find(|&i| w(i) > T::zero()).unwrap_or(0);
-        shortest_arc(&b[i], &a[i])?
+        shortest_arc(&ub(i), &ua(i))?
     } else {
-        best_rotation((0..a.len()).map(|i| (b[i], a[i], w(i)))).map_err(|e| match e {
+        best_rotation((0..a.len()).map(|i| (ub(i), ua(i), w(i)))).map_err(|e| match e {
             Error::Degenerate { .. } => Error::Degenerate {
                 reason: "the vectors are all parallel to one line (or zero): the rotation about it is free",
             },
             other => other,
         })?
     };
+    // The residual in units of the larger scale, then scaled back.
+    let s = sa.max(sb);
     let mut cost = T::zero();
     for i in 0..a.len() {
-        cost += (a[i] - r * b[i]).norm_squared() * w(i);
+        cost += (a[i] / s - r * (b[i] / s)).norm_squared() * w(i);
     }
-    Ok((r, cost.fsqrt()))
+    let rssd = (cost * sw).fsqrt() * s;
+    if !rssd.finite() {
+        return Err(Error::NonFinite { what: "rssd (the residual exceeds the type's range)" });
+    }
+    Ok((r, rssd))
 }
 
 /// The smallest rotation turning direction `from` into direction `to` (both non-zero): about

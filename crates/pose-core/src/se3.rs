@@ -71,7 +71,12 @@ impl<T: Real> Se3<T> {
         }
         let v = Vector3::new(xi[0], xi[1], xi[2]);
         let w = Vector3::new(xi[3], xi[4], xi[5]);
-        Ok(Self { rotation: Rotation::exp_unchecked(&w), translation: so3::left_jacobian(&w) * v })
+        let translation = so3::left_jacobian(&w) * v;
+        // V v can overflow for |v| near the type's maximum (fuzzing, issue 13).
+        if !all_finite(translation.as_slice()) {
+            return Err(Error::NonFinite { what: "se(3) exp: the translation exceeds the type's range" });
+        }
+        Ok(Self { rotation: Rotation::exp_unchecked(&w), translation })
     }
 
     /// The logarithm `[v; w]` with `|w|` in `[0, pi]`. An error only for a non-finite

@@ -343,7 +343,7 @@ macro_rules! suite {
                 // -b is the same rotation; the interpolation must not go the long way.
                 let nb = UnitQuaternion::new_unchecked(-b.w(), -b.x(), -b.y(), -b.z());
                 for t in [0.0, 0.25, 0.5, 1.0] {
-                    let m = a.slerp(&nb, T::lit(t));
+                    let m = a.slerp(&nb, T::lit(t)).unwrap();
                     let want = 0.2 + 0.8 * t;
                     assert!((m.to_rotation_vector().z - T::lit(want)).abs() < T::lit(16.0) * T::EPS);
                 }

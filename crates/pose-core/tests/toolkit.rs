@@ -285,12 +285,12 @@ macro_rules! suite {
             fn slerp_matches_scipy() {
                 for (k, c) in cases::SLERPS.iter().enumerate() {
                     let (a, b) = (quat::<T>(&c.a_xyzw), quat::<T>(&c.b_xyzw));
-                    let s = a.slerp(&b, T::lit(c.t));
+                    let s = a.slerp(&b, T::lit(c.t)).unwrap();
                     let err = rot_err(&s, &quat::<T>(&c.quat_xyzw)).to_f64();
                     // A log, a scaling and an exp of inputs rounded to this type.
                     assert!(err <= 64.0 * eps(), "case {k}: {err}");
                     // The quaternion slerp is the same path.
-                    let q = a.to_quaternion().slerp(&b.to_quaternion(), T::lit(c.t));
+                    let q = a.to_quaternion().slerp(&b.to_quaternion(), T::lit(c.t)).unwrap();
                     assert!(rot_err(&Rotation::from(q), &s).to_f64() <= 64.0 * eps());
                 }
             }
@@ -303,12 +303,12 @@ macro_rules! suite {
                     let total = a.angle_to(&b).to_f64();
                     assert!(total <= std::f64::consts::PI + 8.0 * eps());
                     for t in [0.0, 0.2, 0.5, 0.9, 1.0] {
-                        let s = a.slerp(&b, T::lit(t));
+                        let s = a.slerp(&b, T::lit(t)).unwrap();
                         assert!(
                             (a.angle_to(&s).to_f64() - t * total).abs() <= 64.0 * eps(),
                             "constant speed"
                         );
-                        let n = a.nlerp(&b, T::lit(t));
+                        let n = a.nlerp(&b, T::lit(t)).unwrap();
                         // On the geodesic: the two legs add up to the whole.
                         let legs = a.angle_to(&n).to_f64() + n.angle_to(&b).to_f64();
                         assert!(
@@ -319,10 +319,10 @@ macro_rules! suite {
                         // Behind or ahead of slerp by at most 0.143 rad (180 degrees apart, module docs).
                         assert!(rot_err(&n, &s).to_f64() <= 0.143);
                     }
-                    assert!(
-                        rot_err(&a.nlerp(&b, T::lit(0.5)), &a.slerp(&b, T::lit(0.5))).to_f64()
-                            <= 64.0 * eps()
-                    );
+                    let half = (a.nlerp(&b, T::lit(0.5)).unwrap(), a.slerp(&b, T::lit(0.5)).unwrap());
+                    assert!(rot_err(&half.0, &half.1).to_f64() <= 64.0 * eps());
+                    assert!(matches!(a.slerp(&b, T::lit(f64::NAN)), Err(Error::NonFinite { .. })));
+                    assert!(matches!(a.nlerp(&b, T::lit(f64::INFINITY)), Err(Error::NonFinite { .. })));
                 }
             }
 
@@ -410,7 +410,7 @@ macro_rules! suite {
                 let pose = Se3::new(rng.rotation::<T>(), v3(&mut rng, 3.0));
                 let d = [0.1, -0.2, 0.3, 0.02, 0.05, -0.04].map(T::lit);
                 let s = <Se3Compositional as UpdateModel<T, 6>>::apply(&pose, &d);
-                assert_eq!(s, lie::se3_perturb(&pose, &Vector6::from_row_slice(&d), Side::Left));
+                assert_eq!(s, lie::se3_perturb(&pose, &Vector6::from_row_slice(&d), Side::Left).unwrap());
             }
 
             /// Central differences through `perturb`, the step and the reading-off both on `side`.
@@ -418,8 +418,8 @@ macro_rules! suite {
                 let (h, fx) = (fd_h(), f(x));
                 let mut j = Matrix3::zeros();
                 for i in 0..3 {
-                    let p = f(&lie::so3_perturb(x, &(unit(i) * h), side));
-                    let m = f(&lie::so3_perturb(x, &(unit(i) * -h), side));
+                    let p = f(&lie::so3_perturb(x, &(unit(i) * h), side).unwrap());
+                    let m = f(&lie::so3_perturb(x, &(unit(i) * -h), side).unwrap());
                     let col = (lie::so3_difference(&fx, &p, side) - lie::so3_difference(&fx, &m, side))
                         / (h * T::lit(2.0));
                     j.set_column(i, &col);
@@ -430,8 +430,8 @@ macro_rules! suite {
                 let (h, fx) = (fd_h(), f(x));
                 let mut j = Matrix6::zeros();
                 for i in 0..6 {
-                    let p = f(&lie::se3_perturb(x, &(unit6(i) * h), side));
-                    let m = f(&lie::se3_perturb(x, &(unit6(i) * -h), side));
+                    let p = f(&lie::se3_perturb(x, &(unit6(i) * h), side).unwrap());
+                    let m = f(&lie::se3_perturb(x, &(unit6(i) * -h), side).unwrap());
                     let dp = lie::se3_difference(&fx, &p, side).unwrap();
                     let dm = lie::se3_difference(&fx, &m, side).unwrap();
                     j.set_column(i, &((dp - dm) / (h * T::lit(2.0))));
@@ -458,25 +458,25 @@ macro_rules! suite {
                             );
                         }
                         assert!(
-                            max_abs(&lie::so3_exp_jacobian(&w, side), &fd) <= fd_tol(1.0),
+                            max_abs(&lie::so3_exp_jacobian(&w, side).unwrap(), &fd) <= fd_tol(1.0),
                             "exp {side:?} {w:?}"
                         );
                         // log: log(perturb(R, d)) = log R + J d.
                         let mut fd = Matrix3::zeros();
                         for i in 0..3 {
-                            let p = lie::so3_perturb(&r, &(unit(i) * h), side).log();
-                            let m = lie::so3_perturb(&r, &(unit(i) * -h), side).log();
+                            let p = lie::so3_perturb(&r, &(unit(i) * h), side).unwrap().log();
+                            let m = lie::so3_perturb(&r, &(unit(i) * -h), side).unwrap().log();
                             fd.set_column(i, &((p - m) / (h * T::lit(2.0))));
                         }
                         let jlog = lie::so3_log_jacobian(&r, side).unwrap();
                         assert!(max_abs(&jlog, &fd) <= fd_tol(jlog.amax().to_f64()), "log {side:?} {w:?}");
                         // action on a point, wrt the rotation and wrt the point.
                         let pt = v3(&mut rng, 3.0);
-                        let (jr, jp) = lie::so3_act_jacobians(&r, &pt, side);
+                        let (jr, jp) = lie::so3_act_jacobians(&r, &pt, side).unwrap();
                         let (mut fr, mut fp) = (Matrix3::zeros(), Matrix3::zeros());
                         for i in 0..3 {
-                            let a = lie::so3_perturb(&r, &(unit(i) * h), side) * pt;
-                            let b = lie::so3_perturb(&r, &(unit(i) * -h), side) * pt;
+                            let a = lie::so3_perturb(&r, &(unit(i) * h), side).unwrap() * pt;
+                            let b = lie::so3_perturb(&r, &(unit(i) * -h), side).unwrap() * pt;
                             fr.set_column(i, &((a - b) / (h * T::lit(2.0))));
                             fp.set_column(
                                 i,
@@ -525,13 +525,13 @@ macro_rules! suite {
                             fd.set_column(i, &col);
                         }
                         assert!(
-                            max_abs(&lie::se3_exp_jacobian(&xi, side), &fd) <= fd_tol(size),
+                            max_abs(&lie::se3_exp_jacobian(&xi, side).unwrap(), &fd) <= fd_tol(size),
                             "exp {side:?} {xi:?}"
                         );
                         let mut fd = Matrix6::zeros();
                         for i in 0..6 {
-                            let p = lie::se3_perturb(&t, &(unit6(i) * h), side).log().unwrap();
-                            let m = lie::se3_perturb(&t, &(unit6(i) * -h), side).log().unwrap();
+                            let p = lie::se3_perturb(&t, &(unit6(i) * h), side).unwrap().log().unwrap();
+                            let m = lie::se3_perturb(&t, &(unit6(i) * -h), side).unwrap().log().unwrap();
                             fd.set_column(i, &((p - m) / (h * T::lit(2.0))));
                         }
                         let jlog = lie::se3_log_jacobian(&t, side).unwrap();
@@ -540,11 +540,11 @@ macro_rules! suite {
                             "log {side:?} {xi:?}"
                         );
                         let pt = v3(&mut rng, 3.0);
-                        let (jt, jp) = lie::se3_act_jacobians(&t, &pt, side);
+                        let (jt, jp) = lie::se3_act_jacobians(&t, &pt, side).unwrap();
                         let (mut ft, mut fp) = (Matrix3x6::zeros(), Matrix3::zeros());
                         for i in 0..6 {
-                            let a = lie::se3_perturb(&t, &(unit6(i) * h), side) * pt;
-                            let b = lie::se3_perturb(&t, &(unit6(i) * -h), side) * pt;
+                            let a = lie::se3_perturb(&t, &(unit6(i) * h), side).unwrap() * pt;
+                            let b = lie::se3_perturb(&t, &(unit6(i) * -h), side).unwrap() * pt;
                             ft.set_column(i, &((a - b) / (h * T::lit(2.0))));
                         }
                         for i in 0..3 {
@@ -559,7 +559,7 @@ macro_rules! suite {
                             Rotation::from_rotation_vector(&v3(&mut rng, 1.5)).unwrap(),
                             v3(&mut rng, 2.0),
                         );
-                        let (ja, jb) = lie::se3_compose_jacobians(&t, &b, side);
+                        let (ja, jb) = lie::se3_compose_jacobians(&t, &b, side).unwrap();
                         assert!(
                             max_abs(&ja, &fd_se3(&t, side, |x| *x * b)) <= fd_tol(2.0 * size),
                             "compose a {side:?}"
@@ -568,7 +568,7 @@ macro_rules! suite {
                             max_abs(&jb, &fd_se3(&b, side, |x| t * *x)) <= fd_tol(2.0 * size),
                             "compose b {side:?}"
                         );
-                        let ji = lie::se3_inverse_jacobian(&t, side);
+                        let ji = lie::se3_inverse_jacobian(&t, side).unwrap();
                         assert!(
                             max_abs(&ji, &fd_se3(&t, side, |x| x.inverse())) <= fd_tol(2.0 * size),
                             "inverse {side:?}"
@@ -584,12 +584,67 @@ macro_rules! suite {
                 let p = v3(&mut rng, 2.0);
                 let q = pose * p;
                 let j = <Se3Compositional as UpdateModel<T, 6>>::point_jacobian(&pose, &p, &q);
-                let (jt, _) = lie::se3_act_jacobians(&pose, &p, Side::Left);
+                let (jt, _) = lie::se3_act_jacobians(&pose, &p, Side::Left).unwrap();
                 for r in 0..3 {
                     for c in 0..6 {
                         assert!((j[r][c] - jt[(r, c)]).abs().to_f64() <= 8.0 * eps() * 3.0);
                     }
                 }
+            }
+
+            #[test]
+            fn jacobians_refuse_non_finite_input() {
+                let nan = T::lit(f64::NAN);
+                let r = Rotation::<T>::identity();
+                let bad = Vector3::new(nan, T::zero(), T::zero());
+                assert!(matches!(lie::so3_exp_jacobian(&bad, Side::Left), Err(Error::NonFinite { .. })));
+                assert!(matches!(
+                    lie::so3_act_jacobians(&r, &bad, Side::Right),
+                    Err(Error::NonFinite { .. })
+                ));
+                assert!(matches!(lie::so3_perturb(&r, &bad, Side::Left), Err(Error::NonFinite { .. })));
+                let mut xi = Vector6::zeros();
+                xi[4] = T::lit(f64::INFINITY);
+                assert!(matches!(lie::se3_exp_jacobian(&xi, Side::Left), Err(Error::NonFinite { .. })));
+                assert!(matches!(lie::se3_left_jacobian_inverse(&xi), Err(Error::NonFinite { .. })));
+                assert!(matches!(
+                    lie::se3_perturb(&Se3::identity(), &xi, Side::Right),
+                    Err(Error::NonFinite { .. })
+                ));
+                let t = Se3::new(r, bad);
+                assert!(matches!(
+                    lie::se3_act_jacobians(&t, &Vector3::zeros(), Side::Left),
+                    Err(Error::NonFinite { .. })
+                ));
+                assert!(matches!(
+                    lie::se3_compose_jacobians(&Se3::identity(), &t, Side::Right),
+                    Err(Error::NonFinite { .. })
+                ));
+                assert!(matches!(lie::se3_inverse_jacobian(&t, Side::Left), Err(Error::NonFinite { .. })));
+                assert!(matches!(lie::se3_log_jacobian(&t, Side::Left), Err(Error::NonFinite { .. })));
+                // Regression (fuzzing): finite input whose Jacobian overflows, [v]x [w]x with
+                // |v| near the type's maximum, was a matrix of NaNs; now an error.
+                let big = T::lit(if <T as Real>::NAME == "f32" { 3e38 } else { 1.7e308 });
+                let xi = Vector6::new(big, -big, big, T::lit(2.0), T::one(), T::lit(-3.0));
+                assert!(matches!(lie::se3_exp_jacobian(&xi, Side::Left), Err(Error::NonFinite { .. })));
+                // |w| itself beyond the range: Jl's limit I + [a]x^2, not NaN.
+                let j = lie::so3_exp_jacobian(&Vector3::new(big, big, big), Side::Left).unwrap();
+                let a = Vector3::new(T::one(), T::one(), T::one()).normalize();
+                let k = pose_core::rotation::so3::hat(&a);
+                assert!((j - (Matrix3::identity() + k * k)).amax().to_f64() <= 8.0 * eps());
+                assert!(lie::so3_act_jacobians(&r, &Vector3::new(big, big, big), Side::Left).is_ok());
+                let far = Se3::new(
+                    Rotation::from_rotation_vector(&Vector3::new(0.0, 0.0, 0.7).map(T::lit)).unwrap(),
+                    Vector3::new(big, big, T::zero()),
+                );
+                assert!(matches!(
+                    lie::se3_act_jacobians(&far, &Vector3::new(big, big, T::zero()), Side::Left),
+                    Err(Error::NonFinite { .. })
+                ));
+                // The solver's update keeps its pose on a non-finite step.
+                let pose = Se3::new(r, Vector3::new(T::one(), T::zero(), T::zero()));
+                let d = [nan, T::zero(), T::zero(), T::zero(), T::zero(), T::zero()];
+                assert_eq!(<Se3Compositional as UpdateModel<T, 6>>::apply(&pose, &d), pose);
             }
 
             // --- Wahba ------------------------------------------------------------------------
@@ -660,6 +715,53 @@ macro_rules! suite {
                     align_vectors(&[x, -x], &[x, x], Some(&[T::zero(); 2])),
                     Err(Error::InvalidArgument { .. })
                 ));
+            }
+
+            #[test]
+            fn align_vectors_and_means_at_the_ends_of_the_types_range() {
+                // Regression: products of coordinates near 1e30 (f32) or 1e200 (f64) overflowed,
+                // tiny ones underflowed to a "zero" covariance. Each set and the weights are
+                // scaled to a largest entry of 1 first.
+                let truth =
+                    Rotation::from_rotation_vector(&Vector3::new(0.2, -0.5, 0.9).map(T::lit)).unwrap();
+                let b0 = [Vector3::x(), Vector3::y(), Vector3::new(1.0, 1.0, 1.0).map(T::lit)];
+                let exps: &[i32] = if <T as Real>::NAME == "f32" { &[-30, 30] } else { &[-250, 250] };
+                for &e in exps {
+                    let (ka, kb) = (T::lit(10f64.powi(e)), T::lit(10f64.powi(-e / 2)));
+                    let a: Vec<_> = b0.iter().map(|v| truth * v * ka).collect();
+                    let b: Vec<_> = b0.iter().map(|v| v * kb).collect();
+                    // Weights scaled too; the true rssd (about 10^(1.1 e)) stays inside the range.
+                    let w = [T::lit(10f64.powi(e / 5)); 3];
+                    let (r, rssd) = align_vectors(&a, &b, Some(&w)).unwrap();
+                    assert!(rot_err(&r, &truth).to_f64() <= 64.0 * eps(), "rotation 1e{e}");
+                    assert!(rssd.finite());
+                    let (r1, _) = align_vectors(&a[..1], &b[..1], None).unwrap();
+                    // (Normalised after unscaling: the test's own norm of 1e-30 would underflow in f32.)
+                    assert!(
+                        (r1 * (b[0] / kb).normalize() - (a[0] / ka).normalize()).amax().to_f64()
+                            <= 16.0 * eps(),
+                        "one pair 1e{e}"
+                    );
+                    let rs = [truth, Rotation::identity()];
+                    let m = chordal_mean(&rs, Some(&[w[0], w[0] * T::lit(3.0)])).unwrap();
+                    let g = geodesic_mean(&rs, Some(&[w[0], w[0] * T::lit(3.0)])).unwrap();
+                    let unit = [T::one(), T::lit(3.0)];
+                    assert!(
+                        m.angle_to(&chordal_mean(&rs, Some(&unit)).unwrap()).to_f64() <= 16.0 * eps(),
+                        "chordal 1e{e}"
+                    );
+                    assert!(
+                        g.angle_to(&geodesic_mean(&rs, Some(&unit)).unwrap()).to_f64() <= 16.0 * eps(),
+                        "geodesic 1e{e}"
+                    );
+                }
+                // A residual beyond the type's range is an error, not an infinite Ok.
+                let big = T::lit(if <T as Real>::NAME == "f32" { 3e38 } else { 1.7e308 });
+                // b = (x, x, y, z) against a = (x, -x, y, z): the best rotation is the identity and
+                // leaves |-x - x| = 2 big, beyond the range.
+                let a = [Vector3::x() * big, -Vector3::x() * big, Vector3::y() * big, Vector3::z() * big];
+                let b = [Vector3::x() * big, Vector3::x() * big, Vector3::y() * big, Vector3::z() * big];
+                assert!(matches!(align_vectors(&a, &b, None), Err(Error::NonFinite { .. })));
             }
 
             #[test]

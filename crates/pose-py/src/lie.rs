@@ -62,7 +62,7 @@ fn v3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
 #[pyfunction]
 #[pyo3(signature = (rotvec, side="left"))]
 fn so3_exp_jacobian<'py>(py: Python<'py>, rotvec: &Bound<'py, PyAny>, side: &str) -> PyResult<Mat<'py>> {
-    out(py, &lie::so3_exp_jacobian(&v3(rotvec, "rotvec")?, self::side(side)?))
+    out(py, &lie::so3_exp_jacobian(&v3(rotvec, "rotvec")?, self::side(side)?).map_err(|e| err("rotvec", e))?)
 }
 
 /// Jacobian (3, 3) of log on SO(3): ``Jl(log R)^-1`` (left) or ``Jr(log R)^-1`` (right).
@@ -98,7 +98,8 @@ fn so3_act_jacobians<'py>(
         &self::rotation(rotation, "rotation")?,
         &v3(vectors, "vectors")?,
         self::side(side)?,
-    );
+    )
+    .map_err(|e| err("vectors", e))?;
     Ok((out(py, &jr)?, out(py, &jp)?))
 }
 
@@ -147,10 +148,7 @@ fn so3_inverse_jacobian<'py>(
 #[pyo3(signature = (xi, side="left"))]
 fn se3_exp_jacobian<'py>(py: Python<'py>, xi: &Bound<'py, PyAny>, side: &str) -> PyResult<Mat<'py>> {
     let x = Vector6::from_row_slice(&vec1(xi, "xi", 6)?);
-    if !x.iter().all(|v| v.is_finite()) {
-        return Err(verr("xi: contains NaN or infinite values".into()));
-    }
-    out(py, &lie::se3_exp_jacobian(&x, self::side(side)?))
+    out(py, &lie::se3_exp_jacobian(&x, self::side(side)?).map_err(|e| err("xi", e))?)
 }
 
 /// Jacobian (6, 6) of log on SE(3) at a 4x4 matrix or a Pose: the inverse of exp's at ``log T``.
@@ -183,7 +181,8 @@ fn se3_act_jacobians<'py>(
     side: &str,
 ) -> PyResult<(Mat<'py>, Mat<'py>)> {
     let (jt, jp) =
-        lie::se3_act_jacobians(&motion(transform, "transform")?, &v3(point, "point")?, self::side(side)?);
+        lie::se3_act_jacobians(&motion(transform, "transform")?, &v3(point, "point")?, self::side(side)?)
+            .map_err(|e| err("point", e))?;
     Ok((out(py, &jt)?, out(py, &jp)?))
 }
 
@@ -202,7 +201,8 @@ fn se3_compose_jacobians<'py>(
     b: &Bound<'py, PyAny>,
     side: &str,
 ) -> PyResult<(Mat<'py>, Mat<'py>)> {
-    let (ja, jb) = lie::se3_compose_jacobians(&motion(a, "a")?, &motion(b, "b")?, self::side(side)?);
+    let (ja, jb) = lie::se3_compose_jacobians(&motion(a, "a")?, &motion(b, "b")?, self::side(side)?)
+        .map_err(|e| err("transform", e))?;
     Ok((out(py, &ja)?, out(py, &jb)?))
 }
 
@@ -218,7 +218,11 @@ fn se3_inverse_jacobian<'py>(
     transform: &Bound<'py, PyAny>,
     side: &str,
 ) -> PyResult<Mat<'py>> {
-    out(py, &lie::se3_inverse_jacobian(&motion(transform, "transform")?, self::side(side)?))
+    out(
+        py,
+        &lie::se3_inverse_jacobian(&motion(transform, "transform")?, self::side(side)?)
+            .map_err(|e| err("transform", e))?,
+    )
 }
 
 /// Adds the `lie` submodule to `_posekit`.

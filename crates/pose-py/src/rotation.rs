@@ -16,17 +16,33 @@ use pyo3::types::{PySlice, PyTuple};
 /// A float array as (flat row-major data, shape), from any array-like (float32 or float64,
 /// any memory order, lists).
 fn floats(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
+    with_floats(obj, name, |data, shape| Ok((data.to_vec(), shape.to_vec())))
+}
+
+/// `f` on the array's data as one row-major slice and its shape, without copying a C-ordered
+/// float64 array.
+fn with_floats<R>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    f: impl FnOnce(&[f64], &[usize]) -> PyResult<R>,
+) -> PyResult<R> {
     let np = obj.py().import("numpy")?;
-    // asarray keeps a scalar 0-d (ascontiguousarray would make it 1-d).
-    let a = np
+    // asarray keeps a scalar 0-d (ascontiguousarray would make it 1-d); then C order, so that
+    // the data are one slice (an element-wise walk over a dynamic-rank array costs 3 ns per
+    // number: it made apply() 4x slower than scipy's).
+    let mut a = np
         .call_method1("asarray", (obj, "float64"))
         .map_err(|_| verr(format!("{name}: not convertible to a float array")))?;
+    if a.getattr("ndim")?.extract::<usize>()? > 0 {
+        a = np.call_method1("ascontiguousarray", (a,))?;
+    }
     let a: PyReadonlyArrayDyn<'_, f64> =
         a.extract().map_err(|_| verr(format!("{name}: not a float array")))?;
     let shape = a.shape().to_vec();
-    // Row-major (logical) order whatever the memory order.
-    let data = a.as_array().iter().copied().collect();
-    Ok((data, shape))
+    match a.as_slice() {
+        Ok(s) => f(s, &shape),
+        Err(_) => f(&a.as_array().iter().copied().collect::<Vec<f64>>(), &shape),
+    }
 }
 
 /// An array of shape `inner` (one item) or `(N, *inner)` (a stack): the data and `Some(N)` for
@@ -49,17 +65,11 @@ fn items(obj: &Bound<'_, PyAny>, name: &str, inner: &[usize]) -> PyResult<(Vec<f
     Err(verr(format!("{name}: expected {what}, shape {one} or {many}, got shape {shape:?}")))
 }
 
-/// A numpy array of shape `inner` (single) or `(N, *inner)` from flat data.
-fn array<'py>(
-    py: Python<'py>,
-    single: bool,
-    data: Vec<f64>,
-    inner: &[usize],
-) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let n = data.len() / inner.iter().product::<usize>().max(1);
-    let mut shape = if single { vec![] } else { vec![n] };
-    shape.extend_from_slice(inner);
-    PyArray1::from_vec(py, data).reshape(shape)
+/// An uninitialised float64 array of `n` numbers from numpy.empty, for the caller to fill: a Vec
+/// handed to numpy, or numpy.zeros, costs fresh zeroed pages and their faults (half the time of
+/// `apply` at 100000 rows).
+fn empty<'py>(py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    py.import("numpy")?.call_method1("empty", (n,))?.cast_into().map_err(|e| verr(e.to_string()))
 }
 
 fn seq(name: &str) -> PyResult<EulerSequence> {
@@ -112,8 +122,17 @@ impl Rotation {
         inner: &[usize],
         f: impl Fn(&CoreRotation<f64>) -> [f64; K],
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let data: Vec<f64> = self.inner.iter().flat_map(f).collect();
-        array(py, self.single, data, inner)
+        let out = empty(py, K * self.inner.len())?;
+        {
+            let mut w = out.readwrite();
+            let o = w.as_slice_mut().map_err(|e| verr(e.to_string()))?;
+            for (r, o) in self.inner.iter().zip(o.chunks_exact_mut(K)) {
+                o.copy_from_slice(&f(r));
+            }
+        }
+        let mut shape = if self.single { vec![] } else { vec![self.inner.len()] };
+        shape.extend_from_slice(inner);
+        out.reshape(shape)
     }
     fn from_items(
         obj: &Bound<'_, PyAny>,
@@ -466,20 +485,59 @@ impl Rotation {
         py: Python<'py>,
         vectors: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let (d, n) = items(vectors, "vectors", &[3])?;
-        let v: Vec<Vector3<f64>> = d.chunks(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect();
         let k = self.inner.len();
-        let out: Vec<Vector3<f64>> = match (self.single, n) {
-            (true, _) => v.iter().map(|p| self.inner[0] * p).collect(),
-            (false, None) => self.inner.iter().map(|r| *r * v[0]).collect(),
-            (false, Some(m)) if m == k => self.inner.iter().zip(&v).map(|(r, p)| *r * p).collect(),
-            (false, Some(m)) => {
+        let single = self.single;
+        with_floats(vectors, "vectors", |d, shape| {
+            let one_vector = match shape {
+                [3] => true,
+                [_, 3] => false,
+                _ => {
+                    return Err(verr(format!(
+                        "vectors: expected 3 values, shape (3,) or (N, 3), got shape {shape:?}"
+                    )))
+                }
+            };
+            let n = d.len() / 3;
+            if !single && !one_vector && n != k {
                 return Err(verr(format!(
-                    "vectors: {m} vectors for a stack of {k} rotations (expected {k} or one)"
-                )))
+                    "vectors: {n} vectors for a stack of {k} rotations (expected {k} or one)"
+                )));
             }
-        };
-        array(py, self.single && n.is_none(), out.iter().flat_map(|p| [p.x, p.y, p.z]).collect(), &[3])
+            let m = if single { n } else { k };
+            let arr = empty(py, 3 * m)?;
+            {
+                let mut w = arr.readwrite();
+                let out = w.as_slice_mut().map_err(|e| verr(e.to_string()))?;
+                let turn = |r: &CoreRotation<f64>, c: &[f64], o: &mut [f64]| {
+                    let q = r.matrix() * Vector3::new(c[0], c[1], c[2]);
+                    o.copy_from_slice(q.as_slice());
+                };
+                if single {
+                    // One rotation over many rows: a tight loop over exact chunks; on every
+                    // core above 32768 rows (numpy's matmul, which scipy calls, is threaded too).
+                    let r = &self.inner[0];
+                    let block = |(c, o): (&[f64], &mut [f64])| {
+                        for (c, o) in c.chunks_exact(3).zip(o.chunks_exact_mut(3)) {
+                            turn(r, c, o);
+                        }
+                    };
+                    if n >= 1 << 15 {
+                        use rayon::prelude::*;
+                        py.detach(|| {
+                            d.par_chunks(3 * 4096).zip(out.par_chunks_mut(3 * 4096)).for_each(block)
+                        });
+                    } else {
+                        block((d, out));
+                    }
+                } else {
+                    for (i, (r, o)) in self.inner.iter().zip(out.chunks_exact_mut(3)).enumerate() {
+                        turn(r, &d[if one_vector { 0 } else { 3 * i }..][..3], o);
+                    }
+                }
+            }
+            let shape: Vec<usize> = if single && one_vector { vec![3] } else { vec![m, 3] };
+            arr.reshape(shape)
+        })
     }
     /// The inverse rotations.
     ///
@@ -501,7 +559,8 @@ impl Rotation {
     fn slerp(&self, other: &Rotation, t: &Bound<'_, PyAny>) -> PyResult<Self> {
         let (a, b) = (self.only("slerp")?, other.only("slerp")?);
         let (ts, n) = items(t, "t", &[])?;
-        Ok(Self::build(ts.iter().map(|t| a.slerp(&b, *t)).collect(), n.is_none()))
+        let rs = ts.iter().map(|t| a.slerp(&b, *t).map_err(|e| err("t", e))).collect::<PyResult<Vec<_>>>()?;
+        Ok(Self::build(rs, n.is_none()))
     }
     /// Normalised linear interpolation of the quaternions: the same path as slerp, not at
     /// constant speed (at most 0.0041 rad from slerp for rotations 1 rad apart), and cheaper.
@@ -513,11 +572,12 @@ impl Rotation {
     fn nlerp(&self, other: &Rotation, t: &Bound<'_, PyAny>) -> PyResult<Self> {
         let (a, b) = (self.only("nlerp")?, other.only("nlerp")?);
         let (ts, n) = items(t, "t", &[])?;
-        Ok(Self::build(ts.iter().map(|t| a.nlerp(&b, *t)).collect(), n.is_none()))
+        let rs = ts.iter().map(|t| a.nlerp(&b, *t).map_err(|e| err("t", e))).collect::<PyResult<Vec<_>>>()?;
+        Ok(Self::build(rs, n.is_none()))
     }
     /// The weighted mean of a stack: ``method="chordal"`` (scipy's: the rotation minimising
     /// ``sum w_i |R - R_i|_F^2``, the top eigenvector of ``sum w q q^T``) or ``"geodesic"`` (the
-    /// Karcher mean, minimising ``sum w_i angle(R, R_i)^2``, by Gauss-Newton on SO(3)). Weights
+    /// Karcher mean, minimising ``sum w_i angle(R, R_i)^2``, by Newton steps on SO(3)). Weights
     /// (N,) finite and >= 0. A mean that is not unique (two rotations 180 degrees apart)
     /// raises SolveError.
     ///
@@ -639,7 +699,8 @@ impl Slerp {
         if t.len() != rotations.inner.len() {
             return Err(verr(format!("times: {} times for {} rotations", t.len(), rotations.inner.len())));
         }
-        if t.iter().any(|x| !x.is_finite()) || t.windows(2).any(|w| !(w[1] > w[0])) {
+        // (Finite first, so that the comparison below is total.)
+        if t.iter().any(|x| !x.is_finite()) || t.windows(2).any(|w| w[1] <= w[0]) {
             return Err(verr("times: must be finite and strictly increasing".into()));
         }
         Ok(Self { times: t, keys: rotations.inner.clone() })
@@ -654,7 +715,7 @@ impl Slerp {
             }
             let i = self.times.partition_point(|x| *x <= t).clamp(1, self.times.len() - 1) - 1;
             let u = (t - self.times[i]) / (self.times[i + 1] - self.times[i]);
-            out.push(self.keys[i].slerp(&self.keys[i + 1], u));
+            out.push(self.keys[i].slerp(&self.keys[i + 1], u).map_err(|e| err("times", e))?);
         }
         Ok(Rotation::build(out, n.is_none()))
     }

@@ -156,7 +156,8 @@ impl<T: Real> UpdateModel<T, 6> for Se3Compositional {
     }
     fn apply(s: &Se3<T>, d: &[T; 6]) -> Se3<T> {
         // The left perturbation of the Jacobian toolkit, so its left Jacobians are this update's.
-        crate::lie::se3_perturb(s, &Vector6::from_row_slice(d), crate::lie::Side::Left)
+        // A non-finite step leaves the pose (the solver then stops on its non-finite cost).
+        crate::lie::se3_perturb(s, &Vector6::from_row_slice(d), crate::lie::Side::Left).unwrap_or(*s)
     }
 }
 

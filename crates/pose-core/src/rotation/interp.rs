@@ -29,10 +29,16 @@ impl<T: Real> Rotation<T> {
     /// use nalgebra::Vector3;
     /// let a = Rotation::<f64>::identity();
     /// let b = Rotation::from_rotation_vector(&Vector3::new(0.0, 0.0, 3.0)).unwrap();
-    /// assert!((a.slerp(&b, 0.25).log() - Vector3::new(0.0, 0.0, 0.75)).norm() < 1e-15);
+    /// assert!((a.slerp(&b, 0.25).unwrap().log() - Vector3::new(0.0, 0.0, 0.75)).norm() < 1e-15);
+    /// assert!(a.slerp(&b, f64::INFINITY).is_err());
     /// ```
-    pub fn slerp(&self, other: &Self, t: T) -> Self {
-        *self * Self::exp_unchecked(&((self.inverse() * *other).log() * t))
+    ///
+    /// `NonFinite` for a non-finite `t` (or one so large that the angle overflows).
+    pub fn slerp(&self, other: &Self, t: T) -> Result<Self> {
+        if !t.finite() {
+            return Err(Error::NonFinite { what: "interpolation parameter" });
+        }
+        Ok(*self * Self::from_rotation_vector(&((self.inverse() * *other).log() * t))?)
     }
 
     /// Normalised linear interpolation of the quaternions (module docs): the same path as
@@ -44,11 +50,13 @@ impl<T: Real> Rotation<T> {
     /// let a = Rotation::<f64>::identity();
     /// let b = Rotation::from_rotation_vector(&Vector3::new(0.0, 0.0, 1.0)).unwrap();
     /// // The middle is exact; elsewhere nlerp runs ahead of or behind slerp.
-    /// assert!((a.nlerp(&b, 0.5).log().z - 0.5).abs() < 1e-15);
-    /// assert!((a.nlerp(&b, 0.25).log().z - 0.25).abs() < 4.1e-3);
+    /// assert!((a.nlerp(&b, 0.5).unwrap().log().z - 0.5).abs() < 1e-15);
+    /// assert!((a.nlerp(&b, 0.25).unwrap().log().z - 0.25).abs() < 4.1e-3);
     /// ```
-    pub fn nlerp(&self, other: &Self, t: T) -> Self {
-        self.to_quaternion().nlerp(&other.to_quaternion(), t).into()
+    ///
+    /// `NonFinite` for a non-finite `t`.
+    pub fn nlerp(&self, other: &Self, t: T) -> Result<Self> {
+        Ok(self.to_quaternion().nlerp(&other.to_quaternion(), t)?.into())
     }
 }
 
@@ -61,9 +69,15 @@ impl<T: Real> UnitQuaternion<T> {
     /// use nalgebra::Vector3;
     /// let a = UnitQuaternion::<f64>::identity();
     /// let b = UnitQuaternion::from_rotation_vector(&Vector3::new(1.0, 0.0, 0.0)).unwrap();
-    /// assert!((a.nlerp(&b, 0.5).to_rotation_vector().x - 0.5).abs() < 1e-15);
+    /// assert!((a.nlerp(&b, 0.5).unwrap().to_rotation_vector().x - 0.5).abs() < 1e-15);
     /// ```
-    pub fn nlerp(&self, other: &Self, t: T) -> Self {
+    ///
+    /// `NonFinite` for a non-finite `t`; for `t` far outside `[0, 1]` the chord can pass through
+    /// zero or overflow, an error too.
+    pub fn nlerp(&self, other: &Self, t: T) -> Result<Self> {
+        if !t.finite() {
+            return Err(Error::NonFinite { what: "interpolation parameter" });
+        }
         let (a, mut b) = (self.wxyz(), other.wxyz());
         if self.dot(other) < T::zero() {
             b = b.map(|x| -x);
@@ -71,7 +85,7 @@ impl<T: Real> UnitQuaternion<T> {
         let s = T::one() - t;
         let c = [s * a[0] + t * b[0], s * a[1] + t * b[1], s * a[2] + t * b[2], s * a[3] + t * b[3]];
         // Same hemisphere: for t in [0, 1] the chord's norm is at least 1/sqrt(2).
-        Self::normalize(c[0], c[1], c[2], c[3]).unwrap_or(*self)
+        Self::normalize(c[0], c[1], c[2], c[3])
     }
 }
 
@@ -90,8 +104,16 @@ impl<T: Real> Se3<T> {
     /// assert!((m.translation - Vector3::new(0.0, 0.0, 0.5)).norm() < 1e-15);
     /// ```
     pub fn interpolate(&self, other: &Self, t: T) -> Result<Self> {
+        if !t.finite() {
+            return Err(Error::NonFinite { what: "interpolation parameter" });
+        }
         let d = (self.inverse() * *other).log()?;
-        Ok(*self * Se3::exp(&(d * t))?)
+        let m = *self * Se3::exp(&(d * t))?;
+        // Translations near the type's maximum can overflow in the products (fuzzing).
+        if !crate::real::all_finite(m.translation.as_slice()) {
+            return Err(Error::NonFinite { what: "interpolated translation exceeds the type's range" });
+        }
+        Ok(m)
     }
 }
 

@@ -6,8 +6,10 @@
 //!   (Markley, Cheng, Crassidis & Oshman, "Averaging quaternions", JGCD 2007). The sign of each
 //!   `q_i` does not matter. This is scipy's `Rotation.mean`.
 //! - Geodesic: the rotation minimising `sum w_i |log(M^T R_i)|^2` (Karcher 1977; Hartley,
-//!   Trumpf, Dai & Li, "Rotation averaging", IJCV 2013), by Gauss-Newton on SO(3) with the
-//!   right update `M <- M exp(d)`, started from the chordal mean. Unique when the rotations lie
+//!   Trumpf, Dai & Li, "Rotation averaging", IJCV 2013), by Newton steps on SO(3) with the
+//!   right update `M <- M exp(d)` and the exact Hessian of the squared geodesic distance (the
+//!   symmetric part of `Jl(r)^-1`; Manton, "A globally convergent numerical algorithm for
+//!   computing the centre of mass on compact Lie groups", 2004), started from the chordal mean. Unique when the rotations lie
 //!   in a geodesic ball of radius below pi/2; the two means agree to second order in the spread.
 //!
 //! Preconditions: at least one rotation; weights (default all 1) finite, non-negative, not all
@@ -37,9 +39,12 @@ use nalgebra::{Matrix3, Vector3};
 /// ```
 pub fn chordal_mean<T: Real>(rotations: &[Rotation<T>], weights: Option<&[T]>) -> Result<Rotation<T>> {
     check_inputs(rotations, weights)?;
+    // The mean does not change when every weight is scaled: bring the largest to 1 (no overflow
+    // for weights near the type's maximum, no underflow for tiny ones).
+    let sw = weights.map_or(T::one(), |w| w.iter().fold(T::zero(), |m, x| m.max(*x)));
     let mut k = [[T::zero(); 4]; 4];
     for (i, r) in rotations.iter().enumerate() {
-        let w = weights.map_or(T::one(), |w| w[i]);
+        let w = weights.map_or(T::one(), |w| w[i] / sw);
         let q = r.to_quaternion().wxyz();
         for a in 0..4 {
             for b in a..4 {
@@ -76,13 +81,13 @@ pub fn chordal_mean<T: Real>(rotations: &[Rotation<T>], weights: Option<&[T]>) -
     Ok(q.into())
 }
 
-/// Largest Gauss-Newton step count of [`geodesic_mean`]; it converges in 3 to 6 steps for
-/// rotations spread over tens of degrees.
+/// Largest Newton step count of [`geodesic_mean`]; it converges in 2 to 5 steps for
+/// rotations spread over up to 2 rad (quadratically: the Hessian is exact).
 const KARCHER_MAX_STEPS: usize = 50;
 
-/// The geodesic (Karcher) mean (module docs): Gauss-Newton on `sum w |log(M^T R_i)|^2` from the
-/// chordal mean. Each step solves `(sum w J_i^T J_i) d = sum w r_i` with `r_i = log(M^T R_i)`
-/// and `J_i = Jl(r_i)^-1` (the derivative of `log(exp(-d) M^T R_i)`), then `M <- M exp(d)`.
+/// The geodesic (Karcher) mean (module docs): Newton on `sum w |log(M^T R_i)|^2 / 2` from the
+/// chordal mean. Each step solves `(sum w H_i) d = sum w r_i` with `r_i = log(M^T R_i)` and
+/// `H_i = (Jl(r_i)^-1 + Jl(r_i)^-T) / 2`, the exact Hessian of the i-th term, then `M <- M exp(d)`.
 /// `NotConverged` if the step has not fallen to rounding after 50 steps (rotations spread
 /// over more than a hemisphere, where the mean need not be unique).
 ///
@@ -97,21 +102,23 @@ const KARCHER_MAX_STEPS: usize = 50;
 /// ```
 pub fn geodesic_mean<T: Real>(rotations: &[Rotation<T>], weights: Option<&[T]>) -> Result<Rotation<T>> {
     let mut m = chordal_mean(rotations, weights)?;
+    let sw = weights.map_or(T::one(), |w| w.iter().fold(T::zero(), |m, x| m.max(*x)));
     let mut previous = T::lit(f64::INFINITY);
     for _ in 0..KARCHER_MAX_STEPS {
         let mut h = Matrix3::<T>::zeros();
         let mut g = Vector3::<T>::zeros();
         let mi = m.inverse();
         for (i, r) in rotations.iter().enumerate() {
-            let w = weights.map_or(T::one(), |w| w[i]);
+            let w = weights.map_or(T::one(), |w| w[i] / sw);
             if w == T::zero() {
                 continue;
             }
             let res = (mi * *r).log();
-            // |res| <= pi < 2 pi: the inverse exists.
+            // The Hessian of |log(M^T R_i)|^2 / 2 under M <- M exp(d) is the symmetric part of
+            // Jl(r)^-1: 1 along r, (theta/2) cot(theta/2) across it (Manton 2004). |r| <= pi < 2 pi:
+            // the inverse exists. The gradient is -Jr(r)^-1 r = -r, since [r]x r = 0.
             let j = left_jacobian_inverse(&res)?;
-            h += j.transpose() * j * w;
-            // J^T r = Jr(r)^-1 r = r, since [r]x r = 0.
+            h += (j + j.transpose()) * (w * T::lit(0.5));
             g += res * w;
         }
         let hs = [
@@ -119,7 +126,8 @@ pub fn geodesic_mean<T: Real>(rotations: &[Rotation<T>], weights: Option<&[T]>) 
             [h[(1, 0)], h[(1, 1)], h[(1, 2)]],
             [h[(2, 0)], h[(2, 1)], h[(2, 2)]],
         ];
-        let l = cholesky(&hs).ok_or(Error::Singular { what: "Karcher mean normal equations" })?;
+        let l = cholesky(&hs)
+            .ok_or(Error::Singular { what: "Karcher mean Hessian (rotations spread beyond a hemisphere)" })?;
         let d = Vector3::from(cholesky_solve(&l, &[g.x, g.y, g.z]));
         let step = d.norm();
         if !step.finite() {

@@ -320,17 +320,23 @@ impl<T: Real> UnitQuaternion<T> {
     /// use nalgebra::Vector3;
     /// let a = UnitQuaternion::<f64>::identity();
     /// let b = UnitQuaternion::from_rotation_vector(&Vector3::new(0.0, 0.0, 1.0)).unwrap();
-    /// let m = a.slerp(&b, 0.5);
+    /// let m = a.slerp(&b, 0.5).unwrap();
     /// assert!((m.to_rotation_vector().z - 0.5).abs() < 1e-15);
+    /// assert!(a.slerp(&b, f64::NAN).is_err());
     /// ```
-    pub fn slerp(&self, other: &Self, t: T) -> Self {
+    ///
+    /// `NonFinite` for a non-finite `t` (or one so large that the angle overflows).
+    pub fn slerp(&self, other: &Self, t: T) -> Result<Self> {
+        if !t.finite() {
+            return Err(Error::NonFinite { what: "interpolation parameter" });
+        }
         let mut o = *other;
         if self.dot(&o) < T::zero() {
             o = Self { w: -o.w, x: -o.x, y: -o.y, z: -o.z };
         }
         // self * exp(t log(self^-1 o)): exact for all t, no division by sin(angle).
         let d = (self.conjugate() * o).to_rotation_vector();
-        *self * Self::exp_unchecked(&(d * t))
+        Ok(*self * Self::from_rotation_vector(&(d * t))?)
     }
 
     /// Turns a point: `q p q*`, evaluated as `p + 2w (v x p) + 2 v x (v x p)` (15 multiplies).

@@ -105,6 +105,11 @@ pub fn left_jacobian<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
         // In the unit axis: `k k` would overflow for |w| above 1e19 (f32) or 1e154 (f64).
         let (a, th) = unit_axis(w);
         let k = hat(&a);
+        if !th.finite() {
+            // |w| beyond the type's range (finite components): the limit I + [a]x^2 of the
+            // terms in 1/theta (fuzzing found NaN from cos(inf), issue 13).
+            return Matrix3::identity() + k * k;
+        }
         return Matrix3::identity() + k * ((T::one() - th.cos()) / th) + k * k * (T::one() - th.sin() / th);
     }
     let k = hat(w);
