@@ -80,6 +80,20 @@ def rows():
     one_s, one_p = s[0], p[0]
     out.append(("apply, one rotation to 10000 vectors", timed(lambda: one_s.apply(v)), timed(lambda: one_p.apply(v)),
                 f"{float(np.max(np.abs(one_s.apply(v) - one_p.apply(v)))):.1e}"))
+    # Conversions of 1000 rotations (the stack's other methods), for the whole picture.
+    rvs = s.as_rotvec()
+    out.append(("from_rotvec(1000)", timed(lambda: SR.from_rotvec(rvs)), timed(lambda: posekit.Rotation.from_rotvec(rvs)),
+                f"{angle(SR.from_rotvec(rvs).as_matrix(), posekit.Rotation.from_rotvec(rvs).as_matrix()):.1e}"))
+    out.append(("as_quat, 1000", timed(lambda: s.as_quat()), timed(lambda: p.as_quat()),
+                f"{float(np.max(np.abs(np.abs(s.as_quat()) - np.abs(p.as_quat())))):.1e}"))
+    out.append(("as_rotvec, 1000", timed(lambda: s.as_rotvec()), timed(lambda: p.as_rotvec()),
+                f"{float(np.max(np.abs(s.as_rotvec() - p.as_rotvec()))):.1e}"))
+    out.append(("magnitude, 1000", timed(lambda: s.magnitude()), timed(lambda: p.magnitude()),
+                f"{float(np.max(np.abs(s.magnitude() - p.magnitude()))):.1e}"))
+    out.append(("as_euler('ZYX'), 1000", timed(lambda: s.as_euler("ZYX")), timed(lambda: p.as_euler("ZYX")),
+                f"{float(np.max(np.abs(s.as_euler('ZYX') - p.as_euler('ZYX')))):.1e}"))
+    out.append(("product of two stacks of 1000", timed(lambda: s * s), timed(lambda: p * p),
+                f"{angle((s * s).as_matrix(), (p * p).as_matrix()):.1e}"))
     rv = [0.1, 0.2, 0.3]
     out.append(("from_rotvec, one rotation (per-call cost)", timed(lambda: SR.from_rotvec(rv), 2000),
                 timed(lambda: posekit.Rotation.from_rotvec(rv), 2000),

@@ -107,8 +107,12 @@ pub fn align_vectors<T: Real>(
     if !(sa > T::zero()) || !(sb > T::zero()) {
         return Err(Error::Degenerate { reason: "the vectors are all zero: no direction to align" });
     }
-    let w = |i: usize| weights.map_or(T::one(), |w| w[i] / sw);
-    let (ua, ub) = (|i: usize| a[i] / sa, |i: usize| b[i] / sb);
+    // Reciprocals once (a division per vector doubled the time of 100 pairs), except where the
+    // reciprocal of a subnormal scale overflows.
+    let scaled = |v: Vector3<T>, s: T, r: T| if r.finite() { v * r } else { v / s };
+    let (ia, ib, iw) = (T::one() / sa, T::one() / sb, T::one() / sw);
+    let w = |i: usize| weights.map_or(T::one(), |w| if iw.finite() { w[i] * iw } else { w[i] / sw });
+    let (ua, ub) = (|i: usize| scaled(a[i], sa, ia), |i: usize| scaled(b[i], sb, ib));
     let used: usize = (0..a.len()).filter(|&i| w(i) > T::zero()).count();
     let r = if used == 1 {
         let i = (0..a.len()).find(|&i| w(i) > T::zero()).unwrap_or(0);
@@ -123,9 +127,10 @@ pub fn align_vectors<T: Real>(
     };
     // The residual in units of the larger scale, then scaled back.
     let s = sa.max(sb);
+    let is = T::one() / s;
     let mut cost = T::zero();
     for i in 0..a.len() {
-        cost += (a[i] / s - r * (b[i] / s)).norm_squared() * w(i);
+        cost += (scaled(a[i], s, is) - r * scaled(b[i], s, is)).norm_squared() * w(i);
     }
     let rssd = (cost * sw).fsqrt() * s;
     if !rssd.finite() {

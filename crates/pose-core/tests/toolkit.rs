@@ -725,15 +725,23 @@ macro_rules! suite {
                 let truth =
                     Rotation::from_rotation_vector(&Vector3::new(0.2, -0.5, 0.9).map(T::lit)).unwrap();
                 let b0 = [Vector3::x(), Vector3::y(), Vector3::new(1.0, 1.0, 1.0).map(T::lit)];
-                let exps: &[i32] = if <T as Real>::NAME == "f32" { &[-30, 30] } else { &[-250, 250] };
+                // (1e-40 and 1e-310 are subnormal: their reciprocals overflow.)
+                let exps: &[i32] =
+                    if <T as Real>::NAME == "f32" { &[-40, -30, 30] } else { &[-310, -250, 250] };
                 for &e in exps {
-                    let (ka, kb) = (T::lit(10f64.powi(e)), T::lit(10f64.powi(-e / 2)));
+                    // (10^e in two factors: 10f64.powi(-310) is 1 / inf = 0.)
+                    let (ka, kb) =
+                        (T::lit(10f64.powi(e / 2) * 10f64.powi(e - e / 2)), T::lit(10f64.powi(-e / 2)));
                     let a: Vec<_> = b0.iter().map(|v| truth * v * ka).collect();
                     let b: Vec<_> = b0.iter().map(|v| v * kb).collect();
                     // Weights scaled too; the true rssd (about 10^(1.1 e)) stays inside the range.
                     let w = [T::lit(10f64.powi(e / 5)); 3];
                     let (r, rssd) = align_vectors(&a, &b, Some(&w)).unwrap();
-                    assert!(rot_err(&r, &truth).to_f64() <= 64.0 * eps(), "rotation 1e{e}");
+                    // Subnormal coordinates carry fewer bits: the input's own precision is
+                    // the smallest subnormal over the coordinate's size.
+                    let tiny = if <T as Real>::NAME == "f32" { 1.4e-45 } else { 4.9e-324 };
+                    let input_eps = eps().max(tiny / (10f64.powi(e / 2) * 10f64.powi(e - e / 2)));
+                    assert!(rot_err(&r, &truth).to_f64() <= 64.0 * input_eps, "rotation 1e{e}");
                     assert!(rssd.finite());
                     let (r1, _) = align_vectors(&a[..1], &b[..1], None).unwrap();
                     // (Normalised after unscaling: the test's own norm of 1e-30 would underflow in f32.)

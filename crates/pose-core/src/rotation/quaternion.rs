@@ -400,40 +400,45 @@ impl<T: Real> UnitQuaternion<T> {
         let quarter = T::lit(0.25);
         let q = if tr >= m00 && tr >= m11 && tr >= m22 {
             let s = (one + tr).fsqrt() * T::lit(2.0); // 4w
+            let r = one / s;
             [
                 quarter * s,
-                (m[(2, 1)] - m[(1, 2)]) / s,
-                (m[(0, 2)] - m[(2, 0)]) / s,
-                (m[(1, 0)] - m[(0, 1)]) / s,
+                (m[(2, 1)] - m[(1, 2)]) * r,
+                (m[(0, 2)] - m[(2, 0)]) * r,
+                (m[(1, 0)] - m[(0, 1)]) * r,
             ]
         } else if m00 >= m11 && m00 >= m22 {
             let s = (one + m00 - m11 - m22).fsqrt() * T::lit(2.0); // 4x
+            let r = one / s;
             [
-                (m[(2, 1)] - m[(1, 2)]) / s,
+                (m[(2, 1)] - m[(1, 2)]) * r,
                 quarter * s,
-                (m[(0, 1)] + m[(1, 0)]) / s,
-                (m[(0, 2)] + m[(2, 0)]) / s,
+                (m[(0, 1)] + m[(1, 0)]) * r,
+                (m[(0, 2)] + m[(2, 0)]) * r,
             ]
         } else if m11 >= m22 {
             let s = (one + m11 - m00 - m22).fsqrt() * T::lit(2.0); // 4y
+            let r = one / s;
             [
-                (m[(0, 2)] - m[(2, 0)]) / s,
-                (m[(0, 1)] + m[(1, 0)]) / s,
+                (m[(0, 2)] - m[(2, 0)]) * r,
+                (m[(0, 1)] + m[(1, 0)]) * r,
                 quarter * s,
-                (m[(1, 2)] + m[(2, 1)]) / s,
+                (m[(1, 2)] + m[(2, 1)]) * r,
             ]
         } else {
             let s = (one + m22 - m00 - m11).fsqrt() * T::lit(2.0); // 4z
+            let r = one / s;
             [
-                (m[(1, 0)] - m[(0, 1)]) / s,
-                (m[(0, 2)] + m[(2, 0)]) / s,
-                (m[(1, 2)] + m[(2, 1)]) / s,
+                (m[(1, 0)] - m[(0, 1)]) * r,
+                (m[(0, 2)] + m[(2, 0)]) * r,
+                (m[(1, 2)] + m[(2, 1)]) * r,
                 quarter * s,
             ]
         };
-        // Renormalise: the matrix is orthonormal only to rounding.
-        let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).fsqrt();
-        Self { w: q[0] / n, x: q[1] / n, y: q[2] / n, z: q[3] / n }.canonical()
+        // Renormalise: the matrix is orthonormal only to rounding. One division, then products
+        // (seven divisions cost more than the rest of the conversion; on an M4 vdiv is 14 cycles).
+        let n = one / (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).fsqrt();
+        Self { w: q[0] * n, x: q[1] * n, y: q[2] * n, z: q[3] * n }.canonical()
     }
 }
 

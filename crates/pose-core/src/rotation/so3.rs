@@ -355,7 +355,8 @@ impl<T: Real> Rotation<T> {
     /// assert!((r.log() - w).norm() < 1e-15);
     /// ```
     pub fn from_rotation_vector(w: &Vector3<T>) -> Result<Self> {
-        if !all_finite(w.as_slice()) || !unit_axis(w).1.finite() && w.amax() > T::zero() {
+        // The scaled norm only when the plain one overflows (it costs a division and a sqrt).
+        if !all_finite(w.as_slice()) || (!w.norm().finite() && !unit_axis(w).1.finite()) {
             return Err(Error::NonFinite { what: "rotation vector" });
         }
         Ok(Self::exp_unchecked(w))
@@ -370,6 +371,9 @@ impl<T: Real> Rotation<T> {
             return Self::exp_unchecked(&(a * th));
         }
         let k = hat(w);
+        // (One sin_cos of the half angle for both coefficients was 10 % faster but moved
+        // results by an ulp, enough to move coplanar POSIT's documented non-least-squares fixed
+        // point on a frontal plane from 4.55 to 5.17 degrees: kept as it is.)
         Self { m: Matrix3::identity() + k * sinc(th) + k * k * one_minus_cos_over_x2(th) }
     }
 
@@ -446,7 +450,10 @@ impl<T: Real> Rotation<T> {
     /// assert!((Rotation::from_rotation_vector(&Vector3::new(0.0_f64, 3.0, 4.0)).unwrap().angle() - (5.0 - 2.0 * std::f64::consts::PI).abs()).abs() < 1e-14);
     /// ```
     pub fn angle(&self) -> T {
-        self.log().norm()
+        // 2 atan2(|v|, w) of the quaternion (w >= 0): what log().norm() gives, without scaling
+        // the vector and taking its norm again.
+        let q = UnitQuaternion::from_matrix_unchecked(&self.m);
+        T::lit(2.0) * q.vector().norm().atan2(q.w())
     }
 
     /// Angle in `[0, pi]` of `self^-1 other` (the geodesic distance).
