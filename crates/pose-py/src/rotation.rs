@@ -266,17 +266,30 @@ impl Rotation {
     /// Uniformly distributed random rotations (Shoemake's method on posekit's seeded generator,
     /// xoshiro256**): one rotation, or a stack of ``num``. The same ``seed`` gives the same
     /// rotations on every platform; without one the seed is drawn from ``os.urandom``. (The
-    /// stream differs from scipy's, which draws from numpy's generator.)
+    /// stream differs from scipy's, which draws from numpy's generator.) scipy's keyword names
+    /// ``rng`` and ``random_state`` are accepted for an integer seed.
     ///
     /// >>> import posekit
-    /// >>> a, b = posekit.Rotation.random(5, seed=42), posekit.Rotation.random(5, seed=42)
+    /// >>> a, b = posekit.Rotation.random(5, seed=42), posekit.Rotation.random(5, rng=42)
     /// >>> a == b, len(a)
     /// (True, 5)
     #[staticmethod]
-    #[pyo3(signature = (num=None, seed=None))]
-    fn random(py: Python<'_>, num: Option<usize>, seed: Option<u64>) -> PyResult<Self> {
-        let seed = match seed {
-            Some(s) => s,
+    #[pyo3(signature = (num=None, seed=None, *, rng=None, random_state=None))]
+    fn random(
+        py: Python<'_>,
+        num: Option<usize>,
+        seed: Option<&Bound<'_, PyAny>>,
+        rng: Option<&Bound<'_, PyAny>>,
+        random_state: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let given: Vec<&Bound<'_, PyAny>> = [seed, rng, random_state].into_iter().flatten().collect();
+        if given.len() > 1 {
+            return Err(verr("seed: give one of seed, rng, random_state".into()));
+        }
+        let seed = match given.first() {
+            Some(s) => s.extract::<u64>().map_err(|_| {
+                verr("seed: an integer in [0, 2**64) (numpy Generators are not accepted: posekit draws from its own generator)".into())
+            })?,
             None => {
                 let b: Vec<u8> = py.import("os")?.call_method1("urandom", (8,))?.extract()?;
                 u64::from_le_bytes(b.try_into().map_err(|_| verr("os.urandom".into()))?)
@@ -466,7 +479,7 @@ impl Rotation {
     /// The angles in radians: a float, or an array (N,) for a stack.
     ///
     /// >>> import posekit
-    /// >>> posekit.Rotation.from_rotvec([[0, 0, 0.5], [0.25, 0, 0]]).magnitude().tolist()
+    /// >>> posekit.Rotation.from_rotvec([[0, 0, 0.5], [0.25, 0, 0]]).magnitude().round(12).tolist()
     /// [0.5, 0.25]
     fn magnitude<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         if self.single {

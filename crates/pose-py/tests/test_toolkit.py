@@ -95,6 +95,15 @@ def test_random_is_seeded_and_shaped():
     assert not (posekit.Rotation.random(4, seed=5) == posekit.Rotation.random(4, seed=6))
     assert posekit.Rotation.random(seed=1).single
     assert posekit.Rotation.random(3).as_quat().shape == (3, 4)  # unseeded: os.urandom
+    # scipy's keyword names, for an integer seed
+    assert posekit.Rotation.random(2, rng=5) == posekit.Rotation.random(2, random_state=5) == posekit.Rotation.random(2, seed=5)
+    with pytest.raises(ValueError, match="integer"):
+        posekit.Rotation.random(2, rng=np.random.default_rng(0))
+    with pytest.raises(ValueError, match="one of"):
+        posekit.Rotation.random(2, seed=1, rng=1)
+    # a stack iterates like a sequence
+    r = posekit.Rotation.random(3, seed=1)
+    assert [x.single for x in r] == [True] * 3 and r[1] == list(r)[1]
 
 
 # --- means ---------------------------------------------------------------------------------
