@@ -13,7 +13,7 @@ use libfuzzer_sys::fuzz_target;
 use nalgebra::Matrix3;
 use pose_core::lie::{self, Side};
 use pose_core::register::align_vectors;
-use pose_core::rotation::interp::catmull_rom;
+use pose_core::rotation::interp::{catmull_rom, Keyframes};
 use pose_core::rotation::mean::{chordal_mean, geodesic_mean};
 use pose_core::{EulerSequence, Real, Rotation, Se3, UnitQuaternion};
 
@@ -116,6 +116,12 @@ fn toolkit<T: Real>(u: &mut Unstructured, rots: &[Rotation<T>]) -> arbitrary::Re
     }
     if let Ok(r) = catmull_rom(rots, t) {
         check(&r, "catmull_rom");
+    }
+    let times: Vec<T> = rots.iter().map(|_| common::num(u).unwrap_or(T::zero())).collect();
+    if let Ok(k) = Keyframes::new(&times, rots) {
+        if let Ok(r) = k.slerp(t) {
+            check(&r, "Keyframes::slerp");
+        }
     }
     let w = common::v3::<T>(u)?;
     let xi = nalgebra::Vector6::new(common::num(u)?, common::num(u)?, common::num(u)?, w.x, w.y, w.z);

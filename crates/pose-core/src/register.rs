@@ -44,19 +44,22 @@ pub fn register_3d3d<T: Real>(
 }
 
 /// Weights (optional; all 1 when absent) for `n` items: as many, finite, `>= 0`, not all zero.
-pub(crate) fn check_weights<T: Real>(weights: Option<&[T]>, n: usize) -> Result<()> {
-    if let Some(w) = weights {
-        if w.len() != n {
-            return Err(Error::LengthMismatch { expected: n, got: w.len() });
-        }
-        if w.iter().any(|x| !x.finite() || *x < T::zero()) {
-            return Err(Error::InvalidArgument { what: "weights", reason: "must be finite and >= 0" });
-        }
-        if !w.iter().any(|x| *x > T::zero()) {
-            return Err(Error::InvalidArgument { what: "weights", reason: "must not all be zero" });
-        }
+/// Returns the largest weight (1 when absent): the means and Wahba's problem divide by it, since
+/// their answers do not change when every weight is scaled and products of weights near the
+/// type's range would overflow or underflow.
+pub(crate) fn check_weights<T: Real>(weights: Option<&[T]>, n: usize) -> Result<T> {
+    let Some(w) = weights else { return Ok(T::one()) };
+    if w.len() != n {
+        return Err(Error::LengthMismatch { expected: n, got: w.len() });
     }
-    Ok(())
+    if w.iter().any(|x| !x.finite() || *x < T::zero()) {
+        return Err(Error::InvalidArgument { what: "weights", reason: "must be finite and >= 0" });
+    }
+    let largest = w.iter().fold(T::zero(), |m, x| m.max(*x));
+    if !(largest > T::zero()) {
+        return Err(Error::InvalidArgument { what: "weights", reason: "must not all be zero" });
+    }
+    Ok(largest)
 }
 
 /// Wahba's problem (scipy's `Rotation.align_vectors`): the rotation `R` minimising
@@ -97,13 +100,12 @@ pub fn align_vectors<T: Real>(
     if a.iter().chain(b).any(|p| !all_finite(p.as_slice())) {
         return Err(Error::NonFinite { what: "vectors" });
     }
-    check_weights(weights, a.len())?;
     // The rotation does not change when a, b or the weights are scaled by positive numbers:
     // bring each to a largest entry of 1, so that the products below neither overflow nor
     // underflow for coordinates anywhere in the type's range.
+    let sw = check_weights(weights, a.len())?;
     let largest = |v: &[Vector3<T>]| v.iter().fold(T::zero(), |m, p| m.max(p.amax()));
     let (sa, sb) = (largest(a), largest(b));
-    let sw = weights.map_or(T::one(), |w| w.iter().fold(T::zero(), |m, x| m.max(*x)));
     if !(sa > T::zero()) || !(sb > T::zero()) {
         return Err(Error::Degenerate { reason: "the vectors are all zero: no direction to align" });
     }

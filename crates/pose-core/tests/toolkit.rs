@@ -24,7 +24,7 @@ use pose_core::lie::{self, Side};
 use pose_core::refine::model::{Se3Compositional, UpdateModel};
 use pose_core::register::align_vectors;
 use pose_core::rng::Rng;
-use pose_core::rotation::interp::catmull_rom;
+use pose_core::rotation::interp::{catmull_rom, Keyframes};
 use pose_core::rotation::mean::{chordal_mean, geodesic_mean};
 use pose_core::{Error, Real, Rotation, Se3, UnitQuaternion};
 
@@ -392,6 +392,31 @@ macro_rules! suite {
                     let truth = Rotation::from_axis_angle(&axis, T::lit(0.4 * s)).unwrap();
                     assert!(rot_err(&r, &truth).to_f64() <= 64.0 * eps(), "s = {s}");
                 }
+            }
+
+            #[test]
+            fn keyframes_slerp_between_neighbours() {
+                let mut rng = Rng::new(17);
+                let keys: Vec<Rotation<T>> = (0..5).map(|_| rng.rotation()).collect();
+                let times = [0.0, 0.5, 2.0, 2.1, 4.0].map(T::lit);
+                let k = Keyframes::new(&times, &keys).unwrap();
+                for (t, key) in times.iter().zip(&keys) {
+                    assert!(rot_err(&k.slerp(*t).unwrap(), key).to_f64() <= 64.0 * eps());
+                }
+                // Inside a segment it is that segment's slerp at the local parameter.
+                let want = keys[2].slerp(&keys[3], T::lit(0.25)).unwrap();
+                assert!(rot_err(&k.slerp(T::lit(2.025)).unwrap(), &want).to_f64() <= 1e3 * eps());
+                assert!(matches!(k.slerp(T::lit(4.5)), Err(Error::InvalidArgument { .. })));
+                assert!(matches!(k.slerp(T::lit(f64::NAN)), Err(Error::InvalidArgument { .. })));
+                assert!(matches!(Keyframes::new(&times[..4], &keys), Err(Error::LengthMismatch { .. })));
+                assert!(matches!(
+                    Keyframes::new(&times[..1], &keys[..1]),
+                    Err(Error::InvalidArgument { .. })
+                ));
+                let back = [0.0, 2.0, 1.0, 3.0, 4.0].map(T::lit);
+                assert!(matches!(Keyframes::new(&back, &keys), Err(Error::InvalidArgument { .. })));
+                let nan = [0.0, 1.0, f64::NAN, 3.0, 4.0].map(T::lit);
+                assert!(matches!(Keyframes::new(&nan, &keys), Err(Error::InvalidArgument { .. })));
             }
 
             #[test]

@@ -4,10 +4,10 @@
 use super::{err, vec1, verr, Arr1};
 use nalgebra::{Matrix3, Vector3};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pose_core::register::align_vectors as core_align_vectors;
 use pose_core::rng::Rng;
-use pose_core::rotation::interp::catmull_rom as core_catmull_rom;
+use pose_core::rotation::interp::{catmull_rom as core_catmull_rom, Keyframes};
 use pose_core::rotation::mean::{chordal_mean, geodesic_mean};
-use pose_core::{register::align_vectors as core_align_vectors, EulerSequence};
 use pose_core::{Rotation as CoreRotation, UnitQuaternion};
 use pyo3::exceptions::{PyIndexError, PyTypeError};
 use pyo3::prelude::*;
@@ -70,10 +70,6 @@ fn items(obj: &Bound<'_, PyAny>, name: &str, inner: &[usize]) -> PyResult<(Vec<f
 /// `apply` at 100000 rows).
 fn empty<'py>(py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
     py.import("numpy")?.call_method1("empty", (n,))?.cast_into().map_err(|e| verr(e.to_string()))
-}
-
-fn seq(name: &str) -> PyResult<EulerSequence> {
-    super::seq(name)
 }
 
 /// One rotation or a stack of rotations, with scipy.spatial.transform.Rotation's names and
@@ -141,6 +137,9 @@ impl Rotation {
         f: impl Fn(&[f64]) -> pose_core::Result<CoreRotation<f64>>,
     ) -> PyResult<Self> {
         let (data, n) = items(obj, name, inner)?;
+        if n == Some(0) {
+            return Err(verr(format!("{name}: an empty stack (at least one rotation is needed)")));
+        }
         let k: usize = inner.iter().product();
         let rs = data
             .chunks(k)
@@ -149,9 +148,6 @@ impl Rotation {
                 f(c).map_err(|e| err(&if n.is_some() { format!("{name}[{i}]") } else { name.to_string() }, e))
             })
             .collect::<PyResult<Vec<_>>>()?;
-        if n == Some(0) {
-            return Err(verr(format!("{name}: an empty stack (at least one rotation is needed)")));
-        }
         Ok(Self::build(rs, n.is_none()))
     }
 }
@@ -215,7 +211,7 @@ impl Rotation {
     #[staticmethod]
     #[pyo3(signature = (seq, angles, degrees=false))]
     fn from_euler(seq: &str, angles: &Bound<'_, PyAny>, degrees: bool) -> PyResult<Self> {
-        let s = self::seq(seq)?;
+        let s = super::seq(seq)?;
         Self::from_items(angles, "angles", &[3], |a| {
             let a = if degrees {
                 [a[0].to_radians(), a[1].to_radians(), a[2].to_radians()]
@@ -430,7 +426,7 @@ impl Rotation {
         seq: &str,
         degrees: bool,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let s = self::seq(seq)?;
+        let s = super::seq(seq)?;
         self.map_out(py, &[3], |r| {
             let e = r.to_euler(s).solutions[0];
             if degrees {
@@ -452,7 +448,7 @@ impl Rotation {
         seq: &str,
         degrees: bool,
     ) -> PyResult<(Arr1<'py>, Arr1<'py>, bool)> {
-        let d = self.only("as_euler_all")?.to_euler(self::seq(seq)?);
+        let d = self.only("as_euler_all")?.to_euler(super::seq(seq)?);
         let f = |e: [f64; 3]| if degrees { e.map(f64::to_degrees) } else { e };
         Ok((super::arr1(py, &f(d.solutions[0])), super::arr1(py, &f(d.solutions[1])), d.gimbal_lock))
     }
@@ -666,21 +662,15 @@ impl Rotation {
         f: impl Fn(CoreRotation<f64>, CoreRotation<f64>) -> V,
     ) -> PyResult<Pairs<V>> {
         let (n, m) = (self.inner.len(), other.inner.len());
-        let values = if self.single || other.single || n == m {
-            let k = if self.single { m } else { n };
-            (0..k)
-                .map(|i| {
-                    f(
-                        self.inner[if self.single { 0 } else { i }],
-                        other.inner[if other.single { 0 } else { i }],
-                    )
-                })
-                .collect()
-        } else {
+        if !(self.single || other.single || n == m) {
             return Err(verr(format!(
                 "stacks of {n} and {m} rotations: expected equal lengths or a single rotation"
             )));
-        };
+        }
+        // A single rotation is broadcast against every element of the other side.
+        let at = |r: &Rotation, i: usize| r.inner[if r.single { 0 } else { i }];
+        let k = if self.single { m } else { n };
+        let values = (0..k).map(|i| f(at(self, i), at(other, i))).collect();
         Ok(Pairs { values, single: self.single && other.single })
     }
 }
@@ -706,30 +696,30 @@ impl Slerp {
     #[new]
     fn new(times: &Bound<'_, PyAny>, rotations: &Rotation) -> PyResult<Self> {
         let t = vec1(times, "times", 0)?;
-        if rotations.single || rotations.inner.len() < 2 {
-            return Err(verr("rotations: at least 2 key rotations (a stack) are needed".into()));
+        if rotations.single {
+            return Err(verr("rotations: a stack of key rotations is needed, not a single one".into()));
         }
-        if t.len() != rotations.inner.len() {
-            return Err(verr(format!("times: {} times for {} rotations", t.len(), rotations.inner.len())));
-        }
-        // (Finite first, so that the comparison below is total.)
-        if t.iter().any(|x| !x.is_finite()) || t.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(verr("times: must be finite and strictly increasing".into()));
-        }
+        Keyframes::new(&t, &rotations.inner).map_err(|e| err("Slerp", e))?;
         Ok(Self { times: t, keys: rotations.inner.clone() })
     }
     fn __call__(&self, times: &Bound<'_, PyAny>) -> PyResult<Rotation> {
         let (ts, n) = items(times, "times", &[])?;
-        let (lo, hi) = (self.times[0], self.times[self.times.len() - 1]);
-        let mut out = Vec::with_capacity(ts.len());
-        for t in ts {
-            if !(t >= lo && t <= hi) {
-                return Err(verr(format!("times: {t} is outside the key times [{lo}, {hi}]")));
-            }
-            let i = self.times.partition_point(|x| *x <= t).clamp(1, self.times.len() - 1) - 1;
-            let u = (t - self.times[i]) / (self.times[i + 1] - self.times[i]);
-            out.push(self.keys[i].slerp(&self.keys[i + 1], u).map_err(|e| err("times", e))?);
-        }
+        let k = Keyframes::new(&self.times, &self.keys).map_err(|e| err("Slerp", e))?;
+        let out = ts
+            .iter()
+            .map(|t| {
+                k.slerp(*t).map_err(|e| {
+                    err(
+                        &format!(
+                            "times ({t}; keys {} .. {})",
+                            self.times[0],
+                            self.times[self.times.len() - 1]
+                        ),
+                        e,
+                    )
+                })
+            })
+            .collect::<PyResult<Vec<_>>>()?;
         Ok(Rotation::build(out, n.is_none()))
     }
 }

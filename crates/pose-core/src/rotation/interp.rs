@@ -10,6 +10,7 @@
 //!   the ends and the middle), and cheaper.
 //! - SE(3): `A exp(t log(A^-1 B))`, the screw motion from `A` to `B` (rotation and translation
 //!   together along one helix), the geodesic of SE(3)'s left-invariant structure.
+//! - Keyframes: slerp between the neighbouring keys of strictly increasing times (scipy's `Slerp`).
 //! - A spline through key rotations: the cumulative form of the Catmull-Rom spline on SO(3)
 //!   (Kim, Kim & Shin, "A general construction scheme for unit quaternion curves with simple
 //!   high order derivatives", SIGGRAPH 1995). It passes through every key, is C1, and reproduces
@@ -117,6 +118,75 @@ impl<T: Real> Se3<T> {
     }
 }
 
+/// Key rotations at strictly increasing times, interpolated by slerp between neighbours (scipy's
+/// `Slerp`). Borrowed, so that it needs no allocator; [`Keyframes::new`] checks the times once.
+///
+/// ```
+/// use pose_core::rotation::interp::Keyframes;
+/// use pose_core::Rotation;
+/// use nalgebra::Vector3;
+/// let keys = [0.0, 1.0, 0.0].map(|z| Rotation::from_rotation_vector(&Vector3::new(0.0, 0.0, z)).unwrap());
+/// let k = Keyframes::new(&[0.0, 2.0, 3.0], &keys).unwrap();
+/// assert!((k.slerp(0.5).unwrap().log().z - 0.25).abs() < 1e-15);
+/// assert!(k.slerp(3.5).is_err()); // outside the key times
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct Keyframes<'a, T> {
+    times: &'a [T],
+    keys: &'a [Rotation<T>],
+}
+
+impl<'a, T: Real> Keyframes<'a, T> {
+    /// At least two keys, as many times, finite and strictly increasing.
+    ///
+    /// ```
+    /// use pose_core::rotation::interp::Keyframes;
+    /// use pose_core::Rotation;
+    /// let keys = [Rotation::<f64>::identity(); 2];
+    /// assert!(Keyframes::new(&[0.0, 1.0], &keys).is_ok());
+    /// assert!(Keyframes::new(&[1.0, 1.0], &keys).is_err());
+    /// ```
+    pub fn new(times: &'a [T], keys: &'a [Rotation<T>]) -> Result<Self> {
+        if keys.len() < 2 {
+            return Err(Error::InvalidArgument {
+                what: "keys",
+                reason: "at least 2 key rotations are needed",
+            });
+        }
+        if times.len() != keys.len() {
+            return Err(Error::LengthMismatch { expected: keys.len(), got: times.len() });
+        }
+        // Finite first, so that the comparison is total.
+        if !crate::real::all_finite(times) || times.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(Error::InvalidArgument {
+                what: "times",
+                reason: "must be finite and strictly increasing",
+            });
+        }
+        Ok(Self { times, keys })
+    }
+
+    /// The rotation at time `t` in `[times[0], times[last]]`: slerp between the two keys around it.
+    ///
+    /// ```
+    /// use pose_core::rotation::interp::Keyframes;
+    /// use pose_core::Rotation;
+    /// use nalgebra::Vector3;
+    /// let keys = [Rotation::identity(), Rotation::from_rotation_vector(&Vector3::new(0.0, 0.8, 0.0)).unwrap()];
+    /// let k = Keyframes::new(&[1.0, 3.0], &keys).unwrap();
+    /// assert!(k.slerp(3.0).unwrap().angle_to(&keys[1]) < 1e-15);
+    /// ```
+    pub fn slerp(&self, t: T) -> Result<Rotation<T>> {
+        let (lo, hi) = (self.times[0], self.times[self.times.len() - 1]);
+        if !(t >= lo && t <= hi) {
+            return Err(Error::InvalidArgument { what: "time", reason: "outside the key times" });
+        }
+        let i = self.times.partition_point(|x| *x <= t).clamp(1, self.times.len() - 1) - 1;
+        let u = (t - self.times[i]) / (self.times[i + 1] - self.times[i]);
+        self.keys[i].slerp(&self.keys[i + 1], u)
+    }
+}
+
 /// The cumulative Catmull-Rom basis `(B1, B2, B3)` at `u` in `[0, 1]` (Kim, Kim & Shin 1995):
 /// `R(u) = R0 exp(B1 log(R0^-1 R1)) exp(B2 log(R1^-1 R2)) exp(B3 log(R2^-1 R3))`.
 fn catmull_rom_cumulative<T: Real>(u: T) -> [T; 3] {
@@ -155,13 +225,9 @@ pub fn catmull_rom<T: Real>(keys: &[Rotation<T>], s: T) -> Result<Rotation<T>> {
     }
     let last = T::from_count(n - 1);
     let s = s.max(T::zero()).min(last);
-    let mut i = s.floor().to_count().min(n - 2);
-    let mut u = s - T::from_count(i);
-    if u < T::zero() {
-        // Rounding in floor for huge counts: stay inside the segment.
-        u = T::zero();
-        i = i.min(n - 2);
-    }
+    let i = s.floor().to_count().min(n - 2);
+    // (The max guards rounding of huge counts in f32: stay inside the segment.)
+    let u = (s - T::from_count(i)).max(T::zero());
     // Segment i runs from keys[i] to keys[i + 1]; its control rotations are keys[i - 1 ..= i + 2].
     let d1 = (keys[i].inverse() * keys[i + 1]).log();
     let d0 = if i == 0 { d1 } else { (keys[i - 1].inverse() * keys[i]).log() };

@@ -38,10 +38,12 @@ use nalgebra::{Matrix3, Vector3};
 /// assert!((m.log().z - 0.3).abs() < 1e-15);
 /// ```
 pub fn chordal_mean<T: Real>(rotations: &[Rotation<T>], weights: Option<&[T]>) -> Result<Rotation<T>> {
-    check_inputs(rotations, weights)?;
-    // The mean does not change when every weight is scaled: bring the largest to 1 (no overflow
-    // for weights near the type's maximum, no underflow for tiny ones).
-    let sw = weights.map_or(T::one(), |w| w.iter().fold(T::zero(), |m, x| m.max(*x)));
+    chordal(rotations, weights, check_inputs(rotations, weights)?)
+}
+
+/// [`chordal_mean`] of checked input; `sw` is the largest weight, by which every weight is
+/// divided (see `check_weights`).
+fn chordal<T: Real>(rotations: &[Rotation<T>], weights: Option<&[T]>, sw: T) -> Result<Rotation<T>> {
     let mut k = [[T::zero(); 4]; 4];
     for (i, r) in rotations.iter().enumerate() {
         let w = weights.map_or(T::one(), |w| w[i] / sw);
@@ -101,8 +103,8 @@ const KARCHER_MAX_STEPS: usize = 50;
 /// assert!((m.log().x - 0.8).abs() < 1e-14);
 /// ```
 pub fn geodesic_mean<T: Real>(rotations: &[Rotation<T>], weights: Option<&[T]>) -> Result<Rotation<T>> {
-    let mut m = chordal_mean(rotations, weights)?;
-    let sw = weights.map_or(T::one(), |w| w.iter().fold(T::zero(), |m, x| m.max(*x)));
+    let sw = check_inputs(rotations, weights)?;
+    let mut m = chordal(rotations, weights, sw)?;
     let mut previous = T::lit(f64::INFINITY);
     for _ in 0..KARCHER_MAX_STEPS {
         let mut h = Matrix3::<T>::zeros();
@@ -144,7 +146,8 @@ pub fn geodesic_mean<T: Real>(rotations: &[Rotation<T>], weights: Option<&[T]>) 
     Err(Error::NotConverged { what: "Karcher mean", iterations: KARCHER_MAX_STEPS })
 }
 
-fn check_inputs<T: Real>(rotations: &[Rotation<T>], weights: Option<&[T]>) -> Result<()> {
+/// The preconditions (module docs); the largest weight.
+fn check_inputs<T: Real>(rotations: &[Rotation<T>], weights: Option<&[T]>) -> Result<T> {
     if rotations.is_empty() {
         return Err(Error::InvalidArgument { what: "rotations", reason: "at least one rotation is needed" });
     }
