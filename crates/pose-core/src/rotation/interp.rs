@@ -125,7 +125,7 @@ impl<T: Real> Se3<T> {
 /// use pose_core::rotation::interp::Keyframes;
 /// use pose_core::Rotation;
 /// use nalgebra::Vector3;
-/// let keys = [0.0, 1.0, 0.0].map(|z| Rotation::from_rotation_vector(&Vector3::new(0.0, 0.0, z)).unwrap());
+/// let keys = [0.0_f64, 1.0, 0.0].map(|z| Rotation::from_rotation_vector(&Vector3::new(0.0, 0.0, z)).unwrap());
 /// let k = Keyframes::new(&[0.0, 2.0, 3.0], &keys).unwrap();
 /// assert!((k.slerp(0.5).unwrap().log().z - 0.25).abs() < 1e-15);
 /// assert!(k.slerp(3.5).is_err()); // outside the key times
