@@ -132,6 +132,10 @@ macro_rules! suite {
                 let angles: Vec<f64> = (0..n).map(|_| rng.rotation::<T>().angle().to_f64()).collect();
                 let d = ks(angles, haar_angle_cdf);
                 let crit = 1.95 / (n as f64).sqrt();
+                eprintln!(
+                    "{}: KS statistic of Shoemake's angles {d:.4} (critical value {crit:.4})",
+                    <T as Real>::NAME
+                );
                 assert!(d < crit, "KS statistic {d} >= {crit}");
                 // The mean matrix of uniform rotations is zero; each entry has variance 1/3,
                 // so 4 standard errors of the mean are 4 / sqrt(3 n).
@@ -160,7 +164,9 @@ macro_rules! suite {
                         Rotation::from_axis_angle(&axis, th).unwrap().angle().to_f64()
                     })
                     .collect();
-                assert!(ks(angles, haar_angle_cdf) > 0.1);
+                let d = ks(angles, haar_angle_cdf);
+                eprintln!("{}: KS statistic of uniform axis + uniform angle {d:.3}", <T as Real>::NAME);
+                assert!(d > 0.1);
             }
 
             #[test]
@@ -186,6 +192,11 @@ macro_rules! suite {
                     let rs64: Vec<Rotation<f64>> = c.quats_xyzw.iter().map(quat).collect();
                     let kappa = mean_condition(&rs64, c.weights);
                     let err = rot_err(&m, &quat::<T>(&c.mean_xyzw)).to_f64();
+                    eprintln!(
+                        "{} mean case {k}: {:.2} eps from scipy (kappa {kappa:.2})",
+                        <T as Real>::NAME,
+                        err / eps()
+                    );
                     assert!(err <= 64.0 * eps() * kappa, "case {k}: {err} rad, kappa {kappa}");
                 }
             }
@@ -689,6 +700,11 @@ macro_rules! suite {
                         1.0
                     };
                     let err = rot_err(&r, &quat::<T>(&c.quat_xyzw)).to_f64();
+                    eprintln!(
+                        "{} align case {k}: {:.2} eps from scipy (kappa {kappa:.2})",
+                        <T as Real>::NAME,
+                        err / eps()
+                    );
                     assert!(err <= 64.0 * eps() * kappa, "case {k}: {err} rad, kappa {kappa}");
                     let scale: f64 = c.a.iter().map(|v| Vector3::from(*v).norm()).sum::<f64>() + 1.0;
                     assert!(
