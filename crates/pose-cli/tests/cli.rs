@@ -330,7 +330,10 @@ fn camera_options_and_their_errors() {
         assert_eq!(records(&o.stdout)[0]["R"], records(&with_dist.stdout)[0]["R"]);
     }
     // Presets, with a resolution.
-    assert!(pose(&["solve", &f, "--camera", "iphone-4@352x288"]).status.success());
+    // The preset is read (exit 1, not 2: the input is valid); its intrinsics are not the
+    // scene's, and the pose that fits at 67 px is refused by the acceptance test.
+    let o = pose(&["solve", &f, "--camera", "iphone-4@352x288"]);
+    assert!(o.status.code() == Some(1) && text(&o.stderr).contains("acceptance limit"), "{}", text(&o.stderr));
     for (args, want) in [
         (vec!["--camera", "nokia"], "pose presets"),
         (vec!["--camera", "ipad-2@480"], "PRESET@WIDTHxHEIGHT"),
@@ -393,11 +396,12 @@ fn ransac_finds_the_inliers_reproducibly() {
         let n = r["inliers"].as_u64().unwrap();
         assert!((55..=80).contains(&n), "{n} inliers"); // about 70 % of 100
         assert!(rot_of(r).angle_to(&truth[k].rotation).to_degrees() < 0.5);
-        assert!(
-            rot_of(r).angle_to(&truth[k].rotation)
-                < rot_of(&records(&plain.stdout)[k]).angle_to(&truth[k].rotation)
-        );
+        // Least squares over 30 % outliers reprojects at about 130 px: the acceptance test
+        // refuses it (before it, a pose several degrees off was printed as a success).
+        let p = &records(&plain.stdout)[k];
+        assert!(p["error"].as_str().unwrap().contains("acceptance limit"), "{p}");
     }
+    assert_eq!(plain.status.code(), Some(1));
 }
 
 #[test]
@@ -558,7 +562,9 @@ fn well_formed_svg(path: &str, points: usize) {
 #[test]
 fn plots_of_solve_and_track_are_well_formed() {
     let d = dir("plot");
-    let (csv, _) = scene_csv(3, 25, &cam(), 12, 0.1);
+    // Without outliers for the plain solve (least squares over outliers is refused by the
+    // acceptance test); with them for RANSAC's grey outliers.
+    let (csv, _) = scene_csv(3, 25, &cam(), 12, 0.0);
     let f = write(&d, "s.csv", &csv);
     for cmd in ["solve", "track"] {
         let svg = d.join(format!("{cmd}.svg")).to_string_lossy().into_owned();
@@ -567,6 +573,8 @@ fn plots_of_solve_and_track_are_well_formed() {
         well_formed_svg(&svg, 75);
         assert!(std::fs::read_to_string(&svg).unwrap().contains("residuals x"));
     }
+    let (csv, _) = scene_csv(3, 25, &cam(), 12, 0.1);
+    let f = write(&d, "outliers.csv", &csv);
     let svg = d.join("r.svg").to_string_lossy().into_owned();
     assert!(pose(&["solve", &f, "--camera", "iphone-4", "--ransac", "--plot", &svg]).status.success());
     assert!(std::fs::read_to_string(&svg).unwrap().contains("#aaa")); // outliers drawn grey

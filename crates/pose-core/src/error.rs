@@ -79,6 +79,17 @@ pub enum Error {
         /// Index of the first such point.
         index: usize,
     },
+    /// The pose a method found does not explain the data: its reprojection error is above the
+    /// acceptance limit ([`crate::refine::Acceptance`]). Either the points admit no pose in
+    /// front of the camera that fits them (points behind the camera at the true pose, wrong
+    /// correspondences, outliers) or the method failed on them.
+    PoorFit {
+        /// The pose's error statistic in pixels: the RMS (the median error, scaled to estimate
+        /// the RMS, under a robust loss).
+        rms_px: f64,
+        /// The limit it exceeded, in pixels.
+        limit_px: f64,
+    },
     /// RANSAC found no model with enough inliers (the thesis' "return no model").
     NoConsensus {
         /// Inliers of the best model found.
@@ -135,6 +146,13 @@ impl fmt::Display for Error {
             Error::BehindCamera { index } => {
                 write!(f, "point {index} is behind the camera (its depth Z <= 0)")
             }
+            Error::PoorFit { rms_px, limit_px } => write!(
+                f,
+                "the pose found reprojects with an RMS error of {rms_px:.3e} px, above the acceptance \
+                 limit of {limit_px:.3e} px: it does not fit the points (points that admit no pose \
+                 in front of the camera, wrong correspondences or outliers? try RANSAC, a robust \
+                 loss or another method)"
+            ),
             Error::NoConsensus { best, needed } => {
                 write!(f, "no model found with enough inliers: the best had {best}, {needed} are required")
             }

@@ -667,6 +667,89 @@ pub(crate) fn smallest_eigenvector12<T: Real>(m: &Sym<T, 12>) -> Option<[T; 12]>
     None
 }
 
+/// The signed SVD of a 3x3 matrix by one-sided Jacobi rotations (Hestenes 1958; Demmel &
+/// Veselic 1992): `a = U diag(s) V^T` with `V` a rotation, `s[0] >= s[1] >= |s[2]|`,
+/// `U`'s first two columns the normalised `a v_0`, `a v_1` and its third their cross product (so
+/// `U` is a rotation too and `s[2]` carries the sign of `det a`). Returns `(u, s, v)`, with
+/// `u`'s third column zero (and `s[1] = 0`) when `a` has rank below 2.
+///
+/// Why not nalgebra's `SVD` for 3x3: it takes the eigenvectors of `a^T a` (McAdams et al.),
+/// which squares the condition number; a rank-2 matrix lost half the digits of its nearest
+/// rotation (two exact vector pairs aligned to 1.6e-11) and weights 1e10 : 1 lost the weak
+/// direction entirely (0.69 from scipy's rotation). One-sided Jacobi works on `a`'s columns:
+/// the error of `U`'s second column is about `eps s[0] / s[1]`, as for LAPACK's SVD.
+/// `a` is scaled by the caller (entries of order 1).
+pub(crate) fn svd3_signed<T: Real>(a: &Matrix3<T>) -> (Matrix3<T>, [T; 3], Matrix3<T>) {
+    let mut b = *a;
+    let mut v = Matrix3::<T>::identity();
+    let tol = T::EPS;
+    // Quadratic convergence: 4-6 sweeps in f64, 3-4 in f32; 30 bounds pathological input.
+    for _ in 0..30 {
+        let mut rotated = false;
+        for (p, q) in [(0usize, 1usize), (0, 2), (1, 2)] {
+            let alpha = b.column(p).norm_squared();
+            let beta = b.column(q).norm_squared();
+            let gamma = b.column(p).dot(&b.column(q));
+            if !(gamma.abs() > tol * (alpha * beta).fsqrt()) {
+                continue;
+            }
+            rotated = true;
+            // The rotation that makes columns p and q orthogonal (Rutishauser's formulas).
+            let zeta = (beta - alpha) / (T::lit(2.0) * gamma);
+            let t = if zeta.abs() > T::one() / tol {
+                T::one() / (T::lit(2.0) * zeta)
+            } else {
+                let r = (T::one() + zeta * zeta).fsqrt();
+                if zeta >= T::zero() {
+                    T::one() / (zeta + r)
+                } else {
+                    -T::one() / (-zeta + r)
+                }
+            };
+            let c = T::one() / (T::one() + t * t).fsqrt();
+            let s = c * t;
+            for m in [&mut b, &mut v] {
+                for i in 0..3 {
+                    let (x, y) = (m[(i, p)], m[(i, q)]);
+                    m[(i, p)] = c * x - s * y;
+                    m[(i, q)] = s * x + c * y;
+                }
+            }
+        }
+        if !rotated {
+            break;
+        }
+    }
+    // Order the columns by norm, keeping det V = +1 (an odd permutation negates one column).
+    let mut norms = [b.column(0).norm(), b.column(1).norm(), b.column(2).norm()];
+    let mut flips = 0;
+    for (i, j) in [(0usize, 1usize), (1, 2), (0, 1)] {
+        if norms[i] < norms[j] {
+            norms.swap(i, j);
+            b.swap_columns(i, j);
+            v.swap_columns(i, j);
+            flips += 1;
+        }
+    }
+    if flips % 2 == 1 {
+        b.set_column(2, &(-b.column(2)));
+        v.set_column(2, &(-v.column(2)));
+    }
+    let mut u = Matrix3::zeros();
+    if norms[1] > T::zero() {
+        let u0 = b.column(0) / norms[0];
+        let u1 = b.column(1) / norms[1];
+        let u2 = u0.cross(&u1);
+        u.set_column(0, &u0);
+        u.set_column(1, &u1);
+        u.set_column(2, &u2);
+        let s2 = b.column(2).dot(&u2);
+        (u, [norms[0], norms[1], s2], v)
+    } else {
+        (u, [norms[0], T::zero(), T::zero()], v)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -694,5 +777,45 @@ mod tests {
                 assert!((got[i] - want[i]).abs() < 1e-13, "{got:?} vs {want:?}");
             }
         }
+    }
+
+    fn check_svd3<T: Real>(rng: &mut Rng) {
+        let eps = T::EPS.to_f64();
+        for k in 0..300 {
+            let mut a = Matrix3::<f64>::from_fn(|_, _| rng.range(-1.0, 1.0));
+            if k % 3 == 1 {
+                // Rank 2: the third singular value is zero, U's third column their cross product.
+                let v = Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0))
+                    .normalize();
+                a *= Matrix3::identity() - v * v.transpose();
+            } else if k % 3 == 2 {
+                // Singular values 1 : 1e-6 : 0 (weights far apart, as in Wahba's problem).
+                let x = Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+                let y = Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+                a = x * y.transpose() + Matrix3::from_fn(|_, _| rng.range(-1e-6, 1e-6)) * (x * y.transpose());
+            }
+            let at = a.map(T::lit);
+            let (u, sv, v) = svd3_signed(&at);
+            let back = u * Matrix3::from_diagonal(&Vector3::new(sv[0], sv[1], sv[2])) * v.transpose();
+            assert!((back - at).amax().to_f64() <= 16.0 * eps, "reconstruction {k}");
+            assert!(sv[0] >= sv[1] && sv[1] >= sv[2].abs(), "order {k}: {sv:?}");
+            assert!(
+                (v.transpose() * v - Matrix3::identity()).amax().to_f64() <= 16.0 * eps
+                    && v.determinant() > T::zero()
+            );
+            if sv[1] > T::zero() {
+                assert!(
+                    (u.transpose() * u - Matrix3::identity()).amax().to_f64() <= 16.0 * eps
+                        && u.determinant() > T::zero()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn jacobi_svd3_reconstructs_and_orders() {
+        let mut rng = Rng::new(3);
+        check_svd3::<f64>(&mut rng);
+        check_svd3::<f32>(&mut rng);
     }
 }

@@ -178,19 +178,89 @@ pub fn normalize_pixels<T: Real>(camera: &Camera<T>, pixels: &[Vector2<T>]) -> R
     pixels.iter().map(|p| camera.unproject(p)).collect()
 }
 
-/// The RMS pixel error of a solved pose; a point behind the camera (which a closed form can
-/// return on noisy data) is an error, never a pose marked good.
-fn checked_rms<T: Real>(
+/// The acceptance test of every pose from pixels ([`Acceptance`](crate::refine::Acceptance)): a finite pose, every point in
+/// front of the camera, and an error statistic within the limits of `options.acceptance`.
+/// Returns the pose's RMS reprojection error in pixels; otherwise the error that says which
+/// condition failed ([`Error::BehindCamera`], [`Error::PoorFit`]).
+///
+/// ```
+/// use pose_core::solve::accept;
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::refine::Options;
+/// use pose_core::{Error, Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// let pose = Se3::new(Rotation::identity(), Vector3::new(0.0, 0.0, 4.0));
+/// let pts = [Vector3::new(-1.0, -1.0, 0.0), Vector3::new(1.0, -1.0, 0.0), Vector3::new(0.0, 1.0, 0.5), Vector3::new(0.0, 0.0, 1.0)];
+/// let mut px: Vec<Vector2<f64>> = pts.iter().map(|p| cam.project(&(pose * p), 0).unwrap()).collect();
+/// px[0].x += 1.0; // one pixel of noise: accepted
+/// assert!((accept(&cam, &pose, &pts, &px, &Options::default()).unwrap() - 0.5).abs() < 1e-12);
+/// px[1].x += 100.0; // 50 px RMS > 40 px (0.05 rad at f = 800): refused
+/// assert!(matches!(accept(&cam, &pose, &pts, &px, &Options::default()), Err(Error::PoorFit { .. })));
+/// ```
+pub fn accept<T: Real>(
     camera: &Camera<T>,
     pose: &Se3<T>,
     points: &[Vector3<T>],
     pixels: &[Vector2<T>],
+    options: &Options<T>,
 ) -> Result<T> {
     finite_pose(pose)?;
-    let rms = rms_px(camera, pose, points, pixels);
-    if !rms.finite() || rms == T::max_value().unwrap_or(T::one() / T::EPS) {
-        let idx = points.iter().position(|p| !(pose.transform_point(p).z > T::zero())).unwrap_or(0);
-        return Err(Error::BehindCamera { index: idx });
+    if points.is_empty() || points.len() != pixels.len() {
+        return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
+    }
+    let robust = !matches!(options.loss, crate::refine::Loss::Squared);
+    // Each residual in pixels and as an angle (the pixel error through K's linear part,
+    // skew included: exact without distortion, its local value with it).
+    let k = camera.intrinsics;
+    let angle2 = |d: Vector2<T>| {
+        let ey = d.y / k.fy;
+        let ex = (d.x - k.skew * ey) / k.fx;
+        ex * ex + ey * ey
+    };
+    let mut errors = Vec::with_capacity(if robust { points.len() } else { 0 });
+    let (mut sum, mut sum_angle) = (T::zero(), T::zero());
+    for (i, (p, q)) in points.iter().zip(pixels).enumerate() {
+        let c = pose.transform_point(p);
+        if !(c.z > T::zero()) {
+            return Err(Error::BehindCamera { index: i });
+        }
+        let d = camera.project(&c, i)? - q;
+        let (e, ea) = (d.norm_squared(), angle2(d));
+        sum += e;
+        sum_angle += ea;
+        if robust {
+            errors.push((e, ea));
+        }
+    }
+    let n = T::from_count(points.len());
+    let rms = (sum / n).fsqrt();
+    if !rms.finite() {
+        return Err(Error::NonFinite {
+            what: "reprojection error (the input exceeds the scalar type's range)",
+        });
+    }
+    let a = options.acceptance;
+    let (stat_px, stat_angle) = if robust {
+        // The median of |e| for isotropic Gaussian noise is sigma sqrt(2 ln 2); the RMS of |e| is
+        // sigma sqrt(2): the ratio 1.2011 makes the median an estimate of the inliers' RMS.
+        let mid = errors.len() / 2;
+        let order = |x: &(T, T), y: &(T, T)| x.0.partial_cmp(&y.0).unwrap_or(core::cmp::Ordering::Equal);
+        let (_, m, _) = errors.select_nth_unstable_by(mid, order);
+        let scale = T::lit(1.2011224087864498);
+        (m.0.fsqrt() * scale, m.1.fsqrt() * scale)
+    } else {
+        (rms, (sum_angle / n).fsqrt())
+    };
+    let centroid = pixels.iter().fold(Vector2::zeros(), |s, q| s + q) / n;
+    let spread = (pixels.iter().fold(T::zero(), |s, q| s + (q - centroid).norm_squared()) / n).fsqrt();
+    // The angular limit in pixels: the same ratio as the statistic's.
+    let angle_limit_px =
+        if stat_angle > T::zero() { a.max_rms_angle * (stat_px / stat_angle) } else { T::one() / T::zero() };
+    let limit = angle_limit_px.min(a.max_rms_fraction * spread);
+    // `!(<=)`: a NaN statistic or limit refuses rather than accepts.
+    if !(stat_px <= limit) {
+        return Err(Error::PoorFit { rms_px: stat_px.to_f64(), limit_px: limit.to_f64() });
     }
     Ok(rms)
 }
@@ -250,6 +320,7 @@ pub fn solve_pnp_pixels<T: Real>(
     }
     let m = normalize_pixels(camera, pixels)?;
     let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
+    let mut accepted = None;
     let (pose, iterations, covariance, name) = match method {
         Method::Dlt => (linear_pose(points, &m)?, 0, None, "dlt"),
         Method::Posit => {
@@ -287,11 +358,10 @@ pub fn solve_pnp_pixels<T: Real>(
             if is_planar(points)? {
                 let start = planar_pose(points, &m)?[0].pose;
                 from_solution(refine(&problem, &start, &o)?, name)
-            } else if points.len() >= 6 {
-                from_solution(solve_pnp(&problem, &o)?, name)
             } else {
-                let start = epnp(points, &m)?;
-                from_solution(refine(&problem, &start, &o)?, name)
+                let (s, rms) = nonplanar(&problem, points, pixels, &m, camera, &o, options)?;
+                accepted = Some(rms);
+                from_solution(s, name)
             }
         }
         Method::Auto => {
@@ -318,23 +388,65 @@ pub fn solve_pnp_pixels<T: Real>(
                     best.ok_or(Error::Degenerate { reason: "no planar pose could be refined" })?,
                     "auto",
                 )
-            } else if points.len() >= 6 {
-                from_solution(solve_pnp(&problem, options)?, "auto")
             } else {
-                let start = epnp(points, &m)?;
-                from_solution(refine(&problem, &start, options)?, "auto")
+                let (s, rms) = nonplanar(&problem, points, pixels, &m, camera, options, options)?;
+                accepted = Some(rms);
+                from_solution(s, "auto")
             }
         }
     };
-    let rms = checked_rms(camera, &pose, points, pixels)?;
+    let rms = match accepted {
+        Some(rms) => rms,
+        None => accept(camera, &pose, points, pixels, options)?,
+    };
     Ok(PoseEstimate { pose, rms_px: rms, iterations, covariance, method: name })
+}
+
+/// The iterative solve of non-planar points with options `o`, accepted under `options`: the
+/// patent's `T1` then the solver (N >= 6), or an EPnP start (N = 4, 5). When `T1` is degenerate
+/// or singular, or its pose fails the acceptance test, the solver starts again from EPnP, then
+/// from POSIT, and the first accepted pose wins: the 11-parameter projection of the DLT is not
+/// determined by five coplanar points and one off their plane, though the pose is (the six
+/// points of OpenCV issue 25094, where EPnP's pose lies in a wrong basin and POSIT's is exact).
+/// Returns the solution and its RMS error in pixels.
+fn nonplanar<T: Real>(
+    problem: &Problem<'_, T>,
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    m: &[Vector2<T>],
+    camera: &Camera<T>,
+    o: &Options<T>,
+    options: &Options<T>,
+) -> Result<(Solution<T>, T)> {
+    let checked = |s: Result<Solution<T>>| -> Result<(Solution<T>, T)> {
+        let s = s?;
+        let rms = accept(camera, &s.pose, points, pixels, options)?;
+        Ok((s, rms))
+    };
+    let from = |start: Result<Se3<T>>| checked(start.and_then(|start| refine(problem, &start, o)));
+    let from_posit = || from(posit(points, m, &PositOptions::default()).map(|r| r.pose));
+    if points.len() < 6 {
+        return from(epnp(points, m)).or_else(|e| from_posit().map_err(|_| e));
+    }
+    match checked(solve_pnp(problem, o)) {
+        Ok(r) => Ok(r),
+        // The first error is the one to report when the other starts fail too.
+        Err(
+            e @ (Error::Degenerate { .. }
+            | Error::Singular { .. }
+            | Error::PoorFit { .. }
+            | Error::BehindCamera { .. }),
+        ) => from(epnp(points, m)).or_else(|_| from_posit()).map_err(|_| e),
+        Err(e) => Err(e),
+    }
 }
 
 /// Within this ratio of RMS errors the two IPPE poses of a planar target are both refined by
 /// the `auto` method.
 pub const AMBIGUOUS_RATIO: f64 = 2.0;
 
-/// Both poses of a planar target from pixels, best first, each refined by the default solver.
+/// Both poses of a planar target from pixels, best first, each refined by the default solver;
+/// the best passes [`accept`], the other is reported with its error whatever it is.
 ///
 /// ```
 /// use pose_core::solve::solve_planar_pixels;
@@ -383,11 +495,12 @@ pub fn solve_planar_pixels<T: Real>(
     if out[1].rms_px < out[0].rms_px {
         out.swap(0, 1);
     }
-    for e in &out {
-        finite_pose(&e.pose)?;
-        if !e.rms_px.finite() {
-            return Err(Error::NonFinite { what: "planar pose's reprojection error" });
-        }
+    // The better pose passes the acceptance test like every other estimate; the other is the
+    // alternative of the planar ambiguity, reported with its own error whatever it is.
+    out[0].rms_px = accept(camera, &out[0].pose, points, pixels, options)?;
+    finite_pose(&out[1].pose)?;
+    if !out[1].rms_px.finite() {
+        return Err(Error::NonFinite { what: "planar pose's reprojection error" });
     }
     Ok(out)
 }
@@ -431,7 +544,7 @@ pub fn solve_pnp_ransac_pixels<T: Real>(
     // the edge of f32's range was returned as a success).
     let est = PoseEstimate {
         pose: sol.pose,
-        rms_px: checked_rms(camera, &sol.pose, &inl3, &inl2)?,
+        rms_px: accept(camera, &sol.pose, &inl3, &inl2, refine)?,
         iterations: sol.iterations,
         covariance: sol.covariance,
         method: "p3p-ransac",
@@ -501,7 +614,7 @@ pub fn softposit_pixels<T: Real>(
         assign.iter().zip(pixels).filter_map(|(a, q)| a.map(|i| (model[i], *q))).unzip();
     let est = PoseEstimate {
         pose: r.pose,
-        rms_px: checked_rms(camera, &r.pose, &a3, &a2)?,
+        rms_px: accept(camera, &r.pose, &a3, &a2, &Options::default())?,
         iterations: 0,
         covariance: None,
         method: "softposit",
@@ -538,7 +651,7 @@ pub fn refine_pnp_pixels<T: Real>(
     let m = normalize_pixels(camera, pixels)?;
     let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
     let s = refine(&problem, initial, options)?;
-    let rms = checked_rms(camera, &s.pose, points, pixels)?;
+    let rms = accept(camera, &s.pose, points, pixels, options)?;
     Ok(PoseEstimate {
         pose: s.pose,
         rms_px: rms,

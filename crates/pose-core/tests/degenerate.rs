@@ -212,7 +212,9 @@ fn found_deg<T: Real>() -> f64 {
     }
 }
 
-/// Above this RMS (pixels) an estimate says itself that it explains nothing.
+/// Above this RMS (pixels) an estimate explains nothing: since the acceptance test
+/// (`solve::accept`, regression `bad_pose_marked_good_*`) such a pose must be refused, never
+/// returned.
 const BAD_FIT_PX: f64 = 10.0;
 
 fn cell<T: Real>(r: &Result<(Se3<T>, T), Error>, truth: &Se3<T>) -> String {
@@ -222,7 +224,7 @@ fn cell<T: Real>(r: &Result<(Se3<T>, T), Error>, truth: &Se3<T>) -> String {
             if deg < found_deg::<T>() {
                 "pose".into()
             } else if rms.to_f64() > BAD_FIT_PX {
-                "bad fit".into()
+                format!("BAD POSE MARKED GOOD (rms {:.1e} px)", rms.to_f64())
             } else {
                 format!("WRONG POSE ({deg:.2} deg, rms {:.1e} px)", rms.to_f64())
             }
@@ -285,10 +287,11 @@ fn expected(case: &str, column: &str, f32: bool) -> &'static str {
         "same depth" if column == "posit-coplanar" => "WRONG POSE (4.55 deg, rms 4.9e-1 px)",
         "same depth" => "pose",
         // Pixels of points behind the camera are no camera's image: the best pose with the
-        // points in front explains them badly and says so (RMS 40-240 px); RANSAC finds 6.
+        // points in front explains them badly (RMS 40-240 px) and the acceptance test refuses
+        // it (before it, the pose was returned with that RMS); RANSAC finds 6.
         "behind the camera" if column == "posit-coplanar" => "Degenerate",
         "behind the camera" if ransac => "partial consensus (6 of 20)",
-        "behind the camera" => "bad fit",
+        "behind the camera" => "PoorFit",
         "camera inside the cloud" if ransac => "pose",
         "camera inside the cloud" if column == "posit" => "NotConverged",
         "camera inside the cloud" if is(&["posit-coplanar", "epnp"]) => "Degenerate",
@@ -306,8 +309,16 @@ fn expected(case: &str, column: &str, f32: bool) -> &'static str {
         // the others ignore the point (f32 rounding puts it a hair in front or behind).
         "a point at the camera centre" if ransac => "pose",
         "a point at the camera centre" if column == "posit-coplanar" => "Degenerate",
-        "a point at the camera centre" if column == "p3p" => "bad fit",
-        "a point at the camera centre" if column == "posit" => "pose",
+        "a point at the camera centre" if column == "p3p" => "PoorFit",
+        // (In f32 the point lands a hair in front: its pixel, projected from depth ~1e-8, is
+        // far from the observed one and the acceptance test refuses the pose.)
+        "a point at the camera centre" if column == "posit" => {
+            if f32 {
+                "PoorFit"
+            } else {
+                "pose"
+            }
+        }
         "a point at the camera centre" if column == "dlt" => {
             if f32 {
                 "pose"
@@ -319,7 +330,7 @@ fn expected(case: &str, column: &str, f32: bool) -> &'static str {
             if f32 {
                 "Degenerate"
             } else {
-                "pose"
+                "PoorFit"
             }
         }
         "a point at the camera centre" if is(&iterative) => {
@@ -331,7 +342,7 @@ fn expected(case: &str, column: &str, f32: bool) -> &'static str {
         }
         "all pixels outliers" if ransac => "NoConsensus",
         "all pixels outliers" if column == "posit-coplanar" => "Degenerate",
-        "all pixels outliers" => "bad fit",
+        "all pixels outliers" => "PoorFit",
         "planar target edge-on" if ransac => "NoConsensus",
         "planar target edge-on" if is(&["posit-coplanar", "epnp"]) => "pose",
         "planar target edge-on" => "Degenerate",

@@ -9,7 +9,7 @@ use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArr
 use pose_core::calib::{calibrate, CalibrationOptions, LensModel, View};
 use pose_core::camera::presets::preset;
 use pose_core::camera::{BrownConrady, Camera as CoreCamera, Distortion, Intrinsics, RadialPolynomial};
-use pose_core::refine::Options;
+use pose_core::refine::{Acceptance, Options};
 use pose_core::solve::{
     loss_px, normalize_pixels, ransac_options_px, refine_pnp_pixels, softposit_pixels, solve_planar_pixels,
     solve_pnp_pixels, solve_pnp_ransac_pixels, Method, PoseEstimate, DEFAULT_RANSAC_THRESHOLD_PX,
@@ -32,7 +32,8 @@ pyo3::create_exception!(
     SolveError,
     PyValueError,
     "The input was well formed but no pose could be found: a degenerate scene, a singular system, \
-     no convergence, no consensus or points behind the camera. A subclass of ValueError."
+     no convergence, no consensus, points behind the camera, or no pose that fits the points (an \
+     RMS error above the acceptance limit). A subclass of ValueError."
 );
 
 /// A core error as a Python exception: `SolveError` (a ValueError) when the data admit no pose,
@@ -44,6 +45,7 @@ fn err(what: &str, e: Error) -> PyErr {
         | Error::Singular { .. }
         | Error::NotConverged { .. }
         | Error::BehindCamera { .. }
+        | Error::PoorFit { .. }
         | Error::NoConsensus { .. } => SolveError::new_err(msg),
         _ => PyValueError::new_err(msg),
     }
@@ -575,9 +577,17 @@ fn options_from(
                     o.loss =
                         loss_px(cam, Loss::Cauchy(v.extract().map_err(bad)?)).map_err(|e| err(&key, e))?
                 }
+                "max_rms_angle" => {
+                    o.acceptance = Acceptance::try_new(v.extract().map_err(bad)?, o.acceptance.max_rms_fraction)
+                        .map_err(|e| err(&key, e))?
+                }
+                "max_rms_fraction" => {
+                    o.acceptance = Acceptance::try_new(o.acceptance.max_rms_angle, v.extract().map_err(bad)?)
+                        .map_err(|e| err(&key, e))?
+                }
                 other => {
                     return Err(verr(format!(
-                        "{other}: unknown option (max_iterations, huber_px, cauchy_px)"
+                        "{other}: unknown option (max_iterations, huber_px, cauchy_px, max_rms_angle, max_rms_fraction)"
                     )))
                 }
             }
@@ -592,9 +602,13 @@ fn options_from(
 /// "dlt", "posit", "posit-coplanar", "p3p", "epnp", "gn", "lm", "gn-fixed", "gn-fixed-pinv",
 /// "lm-fixed", "lm-fixed-eigen" or "auto" (the default). ``initial`` (a Pose) is refined instead
 /// of solving from scratch (OpenCV's ``useExtrinsicGuess``). ``options``: ``max_iterations``,
-/// ``huber_px`` or ``cauchy_px`` (a robust loss and its scale in pixels). The returned Pose maps world
-/// to camera: ``X_cam = R @ X_world + t``. Raises ValueError for a bad argument and SolveError
-/// (a ValueError) when the points admit no pose.
+/// ``huber_px`` or ``cauchy_px`` (a robust loss and its scale in pixels), ``max_rms_angle`` and
+/// ``max_rms_fraction`` (the acceptance test: a pose whose RMS error exceeds ``max_rms_angle``
+/// times the focal length or ``max_rms_fraction`` of the pixels' spread is refused; defaults
+/// 0.05 rad and 0.5, the core's ``Acceptance``; ``float("inf")`` disables either). The
+/// returned Pose maps world to camera: ``X_cam = R @ X_world + t``. Raises ValueError for a
+/// bad argument and SolveError (a ValueError) when the points admit no pose, or no pose that
+/// fits them.
 ///
 /// >>> import numpy as np, posekit
 /// >>> rng = np.random.default_rng(0)
@@ -633,6 +647,7 @@ fn solve_pnp(
                 let mut n = Options::method(name).map_err(|e| err("method", e))?;
                 n.loss = o.loss;
                 n.max_iterations = o.max_iterations;
+                n.acceptance = o.acceptance;
                 o = n;
             } else if m != Method::Auto {
                 return Err(verr(format!("initial: refines with an iterative method, not {method:?}")));

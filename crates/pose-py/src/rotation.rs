@@ -4,7 +4,9 @@
 use super::{err, vec1, verr, Arr1};
 use nalgebra::{Matrix3, Vector3};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pose_core::register::align_vectors as core_align_vectors;
+use pose_core::register::{
+    align_vectors as core_align_vectors, align_vectors_sensitivity as core_align_vectors_sensitivity,
+};
 use pose_core::rng::Rng;
 use pose_core::rotation::interp::{catmull_rom as core_catmull_rom, Keyframes};
 use pose_core::rotation::mean::{chordal_mean, geodesic_mean};
@@ -63,6 +65,15 @@ fn items(obj: &Bound<'_, PyAny>, name: &str, inner: &[usize]) -> PyResult<(Vec<f
     };
     let many = format!("(N, {})", dims.join(", "));
     Err(verr(format!("{name}: expected {what}, shape {one} or {many}, got shape {shape:?}")))
+}
+
+/// A 1-D float array (scipy's weights, times): a ValueError naming `name` for any other shape.
+fn vec1d(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    let (data, shape) = floats(obj, name)?;
+    if shape.len() != 1 {
+        return Err(verr(format!("{name}: expected a 1-dimensional array, got shape {shape:?}")));
+    }
+    Ok(data)
 }
 
 /// An uninitialised float64 array of `n` numbers from numpy.empty, for the caller to fill: a Vec
@@ -299,9 +310,12 @@ impl Rotation {
     }
     /// Wahba's problem, as scipy's ``align_vectors``: the rotation ``R`` minimising
     /// ``sum w_i |a_i - R b_i|^2`` (so ``a ~ R.apply(b)``), and the root of that minimum (rssd).
-    /// ``a`` and ``b`` are (3,) or (N, 3); one pair gives the shortest-arc rotation; pairs all
-    /// parallel to one line raise SolveError (the rotation about it is free). Weights must be
-    /// finite (scipy's infinite "primary vector" weight is not supported).
+    /// ``a`` and ``b`` are (3,) or (N, 3) of the same shape; ``weights`` (N,). One pair gives the
+    /// shortest-arc rotation; one infinite weight marks scipy's primary vector, aligned exactly,
+    /// the others then fix the rotation about it; pairs all parallel to one line raise
+    /// SolveError (the rotation about it is free). With ``return_sensitivity=True`` the result
+    /// is ``(R, rssd, sensitivity)``, scipy's 3x3 sensitivity matrix (undefined, a ValueError,
+    /// for one pair or a primary vector).
     ///
     /// >>> import numpy as np, posekit
     /// >>> truth = posekit.Rotation.from_rotvec([0.1, 0.2, 0.3])
@@ -310,20 +324,47 @@ impl Rotation {
     /// >>> bool(r.approx_equal(truth)), rssd < 1e-12
     /// (True, True)
     #[staticmethod]
-    #[pyo3(signature = (a, b, weights=None))]
-    fn align_vectors(
-        a: &Bound<'_, PyAny>,
-        b: &Bound<'_, PyAny>,
-        weights: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<(Self, f64)> {
-        let pts = |o: &Bound<'_, PyAny>, name: &str| -> PyResult<Vec<Vector3<f64>>> {
-            let (d, _) = items(o, name, &[3])?;
-            Ok(d.chunks(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect())
+    #[pyo3(signature = (a, b, weights=None, return_sensitivity=false))]
+    fn align_vectors<'py>(
+        py: Python<'py>,
+        a: &Bound<'py, PyAny>,
+        b: &Bound<'py, PyAny>,
+        weights: Option<&Bound<'py, PyAny>>,
+        return_sensitivity: bool,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let pts = |o: &Bound<'_, PyAny>, name: &str| -> PyResult<(Vec<Vector3<f64>>, Option<usize>)> {
+            let (d, n) = items(o, name, &[3])?;
+            Ok((d.chunks(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect(), n))
         };
-        let (a, b) = (pts(a, "a")?, pts(b, "b")?);
-        let w = weights.map(|w| vec1(w, "weights", 0)).transpose()?;
+        let ((a, na), (b, nb)) = (pts(a, "a")?, pts(b, "b")?);
+        if na != nb {
+            return Err(verr(format!(
+                "a, b: expected the same shapes, got {} and {}",
+                na.map_or("(3,)".to_string(), |n| format!("({n}, 3)")),
+                nb.map_or("(3,)".to_string(), |n| format!("({n}, 3)"))
+            )));
+        }
+        let w = weights.map(|w| vec1d(w, "weights")).transpose()?;
+        if let Some(w) = &w {
+            if w.len() != a.len() {
+                return Err(verr(format!("weights: {} values for {} vector pairs", w.len(), a.len())));
+            }
+        }
+        if return_sensitivity {
+            let (r, rssd, m) =
+                core_align_vectors_sensitivity(&a, &b, w.as_deref()).map_err(|e| err("align_vectors", e))?;
+            let m = super::m3(py, &m);
+            return PyTuple::new(
+                py,
+                [
+                    Self::one(r).into_pyobject(py)?.into_any(),
+                    rssd.into_pyobject(py)?.into_any(),
+                    m.into_any(),
+                ],
+            );
+        }
         let (r, rssd) = core_align_vectors(&a, &b, w.as_deref()).map_err(|e| err("align_vectors", e))?;
-        Ok((Self::one(r), rssd))
+        PyTuple::new(py, [Self::one(r).into_pyobject(py)?.into_any(), rssd.into_pyobject(py)?.into_any()])
     }
 
     /// True for one rotation, False for a stack (of any length, one included).
@@ -596,7 +637,7 @@ impl Rotation {
     /// ([0.0, 0.0, 0.299], [0.0, 0.0, 0.3])
     #[pyo3(signature = (weights=None, method="chordal"))]
     fn mean(&self, weights: Option<&Bound<'_, PyAny>>, method: &str) -> PyResult<Self> {
-        let w = weights.map(|w| vec1(w, "weights", 0)).transpose()?;
+        let w = weights.map(|w| vec1d(w, "weights")).transpose()?;
         let r = match method {
             "chordal" => chordal_mean(&self.inner, w.as_deref()),
             "geodesic" => geodesic_mean(&self.inner, w.as_deref()),
@@ -695,7 +736,7 @@ pub(crate) struct Slerp {
 impl Slerp {
     #[new]
     fn new(times: &Bound<'_, PyAny>, rotations: &Rotation) -> PyResult<Self> {
-        let t = vec1(times, "times", 0)?;
+        let t = vec1d(times, "times")?;
         if rotations.single {
             return Err(verr("rotations: a stack of key rotations is needed, not a single one".into()));
         }

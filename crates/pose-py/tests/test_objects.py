@@ -129,9 +129,13 @@ def test_every_method_solves_its_kind_of_scene():
 def test_robust_options_and_initial_pose():
     Xo, PXo = X.copy(), PX.copy()
     PXo[:5] += 40.0
+    # Five points 57 px off: the least-squares pose reprojects at 20 px RMS (0.026 rad at f = 800),
+    # within the lenient acceptance test (0.05 rad), and is refused when the test is tighter.
+    with pytest.raises(posekit.SolveError, match="acceptance limit of 1.600e1 px"):
+        posekit.solve_pnp(Xo, PXo, K, method="lm", max_rms_angle=0.02)
     plain = posekit.solve_pnp(Xo, PXo, K, method="lm")
     robust = posekit.solve_pnp(Xo, PXo, K, method="lm", huber_px=2.0)
-    assert rot_err_deg(robust.R, R) < rot_err_deg(plain.R, R)
+    assert plain.rms_px > 16.0 and rot_err_deg(robust.R, R) < rot_err_deg(plain.R, R)
     start = posekit.Pose(R, T + [0.1, 0, 0.2])
     p = posekit.solve_pnp(X, PX, K, initial=start)
     # The default solver from a given start: within its documented fixed-Jacobian bias (under

@@ -167,7 +167,7 @@ def test_align_vectors_one_pair_and_degenerate_input():
         posekit.Rotation.align_vectors([[1.0, 0, 0], [2.0, 0, 0]], [[0, 1.0, 0], [0, 3.0, 0]])
     with pytest.raises(ValueError, match="NaN"):
         posekit.Rotation.align_vectors([[np.nan, 0, 0]], [[1.0, 0, 0]])
-    with pytest.raises(ValueError, match="length"):
+    with pytest.raises(ValueError, match="same shapes"):
         posekit.Rotation.align_vectors(np.eye(3), np.eye(3)[:2])
 
 

@@ -302,6 +302,82 @@ pub struct Options<T> {
     /// the input order (0: all). The linear estimate costs about 27 ns per point in f64, more
     /// than the refinement's iterations at large N; the refinement uses every point.
     pub linear_points: usize,
+    /// When the entry points from pixels ([`crate::solve`]) accept the pose they found.
+    pub acceptance: Acceptance<T>,
+}
+
+/// The acceptance test every pose from pixels passes before it is returned
+/// ([`crate::solve::accept`]): every point in front of the camera, and a reprojection error
+/// consistent with the data. Consistent means at most `max_rms_angle` times the focal length
+/// (an angle: resolution-independent, and meaningful for normalized coordinates with `K = I`)
+/// and at most `max_rms_fraction` of the pixels' own RMS spread about their centroid (for long
+/// focal lengths, where an angle allows many pixels). The statistic is the RMS error; under a
+/// robust loss, which declares that outliers exist, it is the median error scaled to estimate
+/// the RMS of the inliers (`x 1.2011`, exact for Gaussian noise), so that up to half the points
+/// may be outliers.
+///
+/// Why: a closed form returns *some* pose even for points that admit none (OpenCV's accuracy
+/// scenes with points behind the camera, the six points of OpenCV issue 25094); an RMS of
+/// 37-5171 px was returned as a success before this test existed. The defaults (0.05 rad,
+/// 40 px at f = 800 px; half the spread) are lenient on purpose: they refuse every such pose
+/// measured (0.045 rad and up; 0.1-1.6 of the spread) while the closed forms' honest poses on
+/// noisy data pass (1 px noise, f = 800: P3P on 4 points reaches 0.024 rad at its 99th
+/// percentile); only the linear DLT's worst poses at N = 6, which miss by more than half the
+/// image, are refused (BENCHMARKS.md, "The acceptance test").
+///
+/// ```
+/// use pose_core::refine::{Acceptance, Options};
+/// let a = Acceptance::<f64>::default();
+/// assert_eq!((a.max_rms_angle, a.max_rms_fraction), (0.05, 0.5)); // 40 px at f = 800 px
+/// // Accept anything in front of the camera:
+/// let o = Options::<f64>::default().with_acceptance(Acceptance::any());
+/// assert!(o.acceptance.max_rms_angle.is_infinite());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct Acceptance<T> {
+    /// Largest error statistic over the geometric mean focal length, radians (default 0.05).
+    pub max_rms_angle: T,
+    /// Largest error statistic over the pixels' RMS distance from their centroid (default 0.5).
+    pub max_rms_fraction: T,
+}
+
+impl<T: Real> Default for Acceptance<T> {
+    fn default() -> Self {
+        Self { max_rms_angle: T::lit(0.05), max_rms_fraction: T::lit(0.5) }
+    }
+}
+
+impl<T: Real> Acceptance<T> {
+    /// The test with the given limits; an error unless both are positive (infinity allowed).
+    ///
+    /// ```
+    /// use pose_core::refine::Acceptance;
+    /// assert!(Acceptance::try_new(0.02_f64, 0.5).is_ok());
+    /// assert!(Acceptance::try_new(0.0_f64, 0.5).is_err() && Acceptance::try_new(f64::NAN, 0.5).is_err());
+    /// ```
+    pub fn try_new(max_rms_angle: T, max_rms_fraction: T) -> Result<Self> {
+        for (v, what) in [(max_rms_angle, "max_rms_angle"), (max_rms_fraction, "max_rms_fraction")] {
+            if !(v > T::zero()) {
+                return Err(Error::InvalidArgument {
+                    what,
+                    reason: "must be positive (infinity accepts any error)",
+                });
+            }
+        }
+        Ok(Self { max_rms_angle, max_rms_fraction })
+    }
+
+    /// No limit on the error: only points behind the camera (and non-finite poses) are refused.
+    ///
+    /// ```
+    /// use pose_core::refine::Acceptance;
+    /// assert!(Acceptance::<f32>::any().max_rms_fraction.is_infinite());
+    /// ```
+    pub fn any() -> Self {
+        let inf = T::one() / T::zero();
+        Self { max_rms_angle: inf, max_rms_fraction: inf }
+    }
 }
 
 impl<T: Real> Default for Options<T> {
@@ -325,6 +401,7 @@ impl<T: Real> Default for Options<T> {
             polish: Polish::Auto,
             polish_steps: 10,
             linear_points: 256,
+            acceptance: Acceptance::default(),
         }
     }
 }
@@ -335,6 +412,17 @@ pub const METHODS: [&str; 7] =
     ["gn", "lm", "gn-fixed", "gn-fixed-pinv", "lm-fixed", "lm-fixed-eigen", "auto"];
 
 impl<T: Real> Options<T> {
+    /// These options with another acceptance test.
+    ///
+    /// ```
+    /// use pose_core::refine::{Acceptance, Options};
+    /// let o = Options::<f64>::default().with_acceptance(Acceptance::try_new(0.02, 0.25).unwrap());
+    /// assert_eq!(o.acceptance.max_rms_angle, 0.02);
+    /// ```
+    pub fn with_acceptance(self, acceptance: Acceptance<T>) -> Self {
+        Self { acceptance, ..self }
+    }
+
     /// The options of a named method (design.md): `"gn"`, `"lm"` (updated Jacobian),
     /// `"gn-fixed"` (fig. 6), `"gn-fixed-pinv"` (fig. 7), `"lm-fixed"` (fig. 8),
     /// `"lm-fixed-eigen"` (fig. 10), all se(3) compositional and, being the patent's

@@ -14,7 +14,7 @@
 
 use super::quaternion::UnitQuaternion;
 use crate::{real::all_finite, Error, Real, Result};
-use nalgebra::{Matrix3, Vector3, SVD};
+use nalgebra::{Matrix3, Vector3};
 
 /// Evaluates a Taylor polynomial `c0 + c1 x2 + c2 x2^2 + c3 x2^3 + c4 x2^4` in `x2 = theta^2`
 /// (Horner). Written out rather than looped so that every `T::lit(c[k])` is a constant after
@@ -292,42 +292,20 @@ impl<T: Real> Rotation<T> {
             return Err(Error::Degenerate { reason: "the zero matrix has no nearest rotation" });
         }
         let a = m / scale;
-        let svd = SVD::try_new(a, true, true, T::EPS, 200)
-            .ok_or(Error::Singular { what: "SVD of the 3x3 matrix did not converge" })?;
-        let (u, vt) = match (svd.u, svd.v_t) {
-            (Some(u), Some(vt)) => (u, vt),
-            _ => return Err(Error::Singular { what: "SVD of the 3x3 matrix" }),
-        };
-        let s = svd.singular_values;
-        let (mut smax, mut smid, mut smin) = (s[0], s[1], s[2]);
-        // Sort the three values (nalgebra does not promise an order).
-        if smax < smid {
-            core::mem::swap(&mut smax, &mut smid);
-        }
-        if smid < smin {
-            core::mem::swap(&mut smid, &mut smin);
-        }
-        if smax < smid {
-            core::mem::swap(&mut smax, &mut smid);
-        }
-        if smid <= T::lit(8.0) * T::EPS * smax {
+        // One-sided Jacobi (linalg::svd3_signed), not nalgebra's 3x3 SVD, which goes through
+        // the eigenvectors of a^T a and loses the weak directions (regression
+        // `align_vectors_weights_1e10`).
+        let (u, s, v) = crate::linalg::svd3_signed(&a);
+        let (smax, smid) = (s[0], s[1]);
+        if !(smid > T::lit(8.0) * T::EPS * smax) {
             return Err(Error::Degenerate {
                 reason: "matrix has rank below 2: its nearest rotation is not unique",
             });
         }
-        let mut r = u * vt;
-        if r.determinant() < T::zero() {
-            // Flip the singular vector of the smallest singular value.
-            let mut imin = 0;
-            for i in 1..3 {
-                if s[i] < s[imin] {
-                    imin = i;
-                }
-            }
-            let mut d = Matrix3::identity();
-            d[(imin, imin)] = -T::one();
-            r = u * d * vt;
-        }
+        // U and V are rotations and s[2] is signed: U V^T maximises trace(R^T a) over SO(3)
+        // (the determinant fix is already in the sign).
+        let mut r = u * v.transpose();
+        let s = Vector3::new(s[0], s[1], s[2].abs());
         // The SVD's factors can come back non-finite on a matrix whose entries span many
         // orders of magnitude (fuzzing found a NaN "rotation" in the fuzzer's build): refuse
         // anything that is not a rotation rather than return it.
