@@ -333,7 +333,11 @@ fn camera_options_and_their_errors() {
     // The preset is read (exit 1, not 2: the input is valid); its intrinsics are not the
     // scene's, and the pose that fits at 67 px is refused by the acceptance test.
     let o = pose(&["solve", &f, "--camera", "iphone-4@352x288"]);
-    assert!(o.status.code() == Some(1) && text(&o.stderr).contains("acceptance limit"), "{}", text(&o.stderr));
+    assert!(
+        o.status.code() == Some(1) && text(&o.stderr).contains("acceptance limit"),
+        "{}",
+        text(&o.stderr)
+    );
     for (args, want) in [
         (vec!["--camera", "nokia"], "pose presets"),
         (vec!["--camera", "ipad-2@480"], "PRESET@WIDTHxHEIGHT"),

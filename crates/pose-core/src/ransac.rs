@@ -60,7 +60,9 @@ pub trait Estimator<T: Real> {
     /// that verify it. A sample fits itself exactly, so random data always reach the sample
     /// size (the degenerate-scene catalogue's "all pixels outliers" did: a P3P pose from three
     /// unrelated points, returned as a success); three more within 4 px in a 640x480 image
-    /// happen by chance about once in 10^5 searches of 20 points.
+    /// happen by chance about once in 10^5 searches of 20 points. Two exceptions: a consensus
+    /// of every point (N = 4 or 5 for PnP), and one that
+    /// [`Estimator::chance_inlier_probability`] shows significant.
     const MIN_CONSENSUS: usize = Self::SAMPLE_SIZE + 3;
     /// Number of data points.
     ///
@@ -195,6 +197,35 @@ pub trait Estimator<T: Real> {
     /// ```
     fn scratch_len(&self) -> usize {
         0
+    }
+    /// The probability that a point unrelated to a model lies within the squared threshold
+    /// `threshold2` of it by chance, when the estimator can tell (image points: the
+    /// threshold's disc over the area the observations cover). With it, a consensus smaller
+    /// than [`Estimator::MIN_CONSENSUS`] is accepted when it is significant: fewer than one
+    /// consensus as large is expected by chance over the trials made (the number of false
+    /// alarms of Moisan & Stival 2004, "a contrario" RANSAC). `None`, the default, requires
+    /// `MIN_CONSENSUS`.
+    ///
+    /// ```
+    /// # use pose_core::ransac::{Estimator, MAX_MODELS};
+    /// # /// A constant level, one number per sample (the simplest model there is).
+    /// # struct Level<'a>(&'a [f64]);
+    /// # impl Estimator<f64> for Level<'_> {
+    /// #     type Model = f64;
+    /// #     const SAMPLE_SIZE: usize = 1;
+    /// #     fn len(&self) -> usize { self.0.len() }
+    /// #     fn fit(&self, s: &[usize], out: &mut [Option<f64>; MAX_MODELS]) -> usize { out[0] = Some(self.0[s[0]]); 1 }
+    /// #     fn residual(&self, m: &f64, i: usize) -> f64 { (self.0[i] - m).powi(2) }
+    /// #     fn refit(&self, _m: &f64, inl: &[bool], _s: &mut [f64]) -> Option<f64> {
+    /// #         let v: Vec<f64> = self.0.iter().zip(inl).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+    /// #         Some(v.iter().sum::<f64>() / v.len() as f64)
+    /// #     }
+    /// # }
+    /// # let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
+    /// assert_eq!(Level(&data).chance_inlier_probability(0.01), None); // the default
+    /// ```
+    fn chance_inlier_probability(&self, _threshold2: T) -> Option<T> {
+        None
     }
     /// The model refitted on the points marked in `inliers`, starting from `model`.
     ///
@@ -521,10 +552,35 @@ pub fn ransac_in<T: Real, E: Estimator<T>>(
         count = tmp;
     }
     let needed_inliers = opt.min_inliers.max(E::MIN_CONSENSUS);
-    if count < needed_inliers {
+    // Below MIN_CONSENSUS: accepted when every point agrees (N = 4, 5: nothing to reject, and
+    // the caller's acceptance test judges the fit, as OpenCV's minimal kernels on 4 or 5
+    // points do) or when the consensus is significant.
+    let all = count == n && n > s;
+    if count < needed_inliers && !(count >= opt.min_inliers && (all || significant(est, count, trials, t2))) {
         return Err(Error::NoConsensus { best: count, needed: needed_inliers });
     }
     Ok(RansacResult { model, inliers: count, trials })
+}
+
+/// Whether a consensus of `count` (below [`Estimator::MIN_CONSENSUS`]) is unlikely to be
+/// chance: the expected number of consensus sets as large from unrelated points over `trials`
+/// samples of [`MAX_MODELS`] models, `trials MAX_MODELS C(n - s, k) p^k` with `k = count - s`
+/// verifying points, is below one. OpenCV's `minPoints` (4 and 5 exact points) and issue-19253
+/// (5 inliers of 6) tests pass; 20 random pixels in a 640x480 image at 4 px do not
+/// (`p = 1.6e-4`: one verifying point is expected by chance in 2.8 of 1000 trials' worth).
+fn significant<T: Real, E: Estimator<T>>(est: &E, count: usize, trials: usize, t2: T) -> bool {
+    let (n, s) = (est.len(), E::SAMPLE_SIZE);
+    let Some(p) = est.chance_inlier_probability(t2) else { return false };
+    if count <= s || !(p >= T::zero()) {
+        return false;
+    }
+    let k = count - s;
+    let mut nfa = T::from_count(trials.max(1) * MAX_MODELS);
+    for j in 0..k {
+        // C(n - s, k) p^k, one factor at a time: (n - s - j) / (j + 1) * p.
+        nfa *= T::from_count(n - s - j) / T::from_count(j + 1) * p;
+    }
+    nfa < T::one()
 }
 
 /// [`ransac_in`] with the mask and scratch it allocates (feature `alloc`); returns the mask.
@@ -674,6 +730,17 @@ impl<T: Real> Estimator<T> for PnpEstimator<'_, T> {
     fn scratch_len(&self) -> usize {
         let p = Problem::pnp(self.points, self.normalized);
         self.len() + workspace_len(&p, &self.refine)
+    }
+    /// The threshold's disc over the bounding box of the normalized image points (at most 1).
+    fn chance_inlier_probability(&self, threshold2: T) -> Option<T> {
+        let (mut lo, mut hi) = (self.normalized[0], self.normalized[0]);
+        for m in self.normalized {
+            lo = lo.inf(m);
+            hi = hi.sup(m);
+        }
+        let area = (hi.x - lo.x) * (hi.y - lo.y);
+        let p = T::pi() * threshold2 / area;
+        Some(if p.finite() { p.min(T::one()) } else { T::one() })
     }
     fn refit(&self, m: &Se3<T>, inliers: &[bool], scratch: &mut [T]) -> Option<Se3<T>> {
         let n = self.len();

@@ -6,7 +6,7 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 use pose_core::camera::{Camera, Intrinsics};
 use pose_core::refine::{Acceptance, Options};
 use pose_core::register::{align_vectors, align_vectors_sensitivity};
-use pose_core::solve::{solve_pnp_pixels, Method, METHOD_NAMES};
+use pose_core::solve::{ransac_options_px, solve_pnp_pixels, solve_pnp_ransac_pixels, Method, METHOD_NAMES};
 use pose_core::{Error, Real, Rotation, Se3};
 
 macro_rules! suite {
@@ -105,6 +105,78 @@ macro_rules! suite {
                         Err(e) => panic!("{name}: {e}"),
                     }
                 }
+            }
+
+            /// OpenCV's `Calib3d_SolvePnPRansac.minPoints` (issue 14423): RANSAC on 4 and 5 exact
+            /// points, `K = I`, the default 8 (here normalized) units of threshold. RANSAC asked
+            /// for the sample and three verifying points (6) and refused; a consensus of every
+            /// point is accepted now.
+            #[test]
+            fn ransac_refused_four_and_five_points_opencv_min_points() {
+                let cam = Camera::pinhole(Intrinsics::new(T::one(), T::one(), T::zero(), T::zero()).unwrap());
+                let truth = Se3::new(
+                    Rotation::from_rotation_vector(&v(
+                        0.9072420896651262,
+                        0.09226497171882152,
+                        0.8880772883671504,
+                    ))
+                    .unwrap(),
+                    v(7.376333362427632, 8.434449036856979, 13.79801619778456),
+                );
+                let pts = [
+                    v(12.00604, -2.8654366, 18.472504),
+                    v(7.6863389, 4.9355154, 11.146358),
+                    v(14.260933, 2.8320458, 12.582781),
+                    v(3.4562225, 8.2668982, 11.300434),
+                    v(15.316854, 3.7486348, 12.491116),
+                ];
+                let px: Vec<Vector2<T>> = pts.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+                for n in [4, 5] {
+                    let o = ransac_options_px(&cam, T::lit(8.0)).unwrap();
+                    let (e, mask) =
+                        solve_pnp_ransac_pixels(&pts[..n], &px[..n], &cam, &o, &Options::default()).unwrap();
+                    assert!(mask.iter().all(|m| *m), "{n} points");
+                    // OpenCV's tolerance: 1e-4 on rvec and tvec (f32: the input's own rounding).
+                    let tol = if eps() < 1e-10 { 1e-4 } else { 2e-2 };
+                    assert!(
+                        (e.pose.rotation.log() - truth.rotation.log()).amax().to_f64() <= tol,
+                        "{n} points"
+                    );
+                    assert!((e.pose.translation - truth.translation).amax().to_f64() <= tol, "{n} points");
+                }
+            }
+
+            /// OpenCV's `Calib3d_SolvePnPRansac.bad_input_points_19253`: six points, five of them
+            /// consistent at 4/460 normalized units. The consensus of five (one verifying point
+            /// short of MIN_CONSENSUS) is significant (`chance_inlier_probability`: about 6e-3
+            /// false alarms per trial) and accepted; random pixels still are not (the catalogue's
+            /// "all pixels outliers").
+            #[test]
+            fn ransac_refused_five_inliers_of_six_opencv_19253() {
+                let cam = Camera::pinhole(Intrinsics::new(T::one(), T::one(), T::zero(), T::zero()).unwrap());
+                let px: Vec<Vector2<T>> = [
+                    [-5.38358629e-01, -5.09638414e-02],
+                    [-5.07192254e-01, -2.20743284e-01],
+                    [-5.43107152e-01, -4.90474701e-02],
+                    [-5.54325163e-01, -1.86715424e-01],
+                    [-5.59334219e-01, -4.01909500e-02],
+                    [-5.43504596e-01, -4.61776406e-02],
+                ]
+                .iter()
+                .map(|p| Vector2::new(T::lit(p[0]), T::lit(p[1])))
+                .collect();
+                let pts = [
+                    v(-3.01153604e-02, -1.55665115e-01, 4.50000018e-01),
+                    v(4.27827090e-01, 4.28645730e-01, 1.08600008e+00),
+                    v(-3.14165242e-02, -1.52656138e-01, 4.50000018e-01),
+                    v(-1.46217480e-01, 5.57961613e-02, 7.17000008e-01),
+                    v(-4.89348806e-02, -1.38795510e-01, 4.47000027e-01),
+                    v(-3.13065052e-02, -1.52636901e-01, 4.51000035e-01),
+                ];
+                let mut o = ransac_options_px(&cam, T::lit(4.0 / 460.0)).unwrap();
+                o.max_trials = 100;
+                let (_, mask) = solve_pnp_ransac_pixels(&pts, &px, &cam, &o, &Options::default()).unwrap();
+                assert_eq!(mask.iter().filter(|m| **m).count(), 5);
             }
 
             /// scipy's `test_align_vectors_near_inf`: weights 1e10 : 1 left the primary vector
