@@ -8,10 +8,11 @@ use pose_core::register::{
     align_vectors as core_align_vectors, align_vectors_sensitivity as core_align_vectors_sensitivity,
 };
 use pose_core::rng::Rng;
+use pose_core::rotation::euler::AxisSequence;
 use pose_core::rotation::interp::{catmull_rom as core_catmull_rom, Keyframes};
 use pose_core::rotation::mean::{chordal_mean, geodesic_mean};
 use pose_core::{Rotation as CoreRotation, UnitQuaternion};
-use pyo3::exceptions::{PyIndexError, PyTypeError};
+use pyo3::exceptions::{PyIndexError, PyTypeError, PyUserWarning};
 use pyo3::prelude::*;
 use pyo3::types::{PySlice, PyTuple};
 
@@ -98,28 +99,40 @@ fn empty<'py>(py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyArray1<f64>>> 
 #[pyclass(module = "posekit", frozen, from_py_object)]
 #[derive(Clone)]
 pub(crate) struct Rotation {
-    pub(crate) inner: Vec<CoreRotation<f64>>,
+    /// The quaternions as given or computed (sign kept, as scipy keeps it: `from_quat` then
+    /// `as_quat` is exact); matrices are derived from them.
+    pub(crate) q: Vec<UnitQuaternion<f64>>,
     single: bool,
 }
 
 impl Rotation {
     pub(crate) fn one(r: CoreRotation<f64>) -> Self {
-        Self { inner: vec![r], single: true }
+        Self { q: vec![r.to_quaternion()], single: true }
     }
-    fn stack(inner: Vec<CoreRotation<f64>>) -> Self {
-        Self { inner, single: false }
+    fn one_q(q: UnitQuaternion<f64>) -> Self {
+        Self { q: vec![q], single: true }
+    }
+    fn stack(rs: Vec<CoreRotation<f64>>) -> Self {
+        Self { q: rs.iter().map(|r| r.to_quaternion()).collect(), single: false }
     }
     fn build(rs: Vec<CoreRotation<f64>>, single: bool) -> Self {
-        Self { inner: rs, single }
+        Self { q: rs.iter().map(|r| r.to_quaternion()).collect(), single }
+    }
+    fn build_q(q: Vec<UnitQuaternion<f64>>, single: bool) -> Self {
+        Self { q, single }
+    }
+    /// The rotations as the core's (matrices).
+    pub(crate) fn rotations(&self) -> Vec<CoreRotation<f64>> {
+        self.q.iter().map(|q| CoreRotation::from(*q)).collect()
     }
     /// The rotation of a single-rotation object; a ValueError naming `what` for a stack.
     pub(crate) fn only(&self, what: &str) -> PyResult<CoreRotation<f64>> {
         if self.single {
-            Ok(self.inner[0])
+            Ok(CoreRotation::from(self.q[0]))
         } else {
             Err(verr(format!(
                 "{what} takes a single rotation; this is a stack of {} (index it first)",
-                self.inner.len()
+                self.q.len()
             )))
         }
     }
@@ -127,19 +140,39 @@ impl Rotation {
         &self,
         py: Python<'py>,
         inner: &[usize],
-        f: impl Fn(&CoreRotation<f64>) -> [f64; K],
+        f: impl Fn(&UnitQuaternion<f64>) -> [f64; K],
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let out = empty(py, K * self.inner.len())?;
+        let out = empty(py, K * self.q.len())?;
         {
             let mut w = out.readwrite();
             let o = w.as_slice_mut().map_err(|e| verr(e.to_string()))?;
-            for (r, o) in self.inner.iter().zip(o.chunks_exact_mut(K)) {
+            for (r, o) in self.q.iter().zip(o.chunks_exact_mut(K)) {
                 o.copy_from_slice(&f(r));
             }
         }
-        let mut shape = if self.single { vec![] } else { vec![self.inner.len()] };
+        let mut shape = if self.single { vec![] } else { vec![self.q.len()] };
         shape.extend_from_slice(inner);
         out.reshape(shape)
+    }
+    fn from_items_q(
+        obj: &Bound<'_, PyAny>,
+        name: &str,
+        inner: &[usize],
+        f: impl Fn(&[f64]) -> pose_core::Result<UnitQuaternion<f64>>,
+    ) -> PyResult<Self> {
+        let (data, n) = items(obj, name, inner)?;
+        if n == Some(0) {
+            return Err(verr(format!("{name}: an empty stack (at least one rotation is needed)")));
+        }
+        let k: usize = inner.iter().product();
+        let q = data
+            .chunks(k)
+            .enumerate()
+            .map(|(i, c)| {
+                f(c).map_err(|e| err(&if n.is_some() { format!("{name}[{i}]") } else { name.to_string() }, e))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(Self::build_q(q, n.is_none()))
     }
     fn from_items(
         obj: &Bound<'_, PyAny>,
@@ -147,19 +180,20 @@ impl Rotation {
         inner: &[usize],
         f: impl Fn(&[f64]) -> pose_core::Result<CoreRotation<f64>>,
     ) -> PyResult<Self> {
-        let (data, n) = items(obj, name, inner)?;
-        if n == Some(0) {
-            return Err(verr(format!("{name}: an empty stack (at least one rotation is needed)")));
-        }
-        let k: usize = inner.iter().product();
-        let rs = data
-            .chunks(k)
-            .enumerate()
-            .map(|(i, c)| {
-                f(c).map_err(|e| err(&if n.is_some() { format!("{name}[{i}]") } else { name.to_string() }, e))
-            })
-            .collect::<PyResult<Vec<_>>>()?;
-        Ok(Self::build(rs, n.is_none()))
+        Self::from_items_q(obj, name, inner, |c| f(c).map(|r| r.to_quaternion()))
+    }
+}
+
+/// scipy's canonical quaternion: `w > 0`, or for `w = 0` the first non-zero of `x, y, z`
+/// positive.
+fn canonical(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+    let [w, x, y, z] = q.wxyz();
+    let first = [w, x, y, z].into_iter().find(|c| *c != 0.0).unwrap_or(1.0);
+    if first < 0.0 {
+        // 0 - c, not -c: no negative zeros in the output.
+        UnitQuaternion::new_unchecked(0.0 - w, 0.0 - x, 0.0 - y, 0.0 - z)
+    } else {
+        *q
     }
 }
 
@@ -170,20 +204,24 @@ fn mat(c: &[f64]) -> Matrix3<f64> {
 #[pymethods]
 impl Rotation {
     /// From unit quaternions (x, y, z, w), or (w, x, y, z) with scalar_first=True: shape (4,) or
-    /// (N, 4). A norm far from 1 is a ValueError (normalize it first).
+    /// (N, 4). The sign is kept (``as_quat`` returns it; ``canonical=True`` picks w >= 0). A norm
+    /// far from 1 is a ValueError: posekit does not normalise silently, as scipy does (divide by
+    /// the norm first; a norm within 6e-6 of 1 is accepted and made exact).
     ///
     /// >>> import posekit
     /// >>> posekit.Rotation.from_quat([0, 0, 0, 1]).magnitude()
     /// 0.0
     #[staticmethod]
-    #[pyo3(signature = (quat, scalar_first=false))]
+    #[pyo3(signature = (quat, *, scalar_first=false))]
     fn from_quat(quat: &Bound<'_, PyAny>, scalar_first: bool) -> PyResult<Self> {
-        Self::from_items(quat, "quat", &[4], |q| {
+        Self::from_items_q(quat, "quat", &[4], |q| {
             let (w, x, y, z) = if scalar_first { (q[0], q[1], q[2], q[3]) } else { (q[3], q[0], q[1], q[2]) };
-            Ok(UnitQuaternion::try_new(w, x, y, z)?.into())
+            UnitQuaternion::try_new(w, x, y, z)
         })
     }
-    /// From rotation matrices (3, 3) or (N, 3, 3) (validated; see project_matrix for any matrix).
+    /// From rotation matrices (3, 3) or (N, 3, 3), validated (orthonormal to 6e-6, determinant
+    /// +1); scipy instead takes the nearest rotation of any matrix, which posekit does in
+    /// ``project_matrix``.
     ///
     /// >>> import numpy as np, posekit
     /// >>> posekit.Rotation.from_matrix(np.eye(3)).magnitude()
@@ -210,27 +248,62 @@ impl Rotation {
     #[pyo3(signature = (rotvec, degrees=false))]
     fn from_rotvec(rotvec: &Bound<'_, PyAny>, degrees: bool) -> PyResult<Self> {
         let k = if degrees { core::f64::consts::PI / 180.0 } else { 1.0 };
-        Self::from_items(rotvec, "rotvec", &[3], |v| {
-            CoreRotation::from_rotation_vector(&(Vector3::new(v[0], v[1], v[2]) * k))
+        Self::from_items_q(rotvec, "rotvec", &[3], |v| {
+            UnitQuaternion::from_rotation_vector(&(Vector3::new(v[0], v[1], v[2]) * k))
         })
     }
-    /// From Euler angles in a scipy sequence ("ZYX" intrinsic, "xyz" extrinsic), (3,) or (N, 3).
+    /// From modified Rodrigues parameters ``axis * tan(angle / 4)``, (3,) or (N, 3), as scipy's.
+    ///
+    /// >>> import numpy as np, posekit
+    /// >>> round(posekit.Rotation.from_mrp([0, 0, np.tan(np.pi / 8)]).magnitude(), 12)
+    /// 1.570796326795
+    #[staticmethod]
+    fn from_mrp(mrp: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::from_items_q(mrp, "mrp", &[3], |v| UnitQuaternion::from_mrp(&Vector3::new(v[0], v[1], v[2])))
+    }
+    /// From Euler angles: one to three axes, scipy's names ("ZYX" intrinsic, "xyz" extrinsic,
+    /// "z", "XY"), angles (k,) or (N, k) for k axes (a float or (N,) for one axis).
     ///
     /// >>> import posekit
     /// >>> posekit.Rotation.from_euler("xyz", [[0, 0, 0], [0, 0, 10]], degrees=True).as_euler("xyz", degrees=True).round(9).tolist()
     /// [[0.0, 0.0, 0.0], [0.0, 0.0, 10.0]]
+    /// >>> posekit.Rotation.from_euler("z", 90, degrees=True).as_rotvec().round(6).tolist()
+    /// [0.0, 0.0, 1.570796]
     #[staticmethod]
     #[pyo3(signature = (seq, angles, degrees=false))]
     fn from_euler(seq: &str, angles: &Bound<'_, PyAny>, degrees: bool) -> PyResult<Self> {
-        let s = super::seq(seq)?;
-        Self::from_items(angles, "angles", &[3], |a| {
-            let a = if degrees {
-                [a[0].to_radians(), a[1].to_radians(), a[2].to_radians()]
-            } else {
-                [a[0], a[1], a[2]]
-            };
-            CoreRotation::from_euler(s, a)
-        })
+        let s = AxisSequence::parse(seq).map_err(|e| err("seq", e))?;
+        let k = s.axes().len();
+        let (data, shape) = floats(angles, "angles")?;
+        // scipy: one axis takes a float, (N,) or (N, 1); k axes (k,) or (N, k).
+        let single = match (k, shape.as_slice()) {
+            (1, [] | [1]) => true,
+            (1, [_]) | (1, [_, 1]) => false,
+            (_, [n]) if *n == k => true,
+            (_, [_, n]) if *n == k => false,
+            _ => {
+                return Err(verr(format!(
+                    "angles: expected {} for the {k}-axis sequence {seq:?}, got shape {shape:?}",
+                    if k == 1 {
+                        "a float, (N,) or (N, 1)".to_string()
+                    } else {
+                        format!("shape ({k},) or (N, {k})")
+                    }
+                )))
+            }
+        };
+        let f = if degrees { core::f64::consts::PI / 180.0 } else { 1.0 };
+        let rs = data
+            .chunks(k)
+            .map(|a| {
+                let a: Vec<f64> = a.iter().map(|x| x * f).collect();
+                CoreRotation::from_axis_sequence(s, &a).map_err(|e| err("angles", e))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        if rs.is_empty() {
+            return Err(verr("angles: an empty stack (at least one rotation is needed)".into()));
+        }
+        Ok(Self::build(rs, single))
     }
     /// From a unit axis and an angle (radians): one rotation.
     ///
@@ -257,37 +330,38 @@ impl Rotation {
             AxisAngleSpherical::new(theta, eta, phi).to_rotation().map_err(|e| err("spherical", e))?,
         ))
     }
-    /// The identity, or a stack of ``num`` identities.
+    /// The identity, or a stack of ``num`` identities (``shape=(num,)`` also, as scipy).
     ///
     /// >>> import posekit
     /// >>> len(posekit.Rotation.identity(3)), posekit.Rotation.identity().single
     /// (3, True)
     #[staticmethod]
-    #[pyo3(signature = (num=None))]
-    fn identity(num: Option<usize>) -> Self {
-        match num {
-            None => Self::one(CoreRotation::identity()),
-            Some(n) => Self::stack(vec![CoreRotation::identity(); n]),
-        }
+    #[pyo3(signature = (num=None, *, shape=None))]
+    fn identity(num: Option<usize>, shape: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        Ok(match stack_len(num, shape)? {
+            None => Self::one_q(UnitQuaternion::identity()),
+            Some(n) => Self::build_q(vec![UnitQuaternion::identity(); n], false),
+        })
     }
     /// Uniformly distributed random rotations (Shoemake's method on posekit's seeded generator,
-    /// xoshiro256**): one rotation, or a stack of ``num``. The same ``seed`` gives the same
-    /// rotations on every platform; without one the seed is drawn from ``os.urandom``. (The
-    /// stream differs from scipy's, which draws from numpy's generator.) scipy's keyword names
-    /// ``rng`` and ``random_state`` are accepted for an integer seed.
+    /// xoshiro256**): one rotation, or a stack of ``num`` (or ``shape=(num,)``). The same ``seed``
+    /// gives the same rotations on every platform; without one the seed is drawn from
+    /// ``os.urandom``. (The stream differs from scipy's, which draws from numpy's generator.)
+    /// scipy's keyword names ``rng`` and ``random_state`` are accepted for an integer seed.
     ///
     /// >>> import posekit
     /// >>> a, b = posekit.Rotation.random(5, seed=42), posekit.Rotation.random(5, rng=42)
-    /// >>> a == b, len(a)
-    /// (True, 5)
+    /// >>> a == b, len(a), len(posekit.Rotation.random(shape=(3,)))
+    /// (True, 5, 3)
     #[staticmethod]
-    #[pyo3(signature = (num=None, seed=None, *, rng=None, random_state=None))]
+    #[pyo3(signature = (num=None, seed=None, *, rng=None, random_state=None, shape=None))]
     fn random(
         py: Python<'_>,
         num: Option<usize>,
         seed: Option<&Bound<'_, PyAny>>,
         rng: Option<&Bound<'_, PyAny>>,
         random_state: Option<&Bound<'_, PyAny>>,
+        shape: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let given: Vec<&Bound<'_, PyAny>> = [seed, rng, random_state].into_iter().flatten().collect();
         if given.len() > 1 {
@@ -303,10 +377,36 @@ impl Rotation {
             }
         };
         let mut rng = Rng::new(seed);
-        Ok(match num {
+        Ok(match stack_len(num, shape)? {
             None => Self::one(rng.rotation()),
             Some(n) => Self::stack((0..n).map(|_| rng.rotation()).collect()),
         })
+    }
+    /// One stack of the rotations of several (single rotations or stacks), as scipy's
+    /// ``concatenate``; one Rotation alone is copied as it is.
+    ///
+    /// >>> import posekit
+    /// >>> len(posekit.Rotation.concatenate([posekit.Rotation.identity(), posekit.Rotation.identity(2)]))
+    /// 3
+    #[staticmethod]
+    fn concatenate(rotations: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(r) = rotations.extract::<Rotation>() {
+            return Ok(r);
+        }
+        let mut q = Vec::new();
+        for item in rotations
+            .try_iter()
+            .map_err(|_| PyTypeError::new_err("input must contain Rotation objects only"))?
+        {
+            let r: Rotation = item?
+                .extract()
+                .map_err(|_| PyTypeError::new_err("input must contain Rotation objects only"))?;
+            q.extend_from_slice(&r.q);
+        }
+        if q.is_empty() {
+            return Err(verr("rotations: nothing to concatenate".into()));
+        }
+        Ok(Self::build_q(q, false))
     }
     /// Wahba's problem, as scipy's ``align_vectors``: the rotation ``R`` minimising
     /// ``sum w_i |a_i - R b_i|^2`` (so ``a ~ R.apply(b)``), and the root of that minimum (rssd).
@@ -380,40 +480,90 @@ impl Rotation {
         if self.single {
             return Err(PyTypeError::new_err("a single rotation has no len()"));
         }
-        Ok(self.inner.len())
+        Ok(self.q.len())
+    }
+    fn __bool__(&self) -> bool {
+        true
+    }
+    fn __iter__(slf: PyRef<'_, Self>) -> PyResult<RotationIter> {
+        if slf.single {
+            return Err(PyTypeError::new_err("a single rotation is not iterable"));
+        }
+        Ok(RotationIter { q: slf.q.clone(), next: 0 })
     }
     fn __getitem__(&self, index: &Bound<'_, PyAny>) -> PyResult<Self> {
         if self.single {
             return Err(PyTypeError::new_err("a single rotation is not subscriptable"));
         }
-        let n = self.inner.len() as isize;
+        let n = self.q.len() as isize;
         if let Ok(slice) = index.cast::<PySlice>() {
             let s = slice.indices(n)?;
             let mut out = Vec::new();
             let mut i = s.start;
             while (s.step > 0 && i < s.stop) || (s.step < 0 && i > s.stop) {
-                out.push(self.inner[i as usize]);
+                out.push(self.q[i as usize]);
                 i += s.step;
             }
-            return Ok(Self::stack(out));
+            return Ok(Self::build_q(out, false));
         }
-        let i: isize = index.extract().map_err(|_| PyTypeError::new_err("index with an int or a slice"))?;
-        let j = if i < 0 { i + n } else { i };
-        if j < 0 || j >= n {
-            return Err(PyIndexError::new_err(format!("index {i} is out of range for {n} rotations")));
+        if let Ok(i) = index.extract::<isize>() {
+            let j = if i < 0 { i + n } else { i };
+            if j < 0 || j >= n {
+                return Err(PyIndexError::new_err(format!("index {i} is out of range for {n} rotations")));
+            }
+            return Ok(Self::one_q(self.q[j as usize]));
         }
-        Ok(Self::one(self.inner[j as usize]))
+        // Index arrays and boolean masks, as numpy's (scipy's test_getitem_array_like).
+        let np = index.py().import("numpy")?;
+        let a = np.call_method1("asarray", (index,))?;
+        let kind: String = a.getattr("dtype")?.getattr("kind")?.extract()?;
+        let ndim: usize = a.getattr("ndim")?.extract()?;
+        if ndim != 1 || !(kind == "b" || kind == "i" || kind == "u") {
+            return Err(PyTypeError::new_err(
+                "index with an int, a slice, an integer array or a boolean mask",
+            ));
+        }
+        let picks: Vec<usize> = if kind == "b" {
+            let m: Vec<bool> = a.extract()?;
+            if m.len() != self.q.len() {
+                return Err(PyIndexError::new_err(format!(
+                    "boolean index of length {} for {n} rotations",
+                    m.len()
+                )));
+            }
+            m.iter().enumerate().filter(|(_, b)| **b).map(|(i, _)| i).collect()
+        } else {
+            let v: Vec<isize> = a.extract()?;
+            v.iter()
+                .map(|&i| {
+                    let j = if i < 0 { i + n } else { i };
+                    if j < 0 || j >= n {
+                        Err(PyIndexError::new_err(format!("index {i} is out of range for {n} rotations")))
+                    } else {
+                        Ok(j as usize)
+                    }
+                })
+                .collect::<PyResult<_>>()?
+        };
+        Ok(Self::build_q(picks.iter().map(|&i| self.q[i]).collect(), false))
     }
 
-    /// The quaternions (x, y, z, w), or (w, x, y, z) with scalar_first=True; w >= 0. (4,) or (N, 4).
+    /// The quaternions (x, y, z, w), or (w, x, y, z) with scalar_first=True, (4,) or (N, 4): as
+    /// given or computed (``from_quat(q).as_quat()`` is ``q``); ``canonical=True`` picks the
+    /// sign with w > 0 (for w = 0 the first non-zero component positive), as scipy.
     ///
     /// >>> import posekit
-    /// >>> posekit.Rotation.identity().as_quat(scalar_first=True).tolist()
-    /// [1.0, 0.0, 0.0, 0.0]
-    #[pyo3(signature = (scalar_first=false))]
-    fn as_quat<'py>(&self, py: Python<'py>, scalar_first: bool) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        self.map_out(py, &[4], |r| {
-            let q = r.to_quaternion();
+    /// >>> posekit.Rotation.from_quat([0, 0, 0, -1.0]).as_quat(canonical=True).tolist()
+    /// [0.0, 0.0, 0.0, 1.0]
+    #[pyo3(signature = (canonical=false, *, scalar_first=false))]
+    fn as_quat<'py>(
+        &self,
+        py: Python<'py>,
+        canonical: bool,
+        scalar_first: bool,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.map_out(py, &[4], |q| {
+            let q = if canonical { self::canonical(q) } else { *q };
             if scalar_first {
                 q.wxyz()
             } else {
@@ -427,8 +577,8 @@ impl Rotation {
     /// >>> posekit.Rotation.identity(2).as_matrix().shape
     /// (2, 3, 3)
     fn as_matrix<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        self.map_out(py, &[3, 3], |r| {
-            let m = r.matrix();
+        self.map_out(py, &[3, 3], |q| {
+            let m = q.to_matrix();
             [
                 m[(0, 0)],
                 m[(0, 1)],
@@ -450,32 +600,64 @@ impl Rotation {
     #[pyo3(signature = (degrees=false))]
     fn as_rotvec<'py>(&self, py: Python<'py>, degrees: bool) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let k = if degrees { 180.0 / core::f64::consts::PI } else { 1.0 };
-        self.map_out(py, &[3], |r| {
-            let v = r.log() * k;
+        self.map_out(py, &[3], |q| {
+            let v = q.to_rotation_vector() * k;
             [v.x, v.y, v.z]
         })
     }
-    /// scipy's solution of the Euler decomposition, (3,) or (N, 3).
+    /// The modified Rodrigues parameters of norm at most 1, (3,) or (N, 3), as scipy's.
+    ///
+    /// >>> import posekit
+    /// >>> posekit.Rotation.from_quat([1.0, 0, 0, 0]).as_mrp().tolist()
+    /// [1.0, 0.0, 0.0]
+    fn as_mrp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.map_out(py, &[3], |q| {
+            let v = q.to_mrp();
+            [v.x, v.y, v.z]
+        })
+    }
+    /// scipy's solution of the Euler decomposition, (3,) or (N, 3). In gimbal lock the third
+    /// angle is set to zero and a UserWarning says so, as scipy does (``suppress_warnings=True``
+    /// silences it; ``as_euler_all`` returns both solutions and the flag).
     ///
     /// >>> import posekit
     /// >>> posekit.Rotation.from_euler("ZYX", [30, 20, 45], degrees=True).as_euler("ZYX", degrees=True).round(9).tolist()
     /// [30.0, 20.0, 45.0]
-    #[pyo3(signature = (seq, degrees=false))]
+    #[pyo3(signature = (seq, degrees=false, *, suppress_warnings=false))]
     fn as_euler<'py>(
         &self,
         py: Python<'py>,
         seq: &str,
         degrees: bool,
+        suppress_warnings: bool,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let s = super::seq(seq)?;
-        self.map_out(py, &[3], |r| {
-            let e = r.to_euler(s).solutions[0];
+        let locked = core::cell::Cell::new(false);
+        let out = self.map_out(py, &[3], |q| {
+            let d = CoreRotation::from(*q).to_euler(s);
+            if d.gimbal_lock {
+                locked.set(true);
+            }
+            let e = d.solutions[0];
             if degrees {
                 e.map(f64::to_degrees)
             } else {
                 e
             }
-        })
+        })?;
+        if locked.get() && !suppress_warnings {
+            let w = py.import("warnings")?;
+            let cat = py.get_type::<PyUserWarning>();
+            w.call_method1(
+                "warn",
+                (
+                    "Gimbal lock detected. Setting third angle to zero since it is not possible to uniquely determine all angles.",
+                    cat,
+                    2,
+                ),
+            )?;
+        }
+        Ok(out)
     }
     /// Both Euler solutions and the gimbal-lock flag of one rotation: (angles0, angles1, gimbal_lock).
     ///
@@ -500,7 +682,8 @@ impl Rotation {
     /// >>> axis.tolist(), angle
     /// ([0.0, 0.0, -1.0], 0.5)
     fn as_axis_angle<'py>(&self, py: Python<'py>) -> PyResult<(Arr1<'py>, f64)> {
-        let (a, th) = self.only("as_axis_angle")?.to_axis_angle();
+        self.only("as_axis_angle")?;
+        let (a, th) = self.q[0].to_axis_angle();
         Ok((super::arr1(py, a.as_slice()), th))
     }
     /// (theta, eta, phi) of one rotation: angle and spherical axis, the paper's eq. (3').
@@ -520,52 +703,68 @@ impl Rotation {
     /// [0.5, 0.25]
     fn magnitude<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         if self.single {
-            return Ok(self.inner[0].angle().into_pyobject(py)?.into_any());
+            return Ok(self.q[0].angle().into_pyobject(py)?.into_any());
         }
-        Ok(self.map_out(py, &[], |r| [r.angle()])?.into_any())
+        Ok(self.map_out(py, &[], |q| [q.angle()])?.into_any())
     }
-    /// Turns vectors, as scipy: one rotation turns (3,) or every row of (N, 3); a stack of N
-    /// turns one vector (3,) by each, or row i of (N, 3) by rotation i.
+    /// Turns vectors with numpy's broadcasting, as scipy: one rotation turns (3,) or every row
+    /// of (..., 3); a stack of N turns one vector ((3,) or (1, 3)) by each, or row i of (N, 3)
+    /// by rotation i; a stack of one turns every row. ``inverse=True`` applies the inverses.
     ///
     /// >>> import posekit
-    /// >>> posekit.Rotation.from_rotvec([0, 0, 1.5707963267948966]).apply([1, 0, 0]).round(12).tolist()
-    /// [0.0, 1.0, 0.0]
+    /// >>> r = posekit.Rotation.from_rotvec([0, 0, 1.5707963267948966])
+    /// >>> r.apply([1, 0, 0]).round(12).tolist(), r.apply([0, 1, 0], inverse=True).round(12).tolist()
+    /// ([0.0, 1.0, 0.0], [1.0, 0.0, 0.0])
+    #[pyo3(signature = (vectors, inverse=false))]
     fn apply<'py>(
         &self,
         py: Python<'py>,
         vectors: &Bound<'py, PyAny>,
+        inverse: bool,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let k = self.inner.len();
+        let k = self.q.len();
         let single = self.single;
+        let mats: Vec<Matrix3<f64>> =
+            self.q.iter().map(|q| if inverse { q.to_matrix().transpose() } else { q.to_matrix() }).collect();
         with_floats(vectors, "vectors", |d, shape| {
-            let one_vector = match shape {
-                [3] => true,
-                [_, 3] => false,
-                _ => {
-                    return Err(verr(format!(
-                        "vectors: expected 3 values, shape (3,) or (N, 3), got shape {shape:?}"
-                    )))
-                }
-            };
-            let n = d.len() / 3;
-            if !single && !one_vector && n != k {
+            if shape.last() != Some(&3) || (!single && shape.len() > 2) {
                 return Err(verr(format!(
-                    "vectors: {n} vectors for a stack of {k} rotations (expected {k} or one)"
+                    "vectors: Expected input of shape (3,) or (N, 3){}, got {shape:?}",
+                    if single { " or (..., 3)" } else { "" }
                 )));
             }
-            let m = if single { n } else { k };
-            let arr = empty(py, 3 * m)?;
+            let n = d.len() / 3;
+            // The broadcast batch shape of the rotations' (() or (k,)) and the vectors'.
+            let vbatch = &shape[..shape.len() - 1];
+            let out_shape: Vec<usize> = if single {
+                vbatch.to_vec()
+            } else {
+                match vbatch {
+                    [] => vec![k],
+                    [m] if *m == k || *m == 1 => vec![k],
+                    [m] if k == 1 => vec![*m],
+                    [m] => {
+                        return Err(verr(format!(
+                            "vectors: Cannot broadcast {m} vectors against a stack of {k} rotations (expected {k} or one)"
+                        )))
+                    }
+                    _ => unreachable!(),
+                }
+            };
+            let m_out: usize =
+                out_shape.iter().product::<usize>().max(if out_shape.is_empty() { 1 } else { 0 });
+            let arr = empty(py, 3 * m_out)?;
             {
                 let mut w = arr.readwrite();
                 let out = w.as_slice_mut().map_err(|e| verr(e.to_string()))?;
-                let turn = |r: &CoreRotation<f64>, c: &[f64], o: &mut [f64]| {
-                    let q = r.matrix() * Vector3::new(c[0], c[1], c[2]);
+                let turn = |m: &Matrix3<f64>, c: &[f64], o: &mut [f64]| {
+                    let q = m * Vector3::new(c[0], c[1], c[2]);
                     o.copy_from_slice(q.as_slice());
                 };
-                if single {
+                if single || k == 1 {
                     // One rotation over many rows: a tight loop over exact chunks; on every
                     // core above 32768 rows (numpy's matmul, which scipy calls, is threaded too).
-                    let r = &self.inner[0];
+                    let r = &mats[0];
                     let block = |(c, o): (&[f64], &mut [f64])| {
                         for (c, o) in c.chunks_exact(3).zip(o.chunks_exact_mut(3)) {
                             turn(r, c, o);
@@ -576,27 +775,49 @@ impl Rotation {
                         py.detach(|| {
                             d.par_chunks(3 * 4096).zip(out.par_chunks_mut(3 * 4096)).for_each(block)
                         });
-                    } else {
+                    } else if n == m_out {
                         block((d, out));
+                    } else {
+                        // A stack of one turning one vector (1, 3) or (3,): one row.
+                        turn(r, &d[..3], &mut out[..3]);
                     }
                 } else {
-                    for (i, (r, o)) in self.inner.iter().zip(out.chunks_exact_mut(3)).enumerate() {
-                        turn(r, &d[if one_vector { 0 } else { 3 * i }..][..3], o);
+                    for (i, (m, o)) in mats.iter().zip(out.chunks_exact_mut(3)).enumerate() {
+                        turn(m, &d[if n == 1 { 0 } else { 3 * i }..][..3], o);
                     }
                 }
             }
-            let shape: Vec<usize> = if single && one_vector { vec![3] } else { vec![m, 3] };
+            let mut shape = out_shape;
+            shape.push(3);
             arr.reshape(shape)
         })
     }
-    /// The inverse rotations.
+    /// The inverse rotations (the conjugate quaternions, as scipy).
     ///
     /// >>> import posekit
     /// >>> r = posekit.Rotation.from_rotvec([0.1, 0.2, 0.3])
     /// >>> (r * r.inv()).magnitude() < 1e-15
     /// True
     fn inv(&self) -> Self {
-        Self::build(self.inner.iter().map(|r| r.inverse()).collect(), self.single)
+        Self::build_q(self.q.iter().map(|q| q.conjugate()).collect(), self.single)
+    }
+    /// The ``n``-th power: the rotation scaled along its geodesic, ``exp(n log R)`` (``n = -1``
+    /// the inverse, ``0`` the identity, 0.5 the half rotation), element-wise on a stack, as
+    /// scipy's ``__pow__`` (``modulus`` must be None).
+    ///
+    /// >>> import posekit
+    /// >>> (posekit.Rotation.from_rotvec([0, 0, 0.6]) ** 0.5).as_rotvec().round(12).tolist()
+    /// [0.0, 0.0, 0.3]
+    fn __pow__(&self, n: &Bound<'_, PyAny>, modulus: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if !modulus.is_none() {
+            return Err(verr("modulus not supported".into()));
+        }
+        let (t, shape) = floats(n, "n")?;
+        if !(shape.is_empty() || shape == [1]) {
+            return Err(verr("n: Array exponent must be a scalar".into()));
+        }
+        let q = self.q.iter().map(|q| q.powf(t[0]).map_err(|e| err("n", e))).collect::<PyResult<Vec<_>>>()?;
+        Ok(Self::build_q(q, self.single))
     }
     /// Spherical linear interpolation from this rotation (t = 0) to ``other`` (t = 1) along the
     /// shorter arc, at constant angular speed; ``t`` a float (one rotation) or an array (a stack).
@@ -638,27 +859,46 @@ impl Rotation {
     #[pyo3(signature = (weights=None, method="chordal"))]
     fn mean(&self, weights: Option<&Bound<'_, PyAny>>, method: &str) -> PyResult<Self> {
         let w = weights.map(|w| vec1d(w, "weights")).transpose()?;
+        let rs = self.rotations();
         let r = match method {
-            "chordal" => chordal_mean(&self.inner, w.as_deref()),
-            "geodesic" => geodesic_mean(&self.inner, w.as_deref()),
+            "chordal" => chordal_mean(&rs, w.as_deref()),
+            "geodesic" => geodesic_mean(&rs, w.as_deref()),
             _ => return Err(verr(format!("method: expected \"chordal\" or \"geodesic\", got {method:?}"))),
         };
         Ok(Self::one(r.map_err(|e| err("mean", e))?))
     }
     /// Whether two rotations (or stacks, element by element, or one against a stack) are within
-    /// ``atol`` radians of each other (default 1e-8, scipy's).
+    /// ``atol`` of each other: radians (default 1e-8, scipy's), or degrees with ``degrees=True``.
     ///
     /// >>> import posekit
     /// >>> posekit.Rotation.from_rotvec([0, 0, 1e-10]).approx_equal(posekit.Rotation.identity())
     /// True
-    #[pyo3(signature = (other, atol=None))]
+    #[pyo3(signature = (other, atol=None, degrees=false))]
     fn approx_equal<'py>(
         &self,
         py: Python<'py>,
         other: &Rotation,
         atol: Option<f64>,
+        degrees: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let tol = atol.unwrap_or(1e-8);
+        let tol = match atol {
+            None => {
+                if degrees {
+                    let w = py.import("warnings")?;
+                    w.call_method1(
+                        "warn",
+                        (
+                            "atol must be set to use the degrees flag, defaulting to 1e-8 radians.",
+                            py.get_type::<PyUserWarning>(),
+                            2,
+                        ),
+                    )?;
+                }
+                1e-8
+            }
+            Some(a) if degrees => a.to_radians(),
+            Some(a) => a,
+        };
         let p = self.pairs(other, |a, b| a.angle_to(&b))?;
         if p.single {
             return Ok((p.values[0] <= tol).into_pyobject(py)?.to_owned().into_any());
@@ -668,25 +908,90 @@ impl Rotation {
     }
     fn __mul__(&self, other: &Rotation) -> PyResult<Self> {
         let p = self.pairs(other, |a, b| a * b)?;
-        Ok(Self::build(p.values, p.single))
+        Ok(Self::build_q(p.values, p.single))
     }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other.extract::<Rotation>().is_ok_and(|o| o.inner == self.inner && o.single == self.single)
+        other.extract::<Rotation>().is_ok_and(|o| {
+            o.single == self.single
+                && o.q.len() == self.q.len()
+                && o.q.iter().zip(&self.q).all(|(a, b)| canonical(a) == canonical(b))
+        })
     }
     fn __repr__(&self) -> String {
-        let q = |r: &CoreRotation<f64>| {
-            let q = r.to_quaternion().xyzw();
+        let q = |q: &UnitQuaternion<f64>| {
+            let q = q.xyzw();
             format!("[{}, {}, {}, {}]", q[0], q[1], q[2], q[3])
         };
         if self.single {
-            format!("Rotation.from_quat({})", q(&self.inner[0]))
+            format!("Rotation.from_quat({})", q(&self.q[0]))
         } else {
-            format!("Rotation.from_quat([{}])", self.inner.iter().map(q).collect::<Vec<_>>().join(", "))
+            format!("Rotation.from_quat([{}])", self.q.iter().map(q).collect::<Vec<_>>().join(", "))
         }
     }
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let f = py.import("posekit._posekit")?.getattr("Rotation")?.getattr("from_matrix")?;
-        Ok((f, PyTuple::new(py, [self.as_matrix(py)?])?))
+        let f = py.import("posekit._posekit")?.getattr("Rotation")?.getattr("_from_raw_quat")?;
+        Ok((
+            f,
+            PyTuple::new(
+                py,
+                [
+                    self.as_quat(py, false, false)?.into_any(),
+                    self.single.into_pyobject(py)?.to_owned().into_any(),
+                ],
+            )?,
+        ))
+    }
+    /// Unpickling: the stored quaternions back bit for bit (no normalisation).
+    #[staticmethod]
+    fn _from_raw_quat(quat: &Bound<'_, PyAny>, single: bool) -> PyResult<Self> {
+        let (d, n) = items(quat, "quat", &[4])?;
+        let q: Vec<UnitQuaternion<f64>> =
+            d.chunks(4).map(|c| UnitQuaternion::new_unchecked(c[3], c[0], c[1], c[2])).collect();
+        if q.is_empty() || n.is_some() == single {
+            return Err(verr("quat: not a pickled Rotation".into()));
+        }
+        Ok(Self::build_q(q, single))
+    }
+}
+
+/// The length of a stack from scipy's ``num`` or ``shape`` (an int or a 1-tuple; posekit's
+/// stacks are one-dimensional): None for a single rotation.
+fn stack_len(num: Option<usize>, shape: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    match (num, shape) {
+        (Some(_), Some(_)) => Err(verr("num, shape: give one of them".into())),
+        (n, None) => Ok(n),
+        (None, Some(s)) => {
+            if let Ok(n) = s.extract::<usize>() {
+                return Ok(Some(n));
+            }
+            let t: Vec<usize> = s.extract().map_err(|_| verr("shape: an int or a tuple of ints".into()))?;
+            match t.as_slice() {
+                [] => Ok(None),
+                [n] => Ok(Some(*n)),
+                _ => Err(verr(format!(
+                    "shape: posekit's rotation stacks are one-dimensional, got {t:?} (reshape the result of as_quat/as_matrix instead)"
+                ))),
+            }
+        }
+    }
+}
+
+/// Iterating over a stack gives its rotations one at a time.
+#[pyclass(module = "posekit")]
+pub(crate) struct RotationIter {
+    q: Vec<UnitQuaternion<f64>>,
+    next: usize,
+}
+
+#[pymethods]
+impl RotationIter {
+    fn __iter__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+    fn __next__(&mut self) -> Option<Rotation> {
+        let q = self.q.get(self.next).copied()?;
+        self.next += 1;
+        Some(Rotation::one_q(q))
     }
 }
 
@@ -700,17 +1005,24 @@ impl Rotation {
     fn pairs<V>(
         &self,
         other: &Rotation,
-        f: impl Fn(CoreRotation<f64>, CoreRotation<f64>) -> V,
+        f: impl Fn(UnitQuaternion<f64>, UnitQuaternion<f64>) -> V,
     ) -> PyResult<Pairs<V>> {
-        let (n, m) = (self.inner.len(), other.inner.len());
-        if !(self.single || other.single || n == m) {
+        let (n, m) = (self.q.len(), other.q.len());
+        // numpy's broadcasting of the stacks' shapes: () and (k,) with anything, (1,) with (k,).
+        let broadcast = self.single || other.single || n == m || n == 1 || m == 1;
+        if !broadcast {
             return Err(verr(format!(
-                "stacks of {n} and {m} rotations: expected equal lengths or a single rotation"
+                "stacks of {n} and {m} rotations: expected equal lengths, a single rotation or a stack of one"
             )));
         }
-        // A single rotation is broadcast against every element of the other side.
-        let at = |r: &Rotation, i: usize| r.inner[if r.single { 0 } else { i }];
-        let k = if self.single { m } else { n };
+        let at = |r: &Rotation, i: usize| r.q[if r.single || r.q.len() == 1 { 0 } else { i }];
+        let k = if self.single {
+            m
+        } else if other.single {
+            n
+        } else {
+            n.max(m)
+        };
         let values = (0..k).map(|i| f(at(self, i), at(other, i))).collect();
         Ok(Pairs { values, single: self.single && other.single })
     }
@@ -740,8 +1052,8 @@ impl Slerp {
         if rotations.single {
             return Err(verr("rotations: a stack of key rotations is needed, not a single one".into()));
         }
-        Keyframes::new(&t, &rotations.inner).map_err(|e| err("Slerp", e))?;
-        Ok(Self { times: t, keys: rotations.inner.clone() })
+        Keyframes::new(&t, &rotations.rotations()).map_err(|e| err("Slerp", e))?;
+        Ok(Self { times: t, keys: rotations.rotations() })
     }
     fn __call__(&self, times: &Bound<'_, PyAny>) -> PyResult<Rotation> {
         let (ts, n) = items(times, "times", &[])?;
@@ -777,9 +1089,10 @@ impl Slerp {
 #[pyfunction]
 pub(crate) fn catmull_rom(keys: &Rotation, s: &Bound<'_, PyAny>) -> PyResult<Rotation> {
     let (ss, n) = items(s, "s", &[])?;
+    let ks = keys.rotations();
     let out = ss
         .iter()
-        .map(|s| core_catmull_rom(&keys.inner, *s).map_err(|e| err("catmull_rom", e)))
+        .map(|s| core_catmull_rom(&ks, *s).map_err(|e| err("catmull_rom", e)))
         .collect::<PyResult<Vec<_>>>()?;
     Ok(Rotation::build(out, n.is_none()))
 }

@@ -60,7 +60,7 @@ def test_stack_errors_name_the_problem():
         r.as_euler_all("xyz")
     with pytest.raises(ValueError, match="stacks of 3 and 2"):
         r * r[:2]
-    with pytest.raises(ValueError, match="vectors: 2 vectors for a stack of 3"):
+    with pytest.raises(ValueError, match="Cannot broadcast 2 vectors against a stack of 3"):
         r.apply(np.zeros((2, 3)))
     with pytest.raises(IndexError):
         r[3]

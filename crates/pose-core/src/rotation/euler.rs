@@ -141,6 +141,102 @@ impl EulerSequence {
     }
 }
 
+/// One to three elementary rotations, scipy's `from_euler` sequences of any length: `"x"`,
+/// `"XY"`, `"zyx"` (upper case intrinsic, lower case extrinsic, no axis twice in a row). The
+/// three-letter ones are [`EulerSequence`]s; one or two letters compose fewer rotations.
+///
+/// ```
+/// use pose_core::rotation::euler::AxisSequence;
+/// use pose_core::Axis;
+/// let s = AxisSequence::parse("XY").unwrap();
+/// assert_eq!((s.axes(), s.intrinsic), (&[Axis::X, Axis::Y][..], true));
+/// assert!(AxisSequence::parse("").is_err() && AxisSequence::parse("xyzx").is_err() && AxisSequence::parse("xx").is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct AxisSequence {
+    axes: [Axis; 3],
+    len: usize,
+    /// Intrinsic (moving axes, upper case) or extrinsic (fixed axes, lower case).
+    pub intrinsic: bool,
+}
+
+impl AxisSequence {
+    /// Parses one to three letters from `xyz` (or `XYZ`), no letter twice in a row.
+    ///
+    /// ```
+    /// use pose_core::rotation::euler::AxisSequence;
+    /// assert_eq!(AxisSequence::parse("z").unwrap().axes().len(), 1);
+    /// assert!(AxisSequence::parse("Xy").is_err());
+    /// ```
+    pub fn parse(name: &str) -> Result<Self> {
+        let b = name.as_bytes();
+        if b.is_empty() || b.len() > 3 {
+            return Err(Error::InvalidEulerSequence);
+        }
+        if b.len() == 3 {
+            let e = EulerSequence::parse(name)?;
+            return Ok(Self { axes: e.axes, len: 3, intrinsic: e.intrinsic });
+        }
+        let upper = b.iter().all(|c| matches!(c, b'X' | b'Y' | b'Z'));
+        let lower = b.iter().all(|c| matches!(c, b'x' | b'y' | b'z'));
+        if !upper && !lower {
+            return Err(Error::InvalidEulerSequence);
+        }
+        let ax = |c: u8| match c.to_ascii_lowercase() {
+            b'x' => Axis::X,
+            b'y' => Axis::Y,
+            _ => Axis::Z,
+        };
+        let mut axes = [Axis::X; 3];
+        for (k, c) in b.iter().enumerate() {
+            axes[k] = ax(*c);
+        }
+        if b.len() == 2 && axes[0] == axes[1] {
+            return Err(Error::InvalidEulerSequence);
+        }
+        Ok(Self { axes, len: b.len(), intrinsic: upper })
+    }
+
+    /// The axes, in the order the angles are given.
+    ///
+    /// ```
+    /// use pose_core::rotation::euler::AxisSequence;
+    /// use pose_core::Axis;
+    /// assert_eq!(AxisSequence::parse("zx").unwrap().axes(), &[Axis::Z, Axis::X]);
+    /// ```
+    pub fn axes(&self) -> &[Axis] {
+        &self.axes[..self.len]
+    }
+}
+
+impl<T: Real> Rotation<T> {
+    /// The composition of the sequence's elementary rotations by `angles` (radians, one per
+    /// axis): intrinsic `R_1(a_1) R_2(a_2) ...`, extrinsic the reverse product. An error when
+    /// the angles are not finite or not one per axis.
+    ///
+    /// ```
+    /// use pose_core::rotation::euler::AxisSequence;
+    /// use pose_core::{EulerSequence, Rotation};
+    /// let two = Rotation::from_axis_sequence(AxisSequence::parse("XY").unwrap(), &[0.1_f64, 0.2]).unwrap();
+    /// let three = Rotation::from_euler(EulerSequence::parse("XYZ").unwrap(), [0.1_f64, 0.2, 0.0]).unwrap();
+    /// assert!(two.angle_to(&three) < 1e-16);
+    /// ```
+    pub fn from_axis_sequence(seq: AxisSequence, angles: &[T]) -> Result<Self> {
+        if angles.len() != seq.len {
+            return Err(Error::LengthMismatch { expected: seq.len, got: angles.len() });
+        }
+        if !all_finite(angles) {
+            return Err(Error::NonFinite { what: "Euler angles" });
+        }
+        let mut m = Matrix3::identity();
+        for (a, t) in seq.axes().iter().zip(angles) {
+            let e = axis_rotation(*a, *t);
+            m = if seq.intrinsic { m * e } else { e * m };
+        }
+        Ok(Rotation::from_matrix_unchecked(m))
+    }
+}
+
 /// Both solutions of an Euler decomposition, in radians, and the gimbal-lock flag.
 ///
 /// ```

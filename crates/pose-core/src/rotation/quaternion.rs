@@ -176,6 +176,51 @@ impl<T: Real> UnitQuaternion<T> {
         v * k
     }
 
+    /// The rotation scaled along its own geodesic, `exp(t log q)` (scipy's `Rotation.__pow__`):
+    /// `t = 0` the identity, `1` itself, `-1` the inverse (exact, by the conjugate), otherwise
+    /// the rotation vector of angle in `[0, pi]` scaled by `t`. An error for a non-finite `t`.
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// use nalgebra::Vector3;
+    /// let q = UnitQuaternion::from_rotation_vector(&Vector3::new(0.0, 0.0, 0.6_f64)).unwrap();
+    /// assert!((q.powf(0.5).unwrap().to_rotation_vector() - Vector3::new(0.0, 0.0, 0.3)).norm() < 1e-16);
+    /// assert_eq!(q.powf(-1.0).unwrap(), q.conjugate());
+    /// ```
+    pub fn powf(&self, t: T) -> Result<Self> {
+        if !t.finite() {
+            return Err(Error::NonFinite { what: "exponent" });
+        }
+        if t == T::zero() {
+            Ok(Self::identity())
+        } else if t == T::one() {
+            Ok(*self)
+        } else if t == -T::one() {
+            Ok(self.conjugate())
+        } else {
+            Self::from_rotation_vector(&(self.to_rotation_vector() * t))
+        }
+    }
+
+    /// (unit axis, angle in `[0, pi]`), from the rotation vector (the z axis for the identity,
+    /// as [`Rotation::to_axis_angle`]).
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// use nalgebra::Vector3;
+    /// let q = UnitQuaternion::from_rotation_vector(&Vector3::new(0.0, 0.0, -0.5_f64)).unwrap();
+    /// assert_eq!(q.to_axis_angle(), (Vector3::new(0.0, 0.0, -1.0), 0.5));
+    /// ```
+    pub fn to_axis_angle(&self) -> (Vector3<T>, T) {
+        let w = self.to_rotation_vector();
+        let th = w.norm();
+        if th == T::zero() {
+            (Vector3::z(), th)
+        } else {
+            (w / th, th)
+        }
+    }
+
     /// Components `[w, x, y, z]`.
     ///
     /// ```
@@ -355,7 +400,9 @@ impl<T: Real> UnitQuaternion<T> {
         p + t * self.w + v.cross(&t)
     }
 
-    /// The rotation matrix, paper eq. (11).
+    /// The rotation matrix, paper eq. (11), with the diagonal in its symmetric form
+    /// `w^2 + x^2 - y^2 - z^2` (scipy's): exact zeros for quarter turns, where `2 (w^2 + x^2) - 1`
+    /// left 2.2e-16 (scipy's `as_matrix` tests ask 1e-16).
     ///
     /// ```
     /// use pose_core::UnitQuaternion;
@@ -363,22 +410,71 @@ impl<T: Real> UnitQuaternion<T> {
     /// let q = UnitQuaternion::try_new(0.5_f64, 0.5, 0.5, 0.5).unwrap();
     /// let p = Vector3::new(1.0, 2.0, 3.0);
     /// assert!((q.to_matrix() * p - q.rotate(&p)).norm() < 1e-14);
+    /// // A quarter turn about z is exact.
+    /// let h = core::f64::consts::FRAC_1_SQRT_2;
+    /// assert_eq!(UnitQuaternion::try_new(h, 0.0, 0.0, h).unwrap().to_matrix()[(0, 0)], 0.0);
     /// ```
     pub fn to_matrix(&self) -> Matrix3<T> {
         let (a, x, y, z) = (self.w, self.x, self.y, self.z);
         let two = T::lit(2.0);
-        let one = T::one();
+        let (aa, xx, yy, zz) = (a * a, x * x, y * y, z * z);
         Matrix3::new(
-            two * (a * a + x * x) - one,
+            aa + xx - yy - zz,
             two * (x * y - a * z),
             two * (a * y + x * z),
             two * (x * y + a * z),
-            two * (a * a + y * y) - one,
+            aa - xx + yy - zz,
             two * (y * z - a * x),
             two * (x * z - a * y),
             two * (a * x + y * z),
-            two * (a * a + z * z) - one,
+            aa - xx - yy + zz,
         )
+    }
+
+    /// From modified Rodrigues parameters `p = axis tan(angle / 4)` (scipy's `from_mrp`):
+    /// `q = (1 - |p|^2, 2 p) / (1 + |p|^2)`. Every finite `p` is a rotation (`|p| > 1` is the
+    /// shadow set of an angle above pi); beyond `1 / sqrt(eps)` the shadow `-p / |p|^2` is used,
+    /// where `|p|^2` would swamp the 1.
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// use nalgebra::Vector3;
+    /// // tan(pi / 8) about z: a quarter turn.
+    /// let q = UnitQuaternion::from_mrp(&Vector3::new(0.0, 0.0, (core::f64::consts::PI / 8.0).tan())).unwrap();
+    /// assert!((q.angle() - core::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    /// assert!((q.to_mrp() - Vector3::new(0.0, 0.0, (core::f64::consts::PI / 8.0).tan())).norm() < 1e-16);
+    /// ```
+    pub fn from_mrp(p: &Vector3<T>) -> Result<Self> {
+        if !all_finite(p.as_slice()) {
+            return Err(Error::NonFinite { what: "MRP" });
+        }
+        let big = T::one() / T::EPS.fsqrt();
+        let p = if p.amax() > big {
+            // The shadow set, computed without squaring the large entries.
+            let m = p.amax();
+            let u = p / m;
+            -u / (u.norm_squared() * m)
+        } else {
+            *p
+        };
+        let n2 = p.norm_squared();
+        let d = T::one() / (T::one() + n2);
+        let two = T::lit(2.0);
+        Self::normalize((T::one() - n2) * d, two * p.x * d, two * p.y * d, two * p.z * d)
+    }
+
+    /// The modified Rodrigues parameters of norm at most 1 (angle in `[0, pi]`), scipy's
+    /// `as_mrp`: `v / (1 + w)` with the sign of `w` made positive.
+    ///
+    /// ```
+    /// use pose_core::UnitQuaternion;
+    /// use nalgebra::Vector3;
+    /// // A half turn about x: |p| = 1.
+    /// assert_eq!(UnitQuaternion::try_new(0.0_f64, 1.0, 0.0, 0.0).unwrap().to_mrp(), Vector3::new(1.0, 0.0, 0.0));
+    /// ```
+    pub fn to_mrp(&self) -> Vector3<T> {
+        let s = if self.w < T::zero() { -T::one() } else { T::one() };
+        self.vector() * (s / (T::one() + s * self.w))
     }
 
     /// Shepperd's conversion from a rotation matrix: the largest of `w, x, y, z` is found
