@@ -441,6 +441,67 @@ fn nonplanar<T: Real>(
     }
 }
 
+/// Every pose P3P finds for the first three points (OpenCV's `solveP3P`, which takes 3 or 4
+/// points and solves the first three), each with its RMS error in pixels over all the points
+/// given, best first. These are candidates, not one estimate: with three points each fits
+/// exactly and only a fourth can tell them apart, so they are not put to the acceptance test;
+/// none in front of the camera is `Degenerate`.
+///
+/// ```
+/// use pose_core::solve::p3p_pixels;
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, 0.3)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
+/// let pts = [Vector3::zeros(), Vector3::x(), Vector3::y()];
+/// let px: Vec<_> = pts.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+/// let all = p3p_pixels(&pts, &px, &cam).unwrap();
+/// assert!(all.iter().any(|e| e.pose.rotation.angle_to(&truth.rotation) < 1e-9));
+/// ```
+pub fn p3p_pixels<T: Real>(
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    camera: &Camera<T>,
+) -> Result<Vec<PoseEstimate<T>>> {
+    if points.len() != pixels.len() {
+        return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
+    }
+    if !(3..=4).contains(&points.len()) {
+        return Err(Error::InvalidArgument {
+            what: "points",
+            reason: "P3P takes 3 or 4 points (the first three are solved)",
+        });
+    }
+    if points.iter().any(|p| !all_finite(p.as_slice())) {
+        return Err(Error::NonFinite { what: "3D points" });
+    }
+    let m = normalize_pixels(camera, pixels)?;
+    let w = [points[0], points[1], points[2]];
+    let rays = [m[0].push(T::one()), m[1].push(T::one()), m[2].push(T::one())];
+    let sols = p3p(&w, &rays);
+    let mut out: Vec<PoseEstimate<T>> = sols
+        .as_slice()
+        .iter()
+        .filter(|p| finite_pose(p).is_ok())
+        .map(|p| PoseEstimate {
+            pose: *p,
+            rms_px: rms_px(camera, p, points, pixels),
+            iterations: 0,
+            covariance: None,
+            method: "p3p",
+        })
+        .filter(|e| e.rms_px.finite() && e.rms_px < T::max_value().unwrap_or(T::one() / T::EPS))
+        .collect();
+    out.sort_by(|a, b| a.rms_px.partial_cmp(&b.rms_px).unwrap_or(core::cmp::Ordering::Equal));
+    if out.is_empty() {
+        return Err(Error::Degenerate {
+            reason: "P3P found no pose in front of the camera for the first three points",
+        });
+    }
+    Ok(out)
+}
+
 /// Within this ratio of RMS errors the two IPPE poses of a planar target are both refined by
 /// the `auto` method.
 pub const AMBIGUOUS_RATIO: f64 = 2.0;

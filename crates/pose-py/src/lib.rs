@@ -5,14 +5,17 @@
 //! core error becomes a `ValueError` naming the argument or the reason.
 
 use nalgebra::{Matrix3, Matrix3x4, Matrix4, Matrix6, Vector2, Vector3, Vector6};
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods, ToPyArray};
+use numpy::{
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods, ToPyArray,
+};
 use pose_core::calib::{calibrate, CalibrationOptions, LensModel, View};
 use pose_core::camera::presets::preset;
 use pose_core::camera::{BrownConrady, Camera as CoreCamera, Distortion, Intrinsics, RadialPolynomial};
 use pose_core::refine::{Acceptance, Options};
 use pose_core::solve::{
-    loss_px, normalize_pixels, ransac_options_px, refine_pnp_pixels, softposit_pixels, solve_planar_pixels,
-    solve_pnp_pixels, solve_pnp_ransac_pixels, Method, PoseEstimate, DEFAULT_RANSAC_THRESHOLD_PX,
+    loss_px, normalize_pixels, p3p_pixels, ransac_options_px, refine_pnp_pixels, softposit_pixels,
+    solve_planar_pixels, solve_pnp_pixels, solve_pnp_ransac_pixels, Method, PoseEstimate,
+    DEFAULT_RANSAC_THRESHOLD_PX,
 };
 use pose_core::{Error, EulerSequence, Rotation as CoreRotation, Se3};
 use pyo3::exceptions::PyValueError;
@@ -1165,6 +1168,48 @@ fn calibrate_zhang(
 // ---------------------------------------------------------------------------------------------
 // Lie groups
 
+/// Every P3P pose of the first three points (``posekit.cv.solveP3P``): a list of Pose, best
+/// fit first (over the 3 or 4 points given).
+#[pyfunction]
+#[pyo3(signature = (points3d, points2d, camera, dist=None))]
+fn _solve_p3p(
+    points3d: &Bound<'_, PyAny>,
+    points2d: &Bound<'_, PyAny>,
+    camera: &Bound<'_, PyAny>,
+    dist: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<Pose>> {
+    let p3 = to_points3(&rows::<3>(points3d, "objectPoints")?);
+    let p2 = to_points2(&rows::<2>(points2d, "imagePoints")?);
+    let cam = camera_arg(camera, dist)?;
+    let r = p3p_pixels(&p3, &p2, &cam).map_err(|e| err("solveP3P", e))?;
+    Ok(r.iter().map(Pose::from_estimate).collect())
+}
+
+/// OpenCV's Rodrigues Jacobians: of a rotation vector's matrix (3, 9), or of a matrix's
+/// rotation vector (9, 3) (``posekit.cv.Rodrigues``).
+#[pyfunction]
+fn _rodrigues_jacobian<'py>(py: Python<'py>, src: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    use pose_core::rotation::so3::{exp_matrix_jacobian, log_matrix_jacobian};
+    let v = vec1(src, "src", 0)?;
+    let (data, r, c): (Vec<f64>, usize, usize) = match v.len() {
+        3 => {
+            let j = exp_matrix_jacobian(&Vector3::new(v[0], v[1], v[2])).map_err(|e| err("src", e))?;
+            ((0..3).flat_map(|i| (0..9).map(move |k| (i, k))).map(|(i, k)| j[(i, k)]).collect(), 3, 9)
+        }
+        9 => {
+            let m = CoreRotation::try_from_matrix(&Matrix3::from_row_slice(&v)).map_err(|e| err("src", e))?;
+            let j = log_matrix_jacobian(m.matrix());
+            ((0..9).flat_map(|i| (0..3).map(move |k| (i, k))).map(|(i, k)| j[(i, k)]).collect(), 9, 3)
+        }
+        n => {
+            return Err(verr(format!(
+                "src: expected a rotation vector (3 values) or a 3x3 matrix, got {n} values"
+            )))
+        }
+    };
+    PyArray1::from_vec(py, data).reshape([r, c])
+}
+
 /// exp of so(3): rotation vector (3,) -> rotation matrix (3, 3) (Rodrigues).
 ///
 /// >>> import numpy as np, posekit
@@ -1304,6 +1349,8 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(dlt_projection, m)?)?;
     m.add_function(wrap_pyfunction!(decompose_projection, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate_zhang, m)?)?;
+    m.add_function(wrap_pyfunction!(_solve_p3p, m)?)?;
+    m.add_function(wrap_pyfunction!(_rodrigues_jacobian, m)?)?;
     m.add_function(wrap_pyfunction!(so3_exp, m)?)?;
     m.add_function(wrap_pyfunction!(so3_log, m)?)?;
     m.add_function(wrap_pyfunction!(se3_exp, m)?)?;

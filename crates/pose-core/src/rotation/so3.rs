@@ -116,6 +116,110 @@ pub fn left_jacobian<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
     Matrix3::identity() + k * one_minus_cos_over_x2(th) + k * k * x_minus_sin_over_x3(th)
 }
 
+/// The derivatives of the nine entries of `exp(w)` with respect to `w`: row `k`, column
+/// `3 i + j` is `d R_ij / d w_k` (OpenCV's `Rodrigues` Jacobian for a rotation vector, 3x9).
+/// From `R = I + a [w]x + b [w]x^2` with `a = sin t / t`, `b = (1 - cos t) / t^2`:
+/// `dR/dw_k = a [e_k]x + b ([e_k]x [w]x + [w]x [e_k]x) + w_k (c1 [w]x + c2 [w]x^2)`,
+/// `c1 = (t cos t - sin t) / t^3`, `c2 = (t sin t - 2 (1 - cos t)) / t^4` (series below the
+/// Taylor threshold, where both cancel). An error for a non-finite `w`.
+///
+/// ```
+/// use pose_core::rotation::so3::{exp_matrix_jacobian, Rotation};
+/// use nalgebra::Vector3;
+/// let w = Vector3::new(0.3_f64, -0.2, 0.5);
+/// let j = exp_matrix_jacobian(&w).unwrap();
+/// // Central differences of R's entries.
+/// let h = 1e-6;
+/// for k in 0..3 {
+///     let mut e = Vector3::zeros();
+///     e[k] = h;
+///     let d = (Rotation::from_rotation_vector(&(w + e)).unwrap().matrix() - Rotation::from_rotation_vector(&(w - e)).unwrap().matrix()) / (2.0 * h);
+///     for i in 0..3 { for c in 0..3 { assert!((j[(k, 3 * i + c)] - d[(i, c)]).abs() < 1e-9); } }
+/// }
+/// ```
+pub fn exp_matrix_jacobian<T: Real>(w: &Vector3<T>) -> Result<nalgebra::SMatrix<T, 3, 9>> {
+    if !all_finite(w.as_slice()) {
+        return Err(Error::NonFinite { what: "rotation vector" });
+    }
+    let t = w.norm();
+    let (a, b) = (sinc(t), one_minus_cos_over_x2(t));
+    let (c1, c2) = if t < T::taylor_threshold() {
+        let t2 = t * t;
+        (
+            -T::one() / T::lit(3.0)
+                + t2 * (T::one() / T::lit(30.0) + t2 * (-T::one() / T::lit(840.0) + t2 / T::lit(45360.0))),
+            -T::one() / T::lit(12.0)
+                + t2 * (T::one() / T::lit(180.0) + t2 * (-T::one() / T::lit(6720.0) + t2 / T::lit(453600.0))),
+        )
+    } else {
+        let (s, c) = t.sin_cos();
+        ((t * c - s) / (t * t * t), (t * s - T::lit(2.0) * (T::one() - c)) / (t * t * t * t))
+    };
+    if !(t.finite() && c1.finite() && c2.finite()) {
+        return Err(Error::NonFinite { what: "rotation vector (too large for the Jacobian)" });
+    }
+    let k = hat(w);
+    let k2 = k * k;
+    let mut out = nalgebra::SMatrix::<T, 3, 9>::zeros();
+    for m in 0..3 {
+        let mut e = Vector3::zeros();
+        e[m] = T::one();
+        let em = hat(&e);
+        let d = em * a + (em * k + k * em) * b + (k * c1 + k2 * c2) * w[m];
+        for i in 0..3 {
+            for j in 0..3 {
+                out[(m, 3 * i + j)] = d[(i, j)];
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// OpenCV's `Rodrigues` Jacobian for a matrix (9x3): row `3 i + j`, column `k` is
+/// `d r_k / d R_ij` of OpenCV's formula `r = theta / (2 sin theta) vee(R - R^T)`,
+/// `theta = acos((trace R - 1) / 2)`, the nine entries taken as independent. At angles with
+/// `sin theta < 1e-5` OpenCV's values: `vee` halved near the identity, zero near a half turn
+/// (where the formula has no derivative). The matrix is trusted to be a rotation.
+///
+/// ```
+/// use pose_core::rotation::so3::{log_matrix_jacobian, Rotation};
+/// use nalgebra::Vector3;
+/// let r = Rotation::from_rotation_vector(&Vector3::new(0.3_f64, -0.2, 0.5)).unwrap();
+/// let j = log_matrix_jacobian(r.matrix());
+/// // Near the identity: d r / d R_21 = 1/2 along x.
+/// assert!((log_matrix_jacobian(Rotation::<f64>::identity().matrix())[(7, 0)] - 0.5).abs() < 1e-15);
+/// assert!(j.iter().all(|x| x.is_finite()));
+/// ```
+pub fn log_matrix_jacobian<T: Real>(m: &Matrix3<T>) -> nalgebra::SMatrix<T, 9, 3> {
+    let half = T::lit(0.5);
+    let tr = ((m.trace() - T::one()) * half).max(-T::one()).min(T::one());
+    let theta = tr.acos();
+    let beta = theta.sin();
+    let om = Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]);
+    let mut out = nalgebra::SMatrix::<T, 9, 3>::zeros();
+    // d om_k / d R_ij: +1 and -1 at the antisymmetric pairs.
+    let pairs = [((2, 1), (1, 2)), ((0, 2), (2, 0)), ((1, 0), (0, 1))];
+    if beta >= T::lit(1e-5) {
+        let f = theta / (T::lit(2.0) * beta);
+        // d f / d theta = (1 - theta cot theta) / (2 sin theta); d theta / d R_ii = -1 / (2 sin theta).
+        let df = (T::one() - theta * theta.cos() / beta) / (T::lit(2.0) * beta);
+        let dtheta = -T::one() / (T::lit(2.0) * beta);
+        for (k, ((i1, j1), (i2, j2))) in pairs.iter().enumerate() {
+            out[(3 * i1 + j1, k)] += f;
+            out[(3 * i2 + j2, k)] -= f;
+            for d in 0..3 {
+                out[(4 * d, k)] += om[k] * df * dtheta;
+            }
+        }
+    } else if tr > T::zero() {
+        for (k, ((i1, j1), (i2, j2))) in pairs.iter().enumerate() {
+            out[(3 * i1 + j1, k)] = half;
+            out[(3 * i2 + j2, k)] = -half;
+        }
+    }
+    out
+}
+
 /// Above this angle (radians) exp and the left Jacobian work with the unit axis and the angle
 /// reduced modulo 2 pi: the products of `hat(w)` overflow for huge `w` (fuzzing found
 /// `from_rotation_vector` returning NaN for finite input). Far above any angle a solver meets.

@@ -57,34 +57,63 @@ def _points(a, width, name):
     return a
 
 
+def _dist(distCoeffs):
+    return None if distCoeffs is None or np.size(distCoeffs) == 0 else np.asarray(distCoeffs, float).ravel()
+
+
+def _out(v, like):
+    """(3, 1) in the dtype of ``like`` when it is a float array (OpenCV: "if not null, rvec and
+    tvec are returned in the same precision"), float64 otherwise."""
+    dtype = getattr(like, "dtype", None)
+    dtype = dtype if dtype is not None and np.issubdtype(dtype, np.floating) else np.float64
+    return np.asarray(v, dtype=dtype).reshape(3, 1)
+
+
+def _pose(rvec, tvec, name):
+    if rvec is None or tvec is None:
+        raise ValueError(f"rvec, tvec: {name} needs both")
+    R = _posekit.so3_exp(np.asarray(rvec, float).ravel())
+    return _posekit.Pose(R, np.asarray(tvec, float).ravel())
+
+
+def _max_iterations(criteria):
+    # OpenCV's (type, maxCount, epsilon); posekit stops on its own tolerances (tighter than
+    # OpenCV's default epsilon) and takes maxCount as its iteration limit.
+    if criteria is None:
+        return {}
+    try:
+        return {"max_iterations": int(criteria[1])}
+    except (TypeError, IndexError, ValueError):
+        raise ValueError(f"criteria: expected OpenCV's (type, maxCount, epsilon), got {criteria!r}") from None
+
+
 def solvePnP(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec=None, tvec=None,
              useExtrinsicGuess=False, flags=SOLVEPNP_ITERATIVE):
     """``cv2.solvePnP``'s signature and result: ``(ok, rvec (3, 1), tvec (3, 1))``.
 
     ``distCoeffs`` is OpenCV's ``(k1, k2, p1, p2[, k3])`` or None. A bad argument raises
-    ValueError (OpenCV raises cv2.error); points that admit no pose return ``ok=False`` with
-    zero vectors, never a bad pose marked good.
+    ValueError (OpenCV raises cv2.error); points that admit no pose, or no pose that fits them
+    (posekit's acceptance test: all points in front, an RMS error within 0.05 rad and half the
+    pixels' spread), return ``ok=False`` with zero vectors, never a bad pose marked good. rvec
+    and tvec come back in the dtype of the ``rvec``/``tvec`` given, float64 otherwise.
     """
     if flags not in _METHODS:
         raise ValueError(f"flags: unknown SOLVEPNP flag {flags!r}")
     X = _points(objectPoints, 3, "objectPoints")
     x = _points(imagePoints, 2, "imagePoints")
-    dist = None if distCoeffs is None or np.size(distCoeffs) == 0 else np.asarray(distCoeffs, float).ravel()
+    dist = _dist(distCoeffs)
     method = _METHODS[flags]
     try:
         if useExtrinsicGuess:
-            if rvec is None or tvec is None:
-                raise ValueError("rvec, tvec: useExtrinsicGuess needs both")
-            R = _posekit.so3_exp(np.asarray(rvec, float).ravel())
-            start = _posekit.Pose(R, np.asarray(tvec, float).ravel())
+            start = _pose(rvec, tvec, "useExtrinsicGuess")
             pose = _posekit.solve_pnp(X, x, cameraMatrix, dist, method="auto", initial=start)
         elif method == "planar":
             pose = _posekit.solve_pnp_planar(X, x, cameraMatrix, dist)[0]
         else:
             pose = _posekit.solve_pnp(X, x, cameraMatrix, dist, method=method)
     except _posekit.SolveError:
-        return False, np.zeros((3, 1)), np.zeros((3, 1))
-    return True, pose.rvec.reshape(3, 1), pose.t.reshape(3, 1)
+        return False, _out(np.zeros(3), rvec), _out(np.zeros(3), tvec)
+    return True, _out(pose.rvec, rvec), _out(pose.t, tvec)
 
 
 def solvePnPRansac(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec=None, tvec=None,
@@ -93,25 +122,78 @@ def solvePnPRansac(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec=Non
     """``cv2.solvePnPRansac``'s signature and result: ``(ok, rvec, tvec, inliers (K, 1) int)``.
 
     posekit samples with P3P whatever ``flags`` say and refines on the inliers; the
-    ``iterationsCount`` is an upper bound (the adaptive count usually stops earlier).
+    ``iterationsCount`` is an upper bound (the adaptive count usually stops earlier). Four or
+    five points all consistent with one pose are a consensus (OpenCV's minimal kernels), as is
+    a smaller one that chance cannot explain (OpenCV's issue-19253 test).
     """
     X = _points(objectPoints, 3, "objectPoints")
     x = _points(imagePoints, 2, "imagePoints")
-    dist = None if distCoeffs is None or np.size(distCoeffs) == 0 else np.asarray(distCoeffs, float).ravel()
+    dist = _dist(distCoeffs)
     try:
         pose, mask = _posekit.solve_pnp_ransac(X, x, cameraMatrix, dist, threshold_px=float(reprojectionError),
                                                max_trials=int(iterationsCount), confidence=float(confidence))
     except _posekit.SolveError:
-        return False, np.zeros((3, 1)), np.zeros((3, 1)), None
-    return True, pose.rvec.reshape(3, 1), pose.t.reshape(3, 1), np.flatnonzero(mask).reshape(-1, 1).astype(np.int32)
+        return False, _out(np.zeros(3), rvec), _out(np.zeros(3), tvec), None
+    return (True, _out(pose.rvec, rvec), _out(pose.t, tvec),
+            np.flatnonzero(mask).reshape(-1, 1).astype(np.int32))
 
 
-def Rodrigues(src):
-    """``cv2.Rodrigues`` without the Jacobian: a rotation vector -> (R (3, 3), None), or a
-    rotation matrix -> (rvec (3, 1), None)."""
-    a = np.asarray(src, float)
+def solveP3P(objectPoints, imagePoints, cameraMatrix, distCoeffs, flags=None, rvecs=None, tvecs=None):
+    """``cv2.solveP3P``: ``(n, rvecs, tvecs)``, every pose of the first three points (OpenCV
+    takes 3 or 4 and solves the first three), as tuples of (3, 1) arrays, best fit first. The
+    P3P and AP3P flags run the same solver (posekit's P3P); no pose gives ``(0, (), ())``."""
+    if flags is not None and flags not in (_NUMBERS.get("P3P"), _NUMBERS.get("AP3P")):
+        raise ValueError(f"flags: solveP3P takes SOLVEPNP_P3P or SOLVEPNP_AP3P, got {flags!r}")
+    X = _points(objectPoints, 3, "objectPoints")
+    x = _points(imagePoints, 2, "imagePoints")
+    try:
+        poses = _posekit._solve_p3p(X, x, cameraMatrix, _dist(distCoeffs))
+    except _posekit.SolveError:
+        return 0, (), ()
+    return len(poses), tuple(p.rvec.reshape(3, 1) for p in poses), tuple(p.t.reshape(3, 1) for p in poses)
+
+
+def _refine(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec, tvec, criteria, method, name):
+    X = _points(objectPoints, 3, "objectPoints")
+    x = _points(imagePoints, 2, "imagePoints")
+    start = _pose(rvec, tvec, name)
+    pose = _posekit.solve_pnp(X, x, cameraMatrix, _dist(distCoeffs), method=method, initial=start,
+                              **_max_iterations(criteria))
+    return _out(pose.rvec, rvec), _out(pose.t, tvec)
+
+
+def solvePnPRefineLM(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec, tvec, criteria=None):
+    """``cv2.solvePnPRefineLM``: ``(rvec, tvec)`` refined from the given ones by
+    Levenberg-Marquardt (posekit's ``"lm"``, 3 points or more), in their dtype. Where OpenCV
+    returns the start unchanged, a pose that cannot be refined (or does not fit) raises
+    SolveError."""
+    return _refine(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec, tvec, criteria, "lm",
+                   "solvePnPRefineLM")
+
+
+def solvePnPRefineVVS(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec, tvec, criteria=None,
+                      VVSlambda=1.0):
+    """``cv2.solvePnPRefineVVS``: ``(rvec, tvec)`` refined by virtual visual servoing, which is
+    Gauss-Newton with a gain (posekit's ``"gn"``, the full step). ``VVSlambda`` only sets how
+    fast OpenCV approaches the same optimum; posekit converges to it whatever the gain (a
+    positive number). Errors as ``solvePnPRefineLM``."""
+    if not (float(VVSlambda) > 0):
+        raise ValueError(f"VVSlambda: must be positive, got {VVSlambda!r}")
+    return _refine(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec, tvec, criteria, "gn",
+                   "solvePnPRefineVVS")
+
+
+def Rodrigues(src, dst=None, jacobian=None):
+    """``cv2.Rodrigues``: a rotation vector -> ``(R (3, 3), jacobian (3, 9))``, or a rotation
+    matrix -> ``(rvec (3, 1), jacobian (9, 3))``, in the dtype of ``src`` (float32 or float64).
+    The Jacobians are OpenCV's: ``d R_ij / d r_k`` at row k, column 3 i + j, and for a matrix
+    the derivative of OpenCV's formula ``theta / (2 sin theta) vee(R - R^T)`` with the nine
+    entries independent."""
+    a = np.asarray(src)
+    dtype = a.dtype if np.issubdtype(a.dtype, np.floating) else np.float64
+    a = a.astype(float)
     if a.size == 3:
-        return _posekit.so3_exp(a.ravel()), None
+        return (_posekit.so3_exp(a.ravel()).astype(dtype), _posekit._rodrigues_jacobian(a.ravel()).astype(dtype))
     if a.shape == (3, 3):
-        return _posekit.so3_log(a).reshape(3, 1), None
+        return (_posekit.so3_log(a).reshape(3, 1).astype(dtype), _posekit._rodrigues_jacobian(a).astype(dtype))
     raise ValueError(f"src: expected a rotation vector (3,) or a 3x3 matrix, got shape {a.shape}")

@@ -35,4 +35,34 @@ def solvePnPRansac(
     inliers: Optional[npt.ArrayLike] = None,
     flags: int = ...,
 ) -> Tuple[bool, npt.NDArray[np.float64], npt.NDArray[np.float64], Optional[npt.NDArray[np.int32]]]: ...
-def Rodrigues(src: npt.ArrayLike) -> Tuple[npt.NDArray[np.float64], None]: ...
+def solveP3P(
+    objectPoints: npt.ArrayLike,
+    imagePoints: npt.ArrayLike,
+    cameraMatrix: npt.ArrayLike,
+    distCoeffs: Optional[npt.ArrayLike],
+    flags: Optional[int] = None,
+    rvecs: object = None,
+    tvecs: object = None,
+) -> Tuple[int, Tuple[npt.NDArray[np.float64], ...], Tuple[npt.NDArray[np.float64], ...]]: ...
+def solvePnPRefineLM(
+    objectPoints: npt.ArrayLike,
+    imagePoints: npt.ArrayLike,
+    cameraMatrix: npt.ArrayLike,
+    distCoeffs: Optional[npt.ArrayLike],
+    rvec: npt.ArrayLike,
+    tvec: npt.ArrayLike,
+    criteria: Optional[Tuple[int, int, float]] = None,
+) -> Tuple[npt.NDArray[np.floating], npt.NDArray[np.floating]]: ...
+def solvePnPRefineVVS(
+    objectPoints: npt.ArrayLike,
+    imagePoints: npt.ArrayLike,
+    cameraMatrix: npt.ArrayLike,
+    distCoeffs: Optional[npt.ArrayLike],
+    rvec: npt.ArrayLike,
+    tvec: npt.ArrayLike,
+    criteria: Optional[Tuple[int, int, float]] = None,
+    VVSlambda: float = 1.0,
+) -> Tuple[npt.NDArray[np.floating], npt.NDArray[np.floating]]: ...
+def Rodrigues(
+    src: npt.ArrayLike, dst: object = None, jacobian: object = None
+) -> Tuple[npt.NDArray[np.floating], npt.NDArray[np.floating]]: ...
