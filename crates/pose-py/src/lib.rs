@@ -25,7 +25,7 @@ use rayon::prelude::*;
 
 mod lie;
 mod rotation;
-use rotation::{Rotation, Slerp};
+use rotation::{Rotation, RotationSpline, Slerp};
 
 type Arr1<'py> = Bound<'py, PyArray1<f64>>;
 type Arr2<'py> = Bound<'py, PyArray2<f64>>;
@@ -1335,6 +1335,7 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Camera>()?;
     m.add_class::<Pose>()?;
     m.add_class::<Rotation>()?;
+    m.add_class::<RotationSpline>()?;
     m.add_class::<Slerp>()?;
     m.add_function(wrap_pyfunction!(rotation::catmull_rom, m)?)?;
     lie::register(m)?;

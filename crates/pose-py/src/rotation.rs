@@ -11,6 +11,7 @@ use pose_core::rng::Rng;
 use pose_core::rotation::euler::AxisSequence;
 use pose_core::rotation::interp::{catmull_rom as core_catmull_rom, Keyframes};
 use pose_core::rotation::mean::{chordal_mean, geodesic_mean};
+use pose_core::rotation::spline::RotationSpline as CoreSpline;
 use pose_core::{Rotation as CoreRotation, UnitQuaternion};
 use pyo3::exceptions::{PyIndexError, PyTypeError, PyUserWarning};
 use pyo3::prelude::*;
@@ -1095,4 +1096,76 @@ pub(crate) fn catmull_rom(keys: &Rotation, s: &Bound<'_, PyAny>) -> PyResult<Rot
         .map(|s| core_catmull_rom(&ks, *s).map_err(|e| err("catmull_rom", e)))
         .collect::<PyResult<Vec<_>>>()?;
     Ok(Rotation::build(out, n.is_none()))
+}
+
+/// scipy's ``RotationSpline``: rotations at increasing ``times`` interpolated with continuous
+/// angular rate and acceleration (a cubic in the rotation vector on each segment, the core's
+/// ``rotation::spline``). Calling it with times returns the rotations (``order=0``), the angular
+/// rates (``order=1``, (3,) or (N, 3)) or the angular accelerations (``order=2``); beyond the
+/// key times the end segments are extrapolated, as scipy's.
+///
+/// >>> import posekit
+/// >>> keys = posekit.Rotation.from_rotvec([[0, 0, 0], [0, 0, 0.3], [0, 0, 0.6], [0, 0, 0.9]])
+/// >>> s = posekit.RotationSpline([0.0, 1.0, 2.0, 3.0], keys)
+/// >>> s(1.5).as_rotvec().round(12).tolist(), s(1.5, 1).round(12).tolist()
+/// ([0.0, 0.0, 0.45], [0.0, 0.0, 0.3])
+#[pyclass(module = "posekit", frozen)]
+pub(crate) struct RotationSpline {
+    inner: CoreSpline<f64>,
+}
+
+#[pymethods]
+impl RotationSpline {
+    #[new]
+    fn new(times: &Bound<'_, PyAny>, rotations: &Rotation) -> PyResult<Self> {
+        if rotations.single {
+            return Err(verr("rotations: a stack of key rotations is needed, not a single one".into()));
+        }
+        let t = vec1d(times, "times")?;
+        if t.len() != rotations.q.len() {
+            return Err(verr(format!(
+                "times: {} times for {} rotations (expected as many)",
+                t.len(),
+                rotations.q.len()
+            )));
+        }
+        Ok(Self { inner: CoreSpline::new(&t, &rotations.rotations()).map_err(|e| err("RotationSpline", e))? })
+    }
+    #[pyo3(signature = (times, order=0))]
+    fn __call__<'py>(
+        &self,
+        py: Python<'py>,
+        times: &Bound<'py, PyAny>,
+        order: i64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (ts, n) = items(times, "times", &[])?;
+        match order {
+            0 => {
+                let rs = ts
+                    .iter()
+                    .map(|t| self.inner.rotation(*t).map_err(|e| err("times", e)))
+                    .collect::<PyResult<Vec<_>>>()?;
+                Ok(Rotation::build(rs, n.is_none()).into_pyobject(py)?.into_any())
+            }
+            1 | 2 => {
+                let out = empty(py, 3 * ts.len())?;
+                {
+                    let mut w = out.readwrite();
+                    let o = w.as_slice_mut().map_err(|e| verr(e.to_string()))?;
+                    for (t, o) in ts.iter().zip(o.chunks_exact_mut(3)) {
+                        let v = if order == 1 {
+                            self.inner.angular_rate(*t)
+                        } else {
+                            self.inner.angular_acceleration(*t)
+                        }
+                        .map_err(|e| err("times", e))?;
+                        o.copy_from_slice(v.as_slice());
+                    }
+                }
+                let shape = if n.is_none() { vec![3] } else { vec![ts.len(), 3] };
+                Ok(out.reshape(shape)?.into_any())
+            }
+            _ => Err(verr(format!("order: must be 0, 1 or 2, got {order}"))),
+        }
+    }
 }

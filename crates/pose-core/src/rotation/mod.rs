@@ -34,6 +34,8 @@ pub mod mean;
 pub mod quat_forms;
 pub mod quaternion;
 pub mod so3;
+#[cfg(feature = "alloc")]
+pub mod spline;
 
 pub use axis_angle::{AxisAngle, AxisAngleSpherical, Rodrigues, RodriguesSpherical, RotationVector};
 pub use frames::{EulerZyxFrame, ZyzyzComposition};
