@@ -263,7 +263,7 @@ impl Rotation {
         Self::from_items_q(mrp, "mrp", &[3], |v| UnitQuaternion::from_mrp(&Vector3::new(v[0], v[1], v[2])))
     }
     /// From Euler angles: one to three axes, scipy's names ("ZYX" intrinsic, "xyz" extrinsic,
-    /// "z", "XY"), angles (k,) or (N, k) for k axes (a float or (N,) for one axis).
+    /// "z", "XY"), angles (k,) or (N, k) for k axes (a float or (N, 1) for one axis).
     ///
     /// >>> import posekit
     /// >>> posekit.Rotation.from_euler("xyz", [[0, 0, 0], [0, 0, 10]], degrees=True).as_euler("xyz", degrees=True).round(9).tolist()
@@ -276,10 +276,10 @@ impl Rotation {
         let s = AxisSequence::parse(seq).map_err(|e| err("seq", e))?;
         let k = s.axes().len();
         let (data, shape) = floats(angles, "angles")?;
-        // scipy: one axis takes a float, (N,) or (N, 1); k axes (k,) or (N, k).
+        // scipy: one axis takes a float, (1,) or (N, 1); k axes (k,) or (N, k).
         let single = match (k, shape.as_slice()) {
             (1, [] | [1]) => true,
-            (1, [_]) | (1, [_, 1]) => false,
+            (1, [_, 1]) => false,
             (_, [n]) if *n == k => true,
             (_, [_, n]) if *n == k => false,
             _ => {
@@ -908,7 +908,12 @@ impl Rotation {
         Ok(numpy::PyArray1::from_vec(py, v).into_any())
     }
     fn __mul__(&self, other: &Rotation) -> PyResult<Self> {
-        let p = self.pairs(other, |a, b| a * b)?;
+        // The product renormalised, as scipy's: repeated products would drift off unit norm
+        // (scipy's test_multiplication_stability).
+        let p = self.pairs(other, |a, b| {
+            let [w, x, y, z] = (a * b).wxyz();
+            UnitQuaternion::normalize(w, x, y, z).unwrap_or(a * b)
+        })?;
         Ok(Self::build_q(p.values, p.single))
     }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
