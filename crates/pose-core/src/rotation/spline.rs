@@ -3,7 +3,8 @@
 //! angular rate and the angular acceleration are continuous at every key (Kozlov,
 //! "Smooth attitude interpolation", the reference of scipy's implementation; cubic-spline
 //! interpolation carried to SO(3)). The key rates solve a block-tridiagonal system, the
-//! acceleration's term quadratic in the rates by fixed-point iteration (at most 10, as scipy).
+//! acceleration's term quadratic in the rates by fixed-point iteration (at most 10, as scipy;
+//! where it does not converge, `NotConverged`, where scipy returns the diverged rates).
 //!
 //! With `r` the rotation vector and `w` the angular rate (body frame): `r' = Jr(r)^-1 w` and
 //! `w = Jr(r) r'`, `Jr` the right Jacobian of SO(3); `w' = Jr(r) r'' + n(r, r')` with the
@@ -192,17 +193,32 @@ fn solve_rates<T: Real>(
     b0[0] -= a_inv[0] * first * (two / dt[0]);
     b0[k - 1] -= a[m - 1] * rates[m - 1] * (two / dt[m - 1]);
     let tol = T::lit(1e-9).max(T::lit(16.0) * T::EPS);
+    let mut converged = false;
+    // The largest change of the last two iterations: growing at the end is divergence.
+    let (mut last, mut before) = (T::zero(), T::zero());
     for _ in 0..MAX_ITERATIONS {
         let b: Vec<Vector3<T>> = (0..k).map(|j| b0[j] - nonlinear(&rotvecs[j], &(a[j] * rates[j]))).collect();
         let x = block_tridiagonal(&diag, &upper, &lower, &b)?;
-        let converged = x
+        converged = x
             .iter()
             .zip(rates.iter())
             .all(|(n, o)| (n - o).iter().zip(n.iter()).all(|(d, v)| d.abs() < tol * (T::one() + v.abs())));
+        let change = x.iter().zip(rates.iter()).fold(T::zero(), |m, (n, o)| m.max((n - o).amax()));
+        (before, last) = (last, change);
         rates[..k].copy_from_slice(&x);
         if converged {
             break;
         }
+    }
+    // Keys far apart in little time (turns near pi between keys a tenth of a second apart)
+    // make the fixed point diverge: scipy returns the diverged rates (1e28 rad/s in one such
+    // case); an error says so instead. A fixed point still contracting after 10 steps is kept,
+    // as scipy keeps it.
+    if !converged && !(last < before) {
+        return Err(Error::NotConverged {
+            what: "the rotation spline's angular rates",
+            iterations: MAX_ITERATIONS,
+        });
     }
     let rotvecs_dot: Vec<Vector3<T>> = (0..m).map(|j| a[j] * rates[j]).collect();
     let mut starts = Vec::with_capacity(m);
