@@ -908,12 +908,8 @@ impl Rotation {
         Ok(numpy::PyArray1::from_vec(py, v).into_any())
     }
     fn __mul__(&self, other: &Rotation) -> PyResult<Self> {
-        // The product renormalised, as scipy's: repeated products would drift off unit norm
-        // (scipy's test_multiplication_stability).
-        let p = self.pairs(other, |a, b| {
-            let [w, x, y, z] = (a * b).wxyz();
-            UnitQuaternion::normalize(w, x, y, z).unwrap_or(a * b)
-        })?;
+        // (The core's product keeps the norm at 1: scipy's test_multiplication_stability.)
+        let p = self.pairs(other, |a, b| a * b)?;
         Ok(Self::build_q(p.values, p.single))
     }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {

@@ -320,7 +320,7 @@ pub struct Options<T> {
 /// scenes with points behind the camera, the six points of OpenCV issue 25094); an RMS of
 /// 37-5171 px was returned as a success before this test existed. The defaults (0.05 rad,
 /// 40 px at f = 800 px; half the spread) are lenient on purpose: they refuse every such pose
-/// measured (0.045 rad and up; 0.1-1.6 of the spread) while the closed forms' honest poses on
+/// measured (0.13 rad and up, but for exact fits) while the closed forms' honest poses on
 /// noisy data pass (1 px noise, f = 800: P3P on 4 points reaches 0.024 rad at its 99th
 /// percentile); only the linear DLT's worst poses at N = 6, which miss by more than half the
 /// image, are refused (BENCHMARKS.md, "The acceptance test").

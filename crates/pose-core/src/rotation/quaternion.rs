@@ -540,10 +540,15 @@ impl<T: Real> UnitQuaternion<T> {
 
 impl<T: Real> core::ops::Mul for UnitQuaternion<T> {
     type Output = Self;
-    /// Hamilton product: `(a * b)` turns by `b` first, then by `a`.
+    /// Hamilton product: `(a * b)` turns by `b` first, then by `a`. The product is brought
+    /// back towards unit norm by one Newton step of `1 / sqrt(n^2)`, `(3 - n^2) / 2` (no
+    /// division): without it 9000 products drifted to a norm of 1.00015 in f32 (Sophus'
+    /// `testUnity`, regression `test_unity`); with it the error stays at rounding.
     fn mul(self, b: Self) -> Self {
         let [w, x, y, z] = qmul(self.wxyz(), b.wxyz());
-        Self { w, x, y, z }
+        let n2 = w * w + x * x + y * y + z * z;
+        let k = (T::lit(3.0) - n2) * T::lit(0.5);
+        Self { w: w * k, x: x * k, y: y * k, z: z * k }
     }
 }
 
