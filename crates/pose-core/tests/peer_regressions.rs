@@ -1,6 +1,8 @@
 //! Bugs that the peers' own test suites found (issue 18: scipy's `test_rotation.py`, OpenCV's
 //! `test_solvepnp_ransac.cpp`), as tests named after the bug, in f32 and f64. The Python
 //! compatibility suites (`crates/pose-py/tests/compat_*.py`) run the peers' cases themselves.
+//! The entry points from pixels need the `alloc` feature.
+#![cfg(feature = "alloc")]
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 use pose_core::camera::{Camera, Intrinsics};
