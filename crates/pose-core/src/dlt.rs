@@ -137,7 +137,7 @@ const THESIS_BLOCKS: [[&[(usize, i8)]; 3]; 3] = [
 /// normalization `cond(A)` is about 1e2 on real scenes, so forming `A^T A` costs at most
 /// `cond^2 eps`, about 1e-12, in f64; in f32 it would cost about 1e-3, so f32 keeps the
 /// streaming QR (design.md, pitfalls).
-fn normal_equations_ok<T: Real>() -> bool {
+pub(crate) fn normal_equations_ok<T: Real>() -> bool {
     T::EPS < T::lit(1e-10)
 }
 
@@ -152,7 +152,7 @@ fn solve_system<'a, T: Real>(
 ) -> Result<[T; 12]> {
     if normal_equations_ok::<T>() {
         let m = Moments::accumulate(pairs.clone(), n3, n2).normal_matrix(blocks);
-        if let Some(x) = crate::linalg::smallest_eigenvector12(&m) {
+        if let Some(x) = crate::linalg::smallest_eigenvector(&m) {
             return Ok(x);
         }
     }

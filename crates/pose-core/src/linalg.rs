@@ -622,13 +622,13 @@ pub fn symmetric_eigen<T: Real, const D: usize>(a: &Sym<T, D>) -> Option<([T; D]
     None
 }
 
-/// The smallest eigenvector of a symmetric positive semi-definite 12x12 matrix by inverse
+/// The smallest eigenvector of a symmetric positive semi-definite `D x D` matrix by inverse
 /// iteration on `M + delta I` (`delta = eps trace M`, which keeps the Cholesky factor defined
 /// when `M` is singular, as it is for exact data). Converges at the rate
 /// `lambda_1 / lambda_2` per step, fast for the well-posed linear pose problems; `None` when it
 /// has not settled after 40 steps (near-degenerate input; the caller falls back to the SVD).
-pub(crate) fn smallest_eigenvector12<T: Real>(m: &Sym<T, 12>) -> Option<[T; 12]> {
-    let tr = (0..12).fold(T::zero(), |a, i| a + m[i][i]);
+pub(crate) fn smallest_eigenvector<T: Real, const D: usize>(m: &Sym<T, D>) -> Option<[T; D]> {
+    let tr = (0..D).fold(T::zero(), |a, i| a + m[i][i]);
     if !(tr > T::zero()) || !tr.finite() {
         return None;
     }
@@ -638,7 +638,7 @@ pub(crate) fn smallest_eigenvector12<T: Real>(m: &Sym<T, 12>) -> Option<[T; 12]>
     }
     let l = cholesky(&a)?;
     // A fixed start with no special alignment to the problem's axes.
-    let mut x = [T::zero(); 12];
+    let mut x = [T::zero(); D];
     for (i, v) in x.iter_mut().enumerate() {
         *v = T::one() + T::lit(0.1) * T::from_count(i);
     }
@@ -655,7 +655,7 @@ pub(crate) fn smallest_eigenvector12<T: Real>(m: &Sym<T, 12>) -> Option<[T; 12]>
         } else {
             T::one()
         };
-        for i in 0..12 {
+        for i in 0..D {
             let v = y[i] / n * sign;
             diff = diff.max((v - x[i]).abs());
             x[i] = v;

@@ -315,6 +315,35 @@ fn homography_from_iter<T: Real, I: Iterator<Item = Vector2<T>> + Clone>(
     }
     let nu = Normalize2 { c, s: T::lit(2.0).fsqrt() / ((ms / n).fsqrt() * m) };
     let nm = Normalize2::fit(image)?;
+    // f64: the normal equations from four 3x3 moment sums (about 30 multiply-adds a point,
+    // against about 1,600 instructions a point for folding the two rows into the 9x9 QR: 56 %
+    // of the planar solve at N = 10,000), as the patent's T1 does (dlt.rs); the smallest
+    // eigenvector by inverse iteration, and the QR below when it does not settle (a
+    // near-degenerate system, whose rank the SVD then decides). f32 keeps the QR.
+    let fast = if crate::dlt::normal_equations_ok::<T>() {
+        crate::linalg::smallest_eigenvector(&homography_normal_matrix(plane.clone(), image, &nu, &nm))
+    } else {
+        None
+    };
+    let h = match fast {
+        Some(h) => h,
+        None => homography_qr(plane, image, &nu, &nm)?,
+    };
+    let h = nm.inverse_matrix() * Matrix3::from_row_slice(&h) * nu.matrix();
+    if !all_finite(h.as_slice()) {
+        return Err(Error::Degenerate { reason: "the homography is singular" });
+    }
+    Ok(h)
+}
+
+/// The homography's DLT null vector by the streaming QR (f32, and f64's fallback), the
+/// reference the normal equations are tested against.
+fn homography_qr<T: Real, I: Iterator<Item = Vector2<T>>>(
+    plane: I,
+    image: &[Vector2<T>],
+    nu: &Normalize2<T>,
+    nm: &Normalize2<T>,
+) -> Result<[T; 9]> {
     let mut qr = StreamingQr::<T, 9>::new();
     let (z, o) = (T::zero(), T::one());
     for (u, mm) in plane.zip(image) {
@@ -327,11 +356,52 @@ fn homography_from_iter<T: Real, I: Iterator<Item = Vector2<T>> + Clone>(
     if ratio <= T::degeneracy_tolerance() {
         return Err(Error::Degenerate { reason: "the correspondences do not determine the homography" });
     }
-    let h = nm.inverse_matrix() * Matrix3::from_row_slice(h.as_slice()) * nu.matrix();
-    if !all_finite(h.as_slice()) {
-        return Err(Error::Degenerate { reason: "the homography is singular" });
+    let mut out = [T::zero(); 9];
+    out.copy_from_slice(h.as_slice());
+    Ok(out)
+}
+
+/// `A^T A` of the homography's DLT rows `[u^T, 0, -x u^T]`, `[0, u^T, -y u^T]` (normalized
+/// plane point `u = (X, Y, 1)`, image point `(x, y)`), from its 3x3 blocks: `S = sum u u^T` on
+/// the first two diagonal blocks, `-sum x u u^T` and `-sum y u u^T` against the third, and
+/// `sum (x^2 + y^2) u u^T` on it.
+fn homography_normal_matrix<T: Real, I: Iterator<Item = Vector2<T>>>(
+    plane: I,
+    image: &[Vector2<T>],
+    nu: &Normalize2<T>,
+    nm: &Normalize2<T>,
+) -> crate::linalg::Sym<T, 9> {
+    // The six distinct entries of u u^T, weighted by 1, x, y and x^2 + y^2.
+    let mut acc = [[T::zero(); 6]; 4];
+    for (u, mm) in plane.zip(image) {
+        let u = nu.apply(&u);
+        let m = nm.apply(mm);
+        let uu = [u.x * u.x, u.x * u.y, u.x, u.y * u.y, u.y, T::one()];
+        let w = [T::one(), m.x, m.y, m.x * m.x + m.y * m.y];
+        for (a, wk) in acc.iter_mut().zip(w) {
+            for (e, v) in a.iter_mut().zip(uu) {
+                *e += wk * v;
+            }
+        }
     }
-    Ok(h)
+    let block = |k: usize| {
+        let a = &acc[k];
+        [[a[0], a[1], a[2]], [a[1], a[3], a[4]], [a[2], a[4], a[5]]]
+    };
+    let (s, sx, sy, sr) = (block(0), block(1), block(2), block(3));
+    let mut out = [[T::zero(); 9]; 9];
+    for i in 0..3 {
+        for j in 0..3 {
+            out[i][j] = s[i][j];
+            out[3 + i][3 + j] = s[i][j];
+            out[i][6 + j] = -sx[i][j];
+            out[6 + j][i] = -sx[i][j];
+            out[3 + i][6 + j] = -sy[i][j];
+            out[6 + j][3 + i] = -sy[i][j];
+            out[6 + i][6 + j] = sr[i][j];
+        }
+    }
+    out
 }
 
 /// IPPE's two rotations (`camera_from_plane`) from the homography at the plane origin.
@@ -383,4 +453,50 @@ fn ippe_rotations<T: Real>(h: &Matrix3<T>) -> Result<[Matrix3<T>; 2]> {
         out[k] = rvm * rp;
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use crate::rng::Rng;
+    use std::vec::Vec;
+
+    /// The normal-equation homography (f64's fast path) against the QR reference on noisy
+    /// scenes: the same null vector to the conditioning of the normal matrix.
+    #[test]
+    fn homography_normal_equations_match_the_qr() {
+        let mut rng = Rng::new(11);
+        let mut fast_used = 0;
+        for n in [4usize, 5, 10, 100, 1000] {
+            for _ in 0..20 {
+                let plane: Vec<Vector2<f64>> =
+                    (0..n).map(|_| Vector2::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0))).collect();
+                let h = Matrix3::<f64>::new(0.9, 0.1, 0.2, -0.1, 1.1, -0.3, 0.05, -0.02, 1.0);
+                let image: Vec<Vector2<f64>> = plane
+                    .iter()
+                    .map(|p| {
+                        let q = h * Vector3::new(p.x, p.y, 1.0);
+                        Vector2::new(q.x / q.z + rng.range(-1e-3, 1e-3), q.y / q.z + rng.range(-1e-3, 1e-3))
+                    })
+                    .collect();
+                let nu = Normalize2::fit(&plane).unwrap();
+                let nm = Normalize2::fit(&image).unwrap();
+                let qr = homography_qr(plane.iter().copied(), &image, &nu, &nm).unwrap();
+                let Some(fast) = crate::linalg::smallest_eigenvector(&homography_normal_matrix(
+                    plane.iter().copied(),
+                    &image,
+                    &nu,
+                    &nm,
+                )) else {
+                    continue; // the caller falls back to the QR
+                };
+                fast_used += 1;
+                let sign = if (0..9).map(|i| qr[i] * fast[i]).sum::<f64>() < 0.0 { -1.0 } else { 1.0 };
+                let d = (0..9).map(|i| (qr[i] - sign * fast[i]).abs()).fold(0.0, f64::max);
+                assert!(d < 1e-9, "N = {n}: {d}");
+            }
+        }
+        assert!(fast_used >= 95, "the fast path settled in {fast_used} of 100 scenes");
+    }
 }
