@@ -102,14 +102,7 @@ pub fn align_vectors<T: Real>(
     weights: Option<&[T]>,
 ) -> Result<(Rotation<T>, T)> {
     let w = Wahba::new(a, b, weights)?;
-    let r = match w.primary {
-        Some(i) => w.with_primary(i)?,
-        None if w.used == 1 => {
-            let i = (0..a.len()).find(|&i| w.w(i) > T::zero()).unwrap_or(0);
-            shortest_arc(&w.ub(i), &w.ua(i))?
-        }
-        None => w.rotation()?,
-    };
+    let r = w.solve()?;
     Ok((r, w.rssd(&r)?))
 }
 
@@ -143,12 +136,7 @@ pub fn align_vectors_sensitivity<T: Real>(
             reason: "undefined with an infinite weight or one vector pair",
         });
     }
-    let r = if w.used == 1 {
-        let i = (0..a.len()).find(|&i| w.w(i) > T::zero()).unwrap_or(0);
-        shortest_arc(&w.ub(i), &w.ua(i))?
-    } else {
-        w.rotation()?
-    };
+    let r = w.solve()?;
     let rssd = w.rssd(&r)?;
     // In the scaled vectors and weights; B scales by sa sb sw, so the sensitivity by 1 / (sa sb).
     let bm = w.covariance();
@@ -262,6 +250,18 @@ impl<'a, T: Real> Wahba<'a, T> {
     /// `B = sum w a b^T` of the scaled vectors.
     fn covariance(&self) -> Matrix3<T> {
         (0..self.a.len()).fold(Matrix3::zeros(), |h, i| h + self.ua(i) * self.ub(i).transpose() * self.w(i))
+    }
+    /// The optimal rotation: the primary vector's solution, the shortest arc when one pair
+    /// carries weight, the cross-covariance projection otherwise.
+    fn solve(&self) -> Result<Rotation<T>> {
+        if let Some(i) = self.primary {
+            return self.with_primary(i);
+        }
+        if self.used == 1 {
+            let i = (0..self.a.len()).find(|&i| self.w(i) > T::zero()).unwrap_or(0);
+            return shortest_arc(&self.ub(i), &self.ua(i));
+        }
+        self.rotation()
     }
     fn rotation(&self) -> Result<Rotation<T>> {
         best_rotation((0..self.a.len()).map(|i| (self.ub(i), self.ua(i), self.w(i)))).map_err(|e| match e {

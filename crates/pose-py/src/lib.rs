@@ -608,7 +608,7 @@ fn options_from(
 /// ``huber_px`` or ``cauchy_px`` (a robust loss and its scale in pixels), ``max_rms_angle`` and
 /// ``max_rms_fraction`` (the acceptance test: a pose whose RMS error exceeds ``max_rms_angle``
 /// times the focal length or ``max_rms_fraction`` of the pixels' spread is refused; defaults
-/// 0.05 rad and 0.5, the core's ``Acceptance``; ``float("inf")`` disables either). The
+/// in ``posekit.ACCEPTANCE``, the core's ``Acceptance``; ``float("inf")`` disables either). The
 /// returned Pose maps world to camera: ``X_cam = R @ X_world + t``. Raises ValueError for a
 /// bad argument and SolveError (a ValueError) when the points admit no pose, or no pose that
 /// fits them.
@@ -1359,5 +1359,11 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_overhead_probe, m)?)?;
     m.add_function(wrap_pyfunction!(_time_core, m)?)?;
     m.add("METHODS", pose_core::solve::METHOD_NAMES.to_vec())?;
+    // The acceptance test's defaults, read from the core (the docs point here, not at numbers).
+    let a = Acceptance::<f64>::default();
+    let acceptance = pyo3::types::PyDict::new(m.py());
+    acceptance.set_item("max_rms_angle", a.max_rms_angle)?;
+    acceptance.set_item("max_rms_fraction", a.max_rms_fraction)?;
+    m.add("ACCEPTANCE", acceptance)?;
     Ok(())
 }

@@ -185,19 +185,6 @@ impl Rotation {
     }
 }
 
-/// scipy's canonical quaternion: `w > 0`, or for `w = 0` the first non-zero of `x, y, z`
-/// positive.
-fn canonical(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
-    let [w, x, y, z] = q.wxyz();
-    let first = [w, x, y, z].into_iter().find(|c| *c != 0.0).unwrap_or(1.0);
-    if first < 0.0 {
-        // 0 - c, not -c: no negative zeros in the output.
-        UnitQuaternion::new_unchecked(0.0 - w, 0.0 - x, 0.0 - y, 0.0 - z)
-    } else {
-        *q
-    }
-}
-
 fn mat(c: &[f64]) -> Matrix3<f64> {
     Matrix3::from_row_slice(c)
 }
@@ -564,7 +551,7 @@ impl Rotation {
         scalar_first: bool,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         self.map_out(py, &[4], |q| {
-            let q = if canonical { self::canonical(q) } else { *q };
+            let q = if canonical { q.canonical() } else { *q };
             if scalar_first {
                 q.wxyz()
             } else {
@@ -916,7 +903,7 @@ impl Rotation {
         other.extract::<Rotation>().is_ok_and(|o| {
             o.single == self.single
                 && o.q.len() == self.q.len()
-                && o.q.iter().zip(&self.q).all(|(a, b)| canonical(a) == canonical(b))
+                && o.q.iter().zip(&self.q).all(|(a, b)| a.canonical() == b.canonical())
         })
     }
     fn __repr__(&self) -> String {

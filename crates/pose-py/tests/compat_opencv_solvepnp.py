@@ -280,13 +280,12 @@ def test_Calib3d_SolvePnP_translation():
 K_GUESS = np.array([[605.4, 0.0, 317.35], [0.0, 601.2, 242.63], [0.0, 0.0, 1.0]])
 
 
-@pytest.mark.parametrize("n_points", [3, 5])
-@pytest.mark.parametrize("dtype", [np.float64, np.float32])
-def test_Calib3d_SolvePnP_iterativeInitialGuess(n_points, dtype):
-    """TEST(Calib3d_SolvePnP, iterativeInitialGuess3pts) and iterativeInitialGuess: within 1e-6
-    of the truth, rvec and tvec in the guess's dtype."""
+def guess_scene(dtype, n_points):
+    """The scene of upstream's iterativeInitialGuess(3pts) and refine(3pts) tests: 3 or 5 points,
+    the true pose, the starting guess and the pixels, in float64 or float32 (upstream uses other
+    poses for each)."""
     L = 0.1
-    p3d = np.array([[-L, -L, 0.0], [L, -L, 0.0], [L, L, 0.0], [-L, L, L / 2], [0, 0, -L / 2]])[:n_points]
+    p3d = np.array([[-L, -L, 0.0], [L, -L, 0.0], [L, L, 0.0], [-L, L, L / 2], [0, 0, -L / 2]])[:n_points].astype(dtype)
     if dtype == np.float64:
         rgt, tgt = np.array([0.3, -0.2, 0.75]), np.array([0.15, -0.2, 1.5])
         r0, t0 = (np.array([0.2, -0.1, 0.6]), np.array([0.05, -0.05, 1.0])) if n_points == 3 else \
@@ -295,12 +294,19 @@ def test_Calib3d_SolvePnP_iterativeInitialGuess(n_points, dtype):
         rgt, tgt = np.array([-0.75, 0.4, 0.34]), np.array([-0.15, 0.35, 1.58])
         r0, t0 = (np.array([-0.5, 0.2, 0.2]), np.array([0.0, 0.2, 1.0])) if n_points == 3 else \
             (np.array([-0.1, 0.1, 0.1]), np.array([0.0, 0.0, 1.0]))
-    p3d = p3d.astype(dtype)
     p2d = cv2.projectPoints(p3d, rgt.astype(dtype), tgt.astype(dtype), K_GUESS.astype(dtype), None)[0].reshape(-1, 2)
-    ok, r, t = cv.solvePnP(p3d, p2d, K_GUESS.astype(dtype), None, r0.astype(dtype).reshape(3, 1),
-                           t0.astype(dtype).reshape(3, 1), True, cv.SOLVEPNP_ITERATIVE)
+    return p3d, p2d, rgt, tgt, r0.astype(dtype).reshape(3, 1), t0.astype(dtype).reshape(3, 1)
+
+
+@pytest.mark.parametrize("n_points", [3, 5])
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_Calib3d_SolvePnP_iterativeInitialGuess(n_points, dtype):
+    """TEST(Calib3d_SolvePnP, iterativeInitialGuess3pts) and iterativeInitialGuess: within 1e-6
+    of the truth, rvec and tvec in the guess's dtype."""
+    p3d, p2d, rgt, tgt, r0, t0 = guess_scene(dtype, n_points)
+    ok, r, t = cv.solvePnP(p3d, p2d, K_GUESS.astype(dtype), None, r0, t0, True, cv.SOLVEPNP_ITERATIVE)
     assert ok and r.dtype == dtype and t.dtype == dtype
-    tol = 1e-6 if dtype == np.float64 else 1e-5  # float32 inputs carry 6e-8 relative noise
+    tol = 1e-6
     assert np.abs(r.ravel() - rgt).max() <= tol and np.abs(t.ravel() - tgt).max() <= tol
 
 
@@ -327,20 +333,10 @@ def test_Calib3d_SolvePnP_solvePnP_Iterative_InvalidPoseShouldReturnFalse():
 def test_Calib3d_SolvePnP_refine3pts_refine(dtype, n_points):
     """TEST(Calib3d_SolvePnP, refine3pts) and refine: solvePnPRefineLM and solvePnPRefineVVS from
     a guess, within 1e-6 of the truth."""
-    L = 0.1
-    p3d = np.array([[-L, -L, 0.0], [L, -L, 0.0], [L, L, 0.0], [-L, L, L / 2], [0, 0, -L / 2]])[:n_points].astype(dtype)
-    if dtype == np.float64:
-        rgt, tgt = np.array([0.3, -0.2, 0.75]), np.array([0.15, -0.2, 1.5])
-        r0, t0 = (np.array([0.2, -0.1, 0.6]), np.array([0.05, -0.05, 1.0])) if n_points == 3 else \
-            (np.array([0.1, -0.1, 0.1]), np.array([0.0, -0.5, 1.0]))
-    else:
-        rgt, tgt = np.array([-0.75, 0.4, 0.34]), np.array([-0.15, 0.35, 1.58])
-        r0, t0 = (np.array([-0.5, 0.2, 0.2]), np.array([0.0, 0.2, 1.0])) if n_points == 3 else \
-            (np.array([-0.1, 0.1, 0.1]), np.array([0.0, 0.0, 1.0]))
-    p2d = cv2.projectPoints(p3d, rgt.astype(dtype), tgt.astype(dtype), K_GUESS.astype(dtype), None)[0].reshape(-1, 2)
-    tol = 1e-6 if dtype == np.float64 else 1e-5
+    p3d, p2d, rgt, tgt, r0, t0 = guess_scene(dtype, n_points)
+    tol = 1e-6
     for f in (cv.solvePnPRefineLM, cv.solvePnPRefineVVS):
-        r, t = f(p3d, p2d, K_GUESS.astype(dtype), None, r0.astype(dtype).reshape(3, 1), t0.astype(dtype).reshape(3, 1))
+        r, t = f(p3d, p2d, K_GUESS.astype(dtype), None, r0, t0)
         assert r.dtype == dtype
         assert np.abs(r.ravel() - rgt).max() <= tol and np.abs(t.ravel() - tgt).max() <= tol, f.__name__
 
@@ -391,9 +387,10 @@ def test_Calib3d_SolvePnPRansac_minPoints(n):
     ok2, r2, t2 = cv.solvePnP(X, x, np.eye(3), np.zeros(5), flags=cv.SOLVEPNP_EPNP if n == 5 else cv.SOLVEPNP_P3P)
     assert ok2
     assert np.abs(r.ravel() - RVEC_14423).max() <= 1e-4 and np.abs(t.ravel() - TVEC_14423).max() <= 1e-4
-    # posekit refines the consensus by least squares, EPnP/P3P is a closed form: equal to 1e-6
-    # on these exact (float32-rounded) pixels.
-    assert np.abs(r - r2).max() <= 1e-5 and np.abs(t - t2).max() <= 1e-4
+    # posekit refines the consensus by least squares, OpenCV's kernel is the closed form on all
+    # points: on these float32-rounded pixels they agree to upstream's 1e-6 in rvec, and in tvec
+    # (13.8 units long) to 1e-6 of its length.
+    assert np.abs(r - r2).max() <= 1e-6 and np.abs(t - t2).max() <= 1e-6 * np.linalg.norm(TVEC_14423)
 
 
 INPUT_SHAPE = np.array([[12.00604, -2.8654366, 18.472504], [7.6863389, 4.9355154, 11.146358],
@@ -407,9 +404,7 @@ def test_Calib3d_SolvePnPRansac_inputShape():
                   (INPUT_SHAPE.reshape(6, 1, 3), x.reshape(6, 1, 2).astype(np.float32)),
                   (INPUT_SHAPE.astype(np.float64), x)]:
         ok, r, t, _ = cv.solvePnPRansac(X, px, np.eye(3), np.zeros(5))
-        # Upstream: 1e-6; the float32 layouts carry 1e-7 relative rounding of pixels ~1.
-        tol = 1e-6 if px.dtype == np.float64 else 1e-5
-        assert ok and np.abs(r.ravel() - RVEC_14423).max() <= tol and np.abs(t.ravel() - TVEC_14423).max() <= tol
+        assert ok and np.abs(r.ravel() - RVEC_14423).max() <= 1e-6 and np.abs(t.ravel() - TVEC_14423).max() <= 1e-6
 
 
 @pytest.mark.parametrize("flag", ["ITERATIVE", "EPNP", "P3P", "AP3P", "IPPE", "IPPE_SQUARE"])

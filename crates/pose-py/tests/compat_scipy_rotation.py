@@ -723,6 +723,11 @@ def test_align_vectors_no_noise():
     est, rssd = Rotation.align_vectors(a, b)
     assert_allclose(c.as_quat(canonical=True), est.as_quat(canonical=True))
     assert_allclose(rssd, 0, atol=1e-7)
+    # Two exact pairs (issue 18's regression: 1.6e-11 before the Jacobi SVD).
+    ours = np.abs(Rotation.align_vectors(a[:2], b[:2])[0].as_matrix() - c.as_matrix()).max()
+    theirs = np.abs(SR.align_vectors(a[:2], b[:2])[0].as_matrix() - c.as_matrix()).max()
+    print(f"two exact pairs: posekit {ours:.1e}, scipy {theirs:.1e}")
+    assert ours <= 16 * np.finfo(float).eps
 
 
 def test_align_vectors_improper_rotation():
@@ -822,6 +827,7 @@ def test_align_vectors_near_inf():
     # The regression of issue 18: weights 1e10 : 1 were 0.69 from scipy's answer.
     n = 100
     mats = [SR.random(n, rng=10 + i).as_matrix() for i in range(6)]
+    ours, theirs = [], []
     for i in range(n):
         a = np.array([1 * mats[0][i][0], 2 * mats[1][i][0]])
         b = np.array([3 * mats[2][i][0], 4 * mats[3][i][0]])
@@ -829,6 +835,10 @@ def test_align_vectors_near_inf():
         R2, _ = Rotation.align_vectors(a, b, weights=[np.inf, 1])
         assert_allclose(R.as_matrix(), R2.as_matrix(), atol=1e-4)
         assert_allclose(R2.as_matrix(), SR.align_vectors(a, b, weights=[np.inf, 1])[0].as_matrix(), atol=1e-14)
+        ours.append(np.abs(R.as_matrix() - R2.as_matrix()).max())
+        theirs.append(np.abs(SR.align_vectors(a, b, weights=[1e10, 1])[0].as_matrix() - R2.as_matrix()).max())
+    print(f"weights 1e10 : 1 against the infinite-weight limit, {n} pairs: posekit median {np.median(ours):.1e} "
+          f"max {max(ours):.1e}; scipy median {np.median(theirs):.1e} max {max(theirs):.1e}")
     for i in range(n):
         a = np.array([1 * mats[0][i][0], 2 * mats[1][i][0], 3 * mats[2][i][0]])
         b = np.array([4 * mats[3][i][0], 5 * mats[4][i][0], 6 * mats[5][i][0]])

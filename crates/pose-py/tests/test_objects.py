@@ -166,3 +166,15 @@ def test_softposit_register_and_dlt_round_trips():
     P = posekit.dlt_projection(X, PX)
     K2, R2, t2 = posekit.decompose_projection(P)
     assert rot_err_deg(R2, R) < 5 and abs(K2[0, 0] / 800 - 1) < 0.1
+
+
+def test_acceptance_defaults_come_from_the_core():
+    # The limit a refusal names is the core's default: min(angle * f, fraction * spread).
+    K1 = np.array([[1000, 0, 500], [0, 1000, 500], [0, 0, 1.0]])
+    X = np.array([[0, 0, 0], [1, 0, 0], [0, 0, 1], [-1, 0, 0], [0, 0, -1], [0, 2, 0]], float)
+    x = np.array([[500, 500], [600, 500], [500, 400], [400, 500], [500, 600], [500, 500]], float)
+    a = posekit.ACCEPTANCE
+    spread = np.sqrt(np.mean(np.sum((x - x.mean(0)) ** 2, 1)))
+    limit = min(a["max_rms_angle"] * 1000, a["max_rms_fraction"] * spread)
+    with pytest.raises(posekit.SolveError, match=f"limit of {limit:.3e}".replace("e+0", "e").replace("e+", "e")):
+        posekit.solve_pnp(X, x, K1, method="epnp")

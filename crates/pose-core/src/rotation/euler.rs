@@ -91,25 +91,11 @@ impl EulerSequence {
     /// assert!(EulerSequence::parse("XXY").is_err() && EulerSequence::parse("Zyx").is_err());
     /// ```
     pub fn parse(name: &str) -> Result<Self> {
-        let b = name.as_bytes();
-        if b.len() != 3 {
+        let a = AxisSequence::parse(name)?;
+        if a.len != 3 {
             return Err(Error::InvalidEulerSequence);
         }
-        let upper = b.iter().all(|c| matches!(c, b'X' | b'Y' | b'Z'));
-        let lower = b.iter().all(|c| matches!(c, b'x' | b'y' | b'z'));
-        if !upper && !lower {
-            return Err(Error::InvalidEulerSequence);
-        }
-        let ax = |c: u8| match c.to_ascii_lowercase() {
-            b'x' => Axis::X,
-            b'y' => Axis::Y,
-            _ => Axis::Z,
-        };
-        let axes = [ax(b[0]), ax(b[1]), ax(b[2])];
-        if axes[0] == axes[1] || axes[1] == axes[2] {
-            return Err(Error::InvalidEulerSequence);
-        }
-        Ok(Self { axes, intrinsic: upper })
+        Ok(Self { axes: a.axes, intrinsic: a.intrinsic })
     }
 
     /// The name as three ASCII bytes (`b"ZYX"`, `b"xyz"`).
@@ -173,25 +159,20 @@ impl AxisSequence {
         if b.is_empty() || b.len() > 3 {
             return Err(Error::InvalidEulerSequence);
         }
-        if b.len() == 3 {
-            let e = EulerSequence::parse(name)?;
-            return Ok(Self { axes: e.axes, len: 3, intrinsic: e.intrinsic });
-        }
         let upper = b.iter().all(|c| matches!(c, b'X' | b'Y' | b'Z'));
         let lower = b.iter().all(|c| matches!(c, b'x' | b'y' | b'z'));
         if !upper && !lower {
             return Err(Error::InvalidEulerSequence);
         }
-        let ax = |c: u8| match c.to_ascii_lowercase() {
-            b'x' => Axis::X,
-            b'y' => Axis::Y,
-            _ => Axis::Z,
-        };
         let mut axes = [Axis::X; 3];
         for (k, c) in b.iter().enumerate() {
-            axes[k] = ax(*c);
+            axes[k] = match c.to_ascii_lowercase() {
+                b'x' => Axis::X,
+                b'y' => Axis::Y,
+                _ => Axis::Z,
+            };
         }
-        if b.len() == 2 && axes[0] == axes[1] {
+        if (1..b.len()).any(|k| axes[k] == axes[k - 1]) {
             return Err(Error::InvalidEulerSequence);
         }
         Ok(Self { axes, len: b.len(), intrinsic: upper })

@@ -330,16 +330,31 @@ impl<T: Real> UnitQuaternion<T> {
         (self.conjugate() * *other).angle()
     }
 
-    /// `q` with `w >= 0` (the same rotation).
+    /// The sign of `q` with `w > 0`, or for `w = 0` the first non-zero of `x, y, z` positive
+    /// (scipy's `as_quat(canonical=True)`): the same rotation, one representative of `q` and
+    /// `-q`. Flipped components are `0 - c`, so no negative zero appears.
     ///
     /// ```
     /// use pose_core::UnitQuaternion;
     /// let q = UnitQuaternion::new_unchecked(-0.6_f64, 0.0, 0.0, 0.8);
-    /// assert_eq!(q.canonical().wxyz(), [0.6, -0.0, -0.0, -0.8]);
+    /// assert_eq!(q.canonical().wxyz(), [0.6, 0.0, 0.0, -0.8]);
+    /// assert!(q.canonical().wxyz()[1].is_sign_positive());
+    /// // A half turn: the first non-zero vector component decides.
+    /// assert_eq!(UnitQuaternion::new_unchecked(0.0_f64, 0.0, -1.0, 0.0).canonical().wxyz(), [0.0, 0.0, 1.0, 0.0]);
     /// ```
     pub fn canonical(&self) -> Self {
-        if self.w < T::zero() {
-            Self { w: -self.w, x: -self.x, y: -self.y, z: -self.z }
+        let z = T::zero();
+        let flip = if self.w != z {
+            self.w < z
+        } else if self.x != z {
+            self.x < z
+        } else if self.y != z {
+            self.y < z
+        } else {
+            self.z < z
+        };
+        if flip {
+            Self { w: z - self.w, x: z - self.x, y: z - self.y, z: z - self.z }
         } else {
             *self
         }

@@ -493,13 +493,7 @@ impl<T: Real> Rotation<T> {
     /// assert!((axis - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-15 && (angle - 0.5).abs() < 1e-15);
     /// ```
     pub fn to_axis_angle(&self) -> (Vector3<T>, T) {
-        let w = self.log();
-        let th = w.norm();
-        if th == T::zero() {
-            (Vector3::z(), th)
-        } else {
-            (w / th, th)
-        }
+        self.to_quaternion().to_axis_angle()
     }
 
     /// The matrix.

@@ -20,6 +20,7 @@ Conventions (the same as OpenCV's and scipy's):
 """
 
 from ._posekit import (
+    ACCEPTANCE,
     METHODS,
     Calibration,
     Camera,
@@ -58,6 +59,7 @@ def __getattr__(name):
 
 
 __all__ = [
+    "ACCEPTANCE",
     "METHODS",
     "Calibration",
     "Camera",

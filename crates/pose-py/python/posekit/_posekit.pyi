@@ -10,6 +10,7 @@ ArrayLike = npt.ArrayLike
 F64 = npt.NDArray[np.float64]
 
 METHODS: List[str]
+ACCEPTANCE: dict  # the core's acceptance-test defaults: max_rms_angle (rad), max_rms_fraction
 
 class SolveError(ValueError): ...
 

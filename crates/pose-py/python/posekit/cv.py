@@ -93,8 +93,8 @@ def solvePnP(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec=None, tve
 
     ``distCoeffs`` is OpenCV's ``(k1, k2, p1, p2[, k3])`` or None. A bad argument raises
     ValueError (OpenCV raises cv2.error); points that admit no pose, or no pose that fits them
-    (posekit's acceptance test: all points in front, an RMS error within 0.05 rad and half the
-    pixels' spread), return ``ok=False`` with zero vectors, never a bad pose marked good. rvec
+    (posekit's acceptance test: all points in front, an RMS error within the limits of
+    ``posekit.ACCEPTANCE``), return ``ok=False`` with zero vectors, never a bad pose marked good. rvec
     and tvec come back in the dtype of the ``rvec``/``tvec`` given, float64 otherwise.
     """
     if flags not in _METHODS:
