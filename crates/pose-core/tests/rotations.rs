@@ -100,9 +100,13 @@ fn check_pairs<T: Real>(r: &Rotation<T>) -> Result<(), TestCaseError> {
     let tol = T::lit(32.0) * T::EPS;
     let wide = tol + T::lit(2.0) * T::gimbal_tolerance();
     let reprs = all_reprs();
-    let gimbal = near_gimbal(r);
+    let r_in_band = near_gimbal(r);
     for a in &reprs {
         let ra = through(*a, r);
+        // The second leg decomposes `ra`, not `r`: a rotation just outside a band can come
+        // back from the first leg just inside it, and then the band's bound is the one that
+        // holds (regression: XZX with d = 2e-6 in f32, ZXY -> xyx, 3.85e-6 > 32 eps).
+        let gimbal = r_in_band || near_gimbal(&ra);
         for b in &reprs {
             let rb = through(*b, &ra);
             let euler = matches!(a, Repr::Euler(_))
