@@ -52,14 +52,22 @@ pub(crate) fn check_weights<T: Real>(weights: Option<&[T]>, n: usize) -> Result<
     if w.len() != n {
         return Err(Error::LengthMismatch { expected: n, got: w.len() });
     }
-    if w.iter().any(|x| !x.finite() || *x < T::zero()) {
-        return Err(Error::InvalidArgument { what: "weights", reason: "must be finite and >= 0" });
-    }
-    let largest = w.iter().fold(T::zero(), |m, x| m.max(*x));
+    let largest = largest_weight(w.iter().copied())?;
     if !(largest > T::zero()) {
         return Err(Error::InvalidArgument { what: "weights", reason: "must not all be zero" });
     }
     Ok(largest)
+}
+
+/// The largest of `weights` (0 for none), each of which must be finite and `>= 0`.
+fn largest_weight<T: Real>(mut weights: impl Iterator<Item = T>) -> Result<T> {
+    weights.try_fold(T::zero(), |m, x| {
+        if x.finite() && x >= T::zero() {
+            Ok(m.max(x))
+        } else {
+            Err(Error::InvalidArgument { what: "weights", reason: "must be finite and >= 0" })
+        }
+    })
 }
 
 /// Wahba's problem (scipy's `Rotation.align_vectors`): the rotation `R` minimising
@@ -199,13 +207,8 @@ impl<'a, T: Real> Wahba<'a, T> {
                 0 => sw = check_weights(weights, a.len())?,
                 1 => {
                     primary = w.iter().position(inf);
-                    if w.iter().any(|x| !inf(x) && (!x.finite() || *x < T::zero())) {
-                        return Err(Error::InvalidArgument {
-                            what: "weights",
-                            reason: "must be finite and >= 0",
-                        });
-                    }
-                    let largest = w.iter().filter(|x| !inf(x)).fold(T::zero(), |m, x| m.max(*x));
+                    // The others may all be zero: the primary pair alone fixes the rotation.
+                    let largest = largest_weight(w.iter().copied().filter(|x| !inf(x)))?;
                     sw = if largest > T::zero() { largest } else { T::one() };
                 }
                 _ => {

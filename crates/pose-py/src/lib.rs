@@ -6,7 +6,7 @@
 
 use nalgebra::{Matrix3, Matrix3x4, Matrix4, Matrix6, Vector2, Vector3, Vector6};
 use numpy::{
-    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods, ToPyArray,
+    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods, ToPyArray,
 };
 use pose_core::calib::{calibrate, CalibrationOptions, LensModel, View};
 use pose_core::camera::presets::preset;
@@ -133,9 +133,13 @@ fn to_points2(v: &[[f64; 2]]) -> Vec<Vector2<f64>> {
     v.iter().map(|r| Vector2::new(r[0], r[1])).collect()
 }
 
-fn m3<'py>(py: Python<'py>, m: &Matrix3<f64>) -> Bound<'py, PyArray2<f64>> {
-    let rows: Vec<Vec<f64>> = (0..3).map(|i| (0..3).map(|j| m[(i, j)]).collect()).collect();
-    PyArray2::from_vec2(py, &rows).expect("3x3")
+/// A nalgebra matrix as a numpy array of the same shape (nalgebra stores columns first, numpy
+/// rows: the one place the order is turned).
+fn mat_out<'py, R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
+    py: Python<'py>,
+    m: &nalgebra::Matrix<f64, R, C, S>,
+) -> Bound<'py, PyArray2<f64>> {
+    numpy::ndarray::Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
 }
 
 fn arr1<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
@@ -233,7 +237,7 @@ impl Camera {
     /// The 3x3 intrinsic matrix.
     #[getter(K)]
     fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        m3(py, &self.inner.intrinsics.matrix())
+        mat_out(py, &self.inner.intrinsics.matrix())
     }
     #[getter]
     fn fx(&self) -> f64 {
@@ -438,7 +442,7 @@ impl Pose {
     /// Rotation matrix (3, 3), world to camera.
     #[getter(R)]
     fn r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        m3(py, self.inner.rotation.matrix())
+        mat_out(py, self.inner.rotation.matrix())
     }
     /// Translation (3,): the world origin in camera coordinates.
     #[getter]
@@ -447,10 +451,8 @@ impl Pose {
     }
     /// The 4x4 homogeneous matrix [R t; 0 1].
     #[getter]
-    fn matrix<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let m = self.inner.to_matrix();
-        let rows: Vec<Vec<f64>> = (0..4).map(|i| (0..4).map(|j| m[(i, j)]).collect()).collect();
-        PyArray2::from_vec2(py, &rows).map_err(|e| verr(e.to_string()))
+    fn matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, &self.inner.to_matrix())
     }
     /// Rotation vector (3,), OpenCV's rvec.
     #[getter]
@@ -488,10 +490,7 @@ impl Pose {
     /// The 6x6 covariance of [v; w] (left perturbation, translation first), or None.
     #[getter]
     fn covariance<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
-        self.covariance.map(|c| {
-            let rows: Vec<Vec<f64>> = (0..6).map(|i| (0..6).map(|j| c[(i, j)]).collect()).collect();
-            PyArray2::from_vec2(py, &rows).expect("6x6")
-        })
+        self.covariance.map(|c| mat_out(py, &c))
     }
     #[getter]
     fn method(&self) -> &str {
@@ -932,7 +931,7 @@ fn decompose_projection<'py>(
     }
     let p = Matrix3x4::from_fn(|i, j| r[i][j]);
     let (k, pose) = pose_core::dlt::decompose_projection(&p).map_err(|e| err("P", e))?;
-    Ok((m3(py, &k.matrix()), m3(py, pose.rotation.matrix()), arr1(py, pose.translation.as_slice())))
+    Ok((mat_out(py, &k.matrix()), mat_out(py, pose.rotation.matrix()), arr1(py, pose.translation.as_slice())))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -995,7 +994,7 @@ impl Calibration {
     }
     #[getter(K)]
     fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        m3(py, &self.camera.intrinsics.matrix())
+        mat_out(py, &self.camera.intrinsics.matrix())
     }
     #[getter]
     fn dist<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -1185,29 +1184,26 @@ fn _solve_p3p(
     Ok(r.iter().map(Pose::from_estimate).collect())
 }
 
-/// OpenCV's Rodrigues Jacobians: of a rotation vector's matrix (3, 9), or of a matrix's
-/// rotation vector (9, 3) (``posekit.cv.Rodrigues``).
+/// ``posekit.cv.Rodrigues`` in one pass over the input: a rotation vector (3 values) gives
+/// its matrix (3, 3) and OpenCV's Jacobian of it (3, 9); a 3x3 matrix its rotation vector (3,)
+/// and the Jacobian of that (9, 3).
 #[pyfunction]
-fn _rodrigues_jacobian<'py>(py: Python<'py>, src: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn _rodrigues<'py>(py: Python<'py>, src: &Bound<'py, PyAny>) -> PyResult<(Bound<'py, PyAny>, Arr2<'py>)> {
     use pose_core::rotation::so3::{exp_matrix_jacobian, log_matrix_jacobian};
     let v = vec1(src, "src", 0)?;
-    let (data, r, c): (Vec<f64>, usize, usize) = match v.len() {
+    match v.len() {
         3 => {
-            let j = exp_matrix_jacobian(&Vector3::new(v[0], v[1], v[2])).map_err(|e| err("src", e))?;
-            ((0..3).flat_map(|i| (0..9).map(move |k| (i, k))).map(|(i, k)| j[(i, k)]).collect(), 3, 9)
+            let w = Vector3::new(v[0], v[1], v[2]);
+            let r = CoreRotation::from_rotation_vector(&w).map_err(|e| err("src", e))?;
+            let j = exp_matrix_jacobian(&w).map_err(|e| err("src", e))?;
+            Ok((mat_out(py, r.matrix()).into_any(), mat_out(py, &j)))
         }
         9 => {
-            let m = CoreRotation::try_from_matrix(&Matrix3::from_row_slice(&v)).map_err(|e| err("src", e))?;
-            let j = log_matrix_jacobian(m.matrix());
-            ((0..9).flat_map(|i| (0..3).map(move |k| (i, k))).map(|(i, k)| j[(i, k)]).collect(), 9, 3)
+            let r = CoreRotation::try_from_matrix(&Matrix3::from_row_slice(&v)).map_err(|e| err("src", e))?;
+            Ok((arr1(py, r.log().as_slice()).into_any(), mat_out(py, &log_matrix_jacobian(r.matrix()))))
         }
-        n => {
-            return Err(verr(format!(
-                "src: expected a rotation vector (3 values) or a 3x3 matrix, got {n} values"
-            )))
-        }
-    };
-    PyArray1::from_vec(py, data).reshape([r, c])
+        n => Err(verr(format!("src: expected a rotation vector (3 values) or a 3x3 matrix, got {n} values"))),
+    }
 }
 
 /// exp of so(3): rotation vector (3,) -> rotation matrix (3, 3) (Rodrigues).
@@ -1222,7 +1218,7 @@ fn _rodrigues_jacobian<'py>(py: Python<'py>, src: &Bound<'py, PyAny>) -> PyResul
 fn so3_exp<'py>(py: Python<'py>, w: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let v = vec1(w, "w", 3)?;
     let r = CoreRotation::from_rotation_vector(&Vector3::new(v[0], v[1], v[2])).map_err(|e| err("w", e))?;
-    Ok(m3(py, r.matrix()))
+    Ok(mat_out(py, r.matrix()))
 }
 
 /// log of SO(3): rotation matrix -> rotation vector with angle in [0, pi] (through the
@@ -1248,9 +1244,7 @@ fn so3_log<'py>(py: Python<'py>, R: &Bound<'py, PyAny>) -> PyResult<Bound<'py, P
 fn se3_exp<'py>(py: Python<'py>, xi: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let v = vec1(xi, "xi", 6)?;
     let t = Se3::exp(&Vector6::from_row_slice(&v)).map_err(|e| err("xi", e))?;
-    let m = t.to_matrix();
-    let rows: Vec<Vec<f64>> = (0..4).map(|i| (0..4).map(|j| m[(i, j)]).collect()).collect();
-    PyArray2::from_vec2(py, &rows).map_err(|e| verr(e.to_string()))
+    Ok(mat_out(py, &t.to_matrix()))
 }
 
 /// log of SE(3): 4x4 matrix -> [v; w] (translation part first).
@@ -1351,7 +1345,7 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(decompose_projection, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate_zhang, m)?)?;
     m.add_function(wrap_pyfunction!(_solve_p3p, m)?)?;
-    m.add_function(wrap_pyfunction!(_rodrigues_jacobian, m)?)?;
+    m.add_function(wrap_pyfunction!(_rodrigues, m)?)?;
     m.add_function(wrap_pyfunction!(so3_exp, m)?)?;
     m.add_function(wrap_pyfunction!(so3_log, m)?)?;
     m.add_function(wrap_pyfunction!(se3_exp, m)?)?;

@@ -3,9 +3,9 @@
 //! se(3) vectors `[v, w]`, translation first. `side` is "left" (`exp(d) X`, the solver's update)
 //! or "right" (`X exp(d)`).
 
-use super::{err, rows, vec1, verr, Pose, Rotation};
+use super::{err, mat_out, rows, vec1, verr, Pose, Rotation};
 use nalgebra::{Matrix4, Vector3, Vector6};
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use numpy::PyArray2;
 use pose_core::lie::{self, Side};
 use pose_core::{Rotation as CoreRotation, Se3};
 use pyo3::prelude::*;
@@ -18,15 +18,6 @@ fn side(s: &str) -> PyResult<Side> {
         "right" => Ok(Side::Right),
         _ => Err(verr(format!("side: expected \"left\" or \"right\", got {s:?}"))),
     }
-}
-
-fn out<'py, R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
-    py: Python<'py>,
-    m: &nalgebra::Matrix<f64, R, C, S>,
-) -> PyResult<Mat<'py>> {
-    let (r, c) = (m.nrows(), m.ncols());
-    let data: Vec<f64> = (0..r).flat_map(|i| (0..c).map(move |j| (i, j))).map(|(i, j)| m[(i, j)]).collect();
-    PyArray1::from_vec(py, data).reshape([r, c])
 }
 
 fn rotation(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<CoreRotation<f64>> {
@@ -62,7 +53,10 @@ fn v3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
 #[pyfunction]
 #[pyo3(signature = (rotvec, side="left"))]
 fn so3_exp_jacobian<'py>(py: Python<'py>, rotvec: &Bound<'py, PyAny>, side: &str) -> PyResult<Mat<'py>> {
-    out(py, &lie::so3_exp_jacobian(&v3(rotvec, "rotvec")?, self::side(side)?).map_err(|e| err("rotvec", e))?)
+    Ok(mat_out(
+        py,
+        &lie::so3_exp_jacobian(&v3(rotvec, "rotvec")?, self::side(side)?).map_err(|e| err("rotvec", e))?,
+    ))
 }
 
 /// Jacobian (3, 3) of log on SO(3): ``Jl(log R)^-1`` (left) or ``Jr(log R)^-1`` (right).
@@ -76,7 +70,7 @@ fn so3_exp_jacobian<'py>(py: Python<'py>, rotvec: &Bound<'py, PyAny>, side: &str
 #[pyo3(signature = (rotation, side="left"))]
 fn so3_log_jacobian<'py>(py: Python<'py>, rotation: &Bound<'py, PyAny>, side: &str) -> PyResult<Mat<'py>> {
     let r = self::rotation(rotation, "rotation")?;
-    out(py, &lie::so3_log_jacobian(&r, self::side(side)?).map_err(|e| err("rotation", e))?)
+    Ok(mat_out(py, &lie::so3_log_jacobian(&r, self::side(side)?).map_err(|e| err("rotation", e))?))
 }
 
 /// Jacobians (3, 3) of ``rotation.apply(vectors)`` for one vector: (with respect to the rotation,
@@ -100,7 +94,7 @@ fn so3_act_jacobians<'py>(
         self::side(side)?,
     )
     .map_err(|e| err("vectors", e))?;
-    Ok((out(py, &jr)?, out(py, &jp)?))
+    Ok((mat_out(py, &jr), mat_out(py, &jp)))
 }
 
 /// Jacobians (3, 3) of the composition ``a * b`` with respect to a and to b: ``(I, R_a)``
@@ -120,7 +114,7 @@ fn so3_compose_jacobians<'py>(
     side: &str,
 ) -> PyResult<(Mat<'py>, Mat<'py>)> {
     let (ja, jb) = lie::so3_compose_jacobians(&rotation(a, "a")?, &rotation(b, "b")?, self::side(side)?);
-    Ok((out(py, &ja)?, out(py, &jb)?))
+    Ok((mat_out(py, &ja), mat_out(py, &jb)))
 }
 
 /// Jacobian (3, 3) of the inverse: ``-R^T`` (left) or ``-R`` (right).
@@ -136,7 +130,7 @@ fn so3_inverse_jacobian<'py>(
     rotation: &Bound<'py, PyAny>,
     side: &str,
 ) -> PyResult<Mat<'py>> {
-    out(py, &lie::so3_inverse_jacobian(&self::rotation(rotation, "rotation")?, self::side(side)?))
+    Ok(mat_out(py, &lie::so3_inverse_jacobian(&self::rotation(rotation, "rotation")?, self::side(side)?)))
 }
 
 /// Jacobian (6, 6) of exp on SE(3) at ``xi = [v, w]``: left or right (Barfoot's Q blocks).
@@ -148,7 +142,7 @@ fn so3_inverse_jacobian<'py>(
 #[pyo3(signature = (xi, side="left"))]
 fn se3_exp_jacobian<'py>(py: Python<'py>, xi: &Bound<'py, PyAny>, side: &str) -> PyResult<Mat<'py>> {
     let x = Vector6::from_row_slice(&vec1(xi, "xi", 6)?);
-    out(py, &lie::se3_exp_jacobian(&x, self::side(side)?).map_err(|e| err("xi", e))?)
+    Ok(mat_out(py, &lie::se3_exp_jacobian(&x, self::side(side)?).map_err(|e| err("xi", e))?))
 }
 
 /// Jacobian (6, 6) of log on SE(3) at a 4x4 matrix or a Pose: the inverse of exp's at ``log T``.
@@ -162,7 +156,7 @@ fn se3_exp_jacobian<'py>(py: Python<'py>, xi: &Bound<'py, PyAny>, side: &str) ->
 #[pyo3(signature = (transform, side="left"))]
 fn se3_log_jacobian<'py>(py: Python<'py>, transform: &Bound<'py, PyAny>, side: &str) -> PyResult<Mat<'py>> {
     let t = motion(transform, "transform")?;
-    out(py, &lie::se3_log_jacobian(&t, self::side(side)?).map_err(|e| err("transform", e))?)
+    Ok(mat_out(py, &lie::se3_log_jacobian(&t, self::side(side)?).map_err(|e| err("transform", e))?))
 }
 
 /// Jacobians of ``T p = R p + t`` for one point: with respect to the motion (3, 6) and to the
@@ -183,7 +177,7 @@ fn se3_act_jacobians<'py>(
     let (jt, jp) =
         lie::se3_act_jacobians(&motion(transform, "transform")?, &v3(point, "point")?, self::side(side)?)
             .map_err(|e| err("point", e))?;
-    Ok((out(py, &jt)?, out(py, &jp)?))
+    Ok((mat_out(py, &jt), mat_out(py, &jp)))
 }
 
 /// Jacobians (6, 6) of the composition ``a @ b``: ``(I, Ad_a)`` (left) or ``(Ad_b^-1, I)`` (right).
@@ -203,7 +197,7 @@ fn se3_compose_jacobians<'py>(
 ) -> PyResult<(Mat<'py>, Mat<'py>)> {
     let (ja, jb) = lie::se3_compose_jacobians(&motion(a, "a")?, &motion(b, "b")?, self::side(side)?)
         .map_err(|e| err("transform", e))?;
-    Ok((out(py, &ja)?, out(py, &jb)?))
+    Ok((mat_out(py, &ja), mat_out(py, &jb)))
 }
 
 /// Jacobian (6, 6) of the inverse: ``-Ad_T^-1`` (left) or ``-Ad_T`` (right).
@@ -218,11 +212,9 @@ fn se3_inverse_jacobian<'py>(
     transform: &Bound<'py, PyAny>,
     side: &str,
 ) -> PyResult<Mat<'py>> {
-    out(
-        py,
-        &lie::se3_inverse_jacobian(&motion(transform, "transform")?, self::side(side)?)
-            .map_err(|e| err("transform", e))?,
-    )
+    let j = lie::se3_inverse_jacobian(&motion(transform, "transform")?, self::side(side)?)
+        .map_err(|e| err("transform", e))?;
+    Ok(mat_out(py, &j))
 }
 
 /// Adds the `lie` submodule to `_posekit`.

@@ -441,7 +441,7 @@ impl Rotation {
         if return_sensitivity {
             let (r, rssd, m) =
                 core_align_vectors_sensitivity(&a, &b, w.as_deref()).map_err(|e| err("align_vectors", e))?;
-            let m = super::m3(py, &m);
+            let m = super::mat_out(py, &m);
             return PyTuple::new(
                 py,
                 [

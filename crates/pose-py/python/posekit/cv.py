@@ -192,8 +192,7 @@ def Rodrigues(src, dst=None, jacobian=None):
     a = np.asarray(src)
     dtype = a.dtype if np.issubdtype(a.dtype, np.floating) else np.float64
     a = a.astype(float)
-    if a.size == 3:
-        return (_posekit.so3_exp(a.ravel()).astype(dtype), _posekit._rodrigues_jacobian(a.ravel()).astype(dtype))
-    if a.shape == (3, 3):
-        return (_posekit.so3_log(a).reshape(3, 1).astype(dtype), _posekit._rodrigues_jacobian(a).astype(dtype))
+    if a.size == 3 or a.shape == (3, 3):
+        dst, jacobian = _posekit._rodrigues(a.ravel())
+        return dst.reshape((3, 3) if a.size == 3 else (3, 1)).astype(dtype), jacobian.astype(dtype)
     raise ValueError(f"src: expected a rotation vector (3,) or a 3x3 matrix, got shape {a.shape}")
