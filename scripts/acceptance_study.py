@@ -1,7 +1,8 @@
 """How the acceptance test's limits were chosen (BENCHMARKS.md, "The acceptance test").
 
-For each method, the error of the pose it returns with the test disabled, as an angle (RMS px
-over the focal length) and as a fraction of the pixels' RMS spread, on two kinds of scene:
+For each method, the error of the pose it returns with the test disabled, as an angle (the RMS
+of the residuals each through fx and fy, as solve::accept computes it) and as a fraction of the
+pixels' RMS spread, on two kinds of scene:
 * valid: points in the unit cube (or the Z = 0 square) at 6 units, f = 800 px, 1 px noise
   (the Python tests' scenes), N = 4 .. 30;
 * invalid: OpenCV's accuracy-test scenes (test_solvepnp_ransac.cpp: focal lengths 1e-3..100 px,
@@ -30,8 +31,13 @@ def stats(X, px, Kc, m):
         p = posekit.solve_pnp(X, px, Kc, method=m, max_rms_angle=INF, max_rms_fraction=INF)
     except ValueError:
         return None
+    # The two statistics of solve::accept (squared loss): the RMS of the residuals as angles,
+    # each through K's linear part (here without skew), and the RMS in pixels over the pixels'
+    # RMS spread about their centroid.
+    d = cv2.projectPoints(X, p.rvec, p.t, Kc, None)[0].reshape(-1, 2) - px
+    angle = np.sqrt(np.mean((d[:, 0] / Kc[0, 0]) ** 2 + (d[:, 1] / Kc[1, 1]) ** 2))
     spread = np.sqrt(np.mean(np.sum((px - px.mean(0)) ** 2, 1)))
-    return p.rms_px / np.sqrt(Kc[0, 0] * Kc[1, 1]), p.rms_px / spread
+    return angle, p.rms_px / spread
 
 
 def valid_scenes(trials=500):

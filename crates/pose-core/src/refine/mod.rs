@@ -320,7 +320,7 @@ pub struct Options<T> {
 /// scenes with points behind the camera, the six points of OpenCV issue 25094); an RMS of
 /// 37-5171 px was returned as a success before this test existed. The defaults (0.05 rad,
 /// 40 px at f = 800 px; half the spread) are lenient on purpose: they refuse every such pose
-/// measured (0.13 rad and up, but for exact fits) while the closed forms' honest poses on
+/// measured (0.092 rad and up, but for exact fits) while the closed forms' honest poses on
 /// noisy data pass (1 px noise, f = 800: P3P on 4 points reaches 0.024 rad at its 99th
 /// percentile); only the linear DLT's worst poses at N = 6, which miss by more than half the
 /// image, are refused (BENCHMARKS.md, "The acceptance test").
@@ -336,7 +336,8 @@ pub struct Options<T> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct Acceptance<T> {
-    /// Largest error statistic over the geometric mean focal length, radians (default 0.05).
+    /// Largest error statistic as an angle, radians: each residual through `K`'s linear part
+    /// (`max_rms_angle` times the focal length in pixels when `fx = fy`; default 0.05).
     pub max_rms_angle: T,
     /// Largest error statistic over the pixels' RMS distance from their centroid (default 0.5).
     pub max_rms_fraction: T,
