@@ -206,7 +206,9 @@ fn translation_for<T: Real, I: Iterator<Item = (Vector3<T>, Vector2<T>)>>(
     a.cholesky().map(|c| c.solve(&b)).ok_or(Error::Singular { what: "translation of the planar pose" })
 }
 
-fn rms_error<T: Real>(pose: &Se3<T>, points: &[Vector3<T>], image: &[Vector2<T>]) -> T {
+/// The RMS of `|m_i - pi(pose X_i)|` in normalized units; the type's largest value when a point
+/// is behind the camera.
+pub(crate) fn rms_error<T: Real>(pose: &Se3<T>, points: &[Vector3<T>], image: &[Vector2<T>]) -> T {
     let mut s = T::zero();
     for (x, m) in points.iter().zip(image) {
         let c = pose.transform_point(x);

@@ -728,8 +728,10 @@ impl<T: Real> Estimator<T> for PnpEstimator<'_, T> {
         dx * dx + dy * dy
     }
     fn scratch_len(&self) -> usize {
+        // The refits are weighted (by the inlier mask), which the subset of
+        // `Options::subset_points` never takes: the stored Jacobian of every point.
         let p = Problem::pnp(self.points, self.normalized);
-        self.len() + workspace_len(&p, &self.refine)
+        self.len() + workspace_len(&p, &Options { subset_points: 0, ..self.refine })
     }
     /// The threshold's disc over the bounding box of the normalized image points (at most 1).
     fn chance_inlier_probability(&self, threshold2: T) -> Option<T> {

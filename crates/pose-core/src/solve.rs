@@ -8,7 +8,7 @@
 //! planar target, from the better of the two IPPE poses); `auto` is the default solver
 //! ([`Options::default`]) on non-planar points and IPPE refined on planar ones.
 
-use crate::camera::Camera;
+use crate::camera::{Camera, Distortion};
 use crate::dlt::linear_pose;
 use crate::epnp::epnp;
 use crate::linalg::Normalize3;
@@ -175,7 +175,124 @@ pub fn rms_px<T: Real>(camera: &Camera<T>, pose: &Se3<T>, points: &[Vector3<T>],
 /// assert!(normalize_pixels(&cam, &[Vector2::new(f64::NAN, 0.0)]).is_err());
 /// ```
 pub fn normalize_pixels<T: Real>(camera: &Camera<T>, pixels: &[Vector2<T>]) -> Result<Vec<Vector2<T>>> {
-    pixels.iter().map(|p| camera.unproject(p)).collect()
+    if !matches!(camera.distortion, Distortion::None) {
+        return pixels.iter().map(|p| camera.unproject(p)).collect();
+    }
+    // Without distortion K^-1 alone, in a loop without an early exit (which the compiler can
+    // pipeline); a non-finite pixel is found afterwards: `0 x` is 0 exactly for finite x and
+    // NaN for infinities and NaN.
+    let k = camera.intrinsics;
+    let mut bad = T::zero();
+    let out: Vec<Vector2<T>> = pixels
+        .iter()
+        .map(|p| {
+            bad += T::zero() * p.x + T::zero() * p.y;
+            k.pixel_to_normalized(p)
+        })
+        .collect();
+    if bad == T::zero() {
+        Ok(out)
+    } else {
+        Err(Error::NonFinite { what: "image point" })
+    }
+}
+
+/// The RMS distance of the pixels from their centroid (the scale of
+/// [`Acceptance::max_rms_fraction`](crate::refine::Acceptance)), in one pass about the first
+/// pixel (no cancellation when the pixels sit far from the origin).
+fn pixel_spread<T: Real>(pixels: &[Vector2<T>]) -> T {
+    let Some(origin) = pixels.first() else { return T::zero() };
+    let (mut sx, mut sy, mut s2) = (T::zero(), T::zero(), T::zero());
+    for q in pixels {
+        let (dx, dy) = (q.x - origin.x, q.y - origin.y);
+        sx += dx;
+        sy += dy;
+        s2 += dx * dx + dy * dy;
+    }
+    let n = T::from_count(pixels.len());
+    let (mx, my) = (sx / n, sy / n);
+    (s2 / n - mx * mx - my * my).max(T::zero()).fsqrt()
+}
+
+/// [`accept`] for a solution of the solver over every point (squared loss, no weights) on a
+/// camera without distortion: its last pass already holds the test's sums (every point in
+/// front, `sum |e|^2` in normalized units, which is the angular statistic here, and
+/// `sum |K e|^2`), so only the pixels' spread is left to compute. Otherwise [`accept`].
+fn accept_solution<T: Real>(
+    camera: &Camera<T>,
+    s: &Solution<T>,
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    options: &Options<T>,
+) -> Result<T> {
+    let fused =
+        matches!(camera.distortion, Distortion::None) && matches!(options.loss, crate::refine::Loss::Squared);
+    match s.rms_px {
+        Some(rms) if fused && points.len() == pixels.len() && !points.is_empty() => {
+            finite_pose(&s.pose)?;
+            if !rms.finite() {
+                return Err(Error::NonFinite {
+                    what: "reprojection error (the input exceeds the scalar type's range)",
+                });
+            }
+            let limit = acceptance_limit(&options.acceptance, rms, s.rms, pixel_spread(pixels));
+            if !(rms <= limit) {
+                return Err(Error::PoorFit { rms_px: rms.to_f64(), limit_px: limit.to_f64() });
+            }
+            Ok(rms)
+        }
+        _ => accept(camera, &s.pose, points, pixels, options),
+    }
+}
+
+/// The RMS error in pixels of a solution from normalized points: the solver's own sum where
+/// the camera has no distortion (exact: the pixel error is `K e`), else through the lens.
+fn solution_rms_px<T: Real>(
+    camera: &Camera<T>,
+    s: &Solution<T>,
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+) -> T {
+    match s.rms_px {
+        Some(r) if matches!(camera.distortion, Distortion::None) => r,
+        _ => rms_px(camera, &s.pose, points, pixels),
+    }
+}
+
+/// Both IPPE poses as the start of the refinement: from an evenly spaced subset of
+/// [`Options::subset_points`] when the refinement iterates on one (the closed form's pose only
+/// has to start the iteration in the right branch; at N = 10,000 its passes over every point
+/// were a third of the planar solve), else, or when the subset is degenerate, from every point.
+/// The candidates' RMS is over every point either way.
+fn planar_start<T: Real>(
+    points: &[Vector3<T>],
+    m: &[Vector2<T>],
+    options: &Options<T>,
+) -> Result<[crate::planar::PlanarCandidate<T>; 2]> {
+    let (k, n) = (options.subset_points, points.len());
+    if k > 0 && n >= crate::refine::SUBSET_FACTOR * k && matches!(options.loss, crate::refine::Loss::Squared)
+    {
+        let stride = n.div_ceil(k);
+        let sub3: Vec<Vector3<T>> = points.iter().step_by(stride).copied().collect();
+        let sub2: Vec<Vector2<T>> = m.iter().step_by(stride).copied().collect();
+        if let Ok(mut c) = planar_pose(&sub3, &sub2) {
+            // Which branch is ambiguous is decided on every point, as without the subset.
+            for cand in c.iter_mut() {
+                cand.rms = crate::planar::rms_error(&cand.pose, points, m);
+            }
+            return Ok(c);
+        }
+    }
+    planar_pose(points, m)
+}
+
+/// The limit in pixels of the acceptance test for a statistic of `stat_px` pixels, or
+/// `stat_angle` radians through K's linear part: the angular limit in pixels (the same ratio
+/// as the statistic's) or the fraction of the spread, whichever is smaller.
+fn acceptance_limit<T: Real>(a: &crate::refine::Acceptance<T>, stat_px: T, stat_angle: T, spread: T) -> T {
+    let angle_limit_px =
+        if stat_angle > T::zero() { a.max_rms_angle * (stat_px / stat_angle) } else { T::one() / T::zero() };
+    angle_limit_px.min(a.max_rms_fraction * spread)
 }
 
 /// The acceptance test of every pose from pixels ([`Acceptance`](crate::refine::Acceptance)): a finite pose, every point in
@@ -252,12 +369,7 @@ pub fn accept<T: Real>(
     } else {
         (rms, (sum_angle / n).fsqrt())
     };
-    let centroid = pixels.iter().fold(Vector2::zeros(), |s, q| s + q) / n;
-    let spread = (pixels.iter().fold(T::zero(), |s, q| s + (q - centroid).norm_squared()) / n).fsqrt();
-    // The angular limit in pixels: the same ratio as the statistic's.
-    let angle_limit_px =
-        if stat_angle > T::zero() { a.max_rms_angle * (stat_px / stat_angle) } else { T::one() / T::zero() };
-    let limit = angle_limit_px.min(a.max_rms_fraction * spread);
+    let limit = acceptance_limit(&a, stat_px, stat_angle, pixel_spread(pixels));
     // `!(<=)`: a NaN statistic or limit refuses rather than accepts.
     if !(stat_px <= limit) {
         return Err(Error::PoorFit { rms_px: stat_px.to_f64(), limit_px: limit.to_f64() });
@@ -373,7 +485,7 @@ pub fn solve_pnp_pixels<T: Real>(
                 // error is within AMBIGUOUS_RATIO of the first's (each IPPE pose already sits
                 // near the minimum of its branch, so a clearly worse one cannot win; at N = 1000
                 // this halves the time, BENCHMARKS.md).
-                let cands = planar_pose(points, &m)?;
+                let cands = planar_start(points, &m, options)?;
                 let (lo, hi) = if cands[0].rms <= cands[1].rms { (0, 1) } else { (1, 0) };
                 let ambiguous = cands[hi].rms <= T::lit(AMBIGUOUS_RATIO) * cands[lo].rms;
                 let mut best: Option<Solution<T>> = None;
@@ -384,10 +496,9 @@ pub fn solve_pnp_pixels<T: Real>(
                         }
                     }
                 }
-                from_solution(
-                    best.ok_or(Error::Degenerate { reason: "no planar pose could be refined" })?,
-                    "auto",
-                )
+                let best = best.ok_or(Error::Degenerate { reason: "no planar pose could be refined" })?;
+                accepted = Some(accept_solution(camera, &best, points, pixels, options)?);
+                from_solution(best, "auto")
             } else {
                 let (s, rms) = nonplanar(&problem, points, pixels, &m, camera, options, options)?;
                 accepted = Some(rms);
@@ -420,7 +531,7 @@ fn nonplanar<T: Real>(
 ) -> Result<(Solution<T>, T)> {
     let checked = |s: Result<Solution<T>>| -> Result<(Solution<T>, T)> {
         let s = s?;
-        let rms = accept(camera, &s.pose, points, pixels, options)?;
+        let rms = accept_solution(camera, &s, points, pixels, options)?;
         Ok((s, rms))
     };
     let from = |start: Result<Se3<T>>| checked(start.and_then(|start| refine(problem, &start, o)));
@@ -533,32 +644,45 @@ pub fn solve_planar_pixels<T: Real>(
     }
     let m = normalize_pixels(camera, pixels)?;
     let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
-    let cands = planar_pose(points, &m)?;
-    let est = |c: &crate::planar::PlanarCandidate<T>| -> PoseEstimate<T> {
+    let cands = planar_start(points, &m, options)?;
+    // Each estimate with the solution it came from (whose sums the acceptance test reuses).
+    let est = |c: &crate::planar::PlanarCandidate<T>| -> (PoseEstimate<T>, Option<Solution<T>>) {
         match refine(&problem, &c.pose, options) {
-            Ok(s) => PoseEstimate {
-                pose: s.pose,
-                rms_px: rms_px(camera, &s.pose, points, pixels),
-                iterations: s.iterations,
-                covariance: s.covariance,
-                method: "ippe",
-            },
-            Err(_) => PoseEstimate {
-                pose: c.pose,
-                rms_px: rms_px(camera, &c.pose, points, pixels),
-                iterations: 0,
-                covariance: None,
-                method: "ippe",
-            },
+            Ok(s) => (
+                PoseEstimate {
+                    pose: s.pose,
+                    rms_px: solution_rms_px(camera, &s, points, pixels),
+                    iterations: s.iterations,
+                    covariance: s.covariance,
+                    method: "ippe",
+                },
+                Some(s),
+            ),
+            Err(_) => (
+                PoseEstimate {
+                    pose: c.pose,
+                    rms_px: rms_px(camera, &c.pose, points, pixels),
+                    iterations: 0,
+                    covariance: None,
+                    method: "ippe",
+                },
+                None,
+            ),
         }
     };
-    let mut out = [est(&cands[0]), est(&cands[1])];
+    let (a, b) = (est(&cands[0]), est(&cands[1]));
+    let mut out = [a.0, b.0];
+    let mut best = a.1;
     if out[1].rms_px < out[0].rms_px {
         out.swap(0, 1);
+        best = b.1;
     }
     // The better pose passes the acceptance test like every other estimate; the other is the
     // alternative of the planar ambiguity, reported with its own error whatever it is.
-    out[0].rms_px = accept(camera, &out[0].pose, points, pixels, options)?;
+    out[0].rms_px = match &best {
+        Some(s) if s.pose == out[0].pose => accept_solution(camera, s, points, pixels, options)?,
+        _ => accept(camera, &out[0].pose, points, pixels, options)?,
+    };
     finite_pose(&out[1].pose)?;
     if !out[1].rms_px.finite() {
         return Err(Error::NonFinite { what: "planar pose's reprojection error" });

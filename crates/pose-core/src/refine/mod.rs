@@ -229,6 +229,9 @@ pub enum Polish {
 /// Below this many points [`Polish::Auto`] always polishes.
 pub const POLISH_BELOW: usize = 30;
 
+/// [`Options::subset_points`] applies from this many times the subset's size.
+pub const SUBSET_FACTOR: usize = 2;
+
 /// Why the iteration stopped.
 ///
 /// ```
@@ -302,6 +305,15 @@ pub struct Options<T> {
     /// the input order (0: all). The linear estimate costs about 27 ns per point in f64, more
     /// than the refinement's iterations at large N; the refinement uses every point.
     pub linear_points: usize,
+    /// [`refine_in`] iterates on this many evenly spaced points (every `ceil(N / m)`-th)
+    /// when there are at least [`SUBSET_FACTOR`] times as many, then finishes with
+    /// Levenberg-Marquardt on the updated Jacobian over every point from the subset's optimum,
+    /// stopping when the remaining step is within a quarter of a standard error of the estimate (its
+    /// Mahalanobis length under the covariance): usually two passes over all the points instead
+    /// of five or six, and the same optimum (BENCHMARKS.md, "The patent's solver"). Only for
+    /// the squared loss without weights; 0 turns it off, and the named patent iterations
+    /// ([`Options::method`]) run as the patent writes them, on every point.
+    pub subset_points: usize,
     /// When the entry points from pixels ([`crate::solve`]) accept the pose they found.
     pub acceptance: Acceptance<T>,
 }
@@ -402,6 +414,7 @@ impl<T: Real> Default for Options<T> {
             polish: Polish::Auto,
             polish_steps: 10,
             linear_points: 256,
+            subset_points: 256,
             acceptance: Acceptance::default(),
         }
     }
@@ -453,7 +466,7 @@ impl<T: Real> Options<T> {
                 })
             }
         };
-        Ok(Self { algorithm, jacobian, polish: Polish::Never, ..Self::default() })
+        Ok(Self { algorithm, jacobian, polish: Polish::Never, subset_points: 0, ..Self::default() })
     }
 }
 

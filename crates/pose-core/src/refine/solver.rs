@@ -4,7 +4,7 @@ use super::model::*;
 use super::{
     Algorithm, Derivatives, JacobianStrategy, Loss, Observations, Options, Parametrization, Problem,
 };
-use super::{Polish, Solution, Termination, Update, POLISH_BELOW};
+use super::{Polish, Solution, Termination, Update, POLISH_BELOW, SUBSET_FACTOR};
 use crate::camera::Intrinsics;
 use crate::linalg::{cholesky, cholesky_inverse, cholesky_solve, symmetric_eigen, Sym};
 use crate::{real::all_finite, Error, Real, Result, Se3};
@@ -70,7 +70,9 @@ impl<T: Real> Obs<T, 3> for Points<'_, T> {
 }
 
 /// Numbers of workspace [`refine_in`] needs for a problem: `N x rows x dof` for the fixed
-/// strategies (the stored `J` or `Jp`), 0 for the updated one.
+/// strategies (the stored `J` or `Jp`), 0 for the updated one; where the iteration runs on a
+/// subset ([`Options::subset_points`]) only the subset's rows (should the subset fail, every
+/// point is then solved by the updated LM, which stores nothing).
 ///
 /// ```
 /// use pose_core::refine::{workspace_len, Options, Problem};
@@ -78,13 +80,26 @@ impl<T: Real> Obs<T, 3> for Points<'_, T> {
 /// let (p, m) = ([Vector3::<f64>::zeros(); 10], [Vector2::zeros(); 10]);
 /// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::default()), 10 * 2 * 6);
 /// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::method("lm").unwrap()), 0);
+/// // 10,000 points: every 40th, 250 of them, carry the fixed Jacobian.
+/// let (p, m) = (vec![Vector3::<f64>::zeros(); 10_000], vec![Vector2::zeros(); 10_000]);
+/// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::default()), 250 * 2 * 6);
 /// ```
 pub fn workspace_len<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) -> usize {
     if options.jacobian == JacobianStrategy::Updated {
         return 0;
     }
     let dof = if options.parametrization == Parametrization::Quaternion { 7 } else { 6 };
-    problem.len() * problem.rows_per_point() * dof
+    let taken = match subset_stride(problem.len(), problem.weights.is_some(), options) {
+        Some(stride) => problem.len().div_ceil(stride),
+        None => problem.len(),
+    };
+    taken * problem.rows_per_point() * dof
+}
+
+/// The stride of [`Options::subset_points`]' subset when it applies to `n` points.
+fn subset_stride<T: Real>(n: usize, weighted: bool, opt: &Options<T>) -> Option<usize> {
+    let m = opt.subset_points;
+    (m > 0 && n >= SUBSET_FACTOR * m && !weighted && matches!(opt.loss, Loss::Squared)).then(|| n.div_ceil(m))
 }
 
 /// Refines `initial` (`camera_from_world`) with the patent's solver, using `workspace` (at
@@ -138,6 +153,8 @@ pub fn refine_in<T: Real>(
     fn ctx<'a, T: Copy, O>(problem: &Problem<'a, T>, opt: &Options<T>, obs: O) -> Ctx<'a, T, O> {
         Ctx {
             points: problem.points,
+            stride: 1,
+            finish: false,
             weights: problem.weights,
             intrinsics: problem.intrinsics,
             opt: *opt,
@@ -150,27 +167,31 @@ pub fn refine_in<T: Real>(
         Observations::Normalized(m) => {
             let c = ctx(problem, options, Image(m));
             match (options.parametrization, options.update) {
-                (P::Se3, U::Compositional) => run::<T, 2, 6, Se3Compositional, _>(&c, initial, ws),
-                (P::Se3, U::Additive) => run::<T, 2, 6, Se3Additive, _>(&c, initial, ws),
-                (P::EulerR3, U::Compositional) => run::<T, 2, 6, EulerCompositional, _>(&c, initial, ws),
-                (P::EulerR3, U::Additive) => run::<T, 2, 6, EulerAdditive, _>(&c, initial, ws),
-                (P::Quaternion, U::Compositional) => {
-                    run::<T, 2, 7, QuaternionCompositional, _>(&c, initial, ws)
+                (P::Se3, U::Compositional) => solve_all::<T, 2, 6, Se3Compositional, _>(&c, initial, ws),
+                (P::Se3, U::Additive) => solve_all::<T, 2, 6, Se3Additive, _>(&c, initial, ws),
+                (P::EulerR3, U::Compositional) => {
+                    solve_all::<T, 2, 6, EulerCompositional, _>(&c, initial, ws)
                 }
-                (P::Quaternion, U::Additive) => run::<T, 2, 7, QuaternionAdditive, _>(&c, initial, ws),
+                (P::EulerR3, U::Additive) => solve_all::<T, 2, 6, EulerAdditive, _>(&c, initial, ws),
+                (P::Quaternion, U::Compositional) => {
+                    solve_all::<T, 2, 7, QuaternionCompositional, _>(&c, initial, ws)
+                }
+                (P::Quaternion, U::Additive) => solve_all::<T, 2, 7, QuaternionAdditive, _>(&c, initial, ws),
             }
         }
         Observations::Points(q) => {
             let c = ctx(problem, options, Points(q));
             match (options.parametrization, options.update) {
-                (P::Se3, U::Compositional) => run::<T, 3, 6, Se3Compositional, _>(&c, initial, ws),
-                (P::Se3, U::Additive) => run::<T, 3, 6, Se3Additive, _>(&c, initial, ws),
-                (P::EulerR3, U::Compositional) => run::<T, 3, 6, EulerCompositional, _>(&c, initial, ws),
-                (P::EulerR3, U::Additive) => run::<T, 3, 6, EulerAdditive, _>(&c, initial, ws),
-                (P::Quaternion, U::Compositional) => {
-                    run::<T, 3, 7, QuaternionCompositional, _>(&c, initial, ws)
+                (P::Se3, U::Compositional) => solve_all::<T, 3, 6, Se3Compositional, _>(&c, initial, ws),
+                (P::Se3, U::Additive) => solve_all::<T, 3, 6, Se3Additive, _>(&c, initial, ws),
+                (P::EulerR3, U::Compositional) => {
+                    solve_all::<T, 3, 6, EulerCompositional, _>(&c, initial, ws)
                 }
-                (P::Quaternion, U::Additive) => run::<T, 3, 7, QuaternionAdditive, _>(&c, initial, ws),
+                (P::EulerR3, U::Additive) => solve_all::<T, 3, 6, EulerAdditive, _>(&c, initial, ws),
+                (P::Quaternion, U::Compositional) => {
+                    solve_all::<T, 3, 7, QuaternionCompositional, _>(&c, initial, ws)
+                }
+                (P::Quaternion, U::Additive) => solve_all::<T, 3, 7, QuaternionAdditive, _>(&c, initial, ws),
             }
         }
     }
@@ -216,6 +237,13 @@ fn check_options<T: Real>(o: &Options<T>) -> Result<()> {
 
 struct Ctx<'a, T, O> {
     points: &'a [Vector3<T>],
+    /// The points taken: every `stride`-th (the subset phase of [`refine_in`]); 1 for all.
+    /// Workspace rows are numbered within the subset, observations and weights by the original
+    /// index.
+    stride: usize,
+    /// The finishing phase after a subset: the updated-Jacobian iteration stops when the
+    /// remaining step is within a quarter of a standard error.
+    finish: bool,
     weights: Option<&'a [T]>,
     intrinsics: Option<Intrinsics<T>>,
     opt: Options<T>,
@@ -237,6 +265,18 @@ struct Eval<T, const D: usize> {
     g: [T; D],
     /// `J^T W J` when the pass forms it.
     q: Sym<T, D>,
+}
+
+impl<T, O> Ctx<'_, T, O> {
+    /// `(original index, point)` of every point taken.
+    #[inline(always)]
+    fn taken(&self) -> impl Iterator<Item = (usize, &Vector3<T>)> + '_ {
+        self.points.iter().enumerate().step_by(self.stride)
+    }
+    /// How many points are taken.
+    fn count(&self) -> usize {
+        self.points.len().div_ceil(self.stride)
+    }
 }
 
 impl<T: Real, const D: usize> Eval<T, D> {
@@ -335,16 +375,15 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
         let (tx, ty, tz) = (pose.translation.x, pose.translation.y, pose.translation.z);
         let one = T::one();
         let mut ev = Eval::<T, D>::zero();
-        if matches!(pass, Pass::FixedGradient { .. } | Pass::PseudoInverseStep)
-            && self.weights.is_none()
-            && self.intrinsics.is_none()
-        {
+        if matches!(pass, Pass::FixedGradient { .. } | Pass::PseudoInverseStep) && self.weights.is_none() {
             // The fixed strategies' iteration, the patent's hot loop: residual and J^T e (or
-            // Jp e) with the stored rows, every sum in a register.
+            // Jp e) with the stored rows, every sum in a register; the error in pixels from
+            // the three sums of e e^T (|K e|^2 is linear in them).
             let z = T::zero();
-            let (mut g0, mut g1, mut g2, mut g3, mut g4, mut g5, mut cost) = (z, z, z, z, z, z, z);
+            let (mut g0, mut g1, mut g2, mut g3, mut g4, mut g5) = (z, z, z, z, z, z);
+            let (mut sxx, mut syy, mut sxy) = (z, z, z);
             let mut in_front = true;
-            for (i, (p, j)) in self.points.iter().zip(ws.chunks_exact(12)).enumerate() {
+            for ((i, p), j) in self.taken().zip(ws.chunks_exact(12)) {
                 let x3 = r00 * p.x + r01 * p.y + r02 * p.z + tx;
                 let y3 = r10 * p.x + r11 * p.y + r12 * p.z + ty;
                 let z3 = r20 * p.x + r21 * p.y + r22 * p.z + tz;
@@ -352,7 +391,9 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
                 let iz = one / z3;
                 let o = self.obs.observed(i);
                 let (ex, ey) = (o[0] - x3 * iz, o[1] - y3 * iz);
-                cost += ex * ex + ey * ey;
+                sxx += ex * ex;
+                syy += ey * ey;
+                sxy += ex * ey;
                 g0 += j[0] * ex + j[6] * ey;
                 g1 += j[1] * ex + j[7] * ey;
                 g2 += j[2] * ex + j[8] * ey;
@@ -363,10 +404,64 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
             if !in_front {
                 return None;
             }
+            let cost = sxx + syy;
             ev.cost = cost;
             ev.wsq = cost;
             ev.sq = cost;
+            if let Some(k) = &self.intrinsics {
+                ev.px = k.fx * k.fx * sxx
+                    + T::lit(2.0) * k.fx * k.skew * sxy
+                    + (k.skew * k.skew + k.fy * k.fy) * syy;
+            }
             ev.g[..6].copy_from_slice(&[g0, g1, g2, g3, g4, g5]);
+            return Some(ev);
+        }
+        if pass == (Pass::Full { store: false }) && self.weights.is_none() {
+            // The updated strategies' pass (and the finish after a subset), unweighted: Q, g and
+            // the sums of e e^T in one sweep with every sum in a local (the general loop below
+            // reloads its arrays each point: 2.4x the instructions).
+            let mut acc = FullSums::<T, LANES>::zero();
+            let mut in_front = true;
+            let z = [T::zero(); LANES];
+            let (mut x3, mut y3, mut z3, mut ox, mut oy) = (z, z, z, z, z);
+            let mut lane = 0;
+            for (i, p) in self.taken() {
+                x3[lane] = r00 * p.x + r01 * p.y + r02 * p.z + tx;
+                y3[lane] = r10 * p.x + r11 * p.y + r12 * p.z + ty;
+                z3[lane] = r20 * p.x + r21 * p.y + r22 * p.z + tz;
+                in_front &= z3[lane] > T::zero();
+                let o = self.obs.observed(i);
+                (ox[lane], oy[lane]) = (o[0], o[1]);
+                lane += 1;
+                if lane == LANES {
+                    acc.add(x3, y3, z3, ox, oy);
+                    lane = 0;
+                }
+            }
+            let mut ev = acc.eval::<D>(self.intrinsics.as_ref());
+            if lane > 0 {
+                // The last points, one lane each (the unused lanes would divide by zero).
+                let mut tail = FullSums::<T, 1>::zero();
+                for l in 0..lane {
+                    tail.add([x3[l]], [y3[l]], [z3[l]], [ox[l]], [oy[l]]);
+                }
+                let t = tail.eval::<D>(self.intrinsics.as_ref());
+                ev.cost += t.cost;
+                ev.wsq += t.wsq;
+                ev.sq += t.sq;
+                ev.px += t.px;
+                for (a, b) in ev.g.iter_mut().zip(&t.g) {
+                    *a += *b;
+                }
+                for (ra, rb) in ev.q.iter_mut().zip(&t.q) {
+                    for (a, b) in ra.iter_mut().zip(rb) {
+                        *a += *b;
+                    }
+                }
+            }
+            if !in_front {
+                return None;
+            }
             return Some(ev);
         }
         let mut q = [T::zero(); 21];
@@ -374,7 +469,7 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
         let (mut cost, mut px) = (T::zero(), T::zero());
         let mut in_front = true;
         let k = self.intrinsics;
-        for (i, p) in self.points.iter().enumerate() {
+        for (row, (i, p)) in self.taken().enumerate() {
             let w = self.weights.map_or(one, |w| w[i]);
             if w == T::zero() {
                 // A zero weight removes the point entirely (RANSAC's outliers), even one behind
@@ -431,7 +526,7 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
                     g[4] += ox * wex + xy * wey;
                     g[5] += x * wey - y * wex;
                     if store {
-                        let dst = &mut ws[i * 12..i * 12 + 12];
+                        let dst = &mut ws[row * 12..row * 12 + 12];
                         dst.copy_from_slice(&[
                             iz,
                             T::zero(),
@@ -449,14 +544,14 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
                     }
                 }
                 Pass::FixedGradient { .. } => {
-                    let j = &ws[i * 12..i * 12 + 12];
+                    let j = &ws[row * 12..row * 12 + 12];
                     for c in 0..6 {
                         g[c] += j[c] * wex + j[6 + c] * wey;
                     }
                 }
                 Pass::PseudoInverseStep => {
                     // Jp already carries the weight.
-                    let j = &ws[i * 12..i * 12 + 12];
+                    let j = &ws[row * 12..row * 12 + 12];
                     for c in 0..6 {
                         g[c] += j[c] * ex + j[6 + c] * ey;
                     }
@@ -484,7 +579,7 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
     /// `sum |e_i|^2` without weights (for the RMS of a weighted problem).
     fn unweighted_sq(&self, pose: &Se3<T>) -> T {
         let mut s = T::zero();
-        for (i, p) in self.points.iter().enumerate() {
+        for (i, p) in self.taken() {
             if self.weights.is_some_and(|w| w[i] == T::zero()) {
                 continue;
             }
@@ -520,7 +615,7 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
         let mut ev = Eval::<T, D>::zero();
         let loss = self.opt.loss;
         let k = self.intrinsics;
-        for (i, p) in self.points.iter().enumerate() {
+        for (row, (i, p)) in self.taken().enumerate() {
             if self.weights.is_some_and(|w| w[i] == T::zero()) {
                 continue;
             }
@@ -542,7 +637,7 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
                 ev.px += O::pixel_sq(k, &e);
             }
             let omega = w * drho;
-            let base = i * R * D;
+            let base = row * R * D;
             match pass {
                 Pass::PseudoInverseStep => {
                     let jp = &ws[base..base + R * D];
@@ -636,6 +731,172 @@ fn finish_g<T: Real, const D: usize>(g: &[T; D], constraint: Option<(T, [T; D])>
     out
 }
 
+/// The solve from `initial` over every point of `ctx`: on an evenly spaced subset first when
+/// [`Options::subset_points`] applies, then the updated-Jacobian LM over all points from the
+/// subset's optimum; `run` on all points when it does not apply or either phase fails (a
+/// subset can be degenerate where the whole is not: a grid whose row length is a multiple of
+/// the stride gives one column).
+fn solve_all<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, R>>(
+    ctx: &Ctx<'_, T, O>,
+    initial: &Se3<T>,
+    ws: &mut [T],
+) -> Result<Solution<T>> {
+    let opt = ctx.opt;
+    let n = ctx.count();
+    if let Some(stride) = subset_stride(n, ctx.weights.is_some(), &opt) {
+        let view = |stride, finish, opt| Ctx {
+            points: ctx.points,
+            stride,
+            finish,
+            weights: None,
+            intrinsics: ctx.intrinsics,
+            opt,
+            obs: &ctx.obs,
+        };
+        // The subset's own optimum (polished: the fixed Jacobian's fixed point is off it by
+        // about its bias, which would cost the finish a pass); from within a few of the whole
+        // problem's standard errors one Gauss-Newton step lands within a quarter of one.
+        let sub = Options { polish: Polish::Always, ..opt };
+        if let Ok(s) = run::<T, R, D, U, _>(&view(stride, false, sub), initial, ws) {
+            let finish = Options {
+                algorithm: Algorithm::GaussNewton,
+                jacobian: JacobianStrategy::Updated,
+                polish: Polish::Never,
+                max_iterations: opt.max_iterations.saturating_sub(s.iterations),
+                ..opt
+            };
+            let ff = run::<T, R, D, U, _>(&view(1, true, finish), &s.pose, ws);
+            if let Some(f) = ff.ok().filter(|f| {
+                matches!(
+                    f.termination,
+                    Termination::SmallStep | Termination::SmallCostDecrease | Termination::ZeroCost
+                )
+            }) {
+                return Ok(Solution { iterations: s.iterations + f.iterations, ..f });
+            }
+        }
+    }
+    let need = n * R * D;
+    if opt.jacobian != JacobianStrategy::Updated && ws.len() < need {
+        // The workspace holds the subset's Jacobian only (workspace_len): every point without
+        // a stored Jacobian, with the updated LM.
+        let lm = Options {
+            algorithm: Algorithm::LevenbergMarquardt,
+            jacobian: JacobianStrategy::Updated,
+            polish: Polish::Never,
+            ..opt
+        };
+        let all = Ctx {
+            points: ctx.points,
+            stride: 1,
+            finish: false,
+            weights: ctx.weights,
+            intrinsics: ctx.intrinsics,
+            opt: lm,
+            obs: &ctx.obs,
+        };
+        return run::<T, R, D, U, _>(&all, initial, ws);
+    }
+    run::<T, R, D, U, O>(ctx, initial, ws)
+}
+
+/// The sums of an unweighted full pass of the 2D-3D se(3) problem: the 21 distinct entries of
+/// `J^T J`, `J^T e`, and `sum e e^T` (whose linear image under `K` is the error in pixels), in
+/// `L` independent lanes: `L` points at a time, each lane its own sums, so that the compiler
+/// turns the lanes into SIMD registers (the sums are added up once at the end).
+struct FullSums<T, const L: usize> {
+    q: [[T; L]; 21],
+    g: [[T; L]; 6],
+    s: [[T; L]; 3],
+}
+
+/// Lanes of [`FullSums`]: four f64 fill two SSE2 registers (or one AVX one).
+const LANES: usize = 4;
+
+impl<T: Real, const L: usize> FullSums<T, L> {
+    fn zero() -> Self {
+        let z = [T::zero(); L];
+        Self { q: [z; 21], g: [z; 6], s: [z; 3] }
+    }
+
+    /// `L` points at camera coordinates `(x3, y3, z3)` observed at `(ox, oy)`. `J^T J` entry by
+    /// entry, its zeros and repeated terms folded (q01 = q25 = 0, q11 = q00, q14 = -q03).
+    #[inline(always)]
+    fn add(&mut self, x3: [T; L], y3: [T; L], z3: [T; L], ox: [T; L], oy: [T; L]) {
+        let one = T::one();
+        for l in 0..L {
+            let iz = one / z3[l];
+            let (x, y) = (x3[l] * iz, y3[l] * iz);
+            let (ex, ey) = (ox[l] - x, oy[l] - y);
+            let (xx, yy, xy) = (x * x, y * y, x * y);
+            let r2 = xx + yy;
+            let iz2 = iz * iz;
+            let (opx, opy) = (one + xx, one + yy);
+            let q = &mut self.q;
+            q[0][l] += iz2;
+            q[2][l] -= iz2 * x;
+            q[3][l] -= iz * xy;
+            q[4][l] += iz * opx;
+            q[5][l] -= iz * y;
+            q[7][l] -= iz2 * y;
+            q[8][l] -= iz * opy;
+            q[10][l] += iz * x;
+            q[11][l] += iz2 * r2;
+            q[12][l] += iz * y * (one + r2);
+            q[13][l] -= iz * x * (one + r2);
+            q[15][l] += xy * xy + opy * opy;
+            q[16][l] -= xy * (one + opx + yy);
+            q[17][l] -= x;
+            q[18][l] += opx * opx + xy * xy;
+            q[19][l] -= y;
+            q[20][l] += r2;
+            let t = x * ex + y * ey;
+            let g = &mut self.g;
+            g[0][l] += iz * ex;
+            g[1][l] += iz * ey;
+            g[2][l] -= iz * t;
+            g[3][l] -= xy * ex + opy * ey;
+            g[4][l] += opx * ex + xy * ey;
+            g[5][l] += x * ey - y * ex;
+            self.s[0][l] += ex * ex;
+            self.s[1][l] += ey * ey;
+            self.s[2][l] += ex * ey;
+        }
+    }
+
+    /// The pass's `Eval`: the lanes summed, the copied entries filled in.
+    fn eval<const D: usize>(&self, k: Option<&Intrinsics<T>>) -> Eval<T, D> {
+        let total = |a: &[T; L]| a.iter().fold(T::zero(), |s, x| s + *x);
+        let mut q: [T; 21] = core::array::from_fn(|i| total(&self.q[i]));
+        q[6] = q[0];
+        q[9] = -q[3];
+        let [sxx, syy, sxy] = [total(&self.s[0]), total(&self.s[1]), total(&self.s[2])];
+        let mut ev = Eval::<T, D>::zero();
+        let cost = sxx + syy;
+        ev.cost = cost;
+        ev.wsq = cost;
+        ev.sq = cost;
+        if let Some(k) = k {
+            ev.px =
+                k.fx * k.fx * sxx + T::lit(2.0) * k.fx * k.skew * sxy + (k.skew * k.skew + k.fy * k.fy) * syy;
+        }
+        for (dst, src) in ev.g.iter_mut().zip(&self.g) {
+            *dst = total(src);
+        }
+        let mut idx = 0;
+        for r in 0..6 {
+            for c in r..6 {
+                ev.q[r][c] = q[idx];
+                idx += 1;
+            }
+        }
+        ev
+    }
+}
+
+/// The most points whose mean distance scales the step tolerance.
+const LENGTH_POINTS: usize = 256;
+
 /// What the fixed strategies precompute at `T1`.
 enum Fixed<T, const D: usize> {
     None,
@@ -650,13 +911,13 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     ws: &mut [T],
 ) -> Result<Solution<T>> {
     let opt = ctx.opt;
-    let n = ctx.points.len();
+    let n = ctx.count();
     let mut state = U::init(initial);
     let robust = !matches!(opt.loss, Loss::Squared);
     let strategy = opt.jacobian;
     let behind = || {
         let pose = U::pose(&state);
-        let idx = ctx.points.iter().position(|p| !(pose.transform_point(p).z > T::zero())).unwrap_or(0);
+        let idx = ctx.taken().find(|(_, p)| !(pose.transform_point(p).z > T::zero())).map_or(0, |(i, _)| i);
         Error::BehindCamera { index: idx }
     };
 
@@ -673,8 +934,13 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     let q0 = finish_q(&cur.q, U::constraint(&state), kappa2, T::zero(), &ones);
     let singular =
         Error::Singular { what: "J^T J at the initial pose (the points do not constrain the pose)" };
-    if !well_conditioned(&q0) {
-        return Err(singular);
+    match conditioning(&q0) {
+        Some(p) if p >= T::lit(1e4) => {}
+        // Near the rounding floor (ten exactly collinear points leave 108 eps in f32; points
+        // at one depth, which are well posed, 100-1000 eps in f32): collinear points, whose
+        // rotation about their line is free, are told apart by their spread, not by rounding.
+        Some(p) if p >= T::lit(100.0) && !collinear(ctx.points.iter().step_by(ctx.stride)) => {}
+        _ => return Err(singular),
     }
     // Levenberg-Marquardt damps with `lambda diag(Q(T1))` (Marquardt 1963) rather than the
     // patent's `lambda I`: in the scaled variables `S d` with `S = diag(Q(T1))^(1/2)` that is
@@ -698,9 +964,9 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             let l = cholesky(&scale_sym(&q0, &sinv)).ok_or(singular)?;
             // Jp_i = Q^-1 J_i^T w_i, stored in J's place (fig. 7); Q^-1 = S^-1 (S^-1 Q S^-1)^-1 S^-1.
             let qi = scale_sym(&cholesky_inverse(&l), &sinv);
-            for i in 0..n {
+            for (k, (i, _)) in ctx.taken().enumerate() {
                 let w = ctx.weights.map_or(T::one(), |w| w[i]);
-                let base = i * R * D;
+                let base = k * R * D;
                 for r in 0..R {
                     let mut row = [T::zero(); D];
                     row.copy_from_slice(&ws[base + r * D..base + r * D + D]);
@@ -801,11 +1067,16 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     // A step is small when its rotation part is below the tolerance (radians) and its
     // translation-like part (the first three parameters of every model) below the tolerance
     // times the points' mean distance from the camera: free of the world's units (with
-    // `1 + |t|` as the scale a scene in micrometres stopped at 3e-4 relative error).
+    // `1 + |t|` as the scale a scene in micrometres stopped at 3e-4 relative error). A scale,
+    // so at most LENGTH_POINTS evenly spaced points make the mean (at N = 10,000 the mean over
+    // all was a pass of its own, 5 % of the solve).
     let length = {
         let p0 = U::pose(&state);
-        ctx.points.iter().fold(T::zero(), |a, p| a + p0.transform_point(p).norm_squared().fsqrt())
-            / T::from_count(n.max(1))
+        let every = n.div_ceil(LENGTH_POINTS);
+        let (sum, count) = ctx.taken().step_by(every).fold((T::zero(), 0usize), |(a, c), (_, p)| {
+            (a + p0.transform_point(p).norm_squared().fsqrt(), c + 1)
+        });
+        sum / T::from_count(count.max(1))
     };
     let small_step = |d: &[T; D]| {
         let (mut st, mut sr) = (T::zero(), T::zero());
@@ -820,6 +1091,8 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     };
     // lambda is relative to diag(Q(T1)), so dimensionless.
     let mut lambda = opt.lambda_initial;
+    // The residual's degrees of freedom, for sigma^2 = cost / (rows - 6).
+    let sigma2_rows = T::from_count((n * R).saturating_sub(6));
     let lambda_max = T::one() / T::EPS;
     let tiny = T::EPS * T::EPS * initial_cost;
     let mut termination = Termination::MaxIterations;
@@ -839,6 +1112,24 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             };
             if !all_finite(&d) {
                 return Err(Error::Singular { what: "J^T J during the iteration" });
+            }
+            if ctx.finish && strategy == JacobianStrategy::Updated && sigma2_rows > T::zero() {
+                // d^T Q d / sigma^2: the step's squared Mahalanobis length under the covariance.
+                // Within a quarter of a standard error the iterate is the optimum for every
+                // statistical purpose (the estimate's expected squared error in these units is
+                // 6, the dimension: sqrt(6 + 1/16) / sqrt(6) adds at most 0.5 %), and the pass
+                // that would confirm the step is saved.
+                let q = finish_q(&cur.q, U::constraint(&state), kappa2, T::zero(), &ones);
+                let mut dqd = T::zero();
+                for a in 0..D {
+                    for b in 0..D {
+                        dqd += d[a] * q[a][b] * d[b];
+                    }
+                }
+                if dqd <= T::lit(1.0 / 16.0) * cur.wsq / sigma2_rows {
+                    termination = Termination::SmallStep;
+                    break;
+                }
             }
             let small = small_step(&d);
             let cand = U::apply(&state, &d);
@@ -958,7 +1249,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     // The covariance in left se(3) coordinates: the solver's Q where it is one (se(3) and
     // Euler compositional share [I | -[q]x] at d = 0), else one more pass.
     // Points with zero weight (RANSAC's outliers) do not count.
-    let used = ctx.weights.map_or(n, |w| w.iter().filter(|x| **x > T::zero()).count());
+    let used = ctx.weights.map_or(n, |w| w.iter().step_by(ctx.stride).filter(|x| **x > T::zero()).count());
     let rows = T::from_count(used * R);
     let sigma2 = if used * R > 6 { cur.wsq / (rows - T::lit(6.0)) } else { T::zero() };
     let se3_like = D == 6
@@ -984,6 +1275,8 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     } else {
         let c6 = Ctx {
             points: ctx.points,
+            stride: ctx.stride,
+            finish: false,
             weights: ctx.weights,
             intrinsics: None,
             opt: Options { loss: Loss::Squared, derivatives: Derivatives::Analytic, ..opt },
@@ -1013,15 +1306,25 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     })
 }
 
-/// `true` when `q`, scaled to a unit diagonal (so that scene units do not matter), has squared
-/// Cholesky pivots of at least `100 eps`: a `J^T J` whose condition exceeds about
-/// `1 / (100 eps)` (collinear points, too few of them) gives steps of no accuracy in this type
-/// and is refused rather than solved.
-fn well_conditioned<T: Real, const D: usize>(q: &Sym<T, D>) -> bool {
+/// Whether points lie on one line (their covariance's second eigenvalue at the degeneracy
+/// tolerance of the first).
+fn collinear<'a, T: Real + 'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(points: I) -> bool {
+    crate::linalg::Normalize3::fit_with_spread(points)
+        .map_or(true, |(_, [_, l2, _])| l2 <= T::degeneracy_tolerance())
+}
+
+/// The smallest squared Cholesky pivot of `q` scaled to a unit diagonal (so that scene units
+/// do not matter), in units of `eps`; `None` when it has none. Under `100 eps` a `J^T J`, whose
+/// condition then exceeds about `1 / (100 eps)` (collinear points, too few of them), gives
+/// steps of no accuracy in this type and is refused rather than solved; the rounding floor of
+/// an exactly singular one is about there too (regression `degenerate_input_is_an_error`, f32
+/// "gn": 108 eps once the full pass summed in lanes, issue 19), so below `1e4 eps` the points'
+/// collinearity decides. The well-posed scenes of the refine suite have 164,000 eps and more.
+fn conditioning<T: Real, const D: usize>(q: &Sym<T, D>) -> Option<T> {
     let mut d = [T::zero(); D];
     for i in 0..D {
         if !(q[i][i] > T::zero()) || !q[i][i].finite() {
-            return false;
+            return None;
         }
         d[i] = q[i][i].fsqrt();
     }
@@ -1031,10 +1334,7 @@ fn well_conditioned<T: Real, const D: usize>(q: &Sym<T, D>) -> bool {
             scaled[i][j] = q[i][j] / (d[i] * d[j]);
         }
     }
-    match cholesky(&scaled) {
-        Some(l) => (0..D).all(|i| l[i][i] * l[i][i] >= T::lit(100.0) * T::EPS),
-        None => false,
-    }
+    cholesky(&scaled).map(|l| (0..D).fold(T::one() / T::zero(), |a, i| a.min(l[i][i] * l[i][i] / T::EPS)))
 }
 
 /// `S q S` for the diagonal `S = diag(s)`.
@@ -1079,6 +1379,84 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
 
+    /// The unweighted full pass in lanes (FullSums) and the fixed-gradient pass with the pixel
+    /// sums equal the generic loop (the scalar reference: a Huber loss that no residual
+    /// reaches sends the pass there), for every tail length of the lanes, with a skewed K, in
+    /// both types; tolerances from the type's epsilon over the sums' magnitude.
+    fn lanes_equal_generic<T: Real>() {
+        let mut rng = Rng::new(11);
+        let k =
+            Intrinsics::with_skew(T::lit(810.0), T::lit(790.0), T::lit(320.0), T::lit(240.0), T::lit(2.5))
+                .unwrap();
+        for n in [1usize, 2, 3, 4, 5, 7, 8, 9, 33] {
+            let pose = Se3::new(rng.rotation::<T>(), Vector3::new(T::lit(0.1), T::lit(-0.2), T::lit(5.0)));
+            let pts: alloc::vec::Vec<Vector3<T>> = (0..n)
+                .map(|_| {
+                    Vector3::new(
+                        T::lit(rng.range(-1.0, 1.0)),
+                        T::lit(rng.range(-1.0, 1.0)),
+                        T::lit(rng.range(-1.0, 1.0)),
+                    )
+                })
+                .collect();
+            let obs: alloc::vec::Vec<Vector2<T>> = pts
+                .iter()
+                .map(|p| {
+                    let c = pose.transform_point(p);
+                    Vector2::new(
+                        c.x / c.z + T::lit(1e-3) * rng.normal::<T>(),
+                        c.y / c.z + T::lit(1e-3) * rng.normal::<T>(),
+                    )
+                })
+                .collect();
+            let fast_opt = Options::<T>::default();
+            let slow_opt = Options { loss: Loss::Huber(T::lit(1e6)), ..fast_opt };
+            let mk = |opt| Ctx {
+                points: &pts,
+                stride: 1,
+                finish: false,
+                weights: None,
+                intrinsics: Some(k),
+                opt,
+                obs: Image(&obs),
+            };
+            let (fast, slow) = (mk(fast_opt), mk(slow_opt));
+            let mut ws = alloc::vec![T::zero(); 12 * n];
+            let a = fast.pass::<6, Se3Compositional>(&pose, Pass::Full { store: false }, &mut []).unwrap();
+            let b = slow.pass::<6, Se3Compositional>(&pose, Pass::Full { store: true }, &mut ws).unwrap();
+            let tol = |x: T| T::lit(64.0) * T::EPS * T::from_count(n) * (T::one() + x.abs());
+            for r in 0..6 {
+                assert!((a.g[r] - b.g[r]).abs() <= tol(b.g[r]), "{} n {n} g{r}", T::NAME);
+                for c in r..6 {
+                    assert!((a.q[r][c] - b.q[r][c]).abs() <= tol(b.q[r][c]), "{} n {n} q{r}{c}", T::NAME);
+                }
+            }
+            assert!((a.cost - b.cost).abs() <= tol(b.cost) * b.cost, "{} n {n} cost", T::NAME);
+            assert!((a.px - b.px).abs() <= tol(b.px) * b.px, "{} n {n} px {} {}", T::NAME, a.px, b.px);
+            // The fixed-gradient kernel's pixel sums, from the stored rows.
+            let ga = fast
+                .pass::<6, Se3Compositional>(&pose, Pass::FixedGradient { with_q: false }, &mut ws)
+                .unwrap();
+            let gb = slow
+                .pass::<6, Se3Compositional>(&pose, Pass::FixedGradient { with_q: false }, &mut ws)
+                .unwrap();
+            assert!((ga.px - gb.px).abs() <= tol(gb.px) * gb.px, "{} n {n} fixed px", T::NAME);
+            for r in 0..6 {
+                assert!((ga.g[r] - gb.g[r]).abs() <= tol(gb.g[r]), "{} n {n} fixed g{r}", T::NAME);
+            }
+        }
+    }
+
+    #[test]
+    fn lane_kernels_equal_generic_pass_f64() {
+        lanes_equal_generic::<f64>();
+    }
+
+    #[test]
+    fn lane_kernels_equal_generic_pass_f32() {
+        lanes_equal_generic::<f32>();
+    }
+
     /// The closed-form kernel's sums equal the generic path's (forced by a Huber loss whose
     /// threshold no residual reaches, so the loss is the squared one).
     #[test]
@@ -1097,7 +1475,15 @@ mod tests {
         let mut slow_opt = fast_opt;
         slow_opt.loss = Loss::Huber(1e6);
         fast_opt.loss = Loss::Squared;
-        let mk = |opt| Ctx { points: &pts, weights: Some(&w[..]), intrinsics: None, opt, obs: Image(&obs) };
+        let mk = |opt| Ctx {
+            points: &pts,
+            stride: 1,
+            finish: false,
+            weights: Some(&w[..]),
+            intrinsics: None,
+            opt,
+            obs: Image(&obs),
+        };
         let (fast, slow) = (mk(fast_opt), mk(slow_opt));
         let mut ws1 = [0.0; 240];
         let mut ws2 = [0.0; 240];

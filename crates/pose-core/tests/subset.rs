@@ -1,0 +1,173 @@
+//! Issue 19's shortcuts give the answers of the long way: the iteration on a subset finished
+//! over every point ([`Options::subset_points`]) lands on the least-squares optimum of every
+//! point; the acceptance test read from the solver's sums gives `accept`'s verdict and error;
+//! and a subset that is degenerate where the whole is not falls back.
+//!
+//! Tolerances: the finish stops when its remaining Gauss-Newton step is within a quarter of a
+//! standard error (Mahalanobis length under the covariance), so the pose is asserted within
+//! 0.3 of the f64 updated LM's optimum over every point, beyond the distance of the same type's
+//! LM (in f32 its rounding alone moves the optimum by up to half a standard error at
+//! N = 10,000). RMS errors agree to `64 eps N` relative (the same sums, in another order).
+#![cfg(feature = "alloc")]
+
+mod common;
+use common::*;
+
+use nalgebra::{Vector2, Vector3};
+use pose_core::camera::{Camera, Intrinsics};
+use pose_core::refine::{solve_pnp, Acceptance, Options, Problem};
+use pose_core::rng::Rng;
+use pose_core::solve::{accept, solve_pnp_pixels, Method};
+use pose_core::{Error, Real, Rotation, Se3};
+
+/// `d^T C^-1 d` for the left perturbation `d = log(a b^-1)` and `b`'s covariance `C`.
+fn mahalanobis<T: Real>(a: &Se3<T>, b: &Se3<T>, cov: &nalgebra::Matrix6<T>) -> f64 {
+    let d = (*a * b.inverse()).log().unwrap().map(|x| x.to_f64());
+    let c = cov.map(|x| x.to_f64());
+    let ci = c.try_inverse().unwrap();
+    (d.transpose() * ci * d)[(0, 0)].sqrt()
+}
+
+fn optimum_agrees<T: Real>() {
+    let mut rng = Rng::new(19);
+    let mut worst = 0.0f64;
+    for (n, planar) in [(600, false), (2000, false), (10000, false), (2000, true), (10000, true)] {
+        for _ in 0..6 {
+            let s = scene(&mut rng, n, 1.0, planar);
+            // The reference: the updated LM on every point (no subset) in f64, from the truth.
+            let problem64 = Problem::pnp(&s.points, &s.normalized);
+            let lm64 =
+                pose_core::refine::refine(&problem64, &s.pose, &Options::method("lm").unwrap()).unwrap();
+            let cov = lm64.covariance.unwrap();
+            let pts = cast3::<T>(&s.points);
+            let m = cast2::<T>(&s.normalized);
+            let problem = Problem::pnp(&pts, &m);
+            let start = cast_pose::<T>(&s.pose);
+            let lm = pose_core::refine::refine(&problem, &start, &Options::method("lm").unwrap()).unwrap();
+            let fast = if planar {
+                pose_core::refine::refine(&problem, &start, &Options::default()).unwrap()
+            } else {
+                solve_pnp(&problem, &Options::default()).unwrap()
+            };
+            let as64 = |p: &Se3<T>| {
+                Se3::new(
+                    Rotation::project(&p.rotation.matrix().map(|x| x.to_f64())).unwrap(),
+                    p.translation.map(|x| x.to_f64()),
+                )
+            };
+            let d = mahalanobis(&as64(&fast.pose), &lm64.pose, &cov);
+            // This type's own LM optimum is off by its rounding (f32 over 10,000 points:
+            // about half a standard error); the finish may add its quarter to that.
+            let own = mahalanobis(&as64(&lm.pose), &lm64.pose, &cov);
+            worst = worst.max(d - own);
+            assert!(
+                d <= own + 0.3,
+                "{} N = {n} planar {planar}: {d:.3} standard errors from the optimum ({own:.3} for LM)",
+                T::NAME
+            );
+            let rel = (fast.rms - lm.rms).abs() / lm.rms;
+            assert!(rel.to_f64() <= 1e-3, "{} N = {n}: rms {} vs {}", T::NAME, fast.rms, lm.rms);
+        }
+    }
+    println!(
+        "{}: the subset and finish at most {worst:.3} standard errors farther from the optimum than LM",
+        T::NAME
+    );
+}
+
+#[test]
+fn subset_then_finish_is_the_optimum_f64() {
+    optimum_agrees::<f64>();
+}
+
+#[test]
+fn subset_then_finish_is_the_optimum_f32() {
+    optimum_agrees::<f32>();
+}
+
+/// Through the pixel entry point, planar and not: with and without the subset, the same pose
+/// (within the finish's quarter of a standard error) and the same RMS, which the fused
+/// acceptance test reports exactly as `accept` computes it.
+#[test]
+fn pixel_path_with_and_without_subset() {
+    let mut rng = Rng::new(5);
+    for planar in [false, true] {
+        for _ in 0..4 {
+            let s = scene(&mut rng, 3000, 1.0, planar);
+            let cam = Camera::pinhole(s.k);
+            let with =
+                solve_pnp_pixels(&s.points, &s.pixels, &cam, Method::Auto, &Options::default()).unwrap();
+            let mut off = Options::default();
+            off.subset_points = 0;
+            let without = solve_pnp_pixels(&s.points, &s.pixels, &cam, Method::Auto, &off).unwrap();
+            let d = mahalanobis(&with.pose, &without.pose, &without.covariance.unwrap());
+            assert!(d <= 0.3, "planar {planar}: {d:.3}");
+            let again = accept(&cam, &with.pose, &s.points, &s.pixels, &Options::default()).unwrap();
+            assert!(
+                (with.rms_px - again).abs() <= 64.0 * f64::EPSILON * 3000.0 * again,
+                "{} vs {again}",
+                with.rms_px
+            );
+        }
+    }
+}
+
+/// The fused test refuses what `accept` refuses, with the same limit.
+#[test]
+fn fused_acceptance_refuses_like_accept() {
+    let mut rng = Rng::new(8);
+    for planar in [false, true] {
+        let s = scene(&mut rng, 1000, 1.0, planar);
+        let cam = Camera::pinhole(s.k);
+        // 1e-4 rad is 0.08 px at f = 800: a 1 px fit is refused.
+        let strict = Options::default().with_acceptance(Acceptance::try_new(1e-4, 0.5).unwrap());
+        let r = solve_pnp_pixels(&s.points, &s.pixels, &cam, Method::Auto, &strict);
+        let pose =
+            solve_pnp_pixels(&s.points, &s.pixels, &cam, Method::Auto, &Options::default()).unwrap().pose;
+        let direct = accept(&cam, &pose, &s.points, &s.pixels, &strict);
+        match (r, direct) {
+            (
+                Err(Error::PoorFit { rms_px: a, limit_px: la }),
+                Err(Error::PoorFit { rms_px: b, limit_px: lb }),
+            ) => {
+                assert!((a - b).abs() <= 1e-9 * b && (la - lb).abs() <= 1e-9 * lb, "{a} {la} vs {b} {lb}");
+            }
+            other => panic!("planar {planar}: {other:?}"),
+        }
+    }
+}
+
+/// Regression (issue 19): a grid whose row length equals the subset's stride gives a subset of
+/// one column, collinear, though the grid is not: the IPPE start and the refinement fall back
+/// to every point and find the pose.
+#[test]
+fn collinear_subset_falls_back() {
+    let k = Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap();
+    let cam = Camera::pinhole(k);
+    let truth = Se3::new(
+        Rotation::from_rotation_vector(&Vector3::new(0.2, -0.1, 0.05)).unwrap(),
+        Vector3::new(0.0, 0.0, 3.0),
+    );
+    // 4 columns x 250 rows: 1000 points, stride ceil(1000 / 256) = 4.
+    let pts: Vec<Vector3<f64>> = (0..1000)
+        .map(|i| Vector3::new((i % 4) as f64 * 0.25 - 0.375, (i / 4) as f64 * 0.004 - 0.5, 0.0))
+        .collect();
+    let mut rng = Rng::new(3);
+    let px: Vec<Vector2<f64>> = pts
+        .iter()
+        .map(|p| {
+            cam.project(&truth.transform_point(p), 0).unwrap()
+                + Vector2::new(rng.normal::<f64>(), rng.normal::<f64>()) * 0.5
+        })
+        .collect();
+    let e = solve_pnp_pixels(&pts, &px, &cam, Method::Auto, &Options::default()).unwrap();
+    let mut off = Options::default();
+    off.subset_points = 0;
+    let reference = solve_pnp_pixels(&pts, &px, &cam, Method::Auto, &off).unwrap();
+    assert!(
+        e.pose.rotation.angle_to(&truth.rotation) < 0.01,
+        "{}",
+        e.pose.rotation.angle_to(&truth.rotation)
+    );
+    assert!(mahalanobis(&e.pose, &reference.pose, &reference.covariance.unwrap()) <= 0.3);
+}
