@@ -238,38 +238,46 @@ def header():
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--write", action="store_true", help="replace the comparison section of BENCHMARKS.md")
+    ap.add_argument("--ns", help="comma-separated N to run instead of 6,10,100,1000,10000 (not with --write)")
+    ap.add_argument("--tables", help="comma-separated subset of nonplanar,planar,ransac,overhead,calibration (not with --write)")
     args = ap.parse_args()
+    if (args.ns or args.tables) and args.write:
+        ap.error("--write regenerates every table: no --ns or --tables with it")
+    if args.ns:
+        NS[:] = [int(x) for x in args.ns.split(",")]
+    want = set(args.tables.split(",")) if args.tables else {"nonplanar", "planar", "ransac", "overhead", "calibration"}
     cv2.setNumThreads(1)
     parts = [header()]
-    rows = run_table("2D-3D, non-planar", [
-        ("posekit solve_pnp(auto)", posekit_pose("auto")),
-        ("posekit solve_pnp(epnp)", posekit_pose("epnp")),
-        ("cv2 ITERATIVE", cv_pose(cv2.SOLVEPNP_ITERATIVE)),
-        ("cv2 EPNP", cv_pose(cv2.SOLVEPNP_EPNP)),
-        ("cv2 SQPNP", cv_pose(cv2.SOLVEPNP_SQPNP)),
-        ("poselib estimate_absolute_pose", poselib_pose),
-    ], "auto")
-    parts.append(format_table("PnP, non-planar points, 1 px noise", rows,
-                              "PoseLib's entry point is its RANSAC with refinement (default options, 4 px threshold), "
-                              "which it runs even without outliers."))
-    rows = run_table("planar", [
-        ("posekit solve_pnp_planar", posekit_planar),
-        ("posekit solve_pnp(auto)", posekit_pose("auto")),
-        ("cv2 IPPE", cv_pose(cv2.SOLVEPNP_IPPE)),
-        ("cv2 ITERATIVE", cv_pose(cv2.SOLVEPNP_ITERATIVE)),
-        ("cv2 SQPNP", cv_pose(cv2.SOLVEPNP_SQPNP)),
-    ], "planar", planar=True)
-    parts.append(format_table("PnP, planar target (Z = 0), 1 px noise", rows))
-    rows = run_table("ransac", [
-        ("posekit solve_pnp_ransac", posekit_ransac),
-        ("cv2 solvePnPRansac", cv_pose(None, ransac=True)),
-        ("poselib estimate_absolute_pose", poselib_pose),
-    ], "ransac", outliers=0.3)
-    parts.append(format_table("RANSAC, 30 % outliers, 1 px noise, 4 px threshold", rows,
-                              "OpenCV with 1000 iterations at most and confidence 0.999 (posekit's defaults), "
-                              "PoseLib with its defaults."))
-    parts.append(overhead())
-    parts.append(calibration())
+    tables = {
+        "nonplanar": lambda: format_table("PnP, non-planar points, 1 px noise", run_table("2D-3D, non-planar", [
+            ("posekit solve_pnp(auto)", posekit_pose("auto")),
+            ("posekit solve_pnp(epnp)", posekit_pose("epnp")),
+            ("cv2 ITERATIVE", cv_pose(cv2.SOLVEPNP_ITERATIVE)),
+            ("cv2 EPNP", cv_pose(cv2.SOLVEPNP_EPNP)),
+            ("cv2 SQPNP", cv_pose(cv2.SOLVEPNP_SQPNP)),
+            ("poselib estimate_absolute_pose", poselib_pose),
+        ], "auto"), "PoseLib's entry point is its RANSAC with refinement (default options, 4 px threshold), "
+                    "which it runs even without outliers."),
+        "planar": lambda: format_table("PnP, planar target (Z = 0), 1 px noise", run_table("planar", [
+            ("posekit solve_pnp_planar", posekit_planar),
+            ("posekit solve_pnp(auto)", posekit_pose("auto")),
+            ("cv2 IPPE", cv_pose(cv2.SOLVEPNP_IPPE)),
+            ("cv2 ITERATIVE", cv_pose(cv2.SOLVEPNP_ITERATIVE)),
+            ("cv2 SQPNP", cv_pose(cv2.SOLVEPNP_SQPNP)),
+        ], "planar", planar=True)),
+        "ransac": lambda: format_table("RANSAC, 30 % outliers, 1 px noise, 4 px threshold", run_table("ransac", [
+            ("posekit solve_pnp_ransac", posekit_ransac),
+            ("cv2 solvePnPRansac", cv_pose(None, ransac=True)),
+            ("poselib estimate_absolute_pose", poselib_pose),
+        ], "ransac", outliers=0.3), "OpenCV with 1000 iterations at most and confidence 0.999 (posekit's defaults), "
+                                    "PoseLib with its defaults."),
+        "overhead": overhead,
+        "calibration": calibration,
+    }
+    unknown = want - set(tables)
+    if unknown:
+        ap.error(f"unknown tables: {', '.join(sorted(unknown))}")
+    parts += [make() for name, make in tables.items() if name in want]
     text = "\n".join(parts)
     print(text)
     if args.write:

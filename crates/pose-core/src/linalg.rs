@@ -277,22 +277,35 @@ impl<T: Real> Normalize3<T> {
     pub(crate) fn fit_with_spread<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(
         points: I,
     ) -> Result<(Self, [T; 3])> {
+        // Both passes without an early exit or a 3x3 product per point (issue 19: they were 8 %
+        // of a solve at N = 10,000): `0 x` is 0 for finite x and NaN otherwise. (One pass of
+        // moments about the first point moved f32 knife edges of the degenerate catalogue,
+        // a point at the camera centre, for 3 % of the time: rejected.)
         let mut c = Vector3::zeros();
         let mut count = 0usize;
+        let mut bad = T::zero();
         for p in points.clone() {
-            if !all_finite(p.as_slice()) {
-                return Err(Error::NonFinite { what: "3D points" });
-            }
+            bad += T::zero() * p.x + T::zero() * p.y + T::zero() * p.z;
             c += p;
             count += 1;
         }
+        if bad != T::zero() {
+            return Err(Error::NonFinite { what: "3D points" });
+        }
         let n = T::from_count(count);
         c /= n;
-        let mut cov = Matrix3::zeros();
+        let z = T::zero();
+        let (mut xx, mut xy, mut xz, mut yy, mut yz, mut zz) = (z, z, z, z, z, z);
         for p in points.clone() {
-            let d = p - c;
-            cov += d * d.transpose();
+            let (dx, dy, dz) = (p.x - c.x, p.y - c.y, p.z - c.z);
+            xx += dx * dx;
+            xy += dx * dy;
+            xz += dx * dz;
+            yy += dy * dy;
+            yz += dy * dz;
+            zz += dz * dz;
         }
+        let mut cov = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
         let mut tr = cov.trace();
         if !tr.finite() || !all_finite(cov.as_slice()) || (tr > T::zero() && tr < T::lit(1e-30)) {
             // Huge or tiny coordinates: scale by the largest deviation first.

@@ -261,6 +261,29 @@ pub(crate) fn all_finite<T: Real>(xs: &[T]) -> bool {
     xs.iter().all(|x| x.finite())
 }
 
+/// Whether every coordinate of every vector is finite: one pass without an early exit, four
+/// independent sums of `0 x` (0 for finite x, NaN for infinities and NaN), for the checks
+/// over every point of a large problem (per point with an early exit, the checks of one solve
+/// cost as much as one of its passes at N = 10,000: issue 19).
+pub(crate) fn all_finite_vectors<T: Real, const D: usize>(v: &[nalgebra::SVector<T, D>]) -> bool {
+    let mut acc = [T::zero(); 4];
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, p) in acc.iter_mut().zip(c) {
+            for x in p.iter() {
+                *a += T::zero() * *x;
+            }
+        }
+    }
+    for p in rest {
+        for x in p.iter() {
+            acc[0] += T::zero() * *x;
+        }
+    }
+    acc.iter().all(|a| *a == T::zero())
+}
+
 #[cfg(test)]
 mod tests {
     use super::Real;

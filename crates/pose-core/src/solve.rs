@@ -427,7 +427,7 @@ pub fn solve_pnp_pixels<T: Real>(
     if points.len() != pixels.len() {
         return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
     }
-    if points.iter().any(|p| !all_finite(p.as_slice())) {
+    if !crate::real::all_finite_vectors(points) {
         return Err(Error::NonFinite { what: "3D points" });
     }
     let m = normalize_pixels(camera, pixels)?;

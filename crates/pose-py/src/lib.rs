@@ -69,6 +69,11 @@ fn rows<const C: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[f64
         if v.ncols() != C {
             return Err(verr(format!("{name}: expected shape (N, {C}), got {:?}", v.shape())));
         }
+        if let Some(flat) = v.as_slice() {
+            // C order, the common case: one copy of the buffer, not an iteration by element
+            // (at N = 10,000 the row loop was a fifth of solve_pnp's call: issue 19).
+            return Ok(flat.chunks_exact(C).map(|r| core::array::from_fn(|k| r[k].into())).collect());
+        }
         let mut out = Vec::with_capacity(v.nrows());
         for r in v.rows() {
             let mut row = [0.0; C];
@@ -125,12 +130,9 @@ fn mat3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Matrix3<f64>> {
     Ok(Matrix3::from_fn(|i, j| r[i][j]))
 }
 
-fn to_points3(v: &[[f64; 3]]) -> Vec<Vector3<f64>> {
-    v.iter().map(|r| Vector3::new(r[0], r[1], r[2])).collect()
-}
-
-fn to_points2(v: &[[f64; 2]]) -> Vec<Vector2<f64>> {
-    v.iter().map(|r| Vector2::new(r[0], r[1])).collect()
+/// [`rows`] as nalgebra vectors (the same memory layout: the map reuses the buffer).
+fn vectors<const C: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<nalgebra::SVector<f64, C>>> {
+    Ok(rows::<C>(obj, name)?.into_iter().map(nalgebra::SVector::from).collect())
 }
 
 /// A nalgebra matrix as a numpy array of the same shape (nalgebra stores columns first, numpy
@@ -297,7 +299,7 @@ impl Camera {
         py: Python<'py>,
         pixels: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let p = to_points2(&rows::<2>(pixels, "pixels")?);
+        let p = vectors::<2>(pixels, "pixels")?;
         let m = normalize_pixels(&self.inner, &p).map_err(|e| err("pixels", e))?;
         let out: Vec<Vec<f64>> = m.iter().map(|v| vec![v.x, v.y]).collect();
         PyArray2::from_vec2(py, &out).map_err(|e| verr(e.to_string()))
@@ -634,8 +636,8 @@ fn solve_pnp(
     initial: Option<Pose>,
     options: Option<&Bound<'_, pyo3::types::PyDict>>,
 ) -> PyResult<Pose> {
-    let p3 = to_points3(&rows::<3>(points3d, "points3d")?);
-    let p2 = to_points2(&rows::<2>(points2d, "points2d")?);
+    let p3 = vectors::<3>(points3d, "points3d")?;
+    let p2 = vectors::<2>(points2d, "points2d")?;
     if p3.len() != p2.len() {
         return Err(verr(format!("points2d: {} points for {} 3D points", p2.len(), p3.len())));
     }
@@ -695,10 +697,7 @@ fn solve_pnp_batch(
     }
     let mut data = Vec::with_capacity(frames3.len());
     for (i, (a, b)) in frames3.iter().zip(&frames2).enumerate() {
-        data.push((
-            to_points3(&rows::<3>(a, &format!("points3d[{i}]"))?),
-            to_points2(&rows::<2>(b, &format!("points2d[{i}]"))?),
-        ));
+        data.push((vectors::<3>(a, &format!("points3d[{i}]"))?, vectors::<2>(b, &format!("points2d[{i}]"))?));
     }
     let cam = camera_arg(camera, dist)?;
     let m = Method::parse(method).map_err(|e| err("method", e))?;
@@ -754,8 +753,8 @@ fn solve_pnp_ransac<'py>(
     if method != "p3p" {
         return Err(verr(format!("method: RANSAC samples with 'p3p', got {method:?}")));
     }
-    let p3 = to_points3(&rows::<3>(points3d, "points3d")?);
-    let p2 = to_points2(&rows::<2>(points2d, "points2d")?);
+    let p3 = vectors::<3>(points3d, "points3d")?;
+    let p2 = vectors::<2>(points2d, "points2d")?;
     if p3.len() != p2.len() {
         return Err(verr(format!("points2d: {} points for {} 3D points", p2.len(), p3.len())));
     }
@@ -801,8 +800,8 @@ fn solve_pnp_planar(
     camera: &Bound<'_, PyAny>,
     dist: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<Pose>> {
-    let p3 = to_points3(&rows::<3>(points3d, "points3d")?);
-    let p2 = to_points2(&rows::<2>(points2d, "points2d")?);
+    let p3 = vectors::<3>(points3d, "points3d")?;
+    let p2 = vectors::<2>(points2d, "points2d")?;
     let cam = camera_arg(camera, dist)?;
     let r = py
         .detach(|| solve_planar_pixels(&p3, &p2, &cam, &Options::default()))
@@ -833,8 +832,8 @@ fn softposit<'py>(
     initial: Option<&Bound<'py, PyAny>>,
     dist: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Pose, Bound<'py, PyArray1<i64>>)> {
-    let model = to_points3(&rows::<3>(points3d, "points3d")?);
-    let px = to_points2(&rows::<2>(points2d, "points2d")?);
+    let model = vectors::<3>(points3d, "points3d")?;
+    let px = vectors::<2>(points2d, "points2d")?;
     let cam = camera_arg(camera, dist)?;
     let starts: Vec<Se3<f64>> = match initial {
         Some(i) if !i.is_none() => {
@@ -876,8 +875,8 @@ fn register_3d3d(
     target: &Bound<'_, PyAny>,
     weights: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Pose> {
-    let a = to_points3(&rows::<3>(source, "source")?);
-    let b = to_points3(&rows::<3>(target, "target")?);
+    let a = vectors::<3>(source, "source")?;
+    let b = vectors::<3>(target, "target")?;
     let w = weights.filter(|w| !w.is_none()).map(|w| vec1(w, "weights", a.len())).transpose()?;
     let t = pose_core::register::register_3d3d(&a, &b, w.as_deref()).map_err(|e| err("register_3d3d", e))?;
     let rms = (a.iter().zip(&b).map(|(p, q)| (t.transform_point(p) - q).norm_squared()).sum::<f64>()
@@ -903,8 +902,8 @@ fn dlt_projection<'py>(
     points3d: &Bound<'py, PyAny>,
     points2d: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p3 = to_points3(&rows::<3>(points3d, "points3d")?);
-    let p2 = to_points2(&rows::<2>(points2d, "points2d")?);
+    let p3 = vectors::<3>(points3d, "points3d")?;
+    let p2 = vectors::<2>(points2d, "points2d")?;
     let p = pose_core::dlt::dlt_projection(&p3, &p2).map_err(|e| err("dlt_projection", e))?;
     let rows: Vec<Vec<f64>> = (0..3).map(|i| (0..4).map(|j| p[(i, j)]).collect()).collect();
     PyArray2::from_vec2(py, &rows).map_err(|e| verr(e.to_string()))
@@ -1133,8 +1132,8 @@ fn calibrate_zhang(
     let mut data = vec![];
     for (i, (o, im)) in objs.iter().zip(&imgs).enumerate() {
         let name = format!("object_points[{i}]");
-        let o2: Vec<Vector2<f64>> = match rows::<2>(o, &name) {
-            Ok(r) => to_points2(&r),
+        let o2: Vec<Vector2<f64>> = match vectors::<2>(o, &name) {
+            Ok(r) => r,
             Err(_) => {
                 let r3 = rows::<3>(o, &name)?;
                 if r3.iter().any(|r| r[2] != 0.0) {
@@ -1143,7 +1142,7 @@ fn calibrate_zhang(
                 r3.iter().map(|r| Vector2::new(r[0], r[1])).collect()
             }
         };
-        data.push((o2, to_points2(&rows::<2>(im, &format!("image_points[{i}]"))?)));
+        data.push((o2, vectors::<2>(im, &format!("image_points[{i}]"))?));
     }
     let mut opt = CalibrationOptions::<f64>::default();
     opt.skew = skew;
@@ -1177,8 +1176,8 @@ fn _solve_p3p(
     camera: &Bound<'_, PyAny>,
     dist: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<Pose>> {
-    let p3 = to_points3(&rows::<3>(points3d, "objectPoints")?);
-    let p2 = to_points2(&rows::<2>(points2d, "imagePoints")?);
+    let p3 = vectors::<3>(points3d, "objectPoints")?;
+    let p2 = vectors::<2>(points2d, "imagePoints")?;
     let cam = camera_arg(camera, dist)?;
     let r = p3p_pixels(&p3, &p2, &cam).map_err(|e| err("solveP3P", e))?;
     Ok(r.iter().map(Pose::from_estimate).collect())
@@ -1275,8 +1274,8 @@ fn _overhead_probe(
     camera: &Bound<'_, PyAny>,
     dist: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Pose> {
-    let p3 = rows::<3>(points3d, "points3d")?;
-    let p2 = rows::<2>(points2d, "points2d")?;
+    let p3 = vectors::<3>(points3d, "points3d")?;
+    let p2 = vectors::<2>(points2d, "points2d")?;
     let _cam = camera_arg(camera, dist)?;
     let _ = (p3.len(), p2.len());
     Ok(Pose { inner: Se3::identity(), rms_px: 0.0, iterations: 0, covariance: None, method: "probe".into() })
@@ -1296,8 +1295,8 @@ fn _time_core<'py>(
     repeats: usize,
     dist: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let p3 = to_points3(&rows::<3>(points3d, "points3d")?);
-    let p2 = to_points2(&rows::<2>(points2d, "points2d")?);
+    let p3 = vectors::<3>(points3d, "points3d")?;
+    let p2 = vectors::<2>(points2d, "points2d")?;
     let cam = camera_arg(camera, dist)?;
     let o = Options::default();
     let ro = ransac_options_px(&cam, DEFAULT_RANSAC_THRESHOLD_PX).map_err(|e| err("threshold", e))?;

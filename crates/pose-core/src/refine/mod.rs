@@ -49,8 +49,9 @@ pub use solver::{refine_in, workspace_len};
 
 use crate::camera::Intrinsics;
 use crate::dlt::linear_pose_strided;
+use crate::real::all_finite_vectors;
 use crate::register::register_3d3d;
-use crate::{real::all_finite, Error, Real, Result, Se3};
+use crate::{Error, Real, Result, Se3};
 use nalgebra::{Matrix6, Vector2, Vector3};
 
 /// Gauss-Newton or Levenberg-Marquardt (patent figs. 2 and 4).
@@ -614,13 +615,13 @@ impl<'a, T: Real> Problem<'a, T> {
         let n = self.points.len();
         let m = match self.observations {
             Observations::Normalized(o) => {
-                if o.iter().any(|p| !all_finite(p.as_slice())) {
+                if !all_finite_vectors(o) {
                     return Err(Error::NonFinite { what: "image points" });
                 }
                 o.len()
             }
             Observations::Points(o) => {
-                if o.iter().any(|p| !all_finite(p.as_slice())) {
+                if !all_finite_vectors(o) {
                     return Err(Error::NonFinite { what: "observed 3D points" });
                 }
                 o.len()
@@ -632,7 +633,7 @@ impl<'a, T: Real> Problem<'a, T> {
         if n < 3 {
             return Err(Error::TooFewPoints { needed: 3, got: n });
         }
-        if self.points.iter().any(|p| !all_finite(p.as_slice())) {
+        if !all_finite_vectors(self.points) {
             return Err(Error::NonFinite { what: "3D points" });
         }
         if let Some(w) = self.weights {
@@ -714,7 +715,7 @@ pub fn solve_pnp_in<T: Real>(
         n.div_ceil(options.linear_points)
     };
     let t1 = linear_pose_strided(problem.points, m, step)?;
-    refine_in(problem, &t1, options, workspace)
+    solver::refine_validated(problem, &t1, options, workspace)
 }
 
 /// 3D-3D from scratch (claim 2): the closed-form registration (Kabsch-Umeyama with the

@@ -126,6 +126,17 @@ pub fn refine_in<T: Real>(
     workspace: &mut [T],
 ) -> Result<Solution<T>> {
     problem.validate()?;
+    refine_validated(problem, initial, options, workspace)
+}
+
+/// [`refine_in`] for a problem that passed `validate` (the callers that validated it already:
+/// each check is a pass over every point).
+pub(crate) fn refine_validated<T: Real>(
+    problem: &Problem<'_, T>,
+    initial: &Se3<T>,
+    options: &Options<T>,
+    workspace: &mut [T],
+) -> Result<Solution<T>> {
     check_options(options)?;
     if !all_finite(initial.rotation.matrix().as_slice()) || !all_finite(initial.translation.as_slice()) {
         return Err(Error::NonFinite { what: "initial pose" });
@@ -271,7 +282,10 @@ impl<T, O> Ctx<'_, T, O> {
     /// `(original index, point)` of every point taken.
     #[inline(always)]
     fn taken(&self) -> impl Iterator<Item = (usize, &Vector3<T>)> + '_ {
-        self.points.iter().enumerate().step_by(self.stride)
+        // By index: `enumerate().step_by()` on the slice walked every point it skipped
+        // (callgrind: a pass over 250 of 10,000 points cost as much as one over all).
+        let stride = self.stride;
+        (0..self.count()).map(move |k| (k * stride, &self.points[k * stride]))
     }
     /// How many points are taken.
     fn count(&self) -> usize {
@@ -295,6 +309,9 @@ enum Pass {
     PseudoInverseStep,
     /// `J` at the state, `Q` and `g`; stored to the workspace when `store`.
     Full { store: bool },
+    /// `g = J^T W e` with `J` at the state, no `Q` (the finish after a subset, which keeps
+    /// the `Q` of its first pass).
+    Gradient,
 }
 
 /// Per-point Jacobian rows and passes, generic over the observation's row count `R` (carried by
@@ -416,47 +433,102 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
             ev.g[..6].copy_from_slice(&[g0, g1, g2, g3, g4, g5]);
             return Some(ev);
         }
+        if pass == Pass::Gradient && self.weights.is_none() {
+            // The finish's pass: the updated J's gradient and the sums of e e^T, nine sums that
+            // stay in registers.
+            let z = T::zero();
+            let (mut g0, mut g1, mut g2, mut g3, mut g4, mut g5) = (z, z, z, z, z, z);
+            let (mut sxx, mut syy, mut sxy) = (z, z, z);
+            let mut in_front = true;
+            for (i, p) in self.taken() {
+                let x3 = r00 * p.x + r01 * p.y + r02 * p.z + tx;
+                let y3 = r10 * p.x + r11 * p.y + r12 * p.z + ty;
+                let z3 = r20 * p.x + r21 * p.y + r22 * p.z + tz;
+                in_front &= z3 > z;
+                let iz = one / z3;
+                let (x, y) = (x3 * iz, y3 * iz);
+                let o = self.obs.observed(i);
+                let (ex, ey) = (o[0] - x, o[1] - y);
+                sxx += ex * ex;
+                syy += ey * ey;
+                sxy += ex * ey;
+                let (xy, t) = (x * y, x * ex + y * ey);
+                g0 += iz * ex;
+                g1 += iz * ey;
+                g2 -= iz * t;
+                g3 -= xy * ex + (one + y * y) * ey;
+                g4 += (one + x * x) * ex + xy * ey;
+                g5 += x * ey - y * ex;
+            }
+            if !in_front {
+                return None;
+            }
+            let cost = sxx + syy;
+            ev.cost = cost;
+            ev.wsq = cost;
+            ev.sq = cost;
+            if let Some(k) = &self.intrinsics {
+                ev.px = k.fx * k.fx * sxx
+                    + T::lit(2.0) * k.fx * k.skew * sxy
+                    + (k.skew * k.skew + k.fy * k.fy) * syy;
+            }
+            ev.g[..6].copy_from_slice(&[g0, g1, g2, g3, g4, g5]);
+            return Some(ev);
+        }
         if pass == (Pass::Full { store: false }) && self.weights.is_none() {
             // The updated strategies' pass (and the finish after a subset), unweighted: Q, g and
             // the sums of e e^T in one sweep with every sum in a local (the general loop below
             // reloads its arrays each point: 2.4x the instructions).
             let mut acc = FullSums::<T, LANES>::zero();
+            let mut tail = FullSums::<T, 1>::zero();
             let mut in_front = true;
-            let z = [T::zero(); LANES];
-            let (mut x3, mut y3, mut z3, mut ox, mut oy) = (z, z, z, z, z);
-            let mut lane = 0;
-            for (i, p) in self.taken() {
-                x3[lane] = r00 * p.x + r01 * p.y + r02 * p.z + tx;
-                y3[lane] = r10 * p.x + r11 * p.y + r12 * p.z + ty;
-                z3[lane] = r20 * p.x + r21 * p.y + r22 * p.z + tz;
-                in_front &= z3[lane] > T::zero();
-                let o = self.obs.observed(i);
-                (ox[lane], oy[lane]) = (o[0], o[1]);
-                lane += 1;
-                if lane == LANES {
-                    acc.add(x3, y3, z3, ox, oy);
-                    lane = 0;
+            let cam = |p: &Vector3<T>| {
+                (
+                    r00 * p.x + r01 * p.y + r02 * p.z + tx,
+                    r10 * p.x + r11 * p.y + r12 * p.z + ty,
+                    r20 * p.x + r21 * p.y + r22 * p.z + tz,
+                )
+            };
+            // Lanes filled straight from the chunk (a lane array written point by point at a
+            // run-time index went through the stack and stalled every load: 2.5x slower).
+            let mut rest = 0;
+            if self.stride == 1 {
+                let chunks = self.points.chunks_exact(LANES);
+                rest = self.points.len() - chunks.remainder().len();
+                for (c, chunk) in chunks.enumerate() {
+                    let q: [(T, T, T); LANES] = core::array::from_fn(|l| cam(&chunk[l]));
+                    let o: [[T; R]; LANES] = core::array::from_fn(|l| self.obs.observed(c * LANES + l));
+                    for (_, _, z) in &q {
+                        in_front &= *z > T::zero();
+                    }
+                    acc.add(
+                        core::array::from_fn(|l| q[l].0),
+                        core::array::from_fn(|l| q[l].1),
+                        core::array::from_fn(|l| q[l].2),
+                        core::array::from_fn(|l| o[l][0]),
+                        core::array::from_fn(|l| o[l][1]),
+                    );
                 }
             }
+            // The points the lanes did not take (all of them for a subset view), one at a time.
+            for (i, p) in self.taken().skip(rest) {
+                let (x3, y3, z3) = cam(p);
+                in_front &= z3 > T::zero();
+                let o = self.obs.observed(i);
+                tail.add([x3], [y3], [z3], [o[0]], [o[1]]);
+            }
             let mut ev = acc.eval::<D>(self.intrinsics.as_ref());
-            if lane > 0 {
-                // The last points, one lane each (the unused lanes would divide by zero).
-                let mut tail = FullSums::<T, 1>::zero();
-                for l in 0..lane {
-                    tail.add([x3[l]], [y3[l]], [z3[l]], [ox[l]], [oy[l]]);
-                }
-                let t = tail.eval::<D>(self.intrinsics.as_ref());
-                ev.cost += t.cost;
-                ev.wsq += t.wsq;
-                ev.sq += t.sq;
-                ev.px += t.px;
-                for (a, b) in ev.g.iter_mut().zip(&t.g) {
+            let t = tail.eval::<D>(self.intrinsics.as_ref());
+            ev.cost += t.cost;
+            ev.wsq += t.wsq;
+            ev.sq += t.sq;
+            ev.px += t.px;
+            for (a, b) in ev.g.iter_mut().zip(&t.g) {
+                *a += *b;
+            }
+            for (ra, rb) in ev.q.iter_mut().zip(&t.q) {
+                for (a, b) in ra.iter_mut().zip(rb) {
                     *a += *b;
-                }
-                for (ra, rb) in ev.q.iter_mut().zip(&t.q) {
-                    for (a, b) in ra.iter_mut().zip(rb) {
-                        *a += *b;
-                    }
                 }
             }
             if !in_front {
@@ -555,6 +627,15 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
                     for c in 0..6 {
                         g[c] += j[c] * ex + j[6 + c] * ey;
                     }
+                }
+                Pass::Gradient => {
+                    let (xy, t) = (x * y, x * wex + y * wey);
+                    g[0] += iz * wex;
+                    g[1] += iz * wey;
+                    g[2] -= iz * t;
+                    g[3] -= xy * wex + (one + y * y) * wey;
+                    g[4] += (one + x * x) * wex + xy * wey;
+                    g[5] += x * wey - y * wex;
                 }
             }
         }
@@ -661,6 +742,10 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
                         ws[base..base + R * D].copy_from_slice(jslice);
                     }
                 }
+                Pass::Gradient => {
+                    let rows = self.rows::<D, U>(s, p, &q)?;
+                    accumulate::<T, R, D>(&mut ev, rows.as_flattened(), &e, omega, false);
+                }
             }
         }
         Some(ev)
@@ -760,7 +845,7 @@ fn solve_all<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: O
         if let Ok(s) = run::<T, R, D, U, _>(&view(stride, false, sub), initial, ws) {
             let finish = Options {
                 algorithm: Algorithm::GaussNewton,
-                jacobian: JacobianStrategy::Updated,
+                jacobian: JacobianStrategy::Fixed,
                 polish: Polish::Never,
                 max_iterations: opt.max_iterations.saturating_sub(s.iterations),
                 ..opt
@@ -922,7 +1007,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     };
 
     // The first pass: J at T1 (stored for the fixed strategies), Q, g, cost.
-    let store = strategy != JacobianStrategy::Updated;
+    let store = strategy != JacobianStrategy::Updated && !ctx.finish;
     let mut cur = ctx.pass::<D, U>(&state, Pass::Full { store }, ws).ok_or_else(behind)?;
     let initial_cost = cur.cost;
     // The constraint row's weight: the mean diagonal of the data's J^T W J over the rotation
@@ -1003,6 +1088,10 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
         cur = ctx.pass::<D, U>(&state, Pass::PseudoInverseStep, ws).ok_or_else(behind)?;
     }
     let pass_kind = match strategy {
+        // The finish keeps its first pass's Q (a few standard errors from the optimum it is
+        // exact for every purpose) and updates the gradient: the optimum of every point,
+        // without the fixed Jacobian's bias, in passes a third the cost of a full one.
+        _ if ctx.finish => Pass::Gradient,
         JacobianStrategy::Updated => Pass::Full { store: false },
         JacobianStrategy::FixedPseudoInverse if opt.algorithm == Algorithm::GaussNewton => {
             Pass::PseudoInverseStep
@@ -1072,10 +1161,11 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     // all was a pass of its own, 5 % of the solve).
     let length = {
         let p0 = U::pose(&state);
-        let every = n.div_ceil(LENGTH_POINTS);
-        let (sum, count) = ctx.taken().step_by(every).fold((T::zero(), 0usize), |(a, c), (_, p)| {
-            (a + p0.transform_point(p).norm_squared().fsqrt(), c + 1)
-        });
+        let every = n.div_ceil(LENGTH_POINTS) * ctx.stride;
+        let (sum, count) =
+            ctx.points.iter().step_by(every).fold((T::zero(), 0usize), |(a, c), p| {
+                (a + p0.transform_point(p).norm_squared().fsqrt(), c + 1)
+            });
         sum / T::from_count(count.max(1))
     };
     let small_step = |d: &[T; D]| {
@@ -1113,13 +1203,14 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             if !all_finite(&d) {
                 return Err(Error::Singular { what: "J^T J during the iteration" });
             }
-            if ctx.finish && strategy == JacobianStrategy::Updated && sigma2_rows > T::zero() {
+            if ctx.finish && sigma2_rows > T::zero() {
                 // d^T Q d / sigma^2: the step's squared Mahalanobis length under the covariance.
                 // Within a quarter of a standard error the iterate is the optimum for every
                 // statistical purpose (the estimate's expected squared error in these units is
                 // 6, the dimension: sqrt(6 + 1/16) / sqrt(6) adds at most 0.5 %), and the pass
                 // that would confirm the step is saved.
-                let q = finish_q(&cur.q, U::constraint(&state), kappa2, T::zero(), &ones);
+                // q0 is the first pass's J^T J, constraint row included.
+                let q = &q0;
                 let mut dqd = T::zero();
                 for a in 0..D {
                     for b in 0..D {
