@@ -390,7 +390,9 @@ where
 /// `(s, t, w)`: the rotation nearest the cross-covariance `sum w t s^T` (Kabsch; Umeyama's
 /// determinant fix). Shared by the 3D-3D registration (on centred points) and Wahba's problem.
 /// A rank-2 covariance (coplanar points, two directions) is fine; rank 1 is `Degenerate`.
-fn best_rotation<T: Real, I: Iterator<Item = (Vector3<T>, Vector3<T>, T)>>(pairs: I) -> Result<Rotation<T>> {
+pub(crate) fn best_rotation<T: Real, I: Iterator<Item = (Vector3<T>, Vector3<T>, T)>>(
+    pairs: I,
+) -> Result<Rotation<T>> {
     let mut h = Matrix3::zeros();
     for (s, t, w) in pairs {
         h += t * s.transpose() * w;

@@ -326,13 +326,11 @@ fn expected(case: &str, column: &str, f32: bool) -> &'static str {
                 "BehindCamera"
             }
         }
-        "a point at the camera centre" if column == "epnp" => {
-            if f32 {
-                "Degenerate"
-            } else {
-                "PoorFit"
-            }
-        }
+        // EPnP's candidates all put the point a hair behind (every candidate refused: no pose
+        // in front). In f64 the QR's rounding used to put it a hair in front, and the
+        // acceptance test refused the pose (PoorFit); the moment sums of issue 19 round it
+        // behind, as f32 always did.
+        "a point at the camera centre" if column == "epnp" => "Degenerate",
         "a point at the camera centre" if is(&iterative) => {
             if f32 {
                 "Singular"

@@ -1474,6 +1474,7 @@ mod tests {
     /// sums equal the generic loop (the scalar reference: a Huber loss that no residual
     /// reaches sends the pass there), for every tail length of the lanes, with a skewed K, in
     /// both types; tolerances from the type's epsilon over the sums' magnitude.
+    #[cfg(feature = "alloc")]
     fn lanes_equal_generic<T: Real>() {
         let mut rng = Rng::new(11);
         let k =
@@ -1538,11 +1539,13 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "alloc")]
     #[test]
     fn lane_kernels_equal_generic_pass_f64() {
         lanes_equal_generic::<f64>();
     }
 
+    #[cfg(feature = "alloc")]
     #[test]
     fn lane_kernels_equal_generic_pass_f32() {
         lanes_equal_generic::<f32>();
