@@ -56,10 +56,36 @@ fn median_us(reps: usize, mut f: impl FnMut()) -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let planar = args.first().is_some_and(|a| a == "planar");
+    let ransac = args.first().is_some_and(|a| a == "ransac");
     let n: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(1000);
     let mut rng = Rng::new(7);
-    let (pts, px, cam) = scene(&mut rng, n, planar);
+    let (pts, mut px, cam) = scene(&mut rng, n, planar);
     let options = Options::default();
+    if ransac {
+        // 30 % outliers anywhere in the image, RANSAC with a 4 px threshold.
+        for q in px.iter_mut().take(n * 3 / 10) {
+            *q = Vector2::new(rng.range(0.0, 640.0), rng.range(0.0, 480.0));
+        }
+        let ro = posekit::ransac::RansacOptions::new(4.0 / 800.0);
+        let call = || posekit::solve::solve_pnp_ransac_pixels(&pts, &px, &cam, &ro, &options).unwrap();
+        if args.get(2).is_some_and(|a| a == "once") {
+            black_box(call());
+            return;
+        }
+        if args.get(2).is_some_and(|a| a == "loop") {
+            let end = Instant::now() + Duration::from_secs(4);
+            while Instant::now() < end {
+                black_box(call());
+            }
+            return;
+        }
+        let reps = (20_000 / n).clamp(20, 2_000);
+        let t = median_us(reps, || {
+            black_box(call());
+        });
+        println!("RANSAC N = {n}: {t:.1} us");
+        return;
+    }
     if args.get(2).is_some_and(|a| a == "passes") {
         // The time of a pass: "gn" (updated: a full pass per iteration) and "gn-fixed" with 1 and
         // 3 iterations from 3 degrees off the optimum (every step is accepted).

@@ -505,8 +505,12 @@ pub fn ransac_in<T: Real, E: Estimator<T>>(
             let bound = best.map_or(T::max_value().unwrap_or(T::one() / T::EPS), |b| b.0);
             let Some((sc, inl)) = score(est, m, t2, opt.scoring, bound) else { continue };
             let mut cand = (sc, inl, *m);
-            if opt.local_optimization && inl >= s {
-                // LO: refit on the hypothesis' inliers, keep it if it scores better.
+            if opt.local_optimization && inl >= E::MIN_CONSENSUS.min(n) {
+                // LO: refit on the hypothesis' inliers, keep it if it scores better. Not below
+                // the consensus an answer needs (unless that is every point): the first
+                // hypotheses of a search are often the sample alone, whose refit over 10,000
+                // points with 4 of them weighted was 40 % of a RANSAC solve (issue 19); the
+                // final refit and the refinement still run on whatever wins.
                 for _ in 0..2 {
                     mark(est, &cand.2, t2, mask);
                     let Some(r) = est.refit(&cand.2, mask, scratch) else { break };
@@ -746,6 +750,20 @@ impl<T: Real> Estimator<T> for PnpEstimator<'_, T> {
     }
     fn refit(&self, m: &Se3<T>, inliers: &[bool], scratch: &mut [T]) -> Option<Se3<T>> {
         let n = self.len();
+        let count = inliers.iter().filter(|b| **b).count();
+        if count <= SMALL_REFIT && count < n {
+            // A small consensus (a search's first hypotheses): its points gathered, so that the
+            // refinement's passes do not walk every point for a handful of weights (issue 19:
+            // two 7-point refits over 10,000 were 40 % of a RANSAC solve).
+            let mut p3 = [Vector3::zeros(); SMALL_REFIT];
+            let mut p2 = [Vector2::zeros(); SMALL_REFIT];
+            for (k, i) in (0..n).filter(|&i| inliers[i]).enumerate() {
+                p3[k] = self.points[i];
+                p2[k] = self.normalized[i];
+            }
+            let p = Problem::pnp(&p3[..count], &p2[..count]);
+            return refine_in(&p, m, &self.refine, &mut scratch[n..]).ok().map(|s| s.pose);
+        }
         let (w, ws) = scratch.split_at_mut(n);
         for (x, b) in w.iter_mut().zip(inliers) {
             *x = if *b { T::one() } else { T::zero() };
@@ -754,6 +772,10 @@ impl<T: Real> Estimator<T> for PnpEstimator<'_, T> {
         refine_in(&p, m, &self.refine, ws).ok().map(|s| s.pose)
     }
 }
+
+/// Consensus sets up to this size are refitted from a gathered copy on the stack (24 bytes a
+/// point in f32, 40 in f64).
+const SMALL_REFIT: usize = 32;
 
 /// 3D-3D registration `target ~ T source` from 3 pairs (Kabsch), refitted by the weighted
 /// closed form and then the patent's solver on the consensus set; residuals are squared

@@ -307,13 +307,14 @@ pub struct Options<T> {
     /// than the refinement's iterations at large N; the refinement uses every point.
     pub linear_points: usize,
     /// [`refine_in`] iterates on this many evenly spaced points (every `ceil(N / m)`-th)
-    /// when there are at least [`SUBSET_FACTOR`] times as many, then finishes with
-    /// Levenberg-Marquardt on the updated Jacobian over every point from the subset's optimum,
-    /// stopping when the remaining step is within a quarter of a standard error of the estimate (its
-    /// Mahalanobis length under the covariance): usually two passes over all the points instead
-    /// of five or six, and the same optimum (BENCHMARKS.md, "The patent's solver"). Only for
-    /// the squared loss without weights; 0 turns it off, and the named patent iterations
-    /// ([`Options::method`]) run as the patent writes them, on every point.
+    /// when there are at least [`SUBSET_FACTOR`] times as many, then finishes over every point
+    /// from the subset's optimum with Gauss-Newton steps on `J^T J` of the first pass and the
+    /// gradient updated, stopping when the remaining step is within a quarter of a standard
+    /// error of the estimate (its Mahalanobis length under the covariance): usually two passes
+    /// over all the points instead of five or six, and the same optimum (`tests/subset.rs`).
+    /// Only for the squared loss (weights are fine: RANSAC's refits weigh the outliers 0); 0
+    /// turns it off, and the named patent iterations ([`Options::method`]) run as the patent
+    /// writes them, on every point.
     pub subset_points: usize,
     /// When the entry points from pixels ([`crate::solve`]) accept the pose they found.
     pub acceptance: Acceptance<T>,

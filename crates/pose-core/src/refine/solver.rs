@@ -89,17 +89,19 @@ pub fn workspace_len<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) ->
         return 0;
     }
     let dof = if options.parametrization == Parametrization::Quaternion { 7 } else { 6 };
-    let taken = match subset_stride(problem.len(), problem.weights.is_some(), options) {
+    let taken = match subset_stride(problem.len(), options) {
         Some(stride) => problem.len().div_ceil(stride),
         None => problem.len(),
     };
     taken * problem.rows_per_point() * dof
 }
 
-/// The stride of [`Options::subset_points`]' subset when it applies to `n` points.
-fn subset_stride<T: Real>(n: usize, weighted: bool, opt: &Options<T>) -> Option<usize> {
+/// The stride of [`Options::subset_points`]' subset when it applies to `n` points. Weights are
+/// fine (RANSAC's refits weigh its inliers 1 and the rest 0): the subset takes its share of
+/// each.
+fn subset_stride<T: Real>(n: usize, opt: &Options<T>) -> Option<usize> {
     let m = opt.subset_points;
-    (m > 0 && n >= SUBSET_FACTOR * m && !weighted && matches!(opt.loss, Loss::Squared)).then(|| n.div_ceil(m))
+    (m > 0 && n >= SUBSET_FACTOR * m && matches!(opt.loss, Loss::Squared)).then(|| n.div_ceil(m))
 }
 
 /// Refines `initial` (`camera_from_world`) with the patent's solver, using `workspace` (at
@@ -828,12 +830,12 @@ fn solve_all<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: O
 ) -> Result<Solution<T>> {
     let opt = ctx.opt;
     let n = ctx.count();
-    if let Some(stride) = subset_stride(n, ctx.weights.is_some(), &opt) {
+    if let Some(stride) = subset_stride(n, &opt) {
         let view = |stride, finish, opt| Ctx {
             points: ctx.points,
             stride,
             finish,
-            weights: None,
+            weights: ctx.weights,
             intrinsics: ctx.intrinsics,
             opt,
             obs: &ctx.obs,
@@ -1182,7 +1184,9 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     // lambda is relative to diag(Q(T1)), so dimensionless.
     let mut lambda = opt.lambda_initial;
     // The residual's degrees of freedom, for sigma^2 = cost / (rows - 6).
-    let sigma2_rows = T::from_count((n * R).saturating_sub(6));
+    // Points with zero weight (RANSAC's outliers) do not count.
+    let used = ctx.weights.map_or(n, |w| w.iter().step_by(ctx.stride).filter(|x| **x > T::zero()).count());
+    let sigma2_rows = T::from_count((used * R).saturating_sub(6));
     let lambda_max = T::one() / T::EPS;
     let tiny = T::EPS * T::EPS * initial_cost;
     let mut termination = Termination::MaxIterations;
@@ -1340,7 +1344,6 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     // The covariance in left se(3) coordinates: the solver's Q where it is one (se(3) and
     // Euler compositional share [I | -[q]x] at d = 0), else one more pass.
     // Points with zero weight (RANSAC's outliers) do not count.
-    let used = ctx.weights.map_or(n, |w| w.iter().step_by(ctx.stride).filter(|x| **x > T::zero()).count());
     let rows = T::from_count(used * R);
     let sigma2 = if used * R > 6 { cur.wsq / (rows - T::lit(6.0)) } else { T::zero() };
     let se3_like = D == 6
