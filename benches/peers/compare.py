@@ -120,9 +120,12 @@ def repeats_for(n):
     return 30 if n <= 100 else (8 if n <= 1000 else 3)
 
 
+ROWS = {}
+
+
 def run_table(title, solvers, core_kind, planar=False, outliers=0.0, seed=1):
     """solvers: list of (name, callable(X, px) -> (R, t) or None). The first is posekit's."""
-    rows = []
+    rows = ROWS.setdefault(title, [])
     for n in NS:
         if n < 10 and outliers:
             continue
@@ -235,6 +238,30 @@ def header():
             f"one process, one thread per solve. Command: `python benches/peers/compare.py --write` in the test command's venv.\n")
 
 
+def plot():
+    """benches/figures/peers_time.svg: time per solve against N, log-log, from this run."""
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
+    from bench_plots import line_chart
+
+    def series(table, name, label):
+        return (label, [(n, res[name][0]) for n, res, _ in ROWS.get(table, []) if name in res])
+
+    out = pathlib.Path(__file__).resolve().parents[2] / "benches" / "figures" / "peers_time.svg"
+    np_, pl = "2D-3D, non-planar", "planar"
+    line_chart(str(out), "Time per solve from Python, 1 px noise (one run)", "median time (us)", [
+        series(np_, "posekit solve_pnp(auto)", "posekit auto, non-planar"),
+        series(pl, "posekit solve_pnp(auto)", "posekit auto, planar"),
+        series(pl, "posekit solve_pnp_planar", "posekit solve_pnp_planar"),
+        series(np_, "posekit solve_pnp(epnp)", "posekit epnp, non-planar"),
+        series(np_, "cv2 SQPNP", "cv2 SQPNP, non-planar"),
+        series(pl, "cv2 SQPNP", "cv2 SQPNP, planar"),
+        series(pl, "cv2 IPPE", "cv2 IPPE, planar"),
+        series(np_, "cv2 ITERATIVE", "cv2 ITERATIVE, non-planar"),
+        series(np_, "cv2 EPNP", "cv2 EPNP, non-planar"),
+    ])
+    return "Time per solve against N, log-log: [benches/figures/peers_time.svg](benches/figures/peers_time.svg).\n"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--write", action="store_true", help="replace the comparison section of BENCHMARKS.md")
@@ -278,6 +305,8 @@ def main():
     if unknown:
         ap.error(f"unknown tables: {', '.join(sorted(unknown))}")
     parts += [make() for name, make in tables.items() if name in want]
+    if args.write:
+        parts.append(plot())
     text = "\n".join(parts)
     print(text)
     if args.write:
