@@ -268,7 +268,9 @@ fn solve<T: Real, const C: usize, const U: usize>(
 where
     StreamingQr<T, U>: NullSpace<T, U> + NormalNullSpace<T, U>,
 {
-    let fast = if normal {
+    // (`normal_equations_ok` folds to false for f32, which drops the eigen-decomposition from
+    // f32-only firmware.)
+    let fast = if normal && crate::dlt::normal_equations_ok::<T>() {
         StreamingQr::<T, U>::normal_null_space(&normal_matrix::<T, C, U>(points3d, normalized, ctl))
     } else {
         None

@@ -11,8 +11,9 @@ use crate::{real::all_finite, Error, Real, Result, Se3};
 use nalgebra::{Matrix6, Vector2, Vector3};
 
 /// What is observed of each point: the prediction `f(Q)` of the camera-frame point `Q` and its
-/// Jacobian.
-trait Obs<T: Real, const R: usize> {
+/// Jacobian. `Copy` (a slice), so that the subset's views of a problem are the same type as the
+/// problem and share one instance of the solver (as `&O` they doubled the firmware's `.text`).
+trait Obs<T: Real, const R: usize>: Copy {
     fn observed(&self, i: usize) -> [T; R];
     /// `None` where the prediction is undefined (behind the camera).
     fn predict(q: &Vector3<T>) -> Option<[T; R]>;
@@ -21,6 +22,7 @@ trait Obs<T: Real, const R: usize> {
     fn pixel_sq(k: &Intrinsics<T>, e: &[T; R]) -> T;
 }
 
+#[derive(Clone, Copy)]
 struct Image<'a, T>(&'a [Vector2<T>]);
 impl<T: Real> Obs<T, 2> for Image<'_, T> {
     #[inline(always)]
@@ -49,6 +51,7 @@ impl<T: Real> Obs<T, 2> for Image<'_, T> {
     }
 }
 
+#[derive(Clone, Copy)]
 struct Points<'a, T>(&'a [Vector3<T>]);
 impl<T: Real> Obs<T, 3> for Points<'_, T> {
     #[inline(always)]
@@ -494,7 +497,7 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
             // Lanes filled straight from the chunk (a lane array written point by point at a
             // run-time index went through the stack and stalled every load: 2.5x slower).
             let mut rest = 0;
-            if self.stride == 1 {
+            if LANES > 1 && self.stride == 1 {
                 let chunks = self.points.chunks_exact(LANES);
                 rest = self.points.len() - chunks.remainder().len();
                 for (c, chunk) in chunks.enumerate() {
@@ -838,13 +841,13 @@ fn solve_all<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: O
             weights: ctx.weights,
             intrinsics: ctx.intrinsics,
             opt,
-            obs: &ctx.obs,
+            obs: ctx.obs,
         };
         // The subset's own optimum (polished: the fixed Jacobian's fixed point is off it by
         // about its bias, which would cost the finish a pass); from within a few of the whole
         // problem's standard errors one Gauss-Newton step lands within a quarter of one.
         let sub = Options { polish: Polish::Always, ..opt };
-        if let Ok(s) = run::<T, R, D, U, _>(&view(stride, false, sub), initial, ws) {
+        if let Ok(s) = run::<T, R, D, U, O>(&view(stride, false, sub), initial, ws) {
             let finish = Options {
                 algorithm: Algorithm::GaussNewton,
                 jacobian: JacobianStrategy::Fixed,
@@ -852,7 +855,7 @@ fn solve_all<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: O
                 max_iterations: opt.max_iterations.saturating_sub(s.iterations),
                 ..opt
             };
-            let ff = run::<T, R, D, U, _>(&view(1, true, finish), &s.pose, ws);
+            let ff = run::<T, R, D, U, O>(&view(1, true, finish), &s.pose, ws);
             if let Some(f) = ff.ok().filter(|f| {
                 matches!(
                     f.termination,
@@ -880,9 +883,9 @@ fn solve_all<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: O
             weights: ctx.weights,
             intrinsics: ctx.intrinsics,
             opt: lm,
-            obs: &ctx.obs,
+            obs: ctx.obs,
         };
-        return run::<T, R, D, U, _>(&all, initial, ws);
+        return run::<T, R, D, U, O>(&all, initial, ws);
     }
     run::<T, R, D, U, O>(ctx, initial, ws)
 }
@@ -897,8 +900,9 @@ struct FullSums<T, const L: usize> {
     s: [[T; L]; 3],
 }
 
-/// Lanes of [`FullSums`]: four f64 fill two SSE2 registers (or one AVX one).
-const LANES: usize = 4;
+/// Lanes of [`FullSums`]: four f64 fill two SSE2 registers (or one AVX one). One on 32-bit
+/// ARM: the Cortex-M FPU is scalar, and the lanes' code would only add `.text` to the firmware.
+const LANES: usize = if cfg!(target_arch = "arm") { 1 } else { 4 };
 
 impl<T: Real, const L: usize> FullSums<T, L> {
     fn zero() -> Self {
@@ -1374,7 +1378,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             weights: ctx.weights,
             intrinsics: None,
             opt: Options { loss: Loss::Squared, derivatives: Derivatives::Analytic, ..opt },
-            obs: &ctx.obs,
+            obs: ctx.obs,
         };
         c6.pass::<6, Se3Compositional>(&pose, Pass::Full { store: false }, &mut [])
             .map(|e| finish_q(&e.q, None, T::zero(), T::zero(), &[T::one(); 6]))
@@ -1451,21 +1455,6 @@ fn add_diag<T: Real, const D: usize>(q: &Sym<T, D>, lambda: T, scale: &[T; D]) -
         row[a] += lambda * scale[a];
     }
     out
-}
-
-impl<T: Real, const R: usize, O: Obs<T, R>> Obs<T, R> for &O {
-    fn observed(&self, i: usize) -> [T; R] {
-        (**self).observed(i)
-    }
-    fn predict(q: &Vector3<T>) -> Option<[T; R]> {
-        O::predict(q)
-    }
-    fn predict_jacobian(q: &Vector3<T>) -> [[T; 3]; R] {
-        O::predict_jacobian(q)
-    }
-    fn pixel_sq(k: &Intrinsics<T>, e: &[T; R]) -> T {
-        O::pixel_sq(k, e)
-    }
 }
 
 #[cfg(test)]
