@@ -68,9 +68,13 @@ pub fn check_estimate<T: Real>(
     assert!(m.iter().all(|x| x.finite()), "{}: non-finite pose {m}", e.method);
     assert!(e.rms_px.finite() && e.rms_px >= T::zero(), "rms {}", e.rms_px);
     let again = pose_core::solve::rms_px(camera, &e.pose, points, pixels);
-    // The same formula on the same numbers, but a pixel may be re-projected through Newton
-    // undistortion: agree to a few ulp of the larger, or to 1e-9 px.
-    let tol = T::lit(64.0) * T::EPS * again.max(e.rms_px) + T::lit(1e-9);
+    // The same quantity, but the solver's RMS comes from its residuals in normalized
+    // coordinates mapped through K (issue 19: the acceptance test reads the solver's sums), and
+    // a pixel may be re-projected through Newton undistortion: agree to a few ulp of the larger
+    // error or of the pixels' own coordinates (the normalized residual's rounding is relative
+    // to them: 4.6e-5 of a 0.08 px RMS in f32, regression crash-63db77ae), or to 1e-9 px.
+    let scale = pixels.iter().fold(T::zero(), |m, q| m.max(q.x.abs()).max(q.y.abs()));
+    let tol = T::lit(64.0) * T::EPS * (again.max(e.rms_px) + scale) + T::lit(1e-9);
     assert!((again - e.rms_px).abs() <= tol, "reported rms {} but the pixels give {}", e.rms_px, again);
     if let Some(c) = e.covariance {
         assert!(c.iter().all(|x| x.finite()), "{}: non-finite covariance {c}", e.method);
