@@ -431,9 +431,7 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
             ev.wsq = cost;
             ev.sq = cost;
             if let Some(k) = &self.intrinsics {
-                ev.px = k.fx * k.fx * sxx
-                    + T::lit(2.0) * k.fx * k.skew * sxy
-                    + (k.skew * k.skew + k.fy * k.fy) * syy;
+                ev.px = pixel_sum(k, sxx, syy, sxy);
             }
             ev.g[..6].copy_from_slice(&[g0, g1, g2, g3, g4, g5]);
             return Some(ev);
@@ -473,9 +471,7 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
             ev.wsq = cost;
             ev.sq = cost;
             if let Some(k) = &self.intrinsics {
-                ev.px = k.fx * k.fx * sxx
-                    + T::lit(2.0) * k.fx * k.skew * sxy
-                    + (k.skew * k.skew + k.fy * k.fy) * syy;
+                ev.px = pixel_sum(k, sxx, syy, sxy);
             }
             ev.g[..6].copy_from_slice(&[g0, g1, g2, g3, g4, g5]);
             return Some(ev);
@@ -968,8 +964,7 @@ impl<T: Real, const L: usize> FullSums<T, L> {
         ev.wsq = cost;
         ev.sq = cost;
         if let Some(k) = k {
-            ev.px =
-                k.fx * k.fx * sxx + T::lit(2.0) * k.fx * k.skew * sxy + (k.skew * k.skew + k.fy * k.fy) * syy;
+            ev.px = pixel_sum(k, sxx, syy, sxy);
         }
         for (dst, src) in ev.g.iter_mut().zip(&self.g) {
             *dst = total(src);
@@ -983,6 +978,12 @@ impl<T: Real, const L: usize> FullSums<T, L> {
         }
         ev
     }
+}
+
+/// `sum |K e|^2` in pixels from the sums of `e e^T` (`|K e|^2` is linear in them).
+#[inline]
+fn pixel_sum<T: Real>(k: &Intrinsics<T>, sxx: T, syy: T, sxy: T) -> T {
+    k.fx * k.fx * sxx + T::lit(2.0) * k.fx * k.skew * sxy + (k.skew * k.skew + k.fy * k.fy) * syy
 }
 
 /// The most points whose mean distance scales the step tolerance.
