@@ -4,8 +4,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-step() { printf '\n==> %s\n' "$*"; }
 start=$(date +%s)
+last=$start
+# Each step prints the time the previous one took, so that a slow CI run says where it went.
+step() {
+    now=$(date +%s)
+    [ "$now" = "$start" ] || printf '    (%ss)\n' "$((now - last))"
+    last=$now
+    printf '\n==> [%ss] %s\n' "$((now - start))" "$*"
+}
 
 step "toolchain: rustfmt, clippy, llvm-tools and the ARM targets"
 rustup component add rustfmt clippy llvm-tools
