@@ -16,7 +16,7 @@ use crate::p3p::p3p;
 use crate::planar::planar_pose;
 use crate::posit::{posit, posit_coplanar, PositOptions};
 use crate::ransac::RansacOptions;
-use crate::refine::{refine, solve_pnp, Options, Problem, Solution};
+use crate::refine::{refine, solve_pnp, Options, Problem, Refined, Solution};
 use crate::{real::all_finite, Error, Real, Result, Se3};
 use alloc::vec::Vec;
 use nalgebra::{Matrix6, Vector2, Vector3};
@@ -263,27 +263,37 @@ fn solution_rms_px<T: Real>(
 /// [`Options::subset_points`] when the refinement iterates on one (the closed form's pose only
 /// has to start the iteration in the right branch; at N = 10,000 its passes over every point
 /// were a third of the planar solve), else, or when the subset is degenerate, from every point.
-/// The candidates' RMS is over every point either way.
+/// The candidates' RMS is over the points they came from: it only decides which branches to
+/// refine ([`AMBIGUOUS_RATIO`]), and the refinement compares them again.
 fn planar_start<T: Real>(
     points: &[Vector3<T>],
     m: &[Vector2<T>],
     options: &Options<T>,
 ) -> Result<[crate::planar::PlanarCandidate<T>; 2]> {
-    let (k, n) = (options.subset_points, points.len());
-    if k > 0 && n >= crate::refine::SUBSET_FACTOR * k && matches!(options.loss, crate::refine::Loss::Squared)
-    {
-        let stride = n.div_ceil(k);
+    if let Some(stride) = crate::refine::subset_stride(points.len(), options) {
         let sub3: Vec<Vector3<T>> = points.iter().step_by(stride).copied().collect();
         let sub2: Vec<Vector2<T>> = m.iter().step_by(stride).copied().collect();
-        if let Ok(mut c) = planar_pose(&sub3, &sub2) {
-            // Which branch is ambiguous is decided on every point, as without the subset.
-            for cand in c.iter_mut() {
-                cand.rms = crate::planar::rms_error(&cand.pose, points, m);
-            }
+        if let Ok(c) = planar_pose(&sub3, &sub2) {
             return Ok(c);
         }
     }
     planar_pose(points, m)
+}
+
+/// Each of `starts` refined under `options` ([`Refined`]: over every point, or left at the
+/// subset's optimum when another start's is clearly better).
+fn refine_starts<T: Real, const S: usize>(
+    problem: &Problem<'_, T>,
+    starts: &[Se3<T>; S],
+    count: usize,
+    options: &Options<T>,
+) -> Result<[Refined<T>; S]> {
+    problem.validate()?;
+    let mut ws = alloc::vec![T::zero(); crate::refine::workspace_len(problem, options)];
+    let mut out = [Refined::Failed(Error::Degenerate { reason: "the start was not refined" }); S];
+    let k = count.min(S);
+    crate::refine::refine_starts_validated(problem, &starts[..k], options, &mut ws, &mut out[..k])?;
+    Ok(out)
 }
 
 /// The limit in pixels of the acceptance test for a statistic of `stat_px` pixels, or
@@ -484,18 +494,17 @@ pub fn solve_pnp_pixels<T: Real>(
                 // Both planar poses refined, the lower cost wins; the second only when its IPPE
                 // error is within AMBIGUOUS_RATIO of the first's (each IPPE pose already sits
                 // near the minimum of its branch, so a clearly worse one cannot win; at N = 1000
-                // this halves the time, BENCHMARKS.md).
+                // this halves the time, BENCHMARKS.md). From a subset, a branch is finished over
+                // every point only when its subset optimum can win (solver::BRANCH_MARGIN).
                 let cands = planar_start(points, &m, options)?;
                 let (lo, hi) = if cands[0].rms <= cands[1].rms { (0, 1) } else { (1, 0) };
                 let ambiguous = cands[hi].rms <= T::lit(AMBIGUOUS_RATIO) * cands[lo].rms;
-                let mut best: Option<Solution<T>> = None;
-                for c in [&cands[lo], &cands[hi]].into_iter().take(if ambiguous { 2 } else { 1 }) {
-                    if let Ok(s) = refine(&problem, &c.pose, options) {
-                        if best.as_ref().is_none_or(|b| s.cost < b.cost) {
-                            best = Some(s);
-                        }
-                    }
-                }
+                let starts = [cands[lo].pose, cands[hi].pose];
+                let refined = refine_starts(&problem, &starts, if ambiguous { 2 } else { 1 }, options)?;
+                let best = refined.iter().fold(None, |b: Option<Solution<T>>, r| match r {
+                    Refined::Every(s) if b.as_ref().is_none_or(|b| s.cost < b.cost) => Some(*s),
+                    _ => b,
+                });
                 let best = best.ok_or(Error::Degenerate { reason: "no planar pose could be refined" })?;
                 accepted = Some(accept_solution(camera, &best, points, pixels, options)?);
                 from_solution(best, "auto")
@@ -618,7 +627,10 @@ pub fn p3p_pixels<T: Real>(
 pub const AMBIGUOUS_RATIO: f64 = 2.0;
 
 /// Both poses of a planar target from pixels, best first, each refined by the default solver;
-/// the best passes [`accept`], the other is reported with its error whatever it is.
+/// the best passes [`accept`], the other is reported with its error whatever it is. From 512
+/// points ([`Options::subset_points`]) a branch whose optimum on the subset costs over 1.5
+/// times the other's is left there, with its RMS over every point and no covariance: it cannot
+/// be the better one, and its finish would be two more passes over every point.
 ///
 /// ```
 /// use pose_core::solve::solve_planar_pixels;
@@ -645,32 +657,37 @@ pub fn solve_planar_pixels<T: Real>(
     let m = normalize_pixels(camera, pixels)?;
     let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
     let cands = planar_start(points, &m, options)?;
-    // Each estimate with the solution it came from (whose sums the acceptance test reuses).
-    let est = |c: &crate::planar::PlanarCandidate<T>| -> (PoseEstimate<T>, Option<Solution<T>>) {
-        match refine(&problem, &c.pose, options) {
-            Ok(s) => (
-                PoseEstimate {
-                    pose: s.pose,
-                    rms_px: solution_rms_px(camera, &s, points, pixels),
-                    iterations: s.iterations,
-                    covariance: s.covariance,
-                    method: "ippe",
-                },
-                Some(s),
-            ),
-            Err(_) => (
-                PoseEstimate {
-                    pose: c.pose,
-                    rms_px: rms_px(camera, &c.pose, points, pixels),
-                    iterations: 0,
-                    covariance: None,
-                    method: "ippe",
-                },
-                None,
-            ),
-        }
-    };
-    let (a, b) = (est(&cands[0]), est(&cands[1]));
+    let refined = refine_starts(&problem, &[cands[0].pose, cands[1].pose], 2, options)?;
+    // Each estimate with the solution over every point it came from (whose sums the acceptance
+    // test reuses).
+    let est =
+        |c: &crate::planar::PlanarCandidate<T>, r: &Refined<T>| -> (PoseEstimate<T>, Option<Solution<T>>) {
+            let (pose, iterations) = match r {
+                Refined::Every(s) => {
+                    let e = PoseEstimate {
+                        pose: s.pose,
+                        rms_px: solution_rms_px(camera, s, points, pixels),
+                        iterations: s.iterations,
+                        covariance: s.covariance,
+                        method: "ippe",
+                    };
+                    return (e, Some(*s));
+                }
+                // The branch that cannot win, at its subset's optimum (its covariance would be
+                // the subset's).
+                Refined::Subset(s) => (s.pose, s.iterations),
+                Refined::Failed(_) => (c.pose, 0),
+            };
+            let e = PoseEstimate {
+                pose,
+                rms_px: rms_px(camera, &pose, points, pixels),
+                iterations,
+                covariance: None,
+                method: "ippe",
+            };
+            (e, None)
+        };
+    let (a, b) = (est(&cands[0], &refined[0]), est(&cands[1], &refined[1]));
     let mut out = [a.0, b.0];
     let mut best = a.1;
     if out[1].rms_px < out[0].rms_px {

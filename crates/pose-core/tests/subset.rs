@@ -171,3 +171,82 @@ fn collinear_subset_falls_back() {
     );
     assert!(mahalanobis(&e.pose, &reference.pose, &reference.covariance.unwrap()) <= 0.3);
 }
+
+/// With a subset, a planar branch is finished over every point only when its subset optimum
+/// is within `BRANCH_MARGIN` of the other's: on views from face-on (where both branches fit
+/// almost equally, the planar ambiguity) to 50 degrees off, the branch `auto` returns is the
+/// one it returns without the subset, and `solve_planar_pixels` orders its two poses alike.
+#[test]
+fn planar_branch_choice_as_without_subset() {
+    let mut rng = Rng::new(22);
+    let k = Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap();
+    let cam = Camera::pinhole(k);
+    let mut off = Options::default();
+    off.subset_points = 0;
+    let (mut left, mut both) = (0, 0);
+    for i in 0..120 {
+        let tilt = if i % 2 == 0 { 0.15 } else { 0.9 };
+        let r = Rotation::from_euler(
+            pose_core::EulerSequence::parse("ZYX").unwrap(),
+            [rng.range(-3.1, 3.1), rng.range(-tilt, tilt), rng.range(-tilt, tilt)],
+        )
+        .unwrap();
+        let truth =
+            Se3::new(r, Vector3::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3), rng.range(5.0, 8.0)));
+        let n: usize = [600, 1500, 4000][i % 3];
+        let pts: Vec<Vector3<f64>> =
+            (0..n).map(|_| Vector3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), 0.0)).collect();
+        let px: Vec<Vector2<f64>> = pts
+            .iter()
+            .map(|p| {
+                cam.project(&truth.transform_point(p), 0).unwrap()
+                    + Vector2::new(rng.normal(), rng.normal()) * 2.0
+            })
+            .collect();
+        let a = solve_pnp_pixels(&pts, &px, &cam, Method::Auto, &Options::default()).unwrap();
+        let b = solve_pnp_pixels(&pts, &px, &cam, Method::Auto, &off).unwrap();
+        // The same branch within the finish's quarter of a standard error (a wrong branch is
+        // 10 % to 60 % worse in RMS). Where the cost is a long flat valley between the two
+        // branches (face-on views, most often), the updated LM's stop on a small
+        // relative decrease can leave either path short of the valley's minimum (scene 26:
+        // 3.513352e-3 with the subset, 3.511004e-3 without, which LM run to exhaustion reaches
+        // from the former; scene 12 the other way round): there the RMS agrees within 0.1 %
+        // (0.07 % seen) and the poses are within 2 degrees.
+        let same = mahalanobis(&a.pose, &b.pose, &b.covariance.unwrap()) <= 0.3;
+        let close = (a.rms_px - b.rms_px).abs() <= 1e-3 * b.rms_px;
+        assert!(same || close, "scene {i}: {} px against {} px", a.rms_px, b.rms_px);
+        let [best, other] =
+            pose_core::solve::solve_planar_pixels(&pts, &px, &cam, &Options::default()).unwrap();
+        let [best0, other0] = pose_core::solve::solve_planar_pixels(&pts, &px, &cam, &off).unwrap();
+        let same = mahalanobis(&best.pose, &best0.pose, &best0.covariance.unwrap()) <= 0.3;
+        let close = (best.rms_px - best0.rms_px).abs() <= 1e-3 * best0.rms_px;
+        assert!(same || close, "scene {i}");
+        assert!(best.rms_px <= other.rms_px && (best.rms_px - a.rms_px).abs() <= 1e-9 * a.rms_px);
+        // The branch left at the subset's optimum is near its own optimum over every point: its
+        // RMS over every point within 5 % of the finished one's (measured: up to 2.3 %; the
+        // wrong branch's residuals are its model error, which a subset samples less well
+        // than noise).
+        // The branch left at the subset's optimum is near its own optimum over every point: its
+        // RMS over every point within 5 % of the finished one's (measured: up to 2.3 %; the
+        // wrong branch's residuals are its model error, which a subset samples less well
+        // than noise). (Where the views are nearly
+        // face-on the second start's iteration can slide into the first branch, with the subset
+        // or without: then both poses are one.)
+        let distinct = |x: &Se3<f64>, y: &Se3<f64>| x.rotation.angle_to(&y.rotation) > 1e-3;
+        if distinct(&other.pose, &best.pose) && distinct(&other0.pose, &best0.pose) {
+            assert!(
+                (other.rms_px - other0.rms_px).abs() <= 0.05 * other0.rms_px,
+                "scene {i}: {} vs {}",
+                other.rms_px,
+                other0.rms_px
+            );
+        }
+        if other.covariance.is_none() {
+            left += 1;
+        } else {
+            both += 1;
+        }
+    }
+    // Both kinds of view occurred.
+    assert!(left >= 10 && both >= 5, "left at the subset {left}, finished {both}");
+}

@@ -46,6 +46,8 @@ mod solver;
 #[cfg(feature = "alloc")]
 pub use solver::refine;
 pub use solver::{refine_in, workspace_len};
+#[cfg(feature = "alloc")]
+pub(crate) use solver::{refine_starts_validated, subset_stride, Refined};
 
 use crate::camera::Intrinsics;
 use crate::dlt::linear_pose_strided;

@@ -102,7 +102,7 @@ pub fn workspace_len<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) ->
 /// The stride of [`Options::subset_points`]' subset when it applies to `n` points. Weights are
 /// fine (RANSAC's refits weigh its inliers 1 and the rest 0): the subset takes its share of
 /// each.
-fn subset_stride<T: Real>(n: usize, opt: &Options<T>) -> Option<usize> {
+pub(crate) fn subset_stride<T: Real>(n: usize, opt: &Options<T>) -> Option<usize> {
     let m = opt.subset_points;
     (m > 0 && n >= SUBSET_FACTOR * m && matches!(opt.loss, Loss::Squared)).then(|| n.div_ceil(m))
 }
@@ -142,10 +142,27 @@ pub(crate) fn refine_validated<T: Real>(
     options: &Options<T>,
     workspace: &mut [T],
 ) -> Result<Solution<T>> {
-    check_options(options)?;
-    if !all_finite(initial.rotation.matrix().as_slice()) || !all_finite(initial.translation.as_slice()) {
-        return Err(Error::NonFinite { what: "initial pose" });
+    let mut out = [Refined::Failed(Error::Degenerate { reason: "no start was refined" })];
+    refine_starts_validated(problem, core::slice::from_ref(initial), options, workspace, &mut out)?;
+    match out[0] {
+        // A lone start has the lowest subset cost: it is always finished (solve_starts).
+        Refined::Every(s) | Refined::Subset(s) => Ok(s),
+        Refined::Failed(e) => Err(e),
     }
+}
+
+/// [`refine_validated`] from each of `starts` (both branches of a planar target), into `out`
+/// (as long as `starts`): a start whose subset optimum is clearly worse than another's is left
+/// there ([`Refined::Subset`]; see [`solve_starts`]). The error is the options' or the
+/// workspace's; each start's own failure is in `out`.
+pub(crate) fn refine_starts_validated<T: Real>(
+    problem: &Problem<'_, T>,
+    starts: &[Se3<T>],
+    options: &Options<T>,
+    workspace: &mut [T],
+    out: &mut [Refined<T>],
+) -> Result<()> {
+    check_options(options)?;
     let need = workspace_len(problem, options);
     if workspace.len() < need {
         return Err(Error::InvalidArgument {
@@ -183,34 +200,43 @@ pub(crate) fn refine_validated<T: Real>(
         Observations::Normalized(m) => {
             let c = ctx(problem, options, Image(m));
             match (options.parametrization, options.update) {
-                (P::Se3, U::Compositional) => solve_all::<T, 2, 6, Se3Compositional, _>(&c, initial, ws),
-                (P::Se3, U::Additive) => solve_all::<T, 2, 6, Se3Additive, _>(&c, initial, ws),
+                (P::Se3, U::Compositional) => {
+                    solve_starts::<T, 2, 6, Se3Compositional, _>(&c, starts, ws, out)
+                }
+                (P::Se3, U::Additive) => solve_starts::<T, 2, 6, Se3Additive, _>(&c, starts, ws, out),
                 (P::EulerR3, U::Compositional) => {
-                    solve_all::<T, 2, 6, EulerCompositional, _>(&c, initial, ws)
+                    solve_starts::<T, 2, 6, EulerCompositional, _>(&c, starts, ws, out)
                 }
-                (P::EulerR3, U::Additive) => solve_all::<T, 2, 6, EulerAdditive, _>(&c, initial, ws),
+                (P::EulerR3, U::Additive) => solve_starts::<T, 2, 6, EulerAdditive, _>(&c, starts, ws, out),
                 (P::Quaternion, U::Compositional) => {
-                    solve_all::<T, 2, 7, QuaternionCompositional, _>(&c, initial, ws)
+                    solve_starts::<T, 2, 7, QuaternionCompositional, _>(&c, starts, ws, out)
                 }
-                (P::Quaternion, U::Additive) => solve_all::<T, 2, 7, QuaternionAdditive, _>(&c, initial, ws),
+                (P::Quaternion, U::Additive) => {
+                    solve_starts::<T, 2, 7, QuaternionAdditive, _>(&c, starts, ws, out)
+                }
             }
         }
         Observations::Points(q) => {
             let c = ctx(problem, options, Points(q));
             match (options.parametrization, options.update) {
-                (P::Se3, U::Compositional) => solve_all::<T, 3, 6, Se3Compositional, _>(&c, initial, ws),
-                (P::Se3, U::Additive) => solve_all::<T, 3, 6, Se3Additive, _>(&c, initial, ws),
+                (P::Se3, U::Compositional) => {
+                    solve_starts::<T, 3, 6, Se3Compositional, _>(&c, starts, ws, out)
+                }
+                (P::Se3, U::Additive) => solve_starts::<T, 3, 6, Se3Additive, _>(&c, starts, ws, out),
                 (P::EulerR3, U::Compositional) => {
-                    solve_all::<T, 3, 6, EulerCompositional, _>(&c, initial, ws)
+                    solve_starts::<T, 3, 6, EulerCompositional, _>(&c, starts, ws, out)
                 }
-                (P::EulerR3, U::Additive) => solve_all::<T, 3, 6, EulerAdditive, _>(&c, initial, ws),
+                (P::EulerR3, U::Additive) => solve_starts::<T, 3, 6, EulerAdditive, _>(&c, starts, ws, out),
                 (P::Quaternion, U::Compositional) => {
-                    solve_all::<T, 3, 7, QuaternionCompositional, _>(&c, initial, ws)
+                    solve_starts::<T, 3, 7, QuaternionCompositional, _>(&c, starts, ws, out)
                 }
-                (P::Quaternion, U::Additive) => solve_all::<T, 3, 7, QuaternionAdditive, _>(&c, initial, ws),
+                (P::Quaternion, U::Additive) => {
+                    solve_starts::<T, 3, 7, QuaternionAdditive, _>(&c, starts, ws, out)
+                }
             }
         }
     }
+    Ok(())
 }
 
 /// [`refine_in`] with a workspace it allocates (feature `alloc`).
@@ -295,6 +321,80 @@ impl<T, O> Ctx<'_, T, O> {
     /// How many points are taken.
     fn count(&self) -> usize {
         self.points.len().div_ceil(self.stride)
+    }
+}
+
+impl<T: Real, O> Ctx<'_, T, O> {
+    /// The unweighted 2D-3D se(3) pass in [`FullSums`]' lanes: `J^T J` when `Q`, `J^T e` and the
+    /// sums of `e e^T` always (without `Q`, the finish's gradient pass).
+    fn lanes_pnp_se3<const D: usize, const Q: bool, const R: usize>(
+        &self,
+        pose: &Se3<T>,
+    ) -> Option<Eval<T, D>>
+    where
+        O: Obs<T, R>,
+    {
+        let m = pose.rotation.matrix();
+        let (r00, r01, r02) = (m[(0, 0)], m[(0, 1)], m[(0, 2)]);
+        let (r10, r11, r12) = (m[(1, 0)], m[(1, 1)], m[(1, 2)]);
+        let (r20, r21, r22) = (m[(2, 0)], m[(2, 1)], m[(2, 2)]);
+        let (tx, ty, tz) = (pose.translation.x, pose.translation.y, pose.translation.z);
+        let mut acc = FullSums::<T, LANES>::zero();
+        let mut tail = FullSums::<T, 1>::zero();
+        let mut in_front = true;
+        let cam = |p: &Vector3<T>| {
+            (
+                r00 * p.x + r01 * p.y + r02 * p.z + tx,
+                r10 * p.x + r11 * p.y + r12 * p.z + ty,
+                r20 * p.x + r21 * p.y + r22 * p.z + tz,
+            )
+        };
+        // Lanes filled straight from the chunk (a lane array written point by point at a
+        // run-time index went through the stack and stalled every load: 2.5x slower).
+        let mut rest = 0;
+        if LANES > 1 && self.stride == 1 {
+            let chunks = self.points.chunks_exact(LANES);
+            rest = self.points.len() - chunks.remainder().len();
+            for (c, chunk) in chunks.enumerate() {
+                let q: [(T, T, T); LANES] = core::array::from_fn(|l| cam(&chunk[l]));
+                let o: [[T; R]; LANES] = core::array::from_fn(|l| self.obs.observed(c * LANES + l));
+                for (_, _, z) in &q {
+                    in_front &= *z > T::zero();
+                }
+                acc.add::<Q>(
+                    core::array::from_fn(|l| q[l].0),
+                    core::array::from_fn(|l| q[l].1),
+                    core::array::from_fn(|l| q[l].2),
+                    core::array::from_fn(|l| o[l][0]),
+                    core::array::from_fn(|l| o[l][1]),
+                );
+            }
+        }
+        // The points the lanes did not take (all of them for a subset view), one at a time.
+        for (i, p) in self.taken().skip(rest) {
+            let (x3, y3, z3) = cam(p);
+            in_front &= z3 > T::zero();
+            let o = self.obs.observed(i);
+            tail.add::<Q>([x3], [y3], [z3], [o[0]], [o[1]]);
+        }
+        let mut ev = acc.eval::<D>(self.intrinsics.as_ref());
+        let t = tail.eval::<D>(self.intrinsics.as_ref());
+        ev.cost += t.cost;
+        ev.wsq += t.wsq;
+        ev.sq += t.sq;
+        ev.px += t.px;
+        for (a, b) in ev.g.iter_mut().zip(&t.g) {
+            *a += *b;
+        }
+        for (ra, rb) in ev.q.iter_mut().zip(&t.q) {
+            for (a, b) in ra.iter_mut().zip(rb) {
+                *a += *b;
+            }
+        }
+        if !in_front {
+            return None;
+        }
+        Some(ev)
     }
 }
 
@@ -436,106 +536,16 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
             ev.g[..6].copy_from_slice(&[g0, g1, g2, g3, g4, g5]);
             return Some(ev);
         }
-        if pass == Pass::Gradient && self.weights.is_none() {
-            // The finish's pass: the updated J's gradient and the sums of e e^T, nine sums that
-            // stay in registers.
-            let z = T::zero();
-            let (mut g0, mut g1, mut g2, mut g3, mut g4, mut g5) = (z, z, z, z, z, z);
-            let (mut sxx, mut syy, mut sxy) = (z, z, z);
-            let mut in_front = true;
-            for (i, p) in self.taken() {
-                let x3 = r00 * p.x + r01 * p.y + r02 * p.z + tx;
-                let y3 = r10 * p.x + r11 * p.y + r12 * p.z + ty;
-                let z3 = r20 * p.x + r21 * p.y + r22 * p.z + tz;
-                in_front &= z3 > z;
-                let iz = one / z3;
-                let (x, y) = (x3 * iz, y3 * iz);
-                let o = self.obs.observed(i);
-                let (ex, ey) = (o[0] - x, o[1] - y);
-                sxx += ex * ex;
-                syy += ey * ey;
-                sxy += ex * ey;
-                let (xy, t) = (x * y, x * ex + y * ey);
-                g0 += iz * ex;
-                g1 += iz * ey;
-                g2 -= iz * t;
-                g3 -= xy * ex + (one + y * y) * ey;
-                g4 += (one + x * x) * ex + xy * ey;
-                g5 += x * ey - y * ex;
-            }
-            if !in_front {
-                return None;
-            }
-            let cost = sxx + syy;
-            ev.cost = cost;
-            ev.wsq = cost;
-            ev.sq = cost;
-            if let Some(k) = &self.intrinsics {
-                ev.px = pixel_sum(k, sxx, syy, sxy);
-            }
-            ev.g[..6].copy_from_slice(&[g0, g1, g2, g3, g4, g5]);
-            return Some(ev);
-        }
-        if pass == (Pass::Full { store: false }) && self.weights.is_none() {
+        if matches!(pass, Pass::Full { store: false } | Pass::Gradient) && self.weights.is_none() {
             // The updated strategies' pass (and the finish after a subset), unweighted: Q, g and
             // the sums of e e^T in one sweep with every sum in a local (the general loop below
-            // reloads its arrays each point: 2.4x the instructions).
-            let mut acc = FullSums::<T, LANES>::zero();
-            let mut tail = FullSums::<T, 1>::zero();
-            let mut in_front = true;
-            let cam = |p: &Vector3<T>| {
-                (
-                    r00 * p.x + r01 * p.y + r02 * p.z + tx,
-                    r10 * p.x + r11 * p.y + r12 * p.z + ty,
-                    r20 * p.x + r21 * p.y + r22 * p.z + tz,
-                )
+            // reloads its arrays each point: 2.4x the instructions); the finish's gradient pass
+            // (Gradient) is the same sweep without Q.
+            return if pass == Pass::Gradient {
+                self.lanes_pnp_se3::<D, false, R>(pose)
+            } else {
+                self.lanes_pnp_se3::<D, true, R>(pose)
             };
-            // Lanes filled straight from the chunk (a lane array written point by point at a
-            // run-time index went through the stack and stalled every load: 2.5x slower).
-            let mut rest = 0;
-            if LANES > 1 && self.stride == 1 {
-                let chunks = self.points.chunks_exact(LANES);
-                rest = self.points.len() - chunks.remainder().len();
-                for (c, chunk) in chunks.enumerate() {
-                    let q: [(T, T, T); LANES] = core::array::from_fn(|l| cam(&chunk[l]));
-                    let o: [[T; R]; LANES] = core::array::from_fn(|l| self.obs.observed(c * LANES + l));
-                    for (_, _, z) in &q {
-                        in_front &= *z > T::zero();
-                    }
-                    acc.add(
-                        core::array::from_fn(|l| q[l].0),
-                        core::array::from_fn(|l| q[l].1),
-                        core::array::from_fn(|l| q[l].2),
-                        core::array::from_fn(|l| o[l][0]),
-                        core::array::from_fn(|l| o[l][1]),
-                    );
-                }
-            }
-            // The points the lanes did not take (all of them for a subset view), one at a time.
-            for (i, p) in self.taken().skip(rest) {
-                let (x3, y3, z3) = cam(p);
-                in_front &= z3 > T::zero();
-                let o = self.obs.observed(i);
-                tail.add([x3], [y3], [z3], [o[0]], [o[1]]);
-            }
-            let mut ev = acc.eval::<D>(self.intrinsics.as_ref());
-            let t = tail.eval::<D>(self.intrinsics.as_ref());
-            ev.cost += t.cost;
-            ev.wsq += t.wsq;
-            ev.sq += t.sq;
-            ev.px += t.px;
-            for (a, b) in ev.g.iter_mut().zip(&t.g) {
-                *a += *b;
-            }
-            for (ra, rb) in ev.q.iter_mut().zip(&t.q) {
-                for (a, b) in ra.iter_mut().zip(rb) {
-                    *a += *b;
-                }
-            }
-            if !in_front {
-                return None;
-            }
-            return Some(ev);
         }
         let mut q = [T::zero(); 21];
         let mut g = [T::zero(); 6];
@@ -817,73 +827,108 @@ fn finish_g<T: Real, const D: usize>(g: &[T; D], constraint: Option<(T, [T; D])>
     out
 }
 
-/// The solve from `initial` over every point of `ctx`: on an evenly spaced subset first when
-/// [`Options::subset_points`] applies, then the updated-Jacobian LM over all points from the
-/// subset's optimum; `run` on all points when it does not apply or either phase fails (a
-/// subset can be degenerate where the whole is not: a grid whose row length is a multiple of
-/// the stride gives one column).
-fn solve_all<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, R>>(
+/// The refinement of one start ([`solve_starts`]' result for it).
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Refined<T> {
+    /// The solution over every point.
+    Every(Solution<T>),
+    /// Left at the subset's optimum (its `cost` and `rms` are the subset's): its subset cost
+    /// exceeded [`BRANCH_MARGIN`] times the lowest, so it cannot be the best over every point.
+    Subset(Solution<T>),
+    Failed(Error),
+}
+
+/// A start whose subset optimum costs more than this times the lowest start's is not finished
+/// over every point. The subset's costs estimate the whole's up to the subset's sampling: for
+/// `k` = 256 points of Gaussian noise a relative standard error of `sqrt(1 / k)` = 6 %, and less
+/// for the difference of two branches on the same points; a margin of 50 % is eight of them.
+pub(crate) const BRANCH_MARGIN: f64 = 1.5;
+
+/// The solve from each of `starts` over every point of `ctx`, into `out` (as long as `starts`):
+/// on an evenly spaced subset first when [`Options::subset_points`] applies, then the
+/// fixed-`Q` Gauss-Newton finish over all points from the subset's optimum, for the starts
+/// whose subset cost is within [`BRANCH_MARGIN`] of the lowest (the lowest always is); `run`
+/// on all points when the subset does not apply or either phase fails (a subset can be
+/// degenerate where the whole is not: a grid whose row length is a multiple of the stride
+/// gives one column).
+fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, R>>(
     ctx: &Ctx<'_, T, O>,
-    initial: &Se3<T>,
+    starts: &[Se3<T>],
     ws: &mut [T],
-) -> Result<Solution<T>> {
+    out: &mut [Refined<T>],
+) {
     let opt = ctx.opt;
     let n = ctx.count();
-    if let Some(stride) = subset_stride(n, &opt) {
-        let view = |stride, finish, opt| Ctx {
-            points: ctx.points,
-            stride,
-            finish,
-            weights: ctx.weights,
-            intrinsics: ctx.intrinsics,
-            opt,
-            obs: ctx.obs,
-        };
-        // The subset's own optimum (polished: the fixed Jacobian's fixed point is off it by
-        // about its bias, which would cost the finish a pass); from within a few of the whole
-        // problem's standard errors one Gauss-Newton step lands within a quarter of one.
-        let sub = Options { polish: Polish::Always, ..opt };
-        if let Ok(s) = run::<T, R, D, U, O>(&view(stride, false, sub), initial, ws) {
-            let finish = Options {
-                algorithm: Algorithm::GaussNewton,
-                jacobian: JacobianStrategy::Fixed,
+    let whole = |initial: &Se3<T>, ws: &mut [T]| -> Refined<T> {
+        let need = n * R * D;
+        let r = if opt.jacobian != JacobianStrategy::Updated && ws.len() < need {
+            // The workspace holds the subset's Jacobian only (workspace_len): every point
+            // without a stored Jacobian, with the updated LM.
+            let lm = Options {
+                algorithm: Algorithm::LevenbergMarquardt,
+                jacobian: JacobianStrategy::Updated,
                 polish: Polish::Never,
-                max_iterations: opt.max_iterations.saturating_sub(s.iterations),
                 ..opt
             };
-            let ff = run::<T, R, D, U, O>(&view(1, true, finish), &s.pose, ws);
-            if let Some(f) = ff.ok().filter(|f| {
-                matches!(
-                    f.termination,
-                    Termination::SmallStep | Termination::SmallCostDecrease | Termination::ZeroCost
-                )
-            }) {
-                return Ok(Solution { iterations: s.iterations + f.iterations, ..f });
+            run::<T, R, D, U, O>(&Ctx { stride: 1, finish: false, opt: lm, ..*ctx }, initial, ws)
+        } else {
+            run::<T, R, D, U, O>(ctx, initial, ws)
+        };
+        r.map_or_else(Refined::Failed, Refined::Every)
+    };
+    let finite =
+        |p: &Se3<T>| all_finite(p.rotation.matrix().as_slice()) && all_finite(p.translation.as_slice());
+    let bad_start = Refined::Failed(Error::NonFinite { what: "initial pose" });
+    let Some(stride) = subset_stride(n, &opt) else {
+        for (o, s) in out.iter_mut().zip(starts) {
+            *o = if finite(s) { whole(s, ws) } else { bad_start };
+        }
+        return;
+    };
+    // The subset's own optimum (polished: the fixed Jacobian's fixed point is off it by about
+    // its bias, which would cost the finish a pass); from within a few of the whole problem's
+    // standard errors one Gauss-Newton step lands within a quarter of one.
+    let sub = Ctx { stride, finish: false, opt: Options { polish: Polish::Always, ..opt }, ..*ctx };
+    for (o, s) in out.iter_mut().zip(starts) {
+        *o = if finite(s) {
+            run::<T, R, D, U, O>(&sub, s, ws).map_or_else(Refined::Failed, Refined::Subset)
+        } else {
+            bad_start
+        };
+    }
+    let lowest = out.iter().fold(None, |b: Option<T>, r| match r {
+        Refined::Subset(s) if b.is_none_or(|b| s.cost < b) => Some(s.cost),
+        _ => b,
+    });
+    let finish = Options {
+        algorithm: Algorithm::GaussNewton,
+        jacobian: JacobianStrategy::Fixed,
+        polish: Polish::Never,
+        ..opt
+    };
+    let good = |f: &Solution<T>| {
+        matches!(
+            f.termination,
+            Termination::SmallStep | Termination::SmallCostDecrease | Termination::ZeroCost
+        )
+    };
+    for (o, start) in out.iter_mut().zip(starts) {
+        match *o {
+            Refined::Subset(s) if lowest.is_some_and(|b| s.cost <= T::lit(BRANCH_MARGIN) * b) => {
+                let max_iterations = opt.max_iterations.saturating_sub(s.iterations);
+                let f = Ctx { stride: 1, finish: true, opt: Options { max_iterations, ..finish }, ..*ctx };
+                *o = match run::<T, R, D, U, O>(&f, &s.pose, ws) {
+                    Ok(f) if good(&f) => {
+                        Refined::Every(Solution { iterations: s.iterations + f.iterations, ..f })
+                    }
+                    Ok(f) => whole(&f.pose, ws),
+                    Err(_) => whole(start, ws),
+                };
             }
+            Refined::Failed(_) if finite(start) => *o = whole(start, ws),
+            Refined::Subset(_) | Refined::Failed(_) | Refined::Every(_) => {}
         }
     }
-    let need = n * R * D;
-    if opt.jacobian != JacobianStrategy::Updated && ws.len() < need {
-        // The workspace holds the subset's Jacobian only (workspace_len): every point without
-        // a stored Jacobian, with the updated LM.
-        let lm = Options {
-            algorithm: Algorithm::LevenbergMarquardt,
-            jacobian: JacobianStrategy::Updated,
-            polish: Polish::Never,
-            ..opt
-        };
-        let all = Ctx {
-            points: ctx.points,
-            stride: 1,
-            finish: false,
-            weights: ctx.weights,
-            intrinsics: ctx.intrinsics,
-            opt: lm,
-            obs: ctx.obs,
-        };
-        return run::<T, R, D, U, O>(&all, initial, ws);
-    }
-    run::<T, R, D, U, O>(ctx, initial, ws)
 }
 
 /// The sums of an unweighted full pass of the 2D-3D se(3) problem: the 21 distinct entries of
@@ -909,7 +954,7 @@ impl<T: Real, const L: usize> FullSums<T, L> {
     /// `L` points at camera coordinates `(x3, y3, z3)` observed at `(ox, oy)`. `J^T J` entry by
     /// entry, its zeros and repeated terms folded (q01 = q25 = 0, q11 = q00, q14 = -q03).
     #[inline(always)]
-    fn add(&mut self, x3: [T; L], y3: [T; L], z3: [T; L], ox: [T; L], oy: [T; L]) {
+    fn add<const Q: bool>(&mut self, x3: [T; L], y3: [T; L], z3: [T; L], ox: [T; L], oy: [T; L]) {
         let one = T::one();
         for l in 0..L {
             let iz = one / z3[l];
@@ -919,24 +964,26 @@ impl<T: Real, const L: usize> FullSums<T, L> {
             let r2 = xx + yy;
             let iz2 = iz * iz;
             let (opx, opy) = (one + xx, one + yy);
-            let q = &mut self.q;
-            q[0][l] += iz2;
-            q[2][l] -= iz2 * x;
-            q[3][l] -= iz * xy;
-            q[4][l] += iz * opx;
-            q[5][l] -= iz * y;
-            q[7][l] -= iz2 * y;
-            q[8][l] -= iz * opy;
-            q[10][l] += iz * x;
-            q[11][l] += iz2 * r2;
-            q[12][l] += iz * y * (one + r2);
-            q[13][l] -= iz * x * (one + r2);
-            q[15][l] += xy * xy + opy * opy;
-            q[16][l] -= xy * (one + opx + yy);
-            q[17][l] -= x;
-            q[18][l] += opx * opx + xy * xy;
-            q[19][l] -= y;
-            q[20][l] += r2;
+            if Q {
+                let q = &mut self.q;
+                q[0][l] += iz2;
+                q[2][l] -= iz2 * x;
+                q[3][l] -= iz * xy;
+                q[4][l] += iz * opx;
+                q[5][l] -= iz * y;
+                q[7][l] -= iz2 * y;
+                q[8][l] -= iz * opy;
+                q[10][l] += iz * x;
+                q[11][l] += iz2 * r2;
+                q[12][l] += iz * y * (one + r2);
+                q[13][l] -= iz * x * (one + r2);
+                q[15][l] += xy * xy + opy * opy;
+                q[16][l] -= xy * (one + opx + yy);
+                q[17][l] -= x;
+                q[18][l] += opx * opx + xy * xy;
+                q[19][l] -= y;
+                q[20][l] += r2;
+            }
             let t = x * ex + y * ey;
             let g = &mut self.g;
             g[0][l] += iz * ex;
@@ -1463,8 +1510,8 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
 
-    /// The unweighted full pass in lanes (FullSums) and the fixed-gradient pass with the pixel
-    /// sums equal the generic loop (the scalar reference: a Huber loss that no residual
+    /// The unweighted full and gradient passes in lanes (FullSums) and the fixed-gradient pass
+    /// with the pixel sums equal the generic loop (the scalar reference: a Huber loss that no residual
     /// reaches sends the pass there), for every tail length of the lanes, with a skewed K, in
     /// both types; tolerances from the type's epsilon over the sums' magnitude.
     #[cfg(feature = "alloc")]
@@ -1518,6 +1565,14 @@ mod tests {
             }
             assert!((a.cost - b.cost).abs() <= tol(b.cost) * b.cost, "{} n {n} cost", T::NAME);
             assert!((a.px - b.px).abs() <= tol(b.px) * b.px, "{} n {n} px {} {}", T::NAME, a.px, b.px);
+            // The finish's gradient pass: the same sweep without Q.
+            let fa = fast.pass::<6, Se3Compositional>(&pose, Pass::Gradient, &mut []).unwrap();
+            let fb = slow.pass::<6, Se3Compositional>(&pose, Pass::Gradient, &mut []).unwrap();
+            assert!((fa.cost - fb.cost).abs() <= tol(fb.cost) * fb.cost, "{} n {n} gradient cost", T::NAME);
+            assert!((fa.px - fb.px).abs() <= tol(fb.px) * fb.px, "{} n {n} gradient px", T::NAME);
+            for r in 0..6 {
+                assert!((fa.g[r] - fb.g[r]).abs() <= tol(fb.g[r]), "{} n {n} gradient g{r}", T::NAME);
+            }
             // The fixed-gradient kernel's pixel sums, from the stored rows.
             let ga = fast
                 .pass::<6, Se3Compositional>(&pose, Pass::FixedGradient { with_q: false }, &mut ws)
