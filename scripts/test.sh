@@ -49,10 +49,14 @@ cargo build --manifest-path ci/nostd-consumer/Cargo.toml --target thumbv7em-none
     --target-dir target/nostd-consumer
 
 step "tests: pose-core with no features (the firmware configuration)"
-cargo test -p pose-core
+# The doc tests (358, each its own program: minutes to build) run once, in the workspace step.
+cargo test -p pose-core --lib --tests
 
 step "tests: pose-core's whole suite on aarch64 (phones), under qemu-aarch64 (.cargo/config.toml)"
-cargo test -p pose-core --features alloc --target aarch64-unknown-linux-gnu
+# Unit and integration tests; not the doc tests (their examples run natively in the workspace
+# step: 200 s of building here), nor SoftPOSIT's statistical runs (many random starts of the
+# same generic code: 13 s natively, 140 s under the emulator).
+cargo test -p pose-core --features alloc --target aarch64-unknown-linux-gnu --lib --tests -- --skip softposit_
 
 step "pose-core as a library for Android and iOS (aarch64; a library build needs no linker)"
 cargo build -p pose-core --features alloc --target aarch64-linux-android
