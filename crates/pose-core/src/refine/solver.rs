@@ -325,9 +325,9 @@ impl<T, O> Ctx<'_, T, O> {
 }
 
 impl<T: Real, O> Ctx<'_, T, O> {
-    /// The unweighted 2D-3D se(3) pass in [`FullSums`]' lanes: `J^T J` when `Q`, `J^T e` and the
-    /// sums of `e e^T` always (without `Q`, the finish's gradient pass).
-    fn lanes_pnp_se3<const D: usize, const Q: bool, const R: usize>(
+    /// The 2D-3D se(3) pass in [`FullSums`]' lanes: `J^T J` when `Q`, `J^T e` and the sums of
+    /// `e e^T` always (without `Q`, the finish's gradient pass); weighted when `W`.
+    fn lanes_pnp_se3<const D: usize, const Q: bool, const W: bool, const R: usize>(
         &self,
         pose: &Se3<T>,
     ) -> Option<Eval<T, D>>
@@ -339,6 +339,7 @@ impl<T: Real, O> Ctx<'_, T, O> {
         let (r10, r11, r12) = (m[(1, 0)], m[(1, 1)], m[(1, 2)]);
         let (r20, r21, r22) = (m[(2, 0)], m[(2, 1)], m[(2, 2)]);
         let (tx, ty, tz) = (pose.translation.x, pose.translation.y, pose.translation.z);
+        let weight = |i: usize| if W { self.weights.map_or(T::one(), |w| w[i]) } else { T::one() };
         let mut acc = FullSums::<T, LANES>::zero();
         let mut tail = FullSums::<T, 1>::zero();
         let mut in_front = true;
@@ -358,27 +359,30 @@ impl<T: Real, O> Ctx<'_, T, O> {
             for (c, chunk) in chunks.enumerate() {
                 let q: [(T, T, T); LANES] = core::array::from_fn(|l| cam(&chunk[l]));
                 let o: [[T; R]; LANES] = core::array::from_fn(|l| self.obs.observed(c * LANES + l));
-                for (_, _, z) in &q {
-                    in_front &= *z > T::zero();
+                let w: [T; LANES] = core::array::from_fn(|l| weight(c * LANES + l));
+                for ((_, _, z), w) in q.iter().zip(&w) {
+                    in_front &= *z > T::zero() || (W && *w == T::zero());
                 }
-                acc.add::<Q>(
+                acc.add::<Q, W>(
                     core::array::from_fn(|l| q[l].0),
                     core::array::from_fn(|l| q[l].1),
                     core::array::from_fn(|l| q[l].2),
                     core::array::from_fn(|l| o[l][0]),
                     core::array::from_fn(|l| o[l][1]),
+                    w,
                 );
             }
         }
         // The points the lanes did not take (all of them for a subset view), one at a time.
         for (i, p) in self.taken().skip(rest) {
             let (x3, y3, z3) = cam(p);
-            in_front &= z3 > T::zero();
+            let w = weight(i);
+            in_front &= z3 > T::zero() || (W && w == T::zero());
             let o = self.obs.observed(i);
-            tail.add::<Q>([x3], [y3], [z3], [o[0]], [o[1]]);
+            tail.add::<Q, W>([x3], [y3], [z3], [o[0]], [o[1]], [w]);
         }
-        let mut ev = acc.eval::<D>(self.intrinsics.as_ref());
-        let t = tail.eval::<D>(self.intrinsics.as_ref());
+        let mut ev = acc.eval::<D, W>(self.intrinsics.as_ref());
+        let t = tail.eval::<D, W>(self.intrinsics.as_ref());
         ev.cost += t.cost;
         ev.wsq += t.wsq;
         ev.sq += t.sq;
@@ -406,7 +410,7 @@ impl<T: Real, const D: usize> Eval<T, D> {
 }
 
 /// What a pass computes besides the cost.
-#[derive(Clone, Copy, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Pass {
     /// `g = J^T W e` with `J` from the workspace; `Q` too when reweighting.
     FixedGradient { with_q: bool },
@@ -536,15 +540,20 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
             ev.g[..6].copy_from_slice(&[g0, g1, g2, g3, g4, g5]);
             return Some(ev);
         }
-        if matches!(pass, Pass::Full { store: false } | Pass::Gradient) && self.weights.is_none() {
+        if matches!(pass, Pass::Full { store: false } | Pass::Gradient)
+            && (self.weights.is_none() || LANES > 1)
+        {
             // The updated strategies' pass (and the finish after a subset), unweighted: Q, g and
             // the sums of e e^T in one sweep with every sum in a local (the general loop below
             // reloads its arrays each point: 2.4x the instructions); the finish's gradient pass
             // (Gradient) is the same sweep without Q.
-            return if pass == Pass::Gradient {
-                self.lanes_pnp_se3::<D, false, R>(pose)
-            } else {
-                self.lanes_pnp_se3::<D, true, R>(pose)
+            // Weighted (RANSAC's refits) in lanes too, but not on 32-bit ARM, where the one lane
+            // would only add code to the firmware's general loop.
+            return match (pass == Pass::Gradient, self.weights.is_some()) {
+                (true, false) => self.lanes_pnp_se3::<D, false, false, R>(pose),
+                (false, false) => self.lanes_pnp_se3::<D, true, false, R>(pose),
+                (true, true) => self.lanes_pnp_se3::<D, false, true, R>(pose),
+                (false, true) => self.lanes_pnp_se3::<D, true, true, R>(pose),
             };
         }
         let mut q = [T::zero(); 21];
@@ -938,7 +947,10 @@ fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O
 struct FullSums<T, const L: usize> {
     q: [[T; L]; 21],
     g: [[T; L]; 6],
+    /// `sum e e^T` over the points of nonzero weight (unweighted: the pixel error and `sq`).
     s: [[T; L]; 3],
+    /// `sum w |e|^2` (weighted passes only).
+    w: [T; L],
 }
 
 /// Lanes of [`FullSums`]: four f64 fill two SSE2 registers (or one AVX one). One on 32-bit
@@ -948,68 +960,90 @@ const LANES: usize = if cfg!(target_arch = "arm") { 1 } else { 4 };
 impl<T: Real, const L: usize> FullSums<T, L> {
     fn zero() -> Self {
         let z = [T::zero(); L];
-        Self { q: [z; 21], g: [z; 6], s: [z; 3] }
+        Self { q: [z; 21], g: [z; 6], s: [z; 3], w: z }
     }
 
     /// `L` points at camera coordinates `(x3, y3, z3)` observed at `(ox, oy)`. `J^T J` entry by
     /// entry, its zeros and repeated terms folded (q01 = q25 = 0, q11 = q00, q14 = -q03).
     #[inline(always)]
-    fn add<const Q: bool>(&mut self, x3: [T; L], y3: [T; L], z3: [T; L], ox: [T; L], oy: [T; L]) {
+    /// With weights (`W`), each point's terms are scaled by its weight `w`; a point of zero weight
+    /// adds nothing, wherever it is (behind the camera too), as in the general loop, which skips
+    /// it.
+    #[allow(clippy::too_many_arguments)]
+    fn add<const Q: bool, const W: bool>(
+        &mut self,
+        x3: [T; L],
+        y3: [T; L],
+        z3: [T; L],
+        ox: [T; L],
+        oy: [T; L],
+        w: [T; L],
+    ) {
         let one = T::one();
         for l in 0..L {
-            let iz = one / z3[l];
-            let (x, y) = (x3[l] * iz, y3[l] * iz);
-            let (ex, ey) = (ox[l] - x, oy[l] - y);
+            let (wl, ml) =
+                if W { (w[l], if w[l] == T::zero() { T::zero() } else { one }) } else { (one, one) };
+            // A point of zero weight as the camera's centre ray observed exactly: every term
+            // finite and zero, whatever its coordinates.
+            let off = W && w[l] == T::zero();
+            let pick = |a: T, b: T| if off { b } else { a };
+            let iz = one / pick(z3[l], one);
+            let (x, y) = (pick(x3[l], T::zero()) * iz, pick(y3[l], T::zero()) * iz);
+            let (ex, ey) = (pick(ox[l], T::zero()) - x, pick(oy[l], T::zero()) - y);
             let (xx, yy, xy) = (x * x, y * y, x * y);
             let r2 = xx + yy;
             let iz2 = iz * iz;
             let (opx, opy) = (one + xx, one + yy);
             if Q {
                 let q = &mut self.q;
-                q[0][l] += iz2;
-                q[2][l] -= iz2 * x;
-                q[3][l] -= iz * xy;
-                q[4][l] += iz * opx;
-                q[5][l] -= iz * y;
-                q[7][l] -= iz2 * y;
-                q[8][l] -= iz * opy;
-                q[10][l] += iz * x;
-                q[11][l] += iz2 * r2;
-                q[12][l] += iz * y * (one + r2);
-                q[13][l] -= iz * x * (one + r2);
-                q[15][l] += xy * xy + opy * opy;
-                q[16][l] -= xy * (one + opx + yy);
-                q[17][l] -= x;
-                q[18][l] += opx * opx + xy * xy;
-                q[19][l] -= y;
-                q[20][l] += r2;
+                q[0][l] += wl * (iz2);
+                q[2][l] -= wl * (iz2 * x);
+                q[3][l] -= wl * (iz * xy);
+                q[4][l] += wl * (iz * opx);
+                q[5][l] -= wl * (iz * y);
+                q[7][l] -= wl * (iz2 * y);
+                q[8][l] -= wl * (iz * opy);
+                q[10][l] += wl * (iz * x);
+                q[11][l] += wl * (iz2 * r2);
+                q[12][l] += wl * (iz * y * (one + r2));
+                q[13][l] -= wl * (iz * x * (one + r2));
+                q[15][l] += wl * (xy * xy + opy * opy);
+                q[16][l] -= wl * (xy * (one + opx + yy));
+                q[17][l] -= wl * (x);
+                q[18][l] += wl * (opx * opx + xy * xy);
+                q[19][l] -= wl * (y);
+                q[20][l] += wl * (r2);
             }
             let t = x * ex + y * ey;
             let g = &mut self.g;
-            g[0][l] += iz * ex;
-            g[1][l] += iz * ey;
-            g[2][l] -= iz * t;
-            g[3][l] -= xy * ex + opy * ey;
-            g[4][l] += opx * ex + xy * ey;
-            g[5][l] += x * ey - y * ex;
-            self.s[0][l] += ex * ex;
-            self.s[1][l] += ey * ey;
-            self.s[2][l] += ex * ey;
+            g[0][l] += wl * (iz * ex);
+            g[1][l] += wl * (iz * ey);
+            g[2][l] -= wl * (iz * t);
+            g[3][l] -= wl * (xy * ex + opy * ey);
+            g[4][l] += wl * (opx * ex + xy * ey);
+            g[5][l] += wl * (x * ey - y * ex);
+            self.s[0][l] += ml * (ex * ex);
+            self.s[1][l] += ml * (ey * ey);
+            self.s[2][l] += ml * (ex * ey);
+            if W {
+                self.w[l] += wl * (ex * ex + ey * ey);
+            }
         }
     }
 
     /// The pass's `Eval`: the lanes summed, the copied entries filled in.
-    fn eval<const D: usize>(&self, k: Option<&Intrinsics<T>>) -> Eval<T, D> {
+    fn eval<const D: usize, const W: bool>(&self, k: Option<&Intrinsics<T>>) -> Eval<T, D> {
         let total = |a: &[T; L]| a.iter().fold(T::zero(), |s, x| s + *x);
         let mut q: [T; 21] = core::array::from_fn(|i| total(&self.q[i]));
         q[6] = q[0];
         q[9] = -q[3];
         let [sxx, syy, sxy] = [total(&self.s[0]), total(&self.s[1]), total(&self.s[2])];
         let mut ev = Eval::<T, D>::zero();
-        let cost = sxx + syy;
+        let sq = sxx + syy;
+        let cost = if W { total(&self.w) } else { sq };
         ev.cost = cost;
         ev.wsq = cost;
-        ev.sq = cost;
+        ev.sq = sq;
         if let Some(k) = k {
             ev.px = pixel_sum(k, sxx, syy, sxy);
         }
@@ -1585,6 +1619,90 @@ mod tests {
                 assert!((ga.g[r] - gb.g[r]).abs() <= tol(gb.g[r]), "{} n {n} fixed g{r}", T::NAME);
             }
         }
+    }
+
+    /// Weighted (RANSAC's refits: 0/1, and any other weight), the lane passes equal the generic
+    /// loop, and a point of zero weight adds nothing wherever it is: here one behind the camera
+    /// (the generic loop skips it) and one at 1e200 (no overflow into the sums).
+    #[cfg(feature = "alloc")]
+    fn weighted_lanes_equal_generic<T: Real>() {
+        let mut rng = Rng::new(12);
+        let k = Intrinsics::new(T::lit(800.0), T::lit(780.0), T::lit(320.0), T::lit(240.0)).unwrap();
+        for n in [2usize, 5, 8, 9, 31] {
+            let pose = Se3::new(rng.rotation::<T>(), Vector3::new(T::lit(0.1), T::lit(-0.2), T::lit(5.0)));
+            let mut pts: alloc::vec::Vec<Vector3<T>> = (0..n)
+                .map(|_| {
+                    Vector3::new(
+                        T::lit(rng.range(-1.0, 1.0)),
+                        T::lit(rng.range(-1.0, 1.0)),
+                        T::lit(rng.range(-1.0, 1.0)),
+                    )
+                })
+                .collect();
+            let obs: alloc::vec::Vec<Vector2<T>> = pts
+                .iter()
+                .map(|p| {
+                    let c = pose.transform_point(p);
+                    Vector2::new(
+                        c.x / c.z + T::lit(1e-3) * rng.normal::<T>(),
+                        c.y / c.z + T::lit(1e-3) * rng.normal::<T>(),
+                    )
+                })
+                .collect();
+            let mut w: alloc::vec::Vec<T> = (0..n).map(|i| T::lit([1.0, 0.0, 0.5, 2.0][i % 4])).collect();
+            // Zero weight: behind the camera, and far beyond the scene.
+            pts[0] = pose.inverse().transform_point(&Vector3::new(T::zero(), T::zero(), -T::one()));
+            w[0] = T::zero();
+            if n > 4 {
+                pts[n - 1] = Vector3::new(
+                    T::lit(1e200f64.min(T::max_value().unwrap().to_f64() / 4.0)),
+                    T::one(),
+                    T::one(),
+                );
+                w[n - 1] = T::zero();
+            }
+            let fast_opt = Options::<T>::default();
+            let slow_opt = Options { loss: Loss::Huber(T::lit(1e6)), ..fast_opt };
+            let mk = |opt| Ctx {
+                points: &pts,
+                stride: 1,
+                finish: false,
+                weights: Some(&w),
+                intrinsics: Some(k),
+                opt,
+                obs: Image(&obs),
+            };
+            let (fast, slow) = (mk(fast_opt), mk(slow_opt));
+            let tol = |x: T| T::lit(64.0) * T::EPS * T::from_count(n) * (T::one() + x.abs());
+            for pass in [Pass::Full { store: false }, Pass::Gradient] {
+                let a = fast.pass::<6, Se3Compositional>(&pose, pass, &mut []).unwrap();
+                let b = slow.pass::<6, Se3Compositional>(&pose, pass, &mut []).unwrap();
+                for (x, y, what) in
+                    [(a.cost, b.cost, "cost"), (a.wsq, b.wsq, "wsq"), (a.sq, b.sq, "sq"), (a.px, b.px, "px")]
+                {
+                    assert!((x - y).abs() <= tol(y) * y, "{} n {n} {pass:?} {what}: {x} vs {y}", T::NAME);
+                }
+                for r in 0..6 {
+                    assert!((a.g[r] - b.g[r]).abs() <= tol(b.g[r]), "{} n {n} {pass:?} g{r}", T::NAME);
+                    if pass != Pass::Gradient {
+                        for c in r..6 {
+                            assert!(
+                                (a.q[r][c] - b.q[r][c]).abs() <= tol(b.q[r][c]),
+                                "{} n {n} q{r}{c}",
+                                T::NAME
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[cfg(feature = "alloc")]
+    #[test]
+    fn weighted_lane_kernels_equal_generic_pass() {
+        weighted_lanes_equal_generic::<f64>();
+        weighted_lanes_equal_generic::<f32>();
     }
 
     #[cfg(feature = "alloc")]
