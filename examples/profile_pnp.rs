@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! cargo run --release --example profile_pnp -- nonplanar 10000      median time per call, per stage
+//! cargo run --release --example profile_pnp -- planar-dist 100       the same through compare.py's lens
 //! cargo run --release --example profile_pnp -- planar 1000 loop 5   only the whole solve, for 5 s (perf record)
 //! cargo run --release --example profile_pnp -- planar 1000 once      one solve (callgrind, below)
 //! valgrind --tool=callgrind --toggle-collect='*solve_pnp_pixels*' target/release/examples/profile_pnp planar 1000 once
@@ -19,8 +20,15 @@ use posekit::Se3;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-fn scene(rng: &mut Rng, n: usize, planar: bool) -> (Vec<Vector3<f64>>, Vec<Vector2<f64>>, Camera<f64>) {
-    let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+fn scene(rng: &mut Rng, n: usize, planar: bool, dist: bool) -> (Vec<Vector3<f64>>, Vec<Vector2<f64>>, Camera<f64>) {
+    let k = Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap();
+    let cam = if dist {
+        // The peer comparison's lens (compare.py DIST).
+        let bc = posekit::camera::BrownConrady::new(-0.25, 0.1, 0.0, 0.0, 0.0).unwrap();
+        Camera::new(k, posekit::camera::Distortion::BrownConrady(bc))
+    } else {
+        Camera::pinhole(k)
+    };
     let truth = Se3::new(
         rng.rotation(),
         Vector3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), rng.range(4.0, 8.0)),
@@ -55,11 +63,14 @@ fn median_us(reps: usize, mut f: impl FnMut()) -> f64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let planar = args.first().is_some_and(|a| a == "planar");
-    let ransac = args.first().is_some_and(|a| a == "ransac");
+    // "planar", "nonplanar" or "ransac"; "-dist" after it puts the lens of compare.py on the camera.
+    let kind = args.first().map_or("nonplanar", |a| a.as_str());
+    let dist = kind.ends_with("-dist");
+    let planar = kind.starts_with("planar");
+    let ransac = kind.starts_with("ransac");
     let n: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(1000);
     let mut rng = Rng::new(7);
-    let (pts, mut px, cam) = scene(&mut rng, n, planar);
+    let (pts, mut px, cam) = scene(&mut rng, n, planar, dist);
     let options = Options::default();
     if ransac {
         // 30 % outliers anywhere in the image, RANSAC with a 4 px threshold.

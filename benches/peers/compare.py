@@ -33,6 +33,9 @@ K = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
 POSELIB_CAMERA = {"model": "PINHOLE", "width": 640, "height": 480, "params": [800.0, 800.0, 320.0, 240.0]}
 NS = [6, 10, 100, 1000, 10000]
 FAIL_DEG = 5.0
+# The distortion of the tables "with distortion" (OpenCV's order: k1, k2, p1, p2).
+DIST = [-0.25, 0.1, 0.0, 0.0]
+DIST_CAMERA = posekit.Camera(800.0, 800.0, 320.0, 240.0, dist=DIST)
 
 
 def random_rotation(rng):
@@ -41,8 +44,9 @@ def random_rotation(rng):
     return posekit.Rotation.from_quat(q).as_matrix()
 
 
-def scene(rng, n, planar=False, outliers=0.0):
-    """A cube (or the Z = 0 square) of side 2 at depth 6 from a random pose, in view, 1 px noise."""
+def scene(rng, n, planar=False, outliers=0.0, dist=False):
+    """A cube (or the Z = 0 square) of side 2 at depth 6 from a random pose, in view, 1 px noise;
+    through DIST_CAMERA's lens when `dist`."""
     while True:
         R = random_rotation(rng)
         if planar:  # facing the camera within 60 degrees
@@ -52,8 +56,11 @@ def scene(rng, n, planar=False, outliers=0.0):
         if planar:
             X[:, 2] = 0
         Xc = X @ R.T + t
-        x = Xc @ K.T
-        px = x[:, :2] / x[:, 2:]
+        if dist:
+            px = DIST_CAMERA.project(Xc)
+        else:
+            x = Xc @ K.T
+            px = x[:, :2] / x[:, 2:]
         if (Xc[:, 2] > 0.5).all() and ((px > 0) & (px < [640, 480])).all():
             break
     px = px + rng.normal(0, 1.0, px.shape)
@@ -78,12 +85,14 @@ def timed(call, repeats):
     return np.median(ts) / 1e3, out
 
 
-def cv_pose(flag, ransac=False):
+def cv_pose(flag, ransac=False, dist=False):
+    d = np.array(DIST) if dist else None
+
     def solve(X, px):
         if ransac:
-            ok, rvec, tvec, _ = cv2.solvePnPRansac(X, px, K, None, reprojectionError=4.0, iterationsCount=1000, confidence=0.999)
+            ok, rvec, tvec, _ = cv2.solvePnPRansac(X, px, K, d, reprojectionError=4.0, iterationsCount=1000, confidence=0.999)
         else:
-            ok, rvec, tvec = cv2.solvePnP(X, px, K, None, flags=flag)
+            ok, rvec, tvec = cv2.solvePnP(X, px, K, d, flags=flag)
         if not ok:
             return None
         return cv2.Rodrigues(rvec)[0], tvec.ravel()
@@ -95,9 +104,11 @@ def poselib_pose(X, px):
     return p.R, p.t
 
 
-def posekit_pose(method):
+def posekit_pose(method, dist=False):
+    cam = DIST_CAMERA if dist else K
+
     def solve(X, px):
-        p = posekit.solve_pnp(X, px, K, method=method)
+        p = posekit.solve_pnp(X, px, cam, method=method)
         return p.R, p.t
     return solve
 
@@ -123,14 +134,14 @@ def repeats_for(n):
 ROWS = {}
 
 
-def run_table(title, solvers, core_kind, planar=False, outliers=0.0, seed=1):
+def run_table(title, solvers, core_kind, planar=False, outliers=0.0, seed=1, dist=False):
     """solvers: list of (name, callable(X, px) -> (R, t) or None). The first is posekit's."""
     rows = ROWS.setdefault(title, [])
     for n in NS:
         if n < 10 and outliers:
             continue
         rng = np.random.default_rng(seed * 1000 + n)
-        data = [scene(rng, n, planar=planar, outliers=outliers) for _ in range(scenes_for(n))]
+        data = [scene(rng, n, planar=planar, outliers=outliers, dist=dist) for _ in range(scenes_for(n))]
         res = {}
         for name, solve in solvers:
             times, rerr, terr, fails = [], [], [], 0
@@ -148,7 +159,8 @@ def run_table(title, solvers, core_kind, planar=False, outliers=0.0, seed=1):
                 rerr.append(e)
                 terr.append(np.linalg.norm(out[1] - t) / np.linalg.norm(t))
             res[name] = (np.nanmedian(times), np.median(rerr) if rerr else np.nan, np.median(terr) if terr else np.nan, fails / len(data))
-        core = np.median([np.median(_posekit._time_core(X, px, K, core_kind, repeats_for(n))) / 1e3 for X, px, _, _ in data])
+        cam = DIST_CAMERA if dist else K
+        core = np.median([np.median(_posekit._time_core(X, px, cam, core_kind, repeats_for(n))) / 1e3 for X, px, _, _ in data])
         rows.append((n, res, core))
         print(f"  {title}: N = {n} done", file=sys.stderr)
     return rows
@@ -266,13 +278,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--write", action="store_true", help="replace the comparison section of BENCHMARKS.md")
     ap.add_argument("--ns", help="comma-separated N to run instead of 6,10,100,1000,10000 (not with --write)")
-    ap.add_argument("--tables", help="comma-separated subset of nonplanar,planar,ransac,overhead,calibration (not with --write)")
+    ap.add_argument("--tables", help="comma-separated subset of nonplanar,planar,distorted,ransac,overhead,calibration (not with --write)")
     args = ap.parse_args()
     if (args.ns or args.tables) and args.write:
         ap.error("--write regenerates every table: no --ns or --tables with it")
     if args.ns:
         NS[:] = [int(x) for x in args.ns.split(",")]
-    want = set(args.tables.split(",")) if args.tables else {"nonplanar", "planar", "ransac", "overhead", "calibration"}
+    want = set(args.tables.split(",")) if args.tables else {"nonplanar", "planar", "distorted", "ransac", "overhead", "calibration"}
     cv2.setNumThreads(1)
     parts = [header()]
     tables = {
@@ -292,6 +304,19 @@ def main():
             ("cv2 ITERATIVE", cv_pose(cv2.SOLVEPNP_ITERATIVE)),
             ("cv2 SQPNP", cv_pose(cv2.SOLVEPNP_SQPNP)),
         ], "planar", planar=True)),
+        # Issue 19: the pixel path (undistortion, the RMS through the lens) must not eat the gain.
+        "distorted": lambda: format_table("PnP with distortion (k1 = -0.25, k2 = 0.1), 1 px noise", run_table("distorted", [
+            ("posekit solve_pnp(auto)", posekit_pose("auto", dist=True)),
+            ("cv2 ITERATIVE", cv_pose(cv2.SOLVEPNP_ITERATIVE, dist=True)),
+            ("cv2 SQPNP", cv_pose(cv2.SOLVEPNP_SQPNP, dist=True)),
+        ], "auto", dist=True), "Non-planar scenes as in the first table, the pixels through the lens; every solver is given "
+                               "the same coefficients. posekit undistorts the pixels and minimises the error on the normalized "
+                               "plane (ARCHITECTURE.md), OpenCV's ITERATIVE the pixel error through the lens.") + "\n" +
+        format_table("Planar target with distortion (k1 = -0.25, k2 = 0.1), 1 px noise", run_table("distorted planar", [
+            ("posekit solve_pnp(auto)", posekit_pose("auto", dist=True)),
+            ("cv2 IPPE", cv_pose(cv2.SOLVEPNP_IPPE, dist=True)),
+            ("cv2 SQPNP", cv_pose(cv2.SOLVEPNP_SQPNP, dist=True)),
+        ], "auto", planar=True, dist=True)),
         "ransac": lambda: format_table("RANSAC, 30 % outliers, 1 px noise, 4 px threshold", run_table("ransac", [
             ("posekit solve_pnp_ransac", posekit_ransac),
             ("cv2 solvePnPRansac", cv_pose(None, ransac=True)),

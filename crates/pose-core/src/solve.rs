@@ -176,7 +176,13 @@ pub fn rms_px<T: Real>(camera: &Camera<T>, pose: &Se3<T>, points: &[Vector3<T>],
 /// ```
 pub fn normalize_pixels<T: Real>(camera: &Camera<T>, pixels: &[Vector2<T>]) -> Result<Vec<Vector2<T>>> {
     if !matches!(camera.distortion, Distortion::None) {
-        return pixels.iter().map(|p| camera.unproject(p)).collect();
+        // Into a Vec of the right size (collecting the Results grew it by reallocation: a
+        // quarter of this function's instructions at N = 1000).
+        let mut out = Vec::with_capacity(pixels.len());
+        for p in pixels {
+            out.push(camera.unproject(p)?);
+        }
+        return Ok(out);
     }
     // Without distortion K^-1 alone, in a loop without an early exit (which the compiler can
     // pipeline); a non-finite pixel is found afterwards: `0 x` is 0 exactly for finite x and

@@ -123,6 +123,27 @@ macro_rules! suite {
                 assert!((a * l(0.5) - b).amax() <= l(64.0) * T::EPS * l(600.0));
             }
 
+            /// Without tangential terms the undistortion runs on the radius alone (issue 19);
+            /// it lands where the 2D iteration does (the same lens with a tangential term of
+            /// 1e-30, which sends it there) and distorts back to the input, to the tolerance.
+            #[test]
+            fn radial_undistortion_equals_the_2d_iteration() {
+                let tol = pixel_tolerance::<T>() / l(800.0);
+                for (k1, k2, k3) in [(-0.25, 0.1, 0.0), (0.1, -0.05, 0.01), (-0.4, 0.2, -0.05)] {
+                    let radial = BrownConrady::new(l(k1), l(k2), T::zero(), T::zero(), l(k3)).unwrap();
+                    let twod = BrownConrady::new(l(k1), l(k2), l(1e-30), T::zero(), l(k3)).unwrap();
+                    for i in -6..=6 {
+                        for j in -4..=4 {
+                            let d = Vector2::new(l(i as f64 * 0.08), l(j as f64 * 0.08));
+                            let a = radial.undistort(&d, tol).unwrap();
+                            let b = twod.undistort(&d, tol).unwrap();
+                            assert!((a - b).amax() <= l(4.0) * tol, "{k1} {d:?}: {a:?} vs {b:?}");
+                            assert!((radial.distort(&a) - d).amax() <= tol, "{k1} {d:?}");
+                        }
+                    }
+                }
+            }
+
             #[test]
             fn undistortion_reports_folds_and_bad_input() {
                 // r (1 - 0.5 r^2) peaks at 0.544 (r = 0.816): a distorted radius of 0.6 has no

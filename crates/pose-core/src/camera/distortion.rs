@@ -342,8 +342,19 @@ impl<T: Real> BrownConrady<T> {
         )
     }
 
-    /// Undistorts a normalized point to `tol` (normalized units) by Newton's method started
-    /// at the distorted point, with step halving.
+    /// `1 + k1 r^2 + k2 r^4 + k3 r^6` at `r^2 = u`, and its derivative in `u`.
+    #[inline]
+    fn radial(&self, u: T) -> (T, T) {
+        let l = T::one() + u * (self.k1 + u * (self.k2 + u * self.k3));
+        let dl = self.k1 + u * (T::lit(2.0) * self.k2 + T::lit(3.0) * u * self.k3);
+        (l, dl)
+    }
+
+    /// Undistorts a normalized point to `tol` (normalized units) by Newton's method with step
+    /// halving, started at `d / L(|d|^2)`, the radial part's first-order inverse. Without
+    /// tangential terms the distortion only scales the radius, and Newton runs on the radius
+    /// alone (`rho L(rho^2) = |d|`). Issue 19: at N = 1000 the 2D iteration from `d` was a third
+    /// of a solve through the lens (465 instructions a point, callgrind).
     ///
     /// ```
     /// use pose_core::camera::BrownConrady;
@@ -351,12 +362,64 @@ impl<T: Real> BrownConrady<T> {
     /// let b = BrownConrady::new(-0.1_f64, 0.01, 1e-3, -1e-3, 0.0).unwrap();
     /// let m = Vector2::new(0.3, -0.2);
     /// assert!((b.undistort(&b.distort(&m), 1e-12).unwrap() - m).amax() < 1e-11);
+    /// let radial = BrownConrady::new(-0.25_f64, 0.1, 0.0, 0.0, 0.0).unwrap();
+    /// assert!((radial.undistort(&radial.distort(&m), 1e-14).unwrap() - m).amax() < 1e-14);
     /// ```
     pub fn undistort(&self, d: &Vector2<T>, tol: T) -> Result<Vector2<T>> {
         if !all_finite(d.as_slice()) {
             return Err(Error::NonFinite { what: "image point" });
         }
-        let mut x = *d;
+        let folds = Error::Degenerate {
+            reason: "the lens distortion folds the image here (its Jacobian is singular)",
+        };
+        let (l0, _) = self.radial(d.norm_squared());
+        let first = if l0 > T::zero() && l0.finite() { T::one() / l0 } else { T::one() };
+        if self.p1 == T::zero() && self.p2 == T::zero() {
+            let rd = d.norm();
+            if rd == T::zero() {
+                return Ok(*d);
+            }
+            let f = |rho: T| rho * self.radial(rho * rho).0 - rd;
+            let mut rho = rd * first;
+            let mut res = f(rho);
+            for _ in 0..MAX_UNDISTORT_ITERATIONS {
+                if res.abs() <= tol {
+                    return Ok(d * (rho / rd));
+                }
+                let u = rho * rho;
+                let (l, dl) = self.radial(u);
+                // d(rho L)/d rho; the 2D Jacobian's determinant is L times it.
+                let g = l + T::lit(2.0) * u * dl;
+                if !(l * g > T::EPS) {
+                    return Err(folds);
+                }
+                let mut step = res / g;
+                let mut accepted = false;
+                for _ in 0..30 {
+                    let cand = rho - step;
+                    if cand > T::zero() {
+                        let r = f(cand);
+                        if r.abs() < res.abs() {
+                            (rho, res) = (cand, r);
+                            accepted = true;
+                            break;
+                        }
+                    }
+                    step *= T::lit(0.5);
+                }
+                if !accepted {
+                    break;
+                }
+            }
+            if res.abs() <= tol {
+                return Ok(d * (rho / rd));
+            }
+            return Err(Error::NotConverged {
+                what: "Brown-Conrady undistortion",
+                iterations: MAX_UNDISTORT_ITERATIONS,
+            });
+        }
+        let mut x = d * first;
         let mut res = self.distort(&x) - d;
         for _ in 0..MAX_UNDISTORT_ITERATIONS {
             if res.amax() <= tol {
@@ -365,17 +428,15 @@ impl<T: Real> BrownConrady<T> {
             let j = self.jacobian(&x);
             let det = j.determinant();
             if !(det > T::EPS) {
-                return Err(Error::Degenerate {
-                    reason: "the lens distortion folds the image here (its Jacobian is singular)",
-                });
+                return Err(folds);
             }
             let mut step = Matrix2::new(j[(1, 1)], -j[(0, 1)], -j[(1, 0)], j[(0, 0)]) * res / det;
-            let n0 = res.norm();
+            let n0 = res.norm_squared();
             let mut accepted = false;
             for _ in 0..30 {
                 let cand = x - step;
                 let r = self.distort(&cand) - d;
-                if r.norm() < n0 {
+                if r.norm_squared() < n0 {
                     x = cand;
                     res = r;
                     accepted = true;
