@@ -20,7 +20,12 @@ use posekit::Se3;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-fn scene(rng: &mut Rng, n: usize, planar: bool, dist: bool) -> (Vec<Vector3<f64>>, Vec<Vector2<f64>>, Camera<f64>) {
+fn scene(
+    rng: &mut Rng,
+    n: usize,
+    planar: bool,
+    dist: bool,
+) -> (Vec<Vector3<f64>>, Vec<Vector2<f64>>, Camera<f64>) {
     let k = Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap();
     let cam = if dist {
         // The peer comparison's lens (compare.py DIST).
