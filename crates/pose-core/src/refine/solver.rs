@@ -1544,6 +1544,36 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
 
+    /// `n` points in a cube 5 units in front of a random pose, observed with 1e-3 of noise.
+    #[cfg(feature = "alloc")]
+    #[allow(clippy::type_complexity)]
+    fn lane_scene<T: Real>(
+        rng: &mut Rng,
+        n: usize,
+    ) -> (Se3<T>, alloc::vec::Vec<Vector3<T>>, alloc::vec::Vec<Vector2<T>>) {
+        let pose = Se3::new(rng.rotation::<T>(), Vector3::new(T::lit(0.1), T::lit(-0.2), T::lit(5.0)));
+        let pts: alloc::vec::Vec<Vector3<T>> = (0..n)
+            .map(|_| {
+                Vector3::new(
+                    T::lit(rng.range(-1.0, 1.0)),
+                    T::lit(rng.range(-1.0, 1.0)),
+                    T::lit(rng.range(-1.0, 1.0)),
+                )
+            })
+            .collect();
+        let obs = pts
+            .iter()
+            .map(|p| {
+                let c = pose.transform_point(p);
+                Vector2::new(
+                    c.x / c.z + T::lit(1e-3) * rng.normal::<T>(),
+                    c.y / c.z + T::lit(1e-3) * rng.normal::<T>(),
+                )
+            })
+            .collect();
+        (pose, pts, obs)
+    }
+
     /// The unweighted full and gradient passes in lanes (FullSums) and the fixed-gradient pass
     /// with the pixel sums equal the generic loop (the scalar reference: a Huber loss that no residual
     /// reaches sends the pass there), for every tail length of the lanes, with a skewed K, in
@@ -1555,26 +1585,7 @@ mod tests {
             Intrinsics::with_skew(T::lit(810.0), T::lit(790.0), T::lit(320.0), T::lit(240.0), T::lit(2.5))
                 .unwrap();
         for n in [1usize, 2, 3, 4, 5, 7, 8, 9, 33] {
-            let pose = Se3::new(rng.rotation::<T>(), Vector3::new(T::lit(0.1), T::lit(-0.2), T::lit(5.0)));
-            let pts: alloc::vec::Vec<Vector3<T>> = (0..n)
-                .map(|_| {
-                    Vector3::new(
-                        T::lit(rng.range(-1.0, 1.0)),
-                        T::lit(rng.range(-1.0, 1.0)),
-                        T::lit(rng.range(-1.0, 1.0)),
-                    )
-                })
-                .collect();
-            let obs: alloc::vec::Vec<Vector2<T>> = pts
-                .iter()
-                .map(|p| {
-                    let c = pose.transform_point(p);
-                    Vector2::new(
-                        c.x / c.z + T::lit(1e-3) * rng.normal::<T>(),
-                        c.y / c.z + T::lit(1e-3) * rng.normal::<T>(),
-                    )
-                })
-                .collect();
+            let (pose, pts, obs) = lane_scene::<T>(&mut rng, n);
             let fast_opt = Options::<T>::default();
             let slow_opt = Options { loss: Loss::Huber(T::lit(1e6)), ..fast_opt };
             let mk = |opt| Ctx {
@@ -1629,26 +1640,7 @@ mod tests {
         let mut rng = Rng::new(12);
         let k = Intrinsics::new(T::lit(800.0), T::lit(780.0), T::lit(320.0), T::lit(240.0)).unwrap();
         for n in [2usize, 5, 8, 9, 31] {
-            let pose = Se3::new(rng.rotation::<T>(), Vector3::new(T::lit(0.1), T::lit(-0.2), T::lit(5.0)));
-            let mut pts: alloc::vec::Vec<Vector3<T>> = (0..n)
-                .map(|_| {
-                    Vector3::new(
-                        T::lit(rng.range(-1.0, 1.0)),
-                        T::lit(rng.range(-1.0, 1.0)),
-                        T::lit(rng.range(-1.0, 1.0)),
-                    )
-                })
-                .collect();
-            let obs: alloc::vec::Vec<Vector2<T>> = pts
-                .iter()
-                .map(|p| {
-                    let c = pose.transform_point(p);
-                    Vector2::new(
-                        c.x / c.z + T::lit(1e-3) * rng.normal::<T>(),
-                        c.y / c.z + T::lit(1e-3) * rng.normal::<T>(),
-                    )
-                })
-                .collect();
+            let (pose, mut pts, obs) = lane_scene::<T>(&mut rng, n);
             let mut w: alloc::vec::Vec<T> = (0..n).map(|i| T::lit([1.0, 0.0, 0.5, 2.0][i % 4])).collect();
             // Zero weight: behind the camera, and far beyond the scene.
             pts[0] = pose.inverse().transform_point(&Vector3::new(T::zero(), T::zero(), -T::one()));
