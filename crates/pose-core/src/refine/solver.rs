@@ -135,7 +135,10 @@ pub fn refine_in<T: Real>(
 }
 
 /// [`refine_in`] for a problem that passed `validate` (the callers that validated it already:
-/// each check is a pass over every point).
+/// each check is a pass over every point). Inlined, as is the dispatch below, so that a caller
+/// whose options are constants keeps one instance of the solver (the Cortex-M4's `.text`
+/// grew by 118 KB when it was not: every parametrization's and update's `run`).
+#[inline(always)]
 pub(crate) fn refine_validated<T: Real>(
     problem: &Problem<'_, T>,
     initial: &Se3<T>,
@@ -155,6 +158,7 @@ pub(crate) fn refine_validated<T: Real>(
 /// (as long as `starts`): a start whose subset optimum is clearly worse than another's is left
 /// there ([`Refined::Subset`]; see [`solve_starts`]). The error is the options' or the
 /// workspace's; each start's own failure is in `out`.
+#[inline(always)]
 pub(crate) fn refine_starts_validated<T: Real>(
     problem: &Problem<'_, T>,
     starts: &[Se3<T>],
