@@ -872,39 +872,81 @@ fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O
 ) {
     let opt = ctx.opt;
     let n = ctx.count();
+    // Only the runs are generic; the logic between them is compiled once per scalar type
+    // (`starts_logic`): twelve copies of it were 10 KB of the Cortex-M4 firmware.
+    let go = |phase: Phase, initial: &Se3<T>, ws: &mut [T]| -> Result<Solution<T>> {
+        match phase {
+            // The subset's own optimum (polished: the fixed Jacobian's fixed point is off it by
+            // about its bias, which would cost the finish a pass); from within a few of the
+            // whole problem's standard errors one Gauss-Newton step lands within a quarter of
+            // one.
+            Phase::Subset(stride) => {
+                let sub =
+                    Ctx { stride, finish: false, opt: Options { polish: Polish::Always, ..opt }, ..*ctx };
+                run::<T, R, D, U, O>(&sub, initial, ws)
+            }
+            Phase::Finish(max_iterations) => {
+                let finish = Options {
+                    algorithm: Algorithm::GaussNewton,
+                    jacobian: JacobianStrategy::Fixed,
+                    polish: Polish::Never,
+                    max_iterations,
+                    ..opt
+                };
+                run::<T, R, D, U, O>(&Ctx { stride: 1, finish: true, opt: finish, ..*ctx }, initial, ws)
+            }
+            Phase::Whole if opt.jacobian != JacobianStrategy::Updated && ws.len() < n * R * D => {
+                // The workspace holds the subset's Jacobian only (workspace_len): every point
+                // without a stored Jacobian, with the updated LM.
+                let lm = Options {
+                    algorithm: Algorithm::LevenbergMarquardt,
+                    jacobian: JacobianStrategy::Updated,
+                    polish: Polish::Never,
+                    ..opt
+                };
+                run::<T, R, D, U, O>(&Ctx { stride: 1, finish: false, opt: lm, ..*ctx }, initial, ws)
+            }
+            Phase::Whole => run::<T, R, D, U, O>(ctx, initial, ws),
+        }
+    };
+    starts_logic(&go, subset_stride(n, &opt), opt.max_iterations, starts, ws, out);
+}
+
+/// A run of [`solve_starts`].
+#[derive(Clone, Copy)]
+enum Phase {
+    /// The configured iteration on every `stride`-th point.
+    Subset(usize),
+    /// The fixed-`Q` Gauss-Newton finish over every point, with this many iterations at most.
+    Finish(usize),
+    /// The configured iteration over every point, without a subset.
+    Whole,
+}
+
+/// [`solve_starts`]' sequence of runs, through `go`.
+fn starts_logic<T: Real>(
+    go: &dyn Fn(Phase, &Se3<T>, &mut [T]) -> Result<Solution<T>>,
+    stride: Option<usize>,
+    max_iterations: usize,
+    starts: &[Se3<T>],
+    ws: &mut [T],
+    out: &mut [Refined<T>],
+) {
     let whole = |initial: &Se3<T>, ws: &mut [T]| -> Refined<T> {
-        let need = n * R * D;
-        let r = if opt.jacobian != JacobianStrategy::Updated && ws.len() < need {
-            // The workspace holds the subset's Jacobian only (workspace_len): every point
-            // without a stored Jacobian, with the updated LM.
-            let lm = Options {
-                algorithm: Algorithm::LevenbergMarquardt,
-                jacobian: JacobianStrategy::Updated,
-                polish: Polish::Never,
-                ..opt
-            };
-            run::<T, R, D, U, O>(&Ctx { stride: 1, finish: false, opt: lm, ..*ctx }, initial, ws)
-        } else {
-            run::<T, R, D, U, O>(ctx, initial, ws)
-        };
-        r.map_or_else(Refined::Failed, Refined::Every)
+        go(Phase::Whole, initial, ws).map_or_else(Refined::Failed, Refined::Every)
     };
     let finite =
         |p: &Se3<T>| all_finite(p.rotation.matrix().as_slice()) && all_finite(p.translation.as_slice());
     let bad_start = Refined::Failed(Error::NonFinite { what: "initial pose" });
-    let Some(stride) = subset_stride(n, &opt) else {
+    let Some(stride) = stride else {
         for (o, s) in out.iter_mut().zip(starts) {
             *o = if finite(s) { whole(s, ws) } else { bad_start };
         }
         return;
     };
-    // The subset's own optimum (polished: the fixed Jacobian's fixed point is off it by about
-    // its bias, which would cost the finish a pass); from within a few of the whole problem's
-    // standard errors one Gauss-Newton step lands within a quarter of one.
-    let sub = Ctx { stride, finish: false, opt: Options { polish: Polish::Always, ..opt }, ..*ctx };
     for (o, s) in out.iter_mut().zip(starts) {
         *o = if finite(s) {
-            run::<T, R, D, U, O>(&sub, s, ws).map_or_else(Refined::Failed, Refined::Subset)
+            go(Phase::Subset(stride), s, ws).map_or_else(Refined::Failed, Refined::Subset)
         } else {
             bad_start
         };
@@ -913,12 +955,6 @@ fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O
         Refined::Subset(s) if b.is_none_or(|b| s.cost < b) => Some(s.cost),
         _ => b,
     });
-    let finish = Options {
-        algorithm: Algorithm::GaussNewton,
-        jacobian: JacobianStrategy::Fixed,
-        polish: Polish::Never,
-        ..opt
-    };
     let good = |f: &Solution<T>| {
         matches!(
             f.termination,
@@ -928,9 +964,8 @@ fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O
     for (o, start) in out.iter_mut().zip(starts) {
         match *o {
             Refined::Subset(s) if lowest.is_some_and(|b| s.cost <= T::lit(BRANCH_MARGIN) * b) => {
-                let max_iterations = opt.max_iterations.saturating_sub(s.iterations);
-                let f = Ctx { stride: 1, finish: true, opt: Options { max_iterations, ..finish }, ..*ctx };
-                *o = match run::<T, R, D, U, O>(&f, &s.pose, ws) {
+                let f = go(Phase::Finish(max_iterations.saturating_sub(s.iterations)), &s.pose, ws);
+                *o = match f {
                     Ok(f) if good(&f) => {
                         Refined::Every(Solution { iterations: s.iterations + f.iterations, ..f })
                     }
