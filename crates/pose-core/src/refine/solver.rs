@@ -923,9 +923,12 @@ enum Phase {
     Whole,
 }
 
+/// One run of [`solve_starts`]: the phase, its start, the workspace.
+type Runner<'a, T> = dyn Fn(Phase, &Se3<T>, &mut [T]) -> Result<Solution<T>> + 'a;
+
 /// [`solve_starts`]' sequence of runs, through `go`.
 fn starts_logic<T: Real>(
-    go: &dyn Fn(Phase, &Se3<T>, &mut [T]) -> Result<Solution<T>>,
+    go: &Runner<'_, T>,
     stride: Option<usize>,
     max_iterations: usize,
     starts: &[Se3<T>],
