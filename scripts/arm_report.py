@@ -251,8 +251,11 @@ def main():
                  f"RANSAC ran {t} trials and kept {i} of 100 points in f32 ({t64} and {i64} in f64).")
     # Same numbers everywhere?
     same = sum(1 for k, v in m4_dig.items() if a64_dig.get(k) == v and x86_dig.get(k) == v)
+    differ = sorted(f"{k[1]} {k[0]}" if isinstance(k, tuple) else str(k)
+                    for k, v in m4_dig.items() if not (a64_dig.get(k) == v and x86_dig.get(k) == v))
     lines.append(f"Each kernel prints a digest of its result: {same} of the {len(m4_dig)} digests "
-                 f"(f32 and f64) are bit-identical on the M4, aarch64 and x86-64.")
+                 f"(f32 and f64) are bit-identical on the M4, aarch64 and x86-64"
+                 + (f" (not: {', '.join(differ)})." if differ else "."))
     lines.append("")
 
     # Code size.
