@@ -250,3 +250,24 @@ fn planar_branch_choice_as_without_subset() {
     // Both kinds of view occurred.
     assert!(left >= 10 && both >= 5, "left at the subset {left}, finished {both}");
 }
+
+/// A start too far for the subset's Gauss-Newton (up to 60 degrees and half the distance off)
+/// still reaches the optimum of every point: the subset phase runs again with
+/// Levenberg-Marquardt, and the finish falls back to every point when it cannot converge.
+#[test]
+fn far_start_with_subset_reaches_the_optimum() {
+    let mut rng = Rng::new(23);
+    for deg in [10.0f64, 30.0, 60.0] {
+        for _ in 0..4 {
+            let s = scene(&mut rng, 3000, 1.0, false);
+            let problem = Problem::pnp(&s.points, &s.normalized);
+            let lm = pose_core::refine::refine(&problem, &s.pose, &Options::method("lm").unwrap()).unwrap();
+            let axis = Vector3::new(rng.normal::<f64>(), rng.normal(), rng.normal()).normalize();
+            let off = Rotation::from_rotation_vector(&(axis * deg.to_radians())).unwrap();
+            let start = Se3::new(off * s.pose.rotation, s.pose.translation * 1.5);
+            let fast = pose_core::refine::refine(&problem, &start, &Options::default()).unwrap();
+            let d = mahalanobis(&fast.pose, &lm.pose, &lm.covariance.unwrap());
+            assert!(d <= 0.3, "{deg} degrees off: {d:.3} standard errors from the optimum");
+        }
+    }
+}

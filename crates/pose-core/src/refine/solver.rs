@@ -192,6 +192,7 @@ pub(crate) fn refine_starts_validated<T: Real>(
             points: problem.points,
             stride: 1,
             finish: false,
+            statistical_stop: false,
             weights: problem.weights,
             intrinsics: problem.intrinsics,
             opt: *opt,
@@ -287,9 +288,12 @@ struct Ctx<'a, T, O> {
     /// Workspace rows are numbered within the subset, observations and weights by the original
     /// index.
     stride: usize,
-    /// The finishing phase after a subset: the updated-Jacobian iteration stops when the
-    /// remaining step is within a quarter of a standard error.
+    /// The finishing phase after a subset: Gauss-Newton on the first pass's `Q` with the
+    /// gradient updated.
     finish: bool,
+    /// The iteration stops when the remaining step is within a quarter of a standard error
+    /// (the finish, and the subset phase, whose iterate the finish refines anyway).
+    statistical_stop: bool,
     weights: Option<&'a [T]>,
     intrinsics: Option<Intrinsics<T>>,
     opt: Options<T>,
@@ -364,6 +368,29 @@ impl<T: Real, O> Ctx<'_, T, O> {
                 let q: [(T, T, T); LANES] = core::array::from_fn(|l| cam(&chunk[l]));
                 let o: [[T; R]; LANES] = core::array::from_fn(|l| self.obs.observed(c * LANES + l));
                 let w: [T; LANES] = core::array::from_fn(|l| weight(c * LANES + l));
+                for ((_, _, z), w) in q.iter().zip(&w) {
+                    in_front &= *z > T::zero() || (W && *w == T::zero());
+                }
+                acc.add::<Q, W>(
+                    core::array::from_fn(|l| q[l].0),
+                    core::array::from_fn(|l| q[l].1),
+                    core::array::from_fn(|l| q[l].2),
+                    core::array::from_fn(|l| o[l][0]),
+                    core::array::from_fn(|l| o[l][1]),
+                    w,
+                );
+            }
+        } else if LANES > 1 {
+            // A subset view: the same lanes over every `stride`-th point (one at a time they
+            // cost twice as much, and at N = 1000 the subset phase is half the solve).
+            let stride = self.stride;
+            let chunks = self.count() / LANES;
+            rest = chunks * LANES;
+            for c in 0..chunks {
+                let i: [usize; LANES] = core::array::from_fn(|l| (c * LANES + l) * stride);
+                let q: [(T, T, T); LANES] = core::array::from_fn(|l| cam(&self.points[i[l]]));
+                let o: [[T; R]; LANES] = core::array::from_fn(|l| self.obs.observed(i[l]));
+                let w: [T; LANES] = core::array::from_fn(|l| weight(i[l]));
                 for ((_, _, z), w) in q.iter().zip(&w) {
                     in_front &= *z > T::zero() || (W && *w == T::zero());
                 }
@@ -876,14 +903,27 @@ fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O
     // (`starts_logic`): twelve copies of it were 10 KB of the Cortex-M4 firmware.
     let go = |phase: Phase, initial: &Se3<T>, ws: &mut [T]| -> Result<Solution<T>> {
         match phase {
-            // The subset's own optimum (polished: the fixed Jacobian's fixed point is off it by
-            // about its bias, which would cost the finish a pass); from within a few of the
-            // whole problem's standard errors one Gauss-Newton step lands within a quarter of
-            // one.
+            // The subset's optimum to within a quarter of its standard error, by Gauss-Newton
+            // on the updated Jacobian whatever the configured strategy: from `T1` it converges in
+            // two or three passes, where the fixed Jacobian took five or six and its bias cost
+            // three more of polish (at N = 1000 the subset phase was 2.2 of the 4.2 passes per
+            // point). From within a few of the whole problem's standard errors the finish's
+            // Gauss-Newton step lands within a quarter of one. A start too far for Gauss-Newton
+            // (its first step raises the cost) is run again with Levenberg-Marquardt.
             Phase::Subset(stride) => {
-                let sub =
-                    Ctx { stride, finish: false, opt: Options { polish: Polish::Always, ..opt }, ..*ctx };
-                run::<T, R, D, U, O>(&sub, initial, ws)
+                let with = |algorithm| Ctx {
+                    stride,
+                    finish: false,
+                    statistical_stop: true,
+                    opt: Options { algorithm, jacobian: JacobianStrategy::Updated, polish: Polish::Never, ..opt },
+                    ..*ctx
+                };
+                match run::<T, R, D, U, O>(&with(Algorithm::GaussNewton), initial, ws) {
+                    Ok(s) if s.termination == Termination::CostIncreased => {
+                        run::<T, R, D, U, O>(&with(Algorithm::LevenbergMarquardt), initial, ws)
+                    }
+                    r => r,
+                }
             }
             Phase::Finish(max_iterations) => {
                 let finish = Options {
@@ -893,7 +933,8 @@ fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O
                     max_iterations,
                     ..opt
                 };
-                run::<T, R, D, U, O>(&Ctx { stride: 1, finish: true, opt: finish, ..*ctx }, initial, ws)
+                let c = Ctx { stride: 1, finish: true, statistical_stop: true, opt: finish, ..*ctx };
+                run::<T, R, D, U, O>(&c, initial, ws)
             }
             Phase::Whole if opt.jacobian != JacobianStrategy::Updated && ws.len() < n * R * D => {
                 // The workspace holds the subset's Jacobian only (workspace_len): every point
@@ -1335,14 +1376,21 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             if !all_finite(&d) {
                 return Err(Error::Singular { what: "J^T J during the iteration" });
             }
-            if ctx.finish && sigma2_rows > T::zero() {
+            if ctx.statistical_stop && sigma2_rows > T::zero() {
                 // d^T Q d / sigma^2: the step's squared Mahalanobis length under the covariance.
                 // Within a quarter of a standard error the iterate is the optimum for every
                 // statistical purpose (the estimate's expected squared error in these units is
                 // 6, the dimension: sqrt(6 + 1/16) / sqrt(6) adds at most 0.5 %), and the pass
                 // that would confirm the step is saved.
-                // q0 is the first pass's J^T J, constraint row included.
-                let q = &q0;
+                // The finish's Q is the first pass's J^T J (q0, constraint row included); the
+                // updated iteration's is the current one.
+                let qc;
+                let q = if ctx.finish {
+                    &q0
+                } else {
+                    qc = finish_q(&cur.q, U::constraint(&state), kappa2, T::zero(), &ones);
+                    &qc
+                };
                 let mut dqd = T::zero();
                 for a in 0..D {
                     for b in 0..D {
@@ -1499,6 +1547,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             points: ctx.points,
             stride: ctx.stride,
             finish: false,
+            statistical_stop: false,
             weights: ctx.weights,
             intrinsics: None,
             opt: Options { loss: Loss::Squared, derivatives: Derivatives::Analytic, ..opt },
@@ -1634,6 +1683,7 @@ mod tests {
                 points: &pts,
                 stride: 1,
                 finish: false,
+                statistical_stop: false,
                 weights: None,
                 intrinsics: Some(k),
                 opt,
@@ -1701,6 +1751,7 @@ mod tests {
                 points: &pts,
                 stride: 1,
                 finish: false,
+                statistical_stop: false,
                 weights: Some(&w),
                 intrinsics: Some(k),
                 opt,
@@ -1773,6 +1824,7 @@ mod tests {
             points: &pts,
             stride: 1,
             finish: false,
+            statistical_stop: false,
             weights: Some(&w[..]),
             intrinsics: None,
             opt,
