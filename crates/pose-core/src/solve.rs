@@ -443,9 +443,14 @@ pub fn solve_pnp_pixels<T: Real>(
     if points.len() != pixels.len() {
         return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
     }
-    if !crate::real::all_finite_vectors(points) {
-        return Err(Error::NonFinite { what: "3D points" });
-    }
+    // The iterative methods tell planar points from their spread, which finds a non-finite
+    // point too: the separate check was a pass of its own (6 % of the solve at N = 10,000).
+    let planar = match method {
+        Method::Auto | Method::Iterative(_) if points.len() >= 4 => Some(is_planar(points)?),
+        _ if !crate::real::all_finite_vectors(points) => return Err(Error::NonFinite { what: "3D points" }),
+        _ => None,
+    };
+    let planar = || planar.map_or_else(|| is_planar(points), Ok);
     let m = normalize_pixels(camera, pixels)?;
     let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
     let mut accepted = None;
@@ -483,7 +488,7 @@ pub fn solve_pnp_pixels<T: Real>(
         Method::Iterative(name) => {
             let o = Options { ..Options::method(name)? };
             let o = Options { loss: options.loss, max_iterations: options.max_iterations, ..o };
-            if is_planar(points)? {
+            if planar()? {
                 let start = planar_pose(points, &m)?[0].pose;
                 from_solution(refine(&problem, &start, &o)?, name)
             } else {
@@ -496,7 +501,7 @@ pub fn solve_pnp_pixels<T: Real>(
             if points.len() < 4 {
                 return Err(Error::TooFewPoints { needed: 4, got: points.len() });
             }
-            if is_planar(points)? {
+            if planar()? {
                 // Both planar poses refined, the lower cost wins; the second only when its IPPE
                 // error is within AMBIGUOUS_RATIO of the first's (each IPPE pose already sits
                 // near the minimum of its branch, so a clearly worse one cannot win; at N = 1000
