@@ -18,7 +18,7 @@
 
 use crate::p3p::p3p;
 use crate::planar::homography;
-use crate::refine::{refine_in, workspace_len, Options, Problem};
+use crate::refine::{refine_validated, workspace_len, Finish, Options, Problem};
 use crate::register::register_3d3d;
 use crate::rng::Rng;
 use crate::{real::all_finite, Error, Real, Result, Se3};
@@ -249,6 +249,34 @@ pub trait Estimator<T: Real> {
     /// assert!((Level(&data).refit(&1.0, &inl, &mut []).unwrap() - 1.0).abs() < 1e-12);
     /// ```
     fn refit(&self, model: &Self::Model, inliers: &[bool], scratch: &mut [T]) -> Option<Self::Model>;
+    /// The local optimization's refit (LO-RANSAC), which is only scored: it may stop short of
+    /// the least-squares optimum (PnP: on an evenly spaced subset of a large consensus, the
+    /// whole problem's standard errors away); the final refit is [`Estimator::refit`]. By
+    /// default `refit`.
+    ///
+    /// ```
+    /// # use pose_core::ransac::{Estimator, MAX_MODELS};
+    /// # /// A constant level, one number per sample (the simplest model there is).
+    /// # struct Level<'a>(&'a [f64]);
+    /// # impl Estimator<f64> for Level<'_> {
+    /// #     type Model = f64;
+    /// #     const SAMPLE_SIZE: usize = 1;
+    /// #     fn len(&self) -> usize { self.0.len() }
+    /// #     fn fit(&self, s: &[usize], out: &mut [Option<f64>; MAX_MODELS]) -> usize { out[0] = Some(self.0[s[0]]); 1 }
+    /// #     fn residual(&self, m: &f64, i: usize) -> f64 { (self.0[i] - m).powi(2) }
+    /// #     fn refit(&self, _m: &f64, inl: &[bool], _s: &mut [f64]) -> Option<f64> {
+    /// #         let v: Vec<f64> = self.0.iter().zip(inl).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+    /// #         Some(v.iter().sum::<f64>() / v.len() as f64)
+    /// #     }
+    /// # }
+    /// # let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
+    /// let inl = [true, true, true, false, true, false, true, true];
+    /// let e = Level(&data);
+    /// assert_eq!(e.refit_local(&1.0, &inl, &mut []), e.refit(&1.0, &inl, &mut [])); // the default
+    /// ```
+    fn refit_local(&self, model: &Self::Model, inliers: &[bool], scratch: &mut [T]) -> Option<Self::Model> {
+        self.refit(model, inliers, scratch)
+    }
 }
 
 /// How hypotheses are scored.
@@ -513,7 +541,7 @@ pub fn ransac_in<T: Real, E: Estimator<T>>(
                 // final refit and the refinement still run on whatever wins.
                 for _ in 0..2 {
                     mark(est, &cand.2, t2, mask);
-                    let Some(r) = est.refit(&cand.2, mask, scratch) else { break };
+                    let Some(r) = est.refit_local(&cand.2, mask, scratch) else { break };
                     match score(est, &r, t2, opt.scoring, cand.0) {
                         Some((s2, i2)) if s2 < cand.0 => cand = (s2, i2, r),
                         _ => break,
@@ -749,6 +777,23 @@ impl<T: Real> Estimator<T> for PnpEstimator<'_, T> {
         Some(if p.finite() { p.min(T::one()) } else { T::one() })
     }
     fn refit(&self, m: &Se3<T>, inliers: &[bool], scratch: &mut [T]) -> Option<Se3<T>> {
+        self.refit_with(m, inliers, scratch, Finish::Every)
+    }
+    /// On a large consensus, the refinement's subset phase alone (about 256 evenly spaced
+    /// points, the inliers weighted 1): its pose is a few of the consensus' standard errors
+    /// from the optimum, which changes which points score as inliers by less than the noise,
+    /// and saves the finish's two passes over every point (at N = 10,000 each local refit was
+    /// four of them).
+    fn refit_local(&self, m: &Se3<T>, inliers: &[bool], scratch: &mut [T]) -> Option<Se3<T>> {
+        self.refit_with(m, inliers, scratch, Finish::SubsetOnly)
+    }
+}
+
+impl<T: Real> PnpEstimator<'_, T> {
+    /// [`Estimator::refit`] and [`Estimator::refit_local`]: the points were checked by `new`
+    /// and the weights are 0 or 1, so the refinement skips its validation (three passes over
+    /// every point a refit).
+    fn refit_with(&self, m: &Se3<T>, inliers: &[bool], scratch: &mut [T], finish: Finish) -> Option<Se3<T>> {
         let n = self.len();
         let count = inliers.iter().filter(|b| **b).count();
         if count <= SMALL_REFIT && count < n {
@@ -762,14 +807,14 @@ impl<T: Real> Estimator<T> for PnpEstimator<'_, T> {
                 p2[k] = self.normalized[i];
             }
             let p = Problem::pnp(&p3[..count], &p2[..count]);
-            return refine_in(&p, m, &self.refine, &mut scratch[n..]).ok().map(|s| s.pose);
+            return refine_validated(&p, m, &self.refine, &mut scratch[n..], finish).ok().map(|s| s.pose);
         }
         let (w, ws) = scratch.split_at_mut(n);
         for (x, b) in w.iter_mut().zip(inliers) {
             *x = if *b { T::one() } else { T::zero() };
         }
         let p = Problem::pnp(self.points, self.normalized).with_weights(w);
-        refine_in(&p, m, &self.refine, ws).ok().map(|s| s.pose)
+        refine_validated(&p, m, &self.refine, ws, finish).ok().map(|s| s.pose)
     }
 }
 
@@ -986,7 +1031,9 @@ pub fn solve_pnp_ransac_in<T: Real>(
         *x = if *m { T::one() } else { T::zero() };
     }
     let p = Problem::pnp(points, normalized).with_weights(w);
-    Ok((refine_in(&p, &r.model, refine, ws)?, r))
+    // The points passed PnpEstimator::new's checks and the weights are 0 or 1: no validation
+    // (three passes over every point).
+    Ok((refine_validated(&p, &r.model, refine, ws, Finish::Every)?, r))
 }
 
 /// P3P RANSAC on 2D-3D correspondences then the patent's solver on the inliers (feature
@@ -1020,11 +1067,17 @@ pub fn solve_pnp_ransac<T: Real>(
     let p = Problem::pnp(points, normalized).with_weights(w);
     // A planar target has two poses that both explain its image (IPPE); when the inliers are
     // coplanar, the other one is refined too and the lower cost wins.
-    let inl3: Vec<Vector3<T>> = points.iter().zip(&mask).filter(|(_, m)| **m).map(|(p, _)| *p).collect();
-    let inl2: Vec<Vector2<T>> = normalized.iter().zip(&mask).filter(|(_, m)| **m).map(|(p, _)| *p).collect();
+    // Sized first: collecting a filter grew the vectors by reallocation (5 % of RANSAC at
+    // N = 10,000).
+    let count = mask.iter().filter(|m| **m).count();
+    let (mut inl3, mut inl2) = (Vec::with_capacity(count), Vec::with_capacity(count));
+    for ((p, q), _) in points.iter().zip(normalized).zip(&mask).filter(|(_, m)| **m) {
+        inl3.push(*p);
+        inl2.push(*q);
+    }
     if let Ok(cands) = crate::planar::planar_pose(&inl3, &inl2) {
         for c in cands {
-            if let Ok(alt) = refine_in(&p, &c.pose, refine, ws) {
+            if let Ok(alt) = refine_validated(&p, &c.pose, refine, ws, Finish::Every) {
                 if alt.cost < sol.cost * (T::one() - T::EPS.fsqrt()) {
                     sol = alt;
                 }

@@ -298,7 +298,14 @@ fn refine_starts<T: Real, const S: usize>(
     let mut ws = alloc::vec![T::zero(); crate::refine::workspace_len(problem, options)];
     let mut out = [Refined::Failed(Error::Degenerate { reason: "the start was not refined" }); S];
     let k = count.min(S);
-    crate::refine::refine_starts_validated(problem, &starts[..k], options, &mut ws, &mut out[..k])?;
+    crate::refine::refine_starts_validated(
+        problem,
+        &starts[..k],
+        options,
+        &mut ws,
+        &mut out[..k],
+        crate::refine::Finish::Every,
+    )?;
     Ok(out)
 }
 

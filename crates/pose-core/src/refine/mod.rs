@@ -48,6 +48,7 @@ pub use solver::refine;
 pub use solver::{refine_in, workspace_len};
 #[cfg(feature = "alloc")]
 pub(crate) use solver::{refine_starts_validated, subset_stride, Refined};
+pub(crate) use solver::{refine_validated, Finish};
 
 use crate::camera::Intrinsics;
 use crate::dlt::linear_pose_strided;
@@ -718,7 +719,7 @@ pub fn solve_pnp_in<T: Real>(
         n.div_ceil(options.linear_points)
     };
     let t1 = linear_pose_strided(problem.points, m, step)?;
-    solver::refine_validated(problem, &t1, options, workspace)
+    solver::refine_validated(problem, &t1, options, workspace, solver::Finish::Every)
 }
 
 /// 3D-3D from scratch (claim 2): the closed-form registration (Kabsch-Umeyama with the

@@ -131,7 +131,7 @@ pub fn refine_in<T: Real>(
     workspace: &mut [T],
 ) -> Result<Solution<T>> {
     problem.validate()?;
-    refine_validated(problem, initial, options, workspace)
+    refine_validated(problem, initial, options, workspace, Finish::Every)
 }
 
 /// [`refine_in`] for a problem that passed `validate` (the callers that validated it already:
@@ -144,9 +144,10 @@ pub(crate) fn refine_validated<T: Real>(
     initial: &Se3<T>,
     options: &Options<T>,
     workspace: &mut [T],
+    finish: Finish,
 ) -> Result<Solution<T>> {
     let mut out = [Refined::Failed(Error::Degenerate { reason: "no start was refined" })];
-    refine_starts_validated(problem, core::slice::from_ref(initial), options, workspace, &mut out)?;
+    refine_starts_validated(problem, core::slice::from_ref(initial), options, workspace, &mut out, finish)?;
     match out[0] {
         // A lone start has the lowest subset cost: it is always finished (solve_starts).
         Refined::Every(s) | Refined::Subset(s) => Ok(s),
@@ -165,6 +166,7 @@ pub(crate) fn refine_starts_validated<T: Real>(
     options: &Options<T>,
     workspace: &mut [T],
     out: &mut [Refined<T>],
+    finish: Finish,
 ) -> Result<()> {
     check_options(options)?;
     let need = workspace_len(problem, options);
@@ -206,18 +208,20 @@ pub(crate) fn refine_starts_validated<T: Real>(
             let c = ctx(problem, options, Image(m));
             match (options.parametrization, options.update) {
                 (P::Se3, U::Compositional) => {
-                    solve_starts::<T, 2, 6, Se3Compositional, _>(&c, starts, ws, out)
+                    solve_starts::<T, 2, 6, Se3Compositional, _>(&c, starts, ws, out, finish)
                 }
-                (P::Se3, U::Additive) => solve_starts::<T, 2, 6, Se3Additive, _>(&c, starts, ws, out),
+                (P::Se3, U::Additive) => solve_starts::<T, 2, 6, Se3Additive, _>(&c, starts, ws, out, finish),
                 (P::EulerR3, U::Compositional) => {
-                    solve_starts::<T, 2, 6, EulerCompositional, _>(&c, starts, ws, out)
+                    solve_starts::<T, 2, 6, EulerCompositional, _>(&c, starts, ws, out, finish)
                 }
-                (P::EulerR3, U::Additive) => solve_starts::<T, 2, 6, EulerAdditive, _>(&c, starts, ws, out),
+                (P::EulerR3, U::Additive) => {
+                    solve_starts::<T, 2, 6, EulerAdditive, _>(&c, starts, ws, out, finish)
+                }
                 (P::Quaternion, U::Compositional) => {
-                    solve_starts::<T, 2, 7, QuaternionCompositional, _>(&c, starts, ws, out)
+                    solve_starts::<T, 2, 7, QuaternionCompositional, _>(&c, starts, ws, out, finish)
                 }
                 (P::Quaternion, U::Additive) => {
-                    solve_starts::<T, 2, 7, QuaternionAdditive, _>(&c, starts, ws, out)
+                    solve_starts::<T, 2, 7, QuaternionAdditive, _>(&c, starts, ws, out, finish)
                 }
             }
         }
@@ -225,18 +229,20 @@ pub(crate) fn refine_starts_validated<T: Real>(
             let c = ctx(problem, options, Points(q));
             match (options.parametrization, options.update) {
                 (P::Se3, U::Compositional) => {
-                    solve_starts::<T, 3, 6, Se3Compositional, _>(&c, starts, ws, out)
+                    solve_starts::<T, 3, 6, Se3Compositional, _>(&c, starts, ws, out, finish)
                 }
-                (P::Se3, U::Additive) => solve_starts::<T, 3, 6, Se3Additive, _>(&c, starts, ws, out),
+                (P::Se3, U::Additive) => solve_starts::<T, 3, 6, Se3Additive, _>(&c, starts, ws, out, finish),
                 (P::EulerR3, U::Compositional) => {
-                    solve_starts::<T, 3, 6, EulerCompositional, _>(&c, starts, ws, out)
+                    solve_starts::<T, 3, 6, EulerCompositional, _>(&c, starts, ws, out, finish)
                 }
-                (P::EulerR3, U::Additive) => solve_starts::<T, 3, 6, EulerAdditive, _>(&c, starts, ws, out),
+                (P::EulerR3, U::Additive) => {
+                    solve_starts::<T, 3, 6, EulerAdditive, _>(&c, starts, ws, out, finish)
+                }
                 (P::Quaternion, U::Compositional) => {
-                    solve_starts::<T, 3, 7, QuaternionCompositional, _>(&c, starts, ws, out)
+                    solve_starts::<T, 3, 7, QuaternionCompositional, _>(&c, starts, ws, out, finish)
                 }
                 (P::Quaternion, U::Additive) => {
-                    solve_starts::<T, 3, 7, QuaternionAdditive, _>(&c, starts, ws, out)
+                    solve_starts::<T, 3, 7, QuaternionAdditive, _>(&c, starts, ws, out, finish)
                 }
             }
         }
@@ -878,6 +884,17 @@ pub(crate) enum Refined<T> {
     Failed(Error),
 }
 
+/// Whether [`solve_starts`] finishes over every point the starts it iterated on a subset.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Finish {
+    /// The optimum over every point (the starts that can win, [`BRANCH_MARGIN`]).
+    Every,
+    /// Each start left at its subset's optimum ([`Refined::Subset`], the subset's cost): a
+    /// pose a few of the whole problem's standard errors from its optimum, for RANSAC's local
+    /// optimization, which only scores it. Where the subset does not apply, every point.
+    SubsetOnly,
+}
+
 /// A start whose subset optimum costs more than this times the lowest start's is not finished
 /// over every point. The subset's costs estimate the whole's up to the subset's sampling: for
 /// `k` = 256 points of Gaussian noise a relative standard error of `sqrt(1 / k)` = 6 %, and less
@@ -896,6 +913,7 @@ fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O
     starts: &[Se3<T>],
     ws: &mut [T],
     out: &mut [Refined<T>],
+    finish: Finish,
 ) {
     let opt = ctx.opt;
     let n = ctx.count();
@@ -915,7 +933,12 @@ fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O
                     stride,
                     finish: false,
                     statistical_stop: true,
-                    opt: Options { algorithm, jacobian: JacobianStrategy::Updated, polish: Polish::Never, ..opt },
+                    opt: Options {
+                        algorithm,
+                        jacobian: JacobianStrategy::Updated,
+                        polish: Polish::Never,
+                        ..opt
+                    },
                     ..*ctx
                 };
                 match run::<T, R, D, U, O>(&with(Algorithm::GaussNewton), initial, ws) {
@@ -950,7 +973,7 @@ fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O
             Phase::Whole => run::<T, R, D, U, O>(ctx, initial, ws),
         }
     };
-    starts_logic(&go, subset_stride(n, &opt), opt.max_iterations, starts, ws, out);
+    starts_logic(&go, subset_stride(n, &opt), opt.max_iterations, starts, ws, out, finish);
 }
 
 /// A run of [`solve_starts`].
@@ -968,6 +991,7 @@ enum Phase {
 type Runner<'a, T> = dyn Fn(Phase, &Se3<T>, &mut [T]) -> Result<Solution<T>> + 'a;
 
 /// [`solve_starts`]' sequence of runs, through `go`.
+#[allow(clippy::too_many_arguments)]
 fn starts_logic<T: Real>(
     go: &Runner<'_, T>,
     stride: Option<usize>,
@@ -975,6 +999,7 @@ fn starts_logic<T: Real>(
     starts: &[Se3<T>],
     ws: &mut [T],
     out: &mut [Refined<T>],
+    finish: Finish,
 ) {
     let whole = |initial: &Se3<T>, ws: &mut [T]| -> Refined<T> {
         go(Phase::Whole, initial, ws).map_or_else(Refined::Failed, Refined::Every)
@@ -1007,7 +1032,9 @@ fn starts_logic<T: Real>(
     };
     for (o, start) in out.iter_mut().zip(starts) {
         match *o {
-            Refined::Subset(s) if lowest.is_some_and(|b| s.cost <= T::lit(BRANCH_MARGIN) * b) => {
+            Refined::Subset(s)
+                if finish == Finish::Every && lowest.is_some_and(|b| s.cost <= T::lit(BRANCH_MARGIN) * b) =>
+            {
                 let f = go(Phase::Finish(max_iterations.saturating_sub(s.iterations)), &s.pose, ws);
                 *o = match f {
                     Ok(f) if good(&f) => {
