@@ -175,6 +175,35 @@ pub trait Estimator<T: Real> {
     /// assert!((Level(&data).residual(&1.0, 3) - 36.0).abs() < 1e-12); // squared
     /// ```
     fn residual(&self, model: &Self::Model, i: usize) -> T;
+    /// The squared residuals of the points from `start`, one per element of `out` (the
+    /// scoring's blocks; an estimator can compute them in SIMD lanes). By default
+    /// [`Estimator::residual`] one at a time.
+    ///
+    /// ```
+    /// # use pose_core::ransac::{Estimator, MAX_MODELS};
+    /// # /// A constant level, one number per sample (the simplest model there is).
+    /// # struct Level<'a>(&'a [f64]);
+    /// # impl Estimator<f64> for Level<'_> {
+    /// #     type Model = f64;
+    /// #     const SAMPLE_SIZE: usize = 1;
+    /// #     fn len(&self) -> usize { self.0.len() }
+    /// #     fn fit(&self, s: &[usize], out: &mut [Option<f64>; MAX_MODELS]) -> usize { out[0] = Some(self.0[s[0]]); 1 }
+    /// #     fn residual(&self, m: &f64, i: usize) -> f64 { (self.0[i] - m).powi(2) }
+    /// #     fn refit(&self, _m: &f64, inl: &[bool], _s: &mut [f64]) -> Option<f64> {
+    /// #         let v: Vec<f64> = self.0.iter().zip(inl).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+    /// #         Some(v.iter().sum::<f64>() / v.len() as f64)
+    /// #     }
+    /// # }
+    /// # let data = [1.0, 1.02, 0.98, 7.0, 1.01, -3.0, 0.99, 1.0];
+    /// let mut r = [0.0; 3];
+    /// Level(&data).residuals(&1.0, 3, &mut r);
+    /// assert!((r[0] - 36.0).abs() < 1e-12 && (r[2] - 16.0).abs() < 1e-12);
+    /// ```
+    fn residuals(&self, model: &Self::Model, start: usize, out: &mut [T]) {
+        for (k, r) in out.iter_mut().enumerate() {
+            *r = self.residual(model, start + k);
+        }
+    }
     /// Numbers of scratch [`Estimator::refit`] needs.
     ///
     /// ```
@@ -425,28 +454,32 @@ fn score<T: Real, E: Estimator<T>>(
     let n = est.len();
     let mut s = T::zero();
     let mut inl = 0usize;
-    for i in 0..n {
-        let r = est.residual(m, i);
-        let inside = r <= t2; // NaN residuals count as outliers
-        if inside {
-            inl += 1;
+    let mut r = [T::zero(); BLOCK];
+    for start in (0..n).step_by(BLOCK) {
+        let r = &mut r[..BLOCK.min(n - start)];
+        est.residuals(m, start, r);
+        for r in r.iter() {
+            let inside = *r <= t2; // NaN residuals count as outliers
+            inl += inside as usize;
+            s += match scoring {
+                Scoring::Ransac => {
+                    if inside {
+                        T::zero()
+                    } else {
+                        T::one()
+                    }
+                }
+                Scoring::Msac => {
+                    if inside {
+                        *r
+                    } else {
+                        t2
+                    }
+                }
+            };
         }
-        s += match scoring {
-            Scoring::Ransac => {
-                if inside {
-                    T::zero()
-                } else {
-                    T::one()
-                }
-            }
-            Scoring::Msac => {
-                if inside {
-                    r
-                } else {
-                    t2
-                }
-            }
-        };
+        // The early exit once a block: a hypothesis that cannot win stops within a block of
+        // where it would one at a time, with the same verdict (the score only grows).
         if s > bound {
             return None;
         }
@@ -454,11 +487,20 @@ fn score<T: Real, E: Estimator<T>>(
     Some((s, inl))
 }
 
+/// Residuals are scored in blocks of this many points ([`Estimator::residuals`]). One on
+/// 32-bit ARM: the Cortex-M FPU is scalar, and a block would only delay the early exit.
+const BLOCK: usize = if cfg!(target_arch = "arm") { 1 } else { 64 };
+
 fn mark<T: Real, E: Estimator<T>>(est: &E, m: &E::Model, t2: T, mask: &mut [bool]) -> usize {
     let mut c = 0;
-    for (i, b) in mask.iter_mut().enumerate() {
-        *b = est.residual(m, i) <= t2;
-        c += *b as usize;
+    let mut r = [T::zero(); BLOCK];
+    for (k, block) in mask.chunks_mut(BLOCK).enumerate() {
+        let r = &mut r[..block.len()];
+        est.residuals(m, k * BLOCK, r);
+        for (b, r) in block.iter_mut().zip(r.iter()) {
+            *b = *r <= t2;
+            c += *b as usize;
+        }
     }
     c
 }
@@ -758,6 +800,24 @@ impl<T: Real> Estimator<T> for PnpEstimator<'_, T> {
         let iz = T::one() / q.z;
         let (dx, dy) = (q.x * iz - self.normalized[i].x, q.y * iz - self.normalized[i].y);
         dx * dx + dy * dy
+    }
+    /// In lanes: the compiler vectorises this loop across points, where `residual` is one
+    /// point at a time (scoring was a third of RANSAC at N = 10,000).
+    fn residuals(&self, m: &Se3<T>, start: usize, out: &mut [T]) {
+        let r = m.rotation.matrix();
+        let t = m.translation;
+        let big = T::max_value().unwrap_or(T::one() / T::EPS);
+        let pts = &self.points[start..start + out.len()];
+        let obs = &self.normalized[start..start + out.len()];
+        for ((o, p), q) in out.iter_mut().zip(pts).zip(obs) {
+            let x = r[(0, 0)] * p.x + r[(0, 1)] * p.y + r[(0, 2)] * p.z + t.x;
+            let y = r[(1, 0)] * p.x + r[(1, 1)] * p.y + r[(1, 2)] * p.z + t.y;
+            let z = r[(2, 0)] * p.x + r[(2, 1)] * p.y + r[(2, 2)] * p.z + t.z;
+            let iz = T::one() / z;
+            let (dx, dy) = (x * iz - q.x, y * iz - q.y);
+            let d = dx * dx + dy * dy;
+            *o = if z > T::zero() { d } else { big };
+        }
     }
     fn scratch_len(&self) -> usize {
         // The refits are weighted (by the inlier mask), which the subset of

@@ -325,3 +325,33 @@ macro_rules! suite {
 
 suite!(f64_suite, f64, 1e-9);
 suite!(f32_suite, f32, 1e-4);
+
+/// The PnP estimator's block residuals (the lanes the scoring uses) equal its one-point
+/// residual for every point, behind the camera (the largest number) included, in both types:
+/// the scoring and the inlier mask are the same as one point at a time.
+fn block_residuals_equal_one_at_a_time<T: Real>() {
+    let mut rng = Rng::new(41);
+    let (s, _) = outlier_scene(&mut rng, 150, 0.3, false);
+    let pts = cast3::<T>(&s.points);
+    let m = cast2::<T>(&s.normalized);
+    let est = PnpEstimator::new(&pts, &m).unwrap();
+    // The true pose, and one that puts part of the scene behind the camera.
+    let behind = Se3::new(cast_pose::<T>(&s.pose).rotation, Vector3::new(T::zero(), T::zero(), -T::one()));
+    for pose in [cast_pose::<T>(&s.pose), behind] {
+        for (start, len) in [(0, 150), (7, 64), (149, 1)] {
+            let mut r = vec![T::zero(); len];
+            est.residuals(&pose, start, &mut r);
+            for (k, x) in r.iter().enumerate() {
+                let one = est.residual(&pose, start + k);
+                let tol = T::lit(4.0) * T::EPS * one.abs();
+                assert!((*x - one).abs() <= tol, "{} point {}: {x} vs {one}", T::NAME, start + k);
+            }
+        }
+    }
+}
+
+#[test]
+fn block_residuals_equal_one_at_a_time_f64_and_f32() {
+    block_residuals_equal_one_at_a_time::<f64>();
+    block_residuals_equal_one_at_a_time::<f32>();
+}
