@@ -487,6 +487,19 @@ fn score<T: Real, E: Estimator<T>>(
     Some((s, inl))
 }
 
+/// How many points `m` explains within the threshold.
+fn consensus<T: Real, E: Estimator<T>>(est: &E, m: &E::Model, t2: T) -> usize {
+    let n = est.len();
+    let mut c = 0;
+    let mut r = [T::zero(); BLOCK];
+    for start in (0..n).step_by(BLOCK) {
+        let r = &mut r[..BLOCK.min(n - start)];
+        est.residuals(m, start, r);
+        c += r.iter().filter(|r| **r <= t2).count();
+    }
+    c
+}
+
 /// Residuals are scored in blocks of this many points ([`Estimator::residuals`]). One on
 /// 32-bit ARM: the Cortex-M FPU is scalar, and a block would only delay the early exit.
 const BLOCK: usize = if cfg!(target_arch = "arm") { 1 } else { 64 };
@@ -604,23 +617,37 @@ pub fn ransac_in<T: Real, E: Estimator<T>>(
     let Some((_, _, model)) = best else {
         return Err(Error::NoConsensus { best: 0, needed: opt.min_inliers.max(E::MIN_CONSENSUS) });
     };
-    // The thesis' final step: refit on the largest consensus set (twice, re-collecting it).
+    // The thesis' final step: refit on the largest consensus set, re-collecting it (up to
+    // twice) with the local refit, which places the model to within its noise, then once
+    // with the full refit on the set that no longer changes (at N = 10,000 two full refits
+    // were a fifth of RANSAC). Each refit is kept only if its consensus is at least as large.
     let mut model = model;
     let mut count = mark(est, &model, t2, mask);
-    for _ in 0..2 {
+    for round in 0..3 {
         if count < s {
             break;
         }
-        let Some(r) = est.refit(&model, mask, scratch) else { break };
+        let last = round == 2;
+        let refit =
+            if last { est.refit(&model, mask, scratch) } else { est.refit_local(&model, mask, scratch) };
+        let Some(r) = refit else { break };
         let mut tmp = count;
-        // Keep the refit only if its consensus is at least as large.
-        let c2 = (0..n).filter(|&i| est.residual(&r, i) <= t2).count();
-        if c2 >= tmp {
+        if consensus(est, &r, t2) >= tmp {
             model = r;
             tmp = mark(est, &model, t2, mask);
         }
-        if tmp == count {
+        if last {
             count = tmp;
+            break;
+        }
+        if tmp == count {
+            // Stable: the full refit on it.
+            if let Some(r) = est.refit(&model, mask, scratch) {
+                if consensus(est, &r, t2) >= count {
+                    model = r;
+                    count = mark(est, &model, t2, mask);
+                }
+            }
             break;
         }
         count = tmp;

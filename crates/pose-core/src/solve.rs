@@ -758,8 +758,13 @@ pub fn solve_pnp_ransac_pixels<T: Real>(
     }
     let m = normalize_pixels(camera, pixels)?;
     let (sol, mask) = crate::ransac::solve_pnp_ransac(points, &m, options, refine)?;
-    let (inl3, inl2): (Vec<Vector3<T>>, Vec<Vector2<T>>) =
-        points.iter().zip(pixels).zip(&mask).filter(|(_, k)| **k).map(|((p, q), _)| (*p, *q)).unzip();
+    // Sized first (unzipping a filter grew them by reallocation: 3 % of RANSAC at N = 10,000).
+    let count = mask.iter().filter(|k| **k).count();
+    let (mut inl3, mut inl2) = (Vec::with_capacity(count), Vec::with_capacity(count));
+    for ((p, q), _) in points.iter().zip(pixels).zip(&mask).filter(|(_, k)| **k) {
+        inl3.push(*p);
+        inl2.push(*q);
+    }
     // Checked like every other estimate (fuzzing: an infinite RMS over the inliers of a scene at
     // the edge of f32's range was returned as a success).
     let est = PoseEstimate {
