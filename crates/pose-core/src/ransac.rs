@@ -18,7 +18,7 @@
 
 use crate::p3p::p3p;
 use crate::planar::homography;
-use crate::refine::{refine_validated, workspace_len, Finish, Options, Problem};
+use crate::refine::{refine_validated, subset_stride, workspace_len, Finish, Options, Problem};
 use crate::register::register_3d3d;
 use crate::rng::Rng;
 use crate::{real::all_finite, Error, Real, Result, Se3};
@@ -305,6 +305,21 @@ pub trait Estimator<T: Real> {
     /// ```
     fn refit_local(&self, model: &Self::Model, inliers: &[bool], scratch: &mut [T]) -> Option<Self::Model> {
         self.refit(model, inliers, scratch)
+    }
+    /// Whether [`Estimator::refit_local`] stops short of [`Estimator::refit`] on this data
+    /// (then the final consensus gets a full refit too). By default `false`.
+    ///
+    /// ```
+    /// use pose_core::ransac::{Estimator, PnpEstimator};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let p: Vec<_> = (0..600).map(|i| Vector3::new((i as f64).sin(), (i as f64).cos(), 5.0)).collect();
+    /// let m: Vec<_> = p.iter().map(|q| Vector2::new(q.x / q.z, q.y / q.z)).collect();
+    /// // 600 points: the refinement iterates on a subset, which the local refit stops at.
+    /// assert!(PnpEstimator::new(&p, &m).unwrap().refits_locally());
+    /// assert!(!PnpEstimator::new(&p[..100], &m[..100]).unwrap().refits_locally());
+    /// ```
+    fn refits_locally(&self) -> bool {
+        false
     }
 }
 
@@ -641,7 +656,10 @@ pub fn ransac_in<T: Real, E: Estimator<T>>(
             break;
         }
         if tmp == count {
-            // Stable: the full refit on it.
+            // Stable: the full refit on it, where the local one was not already that.
+            if !est.refits_locally() {
+                break;
+            }
             if let Some(r) = est.refit(&model, mask, scratch) {
                 if consensus(est, &r, t2) >= count {
                     model = r;
@@ -873,6 +891,9 @@ impl<T: Real> Estimator<T> for PnpEstimator<'_, T> {
     /// four of them).
     fn refit_local(&self, m: &Se3<T>, inliers: &[bool], scratch: &mut [T]) -> Option<Se3<T>> {
         self.refit_with(m, inliers, scratch, Finish::SubsetOnly)
+    }
+    fn refits_locally(&self) -> bool {
+        subset_stride(self.len(), &self.refine).is_some()
     }
 }
 

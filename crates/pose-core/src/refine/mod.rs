@@ -47,8 +47,8 @@ mod solver;
 pub use solver::refine;
 pub use solver::{refine_in, workspace_len};
 #[cfg(feature = "alloc")]
-pub(crate) use solver::{refine_starts_validated, subset_stride, Refined};
-pub(crate) use solver::{refine_validated, Finish};
+pub(crate) use solver::{refine_starts_validated, Refined};
+pub(crate) use solver::{refine_validated, subset_stride, Finish};
 
 use crate::camera::Intrinsics;
 use crate::dlt::linear_pose_strided;
