@@ -457,6 +457,60 @@ fn draw(rng: &mut Rng, n: usize, k: usize, out: &mut [usize; MAX_SAMPLE]) {
     }
 }
 
+/// Points of the pre-test ([`pretest_rejects`]), drawn with replacement.
+const PRETEST: usize = 64;
+
+/// The pre-test applies from this many points (at 300 the early exit of `score` came about
+/// as soon, and the winners paid the pre-test on top: 1.59 -> 1.62 M instructions; at 1000 it
+/// saved 13 %); not on 32-bit ARM, whose RANSAC runs on tens of points.
+const PRETEST_FROM: usize = if cfg!(target_arch = "arm") { usize::MAX } else { 8 * PRETEST };
+
+/// Whether a model's score on [`PRETEST`] points drawn at random shows that it cannot beat
+/// `bound` over all `n`: each point scores in `[0, cap]` (`t2` for MSAC, 1 for RANSAC), so by
+/// Hoeffding's inequality a model whose whole score is at most `bound` exceeds
+/// `m (bound / n + 0.27 cap)` on `m` i.i.d. points with probability below `exp(-2 m 0.27^2)` =
+/// 1e-4. A wrong hypothesis (most of them: a contaminated sample, or P3P's other roots) scores
+/// near `cap` on nearly every point and is rejected after 64 residuals instead of a third of
+/// the data (at N = 10,000, scoring was a third of RANSAC). The points are random, not the
+/// first ones, so that the order of the data does not matter.
+fn pretest_rejects<T: Real, E: Estimator<T>>(
+    est: &E,
+    m: &E::Model,
+    t2: T,
+    scoring: Scoring,
+    bound: T,
+    idx: &[usize; PRETEST],
+) -> bool {
+    let cap = match scoring {
+        Scoring::Ransac => T::one(),
+        Scoring::Msac => t2,
+    };
+    let k = T::from_count(PRETEST);
+    let limit = k * (bound / T::from_count(est.len()) + T::lit(0.27) * cap);
+    let mut s = T::zero();
+    for &i in idx {
+        let r = est.residual(m, i);
+        let inside = r <= t2;
+        s += match scoring {
+            Scoring::Ransac => {
+                if inside {
+                    T::zero()
+                } else {
+                    T::one()
+                }
+            }
+            Scoring::Msac => {
+                if inside {
+                    r
+                } else {
+                    t2
+                }
+            }
+        };
+    }
+    s > limit
+}
+
 /// Score of a model (lower is better) and its inlier count; stops early (returning `None`)
 /// once it cannot beat `bound`.
 fn score<T: Real, E: Estimator<T>>(
@@ -587,6 +641,13 @@ pub fn ransac_in<T: Real, E: Estimator<T>>(
     let mut trials = 0;
     let mut sample = [0usize; MAX_SAMPLE];
     let mut models = [None; MAX_MODELS];
+    // The pre-test's points, from a generator of their own: the samples drawn are the same
+    // with and without it.
+    let mut pretest = [0usize; PRETEST];
+    if n >= PRETEST_FROM {
+        let mut r = Rng::new(opt.seed ^ 0x9e37_79b9_7f4a_7c15);
+        pretest.iter_mut().for_each(|i| *i = r.below(n));
+    }
     // Degenerate samples do not count as trials, but a data set of nothing else must end.
     let mut draws = 0usize;
     let max_draws = opt.max_trials.saturating_mul(10).max(100);
@@ -601,6 +662,12 @@ pub fn ransac_in<T: Real, E: Estimator<T>>(
         let k = est.fit(&sample[..s], &mut models);
         for m in models.iter().take(k).flatten() {
             let bound = best.map_or(T::max_value().unwrap_or(T::one() / T::EPS), |b| b.0);
+            if best.is_some()
+                && n >= PRETEST_FROM
+                && pretest_rejects(est, m, t2, opt.scoring, bound, &pretest)
+            {
+                continue;
+            }
             let Some((sc, inl)) = score(est, m, t2, opt.scoring, bound) else { continue };
             let mut cand = (sc, inl, *m);
             if opt.local_optimization && inl >= E::MIN_CONSENSUS.min(n) {
@@ -1197,4 +1264,51 @@ pub fn solve_pnp_ransac<T: Real>(
         }
     }
     Ok((sol, mask))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Rotation;
+
+    /// The pre-test keeps a model that can win and rejects wrong ones: over 2000 draws of its
+    /// points, the true pose of a scene with 30 % outliers is never rejected against a bound
+    /// of its own full score (Hoeffding allows one in 10,000), and a pose 10 degrees off (its points 20 px and more from theirs) is
+    /// rejected against the true pose's score every time. The outliers are the first 30 % of
+    /// the points, so a test on the first points would reject the true pose.
+    #[test]
+    fn pretest_keeps_the_winner_and_rejects_the_wrong() {
+        let mut rng = Rng::new(5);
+        let truth = Se3::new(rng.rotation::<f64>(), Vector3::new(0.1, -0.2, 6.0));
+        let n = 2000;
+        let pts: [Vector3<f64>; 2000] = core::array::from_fn(|_| {
+            Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0))
+        });
+        let m: [Vector2<f64>; 2000] = core::array::from_fn(|i| {
+            if i < 600 {
+                Vector2::new(rng.range(-0.4, 0.4), rng.range(-0.3, 0.3))
+            } else {
+                let c = truth.transform_point(&pts[i]);
+                Vector2::new(c.x / c.z + rng.normal::<f64>() / 800.0, c.y / c.z + rng.normal::<f64>() / 800.0)
+            }
+        });
+        let est = PnpEstimator::new(&pts, &m).unwrap();
+        let t2 = (4.0f64 / 800.0).powi(2);
+        let off = Se3::new(
+            Rotation::from_rotation_vector(&Vector3::new(0.0, 10f64.to_radians(), 0.0)).unwrap()
+                * truth.rotation,
+            truth.translation,
+        );
+        for scoring in [Scoring::Msac, Scoring::Ransac] {
+            let (bound, _) = score(&est, &truth, t2, scoring, f64::MAX).unwrap();
+            let (mut kept, mut rejected) = (0, 0);
+            for seed in 0..2000 {
+                let mut r = Rng::new(seed);
+                let idx: [usize; PRETEST] = core::array::from_fn(|_| r.below(n));
+                kept += !pretest_rejects(&est, &truth, t2, scoring, bound, &idx) as usize;
+                rejected += pretest_rejects(&est, &off, t2, scoring, bound, &idx) as usize;
+            }
+            assert_eq!((kept, rejected), (2000, 2000), "{scoring:?}");
+        }
+    }
 }
