@@ -73,9 +73,10 @@ impl<T: Real> Obs<T, 3> for Points<'_, T> {
 }
 
 /// Numbers of workspace [`refine_in`] needs for a problem: `N x rows x dof` for the fixed
-/// strategies (the stored `J` or `Jp`), 0 for the updated one; where the iteration runs on a
-/// subset ([`Options::subset_points`]) only the subset's rows (should the subset fail, every
-/// point is then solved by the updated LM, which stores nothing).
+/// strategies (the stored `J` or `Jp`), 0 for the updated one and where the iteration runs on
+/// a subset ([`Options::subset_points`]: the subset iterates on the updated Jacobian, the
+/// finish on the first pass's `J^T J`, and should the subset fail, every point is solved by
+/// the updated LM; none of them stores a Jacobian).
 ///
 /// ```
 /// use pose_core::refine::{workspace_len, Options, Problem};
@@ -83,20 +84,16 @@ impl<T: Real> Obs<T, 3> for Points<'_, T> {
 /// let (p, m) = ([Vector3::<f64>::zeros(); 10], [Vector2::zeros(); 10]);
 /// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::default()), 10 * 2 * 6);
 /// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::method("lm").unwrap()), 0);
-/// // 10,000 points: every 40th, 250 of them, carry the fixed Jacobian.
+/// // 10,000 points: the subset of every 40th applies, and nothing is stored.
 /// let (p, m) = (vec![Vector3::<f64>::zeros(); 10_000], vec![Vector2::zeros(); 10_000]);
-/// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::default()), 250 * 2 * 6);
+/// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::default()), 0);
 /// ```
 pub fn workspace_len<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) -> usize {
-    if options.jacobian == JacobianStrategy::Updated {
+    if options.jacobian == JacobianStrategy::Updated || subset_stride(problem.len(), options).is_some() {
         return 0;
     }
     let dof = if options.parametrization == Parametrization::Quaternion { 7 } else { 6 };
-    let taken = match subset_stride(problem.len(), options) {
-        Some(stride) => problem.len().div_ceil(stride),
-        None => problem.len(),
-    };
-    taken * problem.rows_per_point() * dof
+    problem.len() * problem.rows_per_point() * dof
 }
 
 /// The stride of [`Options::subset_points`]' subset when it applies to `n` points. Weights are
@@ -411,7 +408,9 @@ impl<T: Real, O> Ctx<'_, T, O> {
             }
         }
         // The points the lanes did not take (all of them for a subset view), one at a time.
-        for (i, p) in self.taken().skip(rest) {
+        // By index from `rest` (`skip` on the mapped range visited every skipped point).
+        let stride = self.stride;
+        for (i, p) in (rest..self.count()).map(|k| (k * stride, &self.points[k * stride])) {
             let (x3, y3, z3) = cam(p);
             let w = weight(i);
             in_front &= z3 > T::zero() || (W && w == T::zero());
