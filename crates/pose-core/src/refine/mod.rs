@@ -307,7 +307,10 @@ pub struct Options<T> {
     pub polish_steps: usize,
     /// [`solve_pnp_in`] computes `T1` from at most this many correspondences, evenly spaced in
     /// the input order (0: all). The linear estimate costs about 27 ns per point in f64, more
-    /// than the refinement's iterations at large N; the refinement uses every point.
+    /// than the refinement's iterations at large N; the refinement uses every point, and `T1`
+    /// only has to start it (128 rather than 256: at N = 1000 the linear estimate was a fifth
+    /// of the solve; 517 -> 474 k instructions there, 464 -> 374 k at N = 400, 313 -> 316 k at
+    /// N = 300, the same optimum).
     pub linear_points: usize,
     /// [`refine_in`] iterates on this many evenly spaced points (every `ceil(N / m)`-th)
     /// when there are at least [`SUBSET_FACTOR`] times as many, then finishes over every point
@@ -418,7 +421,7 @@ impl<T: Real> Default for Options<T> {
             lambda_initial: T::lit(1e-3),
             polish: Polish::Auto,
             polish_steps: 10,
-            linear_points: 256,
+            linear_points: 128,
             subset_points: 256,
             acceptance: Acceptance::default(),
         }
