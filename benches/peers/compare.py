@@ -142,22 +142,29 @@ def run_table(title, solvers, core_kind, planar=False, outliers=0.0, seed=1, dis
             continue
         rng = np.random.default_rng(seed * 1000 + n)
         data = [scene(rng, n, planar=planar, outliers=outliers, dist=dist) for _ in range(scenes_for(n))]
-        res = {}
-        for name, solve in solvers:
-            times, rerr, terr, fails = [], [], [], 0
-            for X, px, R, t in data:
+        # The solvers take turns scene by scene (each one's calls on a scene back to back, warm,
+        # as a benchmark loop runs them), so that a burst of the machine's noise (bursts of
+        # +50 % lasting seconds) falls on every solver alike and the ratios hold. Call by call
+        # would measure cold caches instead: posekit at N = 10 took 9.3 us alone and 15.8 us
+        # right after cv2's ITERATIVE.
+        stats = {name: ([], [], [], 0) for name, _ in solvers}
+        for X, px, R, t in data:
+            for name, solve in solvers:
+                times, rerr, terr, fails = stats[name]
                 try:
                     us, out = timed(lambda: solve(X, px), repeats_for(n))
                 except (ValueError, cv2.error, RuntimeError):
                     out, us = None, np.nan
                 times.append(us)
                 if out is None:
-                    fails += 1
+                    stats[name] = (times, rerr, terr, fails + 1)
                     continue
                 e = rot_err(out[0], R)
-                fails += e > FAIL_DEG
                 rerr.append(e)
                 terr.append(np.linalg.norm(out[1] - t) / np.linalg.norm(t))
+                stats[name] = (times, rerr, terr, fails + (e > FAIL_DEG))
+        res = {}
+        for name, (times, rerr, terr, fails) in stats.items():
             res[name] = (np.nanmedian(times), np.median(rerr) if rerr else np.nan, np.median(terr) if terr else np.nan, fails / len(data))
         cam = DIST_CAMERA if dist else K
         core = np.median([np.median(_posekit._time_core(X, px, cam, core_kind, repeats_for(n))) / 1e3 for X, px, _, _ in data])
@@ -232,6 +239,46 @@ def calibration():
     rms, Kcv, dcv, _, _ = out
     rows.append(f"| posekit.calibrate_zhang | {t_ours / 1e3:.2f} | {abs(c.K[0, 0] - 536.0):.3f} | {abs(c.K[0, 2] - 342.0):.3f} | {abs(c.dist[0] + 0.27):.4f} | {c.rms_px:.4f} | |")
     rows.append(f"| cv2.calibrateCamera | {t_cv / 1e3:.2f} | {abs(Kcv[0, 0] - 536.0):.3f} | {abs(Kcv[0, 2] - 342.0):.3f} | {abs(dcv.ravel()[0] + 0.27):.4f} | {rms:.4f} | {t_cv / t_ours:.2f} |")
+    return "\n".join(rows) + "\n"
+
+
+REAL_SETS = [("Zhang", "zhang/corners.csv"), ("OpenCV left", "opencv_left/corners.csv"),
+             ("Bouguet (SB corners)", "bouguet/corners_opencv_sb.csv")]
+
+
+def calibration_real():
+    """The real corner sets of ../shared/data (or $POSEKIT_DATA), k1 and k2 as above."""
+    import csv
+    import os
+    root = pathlib.Path(os.environ.get("POSEKIT_DATA", pathlib.Path(__file__).resolve().parents[3] / "shared" / "data"))
+    rows = ["### Zhang calibration on the real corner sets", "",
+            f"The corner files of `../shared/data` (its README gives their sources); radial k1, k2, no skew "
+            "(OpenCV: FIX_K3 | ZERO_TANGENT_DIST), 640 x 480 images. Median of 10 runs; the core alone is "
+            "`calibrate` in a Rust loop (`_time_calibrate`), the same options.", "",
+            "| set | views x points | posekit.calibrate_zhang (ms) | core alone (ms) | cv2.calibrateCamera (ms) | RMS posekit / cv2 (px) | peer time / posekit |",
+            "|---|---|---:|---:|---:|---:|---:|"]
+    for name, rel in REAL_SETS:
+        path = root / rel
+        if not path.exists():
+            if os.environ.get("CI") == "true":
+                raise SystemExit(f"real data not found at {path} (set POSEKIT_DATA)")
+            print(f"skipping {name}: {path} not found (set POSEKIT_DATA)", file=sys.stderr)
+            continue
+        views = {}
+        with open(path) as f:
+            for r in csv.DictReader(f):
+                views.setdefault(r["image_id"], []).append([float(r[k]) for k in ("u", "v", "X", "Y", "Z")])
+        arrs = [np.array(v) for v in views.values()]
+        objs = [a[:, 2:4].copy() for a in arrs]
+        imgs = [a[:, 0:2].copy() for a in arrs]
+        t_ours, c = timed(lambda: posekit.calibrate_zhang(objs, imgs, radial=2), 10)
+        core = np.median(_posekit._time_calibrate(objs, imgs, 2, 10)) / 1e3
+        obj3 = [a[:, 2:5].astype(np.float32) for a in arrs]
+        im32 = [i.astype(np.float32) for i in imgs]
+        flags = cv2.CALIB_FIX_K3 | cv2.CALIB_ZERO_TANGENT_DIST
+        t_cv, out = timed(lambda: cv2.calibrateCamera(obj3, im32, (640, 480), None, None, flags=flags), 10)
+        rows.append(f"| {name} | {len(arrs)} x {len(arrs[0])} | {t_ours / 1e3:.2f} | {core / 1e3:.2f} | {t_cv / 1e3:.2f} | "
+                    f"{c.rms_px:.6f} / {out[0]:.6f} | {t_cv / t_ours:.2f} |")
     return "\n".join(rows) + "\n"
 
 
@@ -324,7 +371,7 @@ def main():
         ], "ransac", outliers=0.3), "OpenCV with 1000 iterations at most and confidence 0.999 (posekit's defaults), "
                                     "PoseLib with its defaults."),
         "overhead": overhead,
-        "calibration": calibration,
+        "calibration": lambda: calibration() + "\n" + calibration_real(),
     }
     unknown = want - set(tables)
     if unknown:

@@ -1098,6 +1098,37 @@ impl Calibration {
     }
 }
 
+/// The views of a calibration: each view's target points ((N, 2), or (N, 3) with Z = 0) and
+/// its pixels (N, 2).
+type CalibrationViews = Vec<(Vec<Vector2<f64>>, Vec<Vector2<f64>>)>;
+
+fn calibration_views(
+    object_points: &Bound<'_, PyAny>,
+    image_points: &Bound<'_, PyAny>,
+) -> PyResult<CalibrationViews> {
+    let objs: Vec<Bound<'_, PyAny>> = object_points.try_iter()?.collect::<PyResult<_>>()?;
+    let imgs: Vec<Bound<'_, PyAny>> = image_points.try_iter()?.collect::<PyResult<_>>()?;
+    if objs.len() != imgs.len() {
+        return Err(verr(format!("image_points: {} views for {} object views", imgs.len(), objs.len())));
+    }
+    let mut data = vec![];
+    for (i, (o, im)) in objs.iter().zip(&imgs).enumerate() {
+        let name = format!("object_points[{i}]");
+        let o2: Vec<Vector2<f64>> = match vectors::<2>(o, &name) {
+            Ok(r) => r,
+            Err(_) => {
+                let r3 = rows::<3>(o, &name)?;
+                if r3.iter().any(|r| r[2] != 0.0) {
+                    return Err(verr(format!("{name}: a planar target needs Z = 0")));
+                }
+                r3.iter().map(|r| Vector2::new(r[0], r[1])).collect()
+            }
+        };
+        data.push((o2, vectors::<2>(im, &format!("image_points[{i}]"))?));
+    }
+    Ok(data)
+}
+
 /// Zhang's calibration from planar views: ``object_points`` a list of (M_i, 2) or (M_i, 3) with
 /// Z = 0, ``image_points`` a list of (M_i, 2) pixels. ``radial`` k-coefficients (0-3; or the
 /// thesis' polynomial with ``model="polynomial"``), ``skew``, ``tangential`` (p1, p2). Needs
@@ -1124,26 +1155,7 @@ fn calibrate_zhang(
     tangential: bool,
     model: &str,
 ) -> PyResult<Calibration> {
-    let objs: Vec<Bound<'_, PyAny>> = object_points.try_iter()?.collect::<PyResult<_>>()?;
-    let imgs: Vec<Bound<'_, PyAny>> = image_points.try_iter()?.collect::<PyResult<_>>()?;
-    if objs.len() != imgs.len() {
-        return Err(verr(format!("image_points: {} views for {} object views", imgs.len(), objs.len())));
-    }
-    let mut data = vec![];
-    for (i, (o, im)) in objs.iter().zip(&imgs).enumerate() {
-        let name = format!("object_points[{i}]");
-        let o2: Vec<Vector2<f64>> = match vectors::<2>(o, &name) {
-            Ok(r) => r,
-            Err(_) => {
-                let r3 = rows::<3>(o, &name)?;
-                if r3.iter().any(|r| r[2] != 0.0) {
-                    return Err(verr(format!("{name}: a planar target needs Z = 0")));
-                }
-                r3.iter().map(|r| Vector2::new(r[0], r[1])).collect()
-            }
-        };
-        data.push((o2, vectors::<2>(im, &format!("image_points[{i}]"))?));
-    }
+    let data = calibration_views(object_points, image_points)?;
     let mut opt = CalibrationOptions::<f64>::default();
     opt.skew = skew;
     opt.lens = match model {
@@ -1322,6 +1334,32 @@ fn _time_core<'py>(
     Ok(times.to_pyarray(py))
 }
 
+/// Benchmark support (benches/peers): `calibrate` with `calibrate_zhang`'s default options and
+/// ``radial`` coefficients, in a Rust loop over views converted once; nanoseconds per call.
+#[pyfunction]
+fn _time_calibrate<'py>(
+    py: Python<'py>,
+    object_points: &Bound<'py, PyAny>,
+    image_points: &Bound<'py, PyAny>,
+    radial: usize,
+    repeats: usize,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let data = calibration_views(object_points, image_points)?;
+    let mut opt = CalibrationOptions::<f64>::default();
+    opt.lens = LensModel::BrownConrady { radial, tangential: false };
+    let views: Vec<View<'_, f64>> = data.iter().map(|(o, i)| View { object: o, image: i }).collect();
+    let times = py.detach(|| {
+        (0..repeats)
+            .map(|_| {
+                let start = std::time::Instant::now();
+                std::hint::black_box(calibrate(&views, &opt).is_ok());
+                start.elapsed().as_nanos() as f64
+            })
+            .collect::<Vec<_>>()
+    });
+    Ok(times.to_pyarray(py))
+}
+
 #[pymodule]
 fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SolveError", m.py().get_type::<SolveError>())?;
@@ -1351,6 +1389,7 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(se3_log, m)?)?;
     m.add_function(wrap_pyfunction!(_overhead_probe, m)?)?;
     m.add_function(wrap_pyfunction!(_time_core, m)?)?;
+    m.add_function(wrap_pyfunction!(_time_calibrate, m)?)?;
     m.add("METHODS", pose_core::solve::METHOD_NAMES.to_vec())?;
     // The acceptance test's defaults, read from the core (the docs point here, not at numbers).
     let a = Acceptance::<f64>::default();
