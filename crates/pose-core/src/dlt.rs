@@ -375,6 +375,30 @@ pub fn linear_pose_strided<T: Real>(
     normalized: &[Vector2<T>],
     step: usize,
 ) -> Result<Se3<T>> {
+    let pose = linear_pose_of_stride(points3d, normalized, step)?;
+    in_front(&pose, points3d.iter())?;
+    Ok(pose)
+}
+
+/// Every point in front of the camera at `pose`, or the index of the first that is not.
+fn in_front<'a, T: Real>(pose: &Se3<T>, points: impl Iterator<Item = &'a Vector3<T>>) -> Result<()> {
+    for (i, x3) in points.enumerate() {
+        if !(pose.transform_point(x3).z > T::zero()) {
+            return Err(Error::BehindCamera { index: i });
+        }
+    }
+    Ok(())
+}
+
+/// [`linear_pose_strided`] whose depth check covers only the points it is fitted from: for the
+/// solver, whose passes over every point make that check themselves (at `T1` itself, or at the
+/// subset's optimum when the iteration runs on a subset). At N = 10,000 the check over every
+/// point was 5 % of a solve (issue 19).
+pub(crate) fn linear_pose_of_stride<T: Real>(
+    points3d: &[Vector3<T>],
+    normalized: &[Vector2<T>],
+    step: usize,
+) -> Result<Se3<T>> {
     let step = step.max(1);
     let n3 = check_scene(points3d, normalized, step)?;
     let n2 = Normalize2::fit_iter(normalized.iter().step_by(step))?;
@@ -399,10 +423,10 @@ pub fn linear_pose_strided<T: Real>(
         l = -l;
     }
     let pose = rigid_from_linear(&l)?;
-    for (i, x3) in points3d.iter().enumerate() {
-        if !(pose.transform_point(x3).z > T::zero()) {
-            return Err(Error::BehindCamera { index: i });
-        }
-    }
+    // Indices of the whole slice: the stride's k-th point is point k * step.
+    in_front(&pose, points3d.iter().step_by(step)).map_err(|e| match e {
+        Error::BehindCamera { index } => Error::BehindCamera { index: index * step },
+        e => e,
+    })?;
     Ok(pose)
 }

@@ -16,7 +16,7 @@ use crate::p3p::p3p;
 use crate::planar::planar_pose;
 use crate::posit::{posit, posit_coplanar, PositOptions};
 use crate::ransac::RansacOptions;
-use crate::refine::{refine, solve_pnp, Options, Problem, Refined, Solution};
+use crate::refine::{refine, Options, Problem, Refined, Solution};
 use crate::{real::all_finite, Error, Real, Result, Se3};
 use alloc::vec::Vec;
 use nalgebra::{Matrix6, Vector2, Vector3};
@@ -179,21 +179,25 @@ pub fn normalize_pixels<T: Real>(camera: &Camera<T>, pixels: &[Vector2<T>]) -> R
         // Into a Vec of the right size (collecting the Results grew it by reallocation: a
         // quarter of this function's instructions at N = 1000).
         let mut out = Vec::with_capacity(pixels.len());
+        let mut bad = T::zero();
         for p in pixels {
-            out.push(camera.unproject(p)?);
+            let q = camera.unproject(p)?;
+            bad += T::zero() * q.x + T::zero() * q.y;
+            out.push(q);
         }
-        return Ok(out);
+        return if bad == T::zero() { Ok(out) } else { Err(Error::NonFinite { what: "image point" }) };
     }
     // Without distortion K^-1 alone, in a loop without an early exit (which the compiler can
-    // pipeline); a non-finite pixel is found afterwards: `0 x` is 0 exactly for finite x and
-    // NaN for infinities and NaN.
+    // pipeline); a non-finite result is found afterwards (`0 x` is 0 exactly for finite x and
+    // NaN for infinities and NaN): the solver relies on it (`solve_pnp_finite`).
     let k = camera.intrinsics;
     let mut bad = T::zero();
     let out: Vec<Vector2<T>> = pixels
         .iter()
         .map(|p| {
-            bad += T::zero() * p.x + T::zero() * p.y;
-            k.pixel_to_normalized(p)
+            let q = k.pixel_to_normalized(p);
+            bad += T::zero() * q.x + T::zero() * q.y;
+            q
         })
         .collect();
     if bad == T::zero() {
@@ -295,8 +299,11 @@ fn refine_starts<T: Real, const S: usize>(
     starts: &[Se3<T>; S],
     count: usize,
     options: &Options<T>,
+    finite_checked: bool,
 ) -> Result<[Refined<T>; S]> {
-    problem.validate()?;
+    // Where the planarity test has found the points finite and `normalize_pixels` the
+    // observations, not again (two passes: 4 % of a planar solve at N = 10,000).
+    problem.validate_with(!finite_checked)?;
     let mut ws = alloc::vec![T::zero(); crate::refine::workspace_len(problem, options)];
     let mut out = [Refined::Failed(Error::Degenerate { reason: "the start was not refined" }); S];
     let k = count.min(S);
@@ -520,7 +527,7 @@ pub fn solve_pnp_pixels<T: Real>(
                 let (lo, hi) = if cands[0].rms <= cands[1].rms { (0, 1) } else { (1, 0) };
                 let ambiguous = cands[hi].rms <= T::lit(AMBIGUOUS_RATIO) * cands[lo].rms;
                 let starts = [cands[lo].pose, cands[hi].pose];
-                let refined = refine_starts(&problem, &starts, if ambiguous { 2 } else { 1 }, options)?;
+                let refined = refine_starts(&problem, &starts, if ambiguous { 2 } else { 1 }, options, true)?;
                 let best = refined.iter().fold(None, |b: Option<Solution<T>>, r| match r {
                     Refined::Every(s) if b.as_ref().is_none_or(|b| s.cost < b.cost) => Some(*s),
                     _ => b,
@@ -568,7 +575,9 @@ fn nonplanar<T: Real>(
     if points.len() < 6 {
         return from(epnp(points, m)).or_else(|e| from_posit().map_err(|_| e));
     }
-    match checked(solve_pnp(problem, o)) {
+    // The points were found finite by the planarity test, the normalized pixels by
+    // `normalize_pixels`.
+    match checked(crate::refine::solve_pnp_finite(problem, o)) {
         Ok(r) => Ok(r),
         // The first error is the one to report when the other starts fail too.
         Err(
@@ -677,7 +686,7 @@ pub fn solve_planar_pixels<T: Real>(
     let m = normalize_pixels(camera, pixels)?;
     let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
     let cands = planar_start(points, &m, options)?;
-    let refined = refine_starts(&problem, &[cands[0].pose, cands[1].pose], 2, options)?;
+    let refined = refine_starts(&problem, &[cands[0].pose, cands[1].pose], 2, options, false)?;
     // Each estimate with the solution over every point it came from (whose sums the acceptance
     // test reuses).
     let est =

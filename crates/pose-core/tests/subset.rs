@@ -271,3 +271,68 @@ fn far_start_with_subset_reaches_the_optimum() {
         }
     }
 }
+
+/// `T1` checks the depth of the points it is fitted from only; the refinement's passes over
+/// every point check the rest (issue 19): a point outside the subset that is behind the camera
+/// is still reported, by its index, from the first full pass.
+#[test]
+fn behind_camera_outside_the_subset_is_reported() {
+    let mut rng = Rng::new(23);
+    let s = scene(&mut rng, 2000, 0.5, false);
+    // Stride 8 (2000 points, 256 in the subset): point 1001 is not in it, nor among T1's 128.
+    let idx = 1001;
+    let mut pts = s.points.clone();
+    // On the camera's optical axis, 1 m behind it, in world coordinates.
+    pts[idx] = s.pose.inverse().transform_point(&Vector3::new(0.0, 0.0, -1.0));
+    let problem = Problem::pnp(&pts, &s.normalized);
+    match solve_pnp(&problem, &Options::default()) {
+        Err(Error::BehindCamera { index }) => assert_eq!(index, idx),
+        r => panic!("expected BehindCamera at {idx}, got {r:?}"),
+    }
+    // Without the subset the pass at T1 finds it, with the same index.
+    let mut off = Options::default();
+    off.subset_points = 0;
+    match solve_pnp(&problem, &off) {
+        Err(Error::BehindCamera { index }) => assert_eq!(index, idx),
+        r => panic!("expected BehindCamera at {idx}, got {r:?}"),
+    }
+}
+
+/// The pixel path checks finiteness once (the planarity test for the points, the
+/// normalisation for the pixels) and the solver not again: a non-finite value anywhere, in or
+/// out of the subset, in f64 and f32, is still `NonFinite`, and a pixel so large that `K^-1`
+/// overflows is too.
+#[test]
+fn non_finite_anywhere_is_reported_from_pixels() {
+    fn check<T: Real>() {
+        let mut rng = Rng::new(29);
+        for planar in [false, true] {
+            let s = scene(&mut rng, 2000, 0.5, planar);
+            let cam = Camera::pinhole(
+                Intrinsics::new(T::lit(800.0), T::lit(800.0), T::lit(320.0), T::lit(240.0)).unwrap(),
+            );
+            let (pts, px) = (cast3::<T>(&s.points), cast2::<T>(&s.pixels));
+            for idx in [0, 1001, 1999] {
+                for bad in [T::zero() / T::zero(), T::one() / T::zero()] {
+                    let mut p = pts.clone();
+                    p[idx].y = bad;
+                    let r = solve_pnp_pixels(&p, &px, &cam, Method::Auto, &Options::default());
+                    assert!(matches!(r, Err(Error::NonFinite { .. })), "point {idx}: {r:?}");
+                    let mut q = px.clone();
+                    q[idx].x = bad;
+                    let r = solve_pnp_pixels(&pts, &q, &cam, Method::Auto, &Options::default());
+                    assert!(matches!(r, Err(Error::NonFinite { .. })), "pixel {idx}: {r:?}");
+                }
+            }
+            // Finite, but (u - cx) overflows: K^-1 of it is not finite.
+            let tiny =
+                Camera::pinhole(Intrinsics::new(T::lit(1e-30), T::lit(1e-30), T::zero(), T::zero()).unwrap());
+            let mut q = px.clone();
+            q[1001].x = T::max_value().unwrap();
+            let r = solve_pnp_pixels(&pts, &q, &tiny, Method::Auto, &Options::default());
+            assert!(matches!(r, Err(Error::NonFinite { .. })), "overflowing pixel: {r:?}");
+        }
+    }
+    check::<f64>();
+    check::<f32>();
+}

@@ -51,7 +51,7 @@ pub(crate) use solver::{refine_starts_validated, Refined};
 pub(crate) use solver::{refine_validated, subset_stride, Finish};
 
 use crate::camera::Intrinsics;
-use crate::dlt::linear_pose_strided;
+use crate::dlt::linear_pose_of_stride;
 use crate::real::all_finite_vectors;
 use crate::register::register_3d3d;
 use crate::{Error, Real, Result, Se3};
@@ -619,16 +619,23 @@ impl<'a, T: Real> Problem<'a, T> {
 
     /// Checks lengths, finiteness, weights and the minimum of 3 points.
     pub(crate) fn validate(&self) -> Result<()> {
+        self.validate_with(true)
+    }
+
+    /// [`Problem::validate`], the finiteness of points and observations only when `finite`
+    /// (not where the caller has checked them: the pixel path, whose planarity test and
+    /// normalisation do).
+    pub(crate) fn validate_with(&self, finite: bool) -> Result<()> {
         let n = self.points.len();
         let m = match self.observations {
             Observations::Normalized(o) => {
-                if !all_finite_vectors(o) {
+                if finite && !all_finite_vectors(o) {
                     return Err(Error::NonFinite { what: "image points" });
                 }
                 o.len()
             }
             Observations::Points(o) => {
-                if !all_finite_vectors(o) {
+                if finite && !all_finite_vectors(o) {
                     return Err(Error::NonFinite { what: "observed 3D points" });
                 }
                 o.len()
@@ -640,7 +647,7 @@ impl<'a, T: Real> Problem<'a, T> {
         if n < 3 {
             return Err(Error::TooFewPoints { needed: 3, got: n });
         }
-        if !all_finite_vectors(self.points) {
+        if finite && !all_finite_vectors(self.points) {
             return Err(Error::NonFinite { what: "3D points" });
         }
         if let Some(w) = self.weights {
@@ -692,7 +699,7 @@ pub struct Solution<T> {
 
 /// 2D-3D from scratch: the patent's linear `T1` (from at most [`Options::linear_points`]
 /// points), then [`refine_in`]. Needs 6 points for `T1`; an error when any point is behind the
-/// camera at `T1`.
+/// camera at `T1` (or, where the iteration runs on a subset, at the subset's optimum).
 ///
 /// ```
 /// use pose_core::refine::{solve_pnp_in, workspace_len, Options, Problem};
@@ -711,17 +718,38 @@ pub fn solve_pnp_in<T: Real>(
     options: &Options<T>,
     workspace: &mut [T],
 ) -> Result<Solution<T>> {
+    solve_pnp_with(problem, options, workspace, true)
+}
+
+/// [`solve_pnp`] for a caller that has found its points and observations finite (at N =
+/// 10,000 the two checks were 4 % of a solve from pixels).
+#[cfg(feature = "alloc")]
+pub(crate) fn solve_pnp_finite<T: Real>(
+    problem: &Problem<'_, T>,
+    options: &Options<T>,
+) -> Result<Solution<T>> {
+    let mut ws = alloc::vec![T::zero(); workspace_len(problem, options)];
+    solve_pnp_with(problem, options, &mut ws, false)
+}
+
+fn solve_pnp_with<T: Real>(
+    problem: &Problem<'_, T>,
+    options: &Options<T>,
+    workspace: &mut [T],
+    check_finite: bool,
+) -> Result<Solution<T>> {
     let Observations::Normalized(m) = problem.observations else {
         return Err(Error::InvalidArgument { what: "problem", reason: "solve_pnp needs image observations" });
     };
-    problem.validate()?;
+    problem.validate_with(check_finite)?;
     let n = problem.len();
     let step = if options.linear_points == 0 || n <= options.linear_points {
         1
     } else {
         n.div_ceil(options.linear_points)
     };
-    let t1 = linear_pose_strided(problem.points, m, step)?;
+    // The depth of every point is checked by the refinement's passes over all of them.
+    let t1 = linear_pose_of_stride(problem.points, m, step)?;
     solver::refine_validated(problem, &t1, options, workspace, solver::Finish::Every)
 }
 
