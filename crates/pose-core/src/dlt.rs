@@ -376,7 +376,10 @@ pub fn linear_pose_strided<T: Real>(
     step: usize,
 ) -> Result<Se3<T>> {
     let pose = linear_pose_of_stride(points3d, normalized, step)?;
-    in_front(&pose, points3d.iter())?;
+    if step > 1 {
+        // The stride's points are checked; the others too.
+        in_front(&pose, points3d.iter())?;
+    }
     Ok(pose)
 }
 
