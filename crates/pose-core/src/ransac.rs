@@ -487,28 +487,21 @@ fn pretest_rejects<T: Real, E: Estimator<T>>(
     };
     let k = T::from_count(PRETEST);
     let limit = k * (bound / T::from_count(est.len()) + T::lit(0.27) * cap);
-    let mut s = T::zero();
-    for &i in idx {
-        let r = est.residual(m, i);
-        let inside = r <= t2;
-        s += match scoring {
-            Scoring::Ransac => {
-                if inside {
-                    T::zero()
-                } else {
-                    T::one()
-                }
-            }
-            Scoring::Msac => {
-                if inside {
-                    r
-                } else {
-                    t2
-                }
-            }
-        };
-    }
+    let s = idx.iter().fold(T::zero(), |s, &i| s + point_score(scoring, est.residual(m, i), t2));
     s > limit
+}
+
+/// One point's share of a model's score: RANSAC counts an outlier, MSAC adds the squared
+/// residual capped at `t2`. A NaN residual scores as an outlier.
+#[inline]
+fn point_score<T: Real>(scoring: Scoring, r: T, t2: T) -> T {
+    let inside = r <= t2;
+    match (scoring, inside) {
+        (Scoring::Ransac, true) => T::zero(),
+        (Scoring::Ransac, false) => T::one(),
+        (Scoring::Msac, true) => r,
+        (Scoring::Msac, false) => t2,
+    }
 }
 
 /// Score of a model (lower is better) and its inlier count; stops early (returning `None`)
@@ -528,24 +521,8 @@ fn score<T: Real, E: Estimator<T>>(
         let r = &mut r[..BLOCK.min(n - start)];
         est.residuals(m, start, r);
         for r in r.iter() {
-            let inside = *r <= t2; // NaN residuals count as outliers
-            inl += inside as usize;
-            s += match scoring {
-                Scoring::Ransac => {
-                    if inside {
-                        T::zero()
-                    } else {
-                        T::one()
-                    }
-                }
-                Scoring::Msac => {
-                    if inside {
-                        *r
-                    } else {
-                        t2
-                    }
-                }
-            };
+            inl += (*r <= t2) as usize; // NaN residuals count as outliers
+            s += point_score(scoring, *r, t2);
         }
         // The early exit once a block: a hypothesis that cannot win stops within a block of
         // where it would one at a time, with the same verdict (the score only grows).
@@ -914,7 +891,9 @@ impl<T: Real> Estimator<T> for PnpEstimator<'_, T> {
         dx * dx + dy * dy
     }
     /// In lanes: the compiler vectorises this loop across points, where `residual` is one
-    /// point at a time (scoring was a third of RANSAC at N = 10,000).
+    /// point at a time (scoring was a third of RANSAC at N = 10,000). The same residual as
+    /// `residual` (the block test checks it); `residual` keeps its own form because
+    /// delegating to a block of one cost 3 % of RANSAC at N = 1000.
     fn residuals(&self, m: &Se3<T>, start: usize, out: &mut [T]) {
         let r = m.rotation.matrix();
         let t = m.translation;

@@ -1129,6 +1129,23 @@ fn calibration_views(
     Ok(data)
 }
 
+/// `calibrate_zhang`'s options (and `_time_calibrate`'s): the core's defaults with these.
+fn calibration_options(
+    radial: usize,
+    skew: bool,
+    tangential: bool,
+    model: &str,
+) -> PyResult<CalibrationOptions<f64>> {
+    let mut opt = CalibrationOptions::<f64>::default();
+    opt.skew = skew;
+    opt.lens = match model {
+        "brown" => LensModel::BrownConrady { radial, tangential },
+        "polynomial" => LensModel::Polynomial { terms: radial },
+        m => return Err(verr(format!("model: expected 'brown' or 'polynomial', got {m:?}"))),
+    };
+    Ok(opt)
+}
+
 /// Zhang's calibration from planar views: ``object_points`` a list of (M_i, 2) or (M_i, 3) with
 /// Z = 0, ``image_points`` a list of (M_i, 2) pixels. ``radial`` k-coefficients (0-3; or the
 /// thesis' polynomial with ``model="polynomial"``), ``skew``, ``tangential`` (p1, p2). Needs
@@ -1156,13 +1173,7 @@ fn calibrate_zhang(
     model: &str,
 ) -> PyResult<Calibration> {
     let data = calibration_views(object_points, image_points)?;
-    let mut opt = CalibrationOptions::<f64>::default();
-    opt.skew = skew;
-    opt.lens = match model {
-        "brown" => LensModel::BrownConrady { radial, tangential },
-        "polynomial" => LensModel::Polynomial { terms: radial },
-        m => return Err(verr(format!("model: expected 'brown' or 'polynomial', got {m:?}"))),
-    };
+    let opt = calibration_options(radial, skew, tangential, model)?;
     let views: Vec<View<'_, f64>> = data.iter().map(|(o, i)| View { object: o, image: i }).collect();
     let c = py.detach(|| calibrate(&views, &opt)).map_err(|e| err("calibrate_zhang", e))?;
     Ok(Calibration {
@@ -1345,8 +1356,7 @@ fn _time_calibrate<'py>(
     repeats: usize,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let data = calibration_views(object_points, image_points)?;
-    let mut opt = CalibrationOptions::<f64>::default();
-    opt.lens = LensModel::BrownConrady { radial, tangential: false };
+    let opt = calibration_options(radial, false, false, "brown")?;
     let views: Vec<View<'_, f64>> = data.iter().map(|(o, i)| View { object: o, image: i }).collect();
     let times = py.detach(|| {
         (0..repeats)
