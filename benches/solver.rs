@@ -56,11 +56,13 @@ fn scene<T: Real>(rng: &mut Rng, n: usize) -> Scene<T> {
 
 /// The benchmarked variants: the contract's six methods, and two with the polish.
 fn methods<T: Real>() -> Vec<(String, Options<T>)> {
-    let mut v: Vec<(String, Options<T>)> = posekit::refine::METHODS
+    let mut v: Vec<(String, Options<T>)> = posekit::method::Method::ALL
         .iter()
+        .filter(|m| m.is_iterative())
         .map(|m| {
-            let mut o = Options::method(m).unwrap();
-            o.max_iterations = 50;
+            let mut base = Options::default();
+            base.max_iterations = 50;
+            let o = m.options(&base);
             (m.to_string(), o)
         })
         .collect();

@@ -1,4 +1,4 @@
-//! The rotation toolkit (issue 13): uniform random rotations, the means of 1000 rotations, one
+//! The rotation toolkit: uniform random rotations, the means of 1000 rotations, one
 //! Jacobian of each kind (SO(3) and SE(3), left convention; the right ones are the same
 //! expressions transposed or conjugated), Wahba's problem, slerp and the spline. f64 and f32.
 //!

@@ -1,4 +1,4 @@
-//! Where the time of a whole solve from pixels goes (issue 19: "profile first").
+//! Where the time of a whole solve from pixels goes ("profile first").
 //!
 //! ```text
 //! cargo run --release --example profile_pnp -- nonplanar 10000      median time per call, per stage

@@ -1,4 +1,4 @@
-//! The solver study of BENCHMARKS.md (issue 4): the fixed-Jacobian variants' final RMS against
+//! The solver study of BENCHMARKS.md: the fixed-Jacobian variants' final RMS against
 //! the updated-Jacobian LM optimum, and the convergence basin of every variant.
 //!
 //! `cargo run --release --example solver_study --features alloc` prints both tables.
@@ -6,7 +6,7 @@
 
 use posekit::camera::Intrinsics;
 use posekit::nalgebra::{Vector2, Vector3};
-use posekit::refine::{refine, solve_pnp, Options, Parametrization, Polish, Problem, Update, METHODS};
+use posekit::refine::{refine, solve_pnp, Options, Parametrization, Polish, Problem, Update};
 use posekit::rng::Rng;
 use posekit::{Rotation, Se3};
 
@@ -94,8 +94,11 @@ fn main() {
     );
     println!("(the right basin), then within 0.01 degrees (the optimum itself).\n");
     let angles = [5.0f64, 10.0, 20.0, 30.0, 45.0, 60.0];
-    let mut variants: Vec<(String, Options<f64>)> =
-        METHODS.iter().map(|m| (m.to_string(), Options::<f64>::method(m).unwrap())).collect();
+    let mut variants: Vec<(String, Options<f64>)> = posekit::method::Method::ALL
+        .iter()
+        .filter(|m| m.is_iterative())
+        .map(|m| (m.to_string(), m.options(&Options::<f64>::default())))
+        .collect();
     for (label, p, u) in [
         ("lm, Euler additive", Parametrization::EulerR3, Update::Additive),
         ("lm, quaternion additive", Parametrization::Quaternion, Update::Additive),

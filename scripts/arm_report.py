@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""What a solve costs on the instruction sets posekit ships for (issue 10).
+"""What a solve costs on the instruction sets posekit ships for.
 
     python3 scripts/arm_report.py            print the report
     python3 scripts/arm_report.py --write    and replace BENCHMARKS.md's section
@@ -244,7 +244,7 @@ def main():
     t64, i64 = m4_ransac.get("f64", (0, 0))
     lines.append("")
     target = m4[("f32", "solve_20")]
-    lines.append(f"Target (issue 10): the f32 solve at N = 20 in at most 200,000 instructions on the M4: "
+    lines.append(f"Target: the f32 solve at N = 20 in at most 200,000 instructions on the M4: "
                  f"**{target:,}** ({'met' if target <= 200_000 else 'missed'}). "
                  f"f64 costs {m4[('f64', 'solve_20')] / target:.1f}x that on the M4 (software floating point), "
                  f"{a64[('f64', 'solve_20')] / a64[('f32', 'solve_20')]:.2f}x on aarch64. "

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every public item of pose-core has a runnable example (issue 11). rustdoc's lint for it is
+# Every public item of pose-core has a runnable example. rustdoc's lint for it is
 # nightly-only, so this uses a minimal nightly toolchain for the check alone; the build and the
 # tests stay on stable.
 set -euo pipefail

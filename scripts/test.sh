@@ -78,13 +78,14 @@ cargo test --workspace --all-features
 step "fuzzing: every target on its stored corpus, 150,000 seeded executions each (cargo-fuzz, nightly)"
 ./fuzz/run.sh 30 --ci
 
-step "Python: a fresh .venv, the posekit wheel (maturin), pytest against OpenCV, scipy, real data"
-source scripts/python_env.sh
-python -m pytest -q crates/pose-py/tests
-
 step "the main job (README's first command)"
 cargo run --release -p pose-cli -- demo >/dev/null
 cargo run --release --example demo >/dev/null
+
+step "Python: a fresh .venv, the posekit wheel (maturin), pytest against OpenCV, scipy, real data; the faces' agreement"
+source scripts/python_env.sh
+# tests/test_agreement.py runs the CLI that the main job built.
+POSEKIT_CLI="$PWD/target/release/pose" python -m pytest -q crates/pose-py/tests tests
 
 step "the parametrization paper's three experiments, short run (BENCHMARKS.md has the full one)"
 cargo run --release --example reproduce_paper -- --quick >/dev/null

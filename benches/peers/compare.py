@@ -351,7 +351,7 @@ def main():
             ("cv2 ITERATIVE", cv_pose(cv2.SOLVEPNP_ITERATIVE)),
             ("cv2 SQPNP", cv_pose(cv2.SOLVEPNP_SQPNP)),
         ], "planar", planar=True)),
-        # Issue 19: the pixel path (undistortion, the RMS through the lens) must not eat the gain.
+        # The pixel path (undistortion, the RMS through the lens) must not eat the gain.
         "distorted": lambda: format_table("PnP with distortion (k1 = -0.25, k2 = 0.1), 1 px noise", run_table("distorted", [
             ("posekit solve_pnp(auto)", posekit_pose("auto", dist=True)),
             ("cv2 ITERATIVE", cv_pose(cv2.SOLVEPNP_ITERATIVE, dist=True)),

@@ -69,7 +69,7 @@ pub fn check_estimate<T: Real>(
     assert!(e.rms_px.finite() && e.rms_px >= T::zero(), "rms {}", e.rms_px);
     let again = pose_core::solve::rms_px(camera, &e.pose, points, pixels);
     // The same quantity, but the solver's RMS comes from its residuals in normalized
-    // coordinates mapped through K (issue 19: the acceptance test reads the solver's sums), and
+    // coordinates mapped through K (the acceptance test reads the solver's sums), and
     // a pixel may be re-projected through Newton undistortion: agree to a few ulp of the larger
     // error or of the pixels' own coordinates (the normalized residual's rounding is relative
     // to them: 4.6e-5 of a 0.08 px RMS in f32, regression crash-63db77ae), or to 1e-9 px.

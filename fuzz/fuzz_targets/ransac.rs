@@ -22,7 +22,7 @@ fn run<T: Real>(u: &mut Unstructured) -> arbitrary::Result<()> {
         let (pi, qi): (Vec<_>, Vec<_>) =
             p.iter().zip(&q).zip(&mask).filter(|(_, m)| **m).map(|((a, b), _)| (*a, *b)).unzip();
         // The sample and one verifying point at least: a consensus below the sample + 3 is
-        // every point (4 or 5) or a significant one (issue 18, OpenCV's minPoints and 19253).
+        // every point (4 or 5) or a significant one (OpenCV's minPoints and 19253).
         assert!(pi.len() >= 4, "a consensus of {} points", pi.len());
         common::check_estimate(&cam, &e, &pi, &qi);
     }

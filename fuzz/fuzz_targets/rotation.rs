@@ -1,6 +1,6 @@
 //! The rotation constructors and conversions from any numbers: no panic; every `Ok` is a
 //! finite rotation (orthonormal to the type's tolerance), and the Euler decomposition of any
-//! rotation in any sequence recomposes to it. Then the toolkit (issue 13) on those rotations and
+//! rotation in any sequence recomposes to it. Then the toolkit on those rotations and
 //! fuzzed weights, parameters and vectors: means, slerp/nlerp, the spline, SE(3) interpolation,
 //! align_vectors and every Jacobian; every `Ok` finite.
 #![no_main]

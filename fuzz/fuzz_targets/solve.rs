@@ -12,13 +12,11 @@ use pose_core::refine::Options;
 use pose_core::register::register_3d3d;
 use pose_core::solve::{
     refine_pnp_pixels, softposit_pixels, solve_planar_pixels, solve_pnp_pixels, track_step, Method,
-    METHOD_NAMES,
 };
 use pose_core::{Real, Rotation, Se3};
 
 fn run<T: Real>(u: &mut Unstructured) -> arbitrary::Result<()> {
-    let method =
-        Method::parse(METHOD_NAMES[u.choose_index(METHOD_NAMES.len())?]).expect("contract names parse");
+    let method = Method::ALL[u.choose_index(Method::ALL.len())?];
     let Some(cam) = common::camera::<T>(u)? else { return Ok(()) };
     let (p, q) = common::pairs::<T>(u, 40)?;
     let mut o = Options::default();

@@ -2,9 +2,10 @@
 //! command line, or a file: the JSON `pose calibrate` writes, or OpenCV's calibration YAML
 //! (`camera_matrix`, `distortion_coefficients`, as `cv::FileStorage` writes them).
 
+use crate::args::DistortionModelArg;
 use crate::error::CliError;
 use pose_core::camera::presets::preset;
-use pose_core::camera::{BrownConrady, Camera, Distortion, Intrinsics, RadialPolynomial};
+use pose_core::camera::{Camera, Distortion, DistortionModel, Intrinsics};
 
 /// The camera options shared by `solve` and `track`.
 #[derive(clap::Args, Debug, Clone, Default)]
@@ -19,9 +20,9 @@ pub struct CameraArgs {
     /// --dist-model polynomial).
     #[arg(long, value_name = "K1,K2,...", requires = "intrinsics", allow_hyphen_values = true)]
     pub dist: Option<String>,
-    /// The distortion model of --dist.
-    #[arg(long, value_name = "MODEL", default_value = "brown", value_parser = ["brown", "polynomial"])]
-    pub dist_model: String,
+    /// The distortion model of --dist (default: the core's, brown).
+    #[arg(long, value_enum, requires = "dist")]
+    pub dist_model: Option<DistortionModelArg>,
     /// A calibration file: the JSON of `pose calibrate`, or OpenCV's YAML (camera_matrix, distortion_coefficients).
     #[arg(long, value_name = "FILE", group = "cam")]
     pub camera_file: Option<String>,
@@ -41,15 +42,8 @@ pub fn numbers(s: &str, what: &str) -> Result<Vec<f64>, CliError> {
         .collect()
 }
 
-fn distortion(d: &[f64], model: &str, what: &str) -> Result<Distortion<f64>, CliError> {
-    if d.iter().all(|x| *x == 0.0) {
-        return Ok(Distortion::None);
-    }
-    let bad = |e: pose_core::Error| CliError::Usage(format!("{what}: {e}"));
-    Ok(match model {
-        "polynomial" => Distortion::Polynomial(RadialPolynomial::new(d).map_err(bad)?),
-        _ => Distortion::BrownConrady(BrownConrady::from_opencv(d).map_err(bad)?),
-    })
+fn distortion(d: &[f64], model: DistortionModel, what: &str) -> Result<Distortion<f64>, CliError> {
+    Distortion::from_coefficients(model, d).map_err(|e| CliError::Usage(format!("{what}: {e}")))
 }
 
 impl CameraArgs {
@@ -69,7 +63,11 @@ impl CameraArgs {
             let intr = Intrinsics::with_skew(v[0], v[1], v[2], v[3], v.get(4).copied().unwrap_or(0.0))
                 .map_err(|e| CliError::Usage(format!("--intrinsics: {e}")))?;
             let d = match &self.dist {
-                Some(d) => distortion(&numbers(d, "--dist")?, &self.dist_model, "--dist")?,
+                Some(d) => distortion(
+                    &numbers(d, "--dist")?,
+                    self.dist_model.map(|m| m.0).unwrap_or_default(),
+                    "--dist",
+                )?,
                 None => Distortion::None,
             };
             return Ok(Camera { intrinsics: intr, distortion: d, size: None });
@@ -104,40 +102,12 @@ pub fn read_camera_file(path: &str) -> Result<Camera<f64>, CliError> {
     let text = std::fs::read_to_string(path).map_err(|e| CliError::Io(format!("{path}: {e}")))?;
     let bad = |reason: String| CliError::Input { file: path.into(), line: 1, reason };
     if text.trim_start().starts_with('{') {
-        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| CliError::Input {
+        let record = crate::calibration_file::parse_camera(&text).map_err(|e| CliError::Input {
             file: path.into(),
             line: e.line() as u64,
             reason: e.to_string(),
         })?;
-        let c = v.get("camera").unwrap_or(&v);
-        let num = |k: &str| {
-            c.get(k)
-                .and_then(|x| x.as_f64())
-                .ok_or_else(|| bad(format!("camera.{k}: missing or not a number")))
-        };
-        let intr = Intrinsics::with_skew(
-            num("fx")?,
-            num("fy")?,
-            num("cx")?,
-            num("cy")?,
-            c.get("skew").and_then(|x| x.as_f64()).unwrap_or(0.0),
-        )
-        .map_err(|e| bad(format!("camera: {e}")))?;
-        let dist: Vec<f64> = match c.get("dist") {
-            Some(serde_json::Value::Array(a)) => a
-                .iter()
-                .map(|x| x.as_f64().ok_or_else(|| bad("camera.dist: not a number".into())))
-                .collect::<Result<_, _>>()?,
-            None | Some(serde_json::Value::Null) => vec![],
-            _ => return Err(bad("camera.dist: expected an array".into())),
-        };
-        let model = c.get("model").and_then(|x| x.as_str()).unwrap_or("brown");
-        let size = match (c.get("width").and_then(|x| x.as_u64()), c.get("height").and_then(|x| x.as_u64())) {
-            (Some(w), Some(h)) => Some((w as u32, h as u32)),
-            _ => None,
-        };
-        let d = distortion(&dist, model, &format!("{path}: camera.dist"))?;
-        return Ok(Camera { intrinsics: intr, distortion: d, size });
+        return record.camera().map_err(|(what, e)| bad(format!("{what}: {e}")));
     }
     read_opencv_yaml(path, &text)
 }
@@ -194,7 +164,8 @@ fn read_opencv_yaml(path: &str, text: &str) -> Result<Camera<f64>, CliError> {
     let intr = Intrinsics::with_skew(k[0], k[4], k[2], k[5], k[1])
         .map_err(|e| bad(line as u64, format!("camera_matrix: {e}")))?;
     let d = match yaml_matrix(text, "distortion_coefficients") {
-        Some((l, d)) => distortion(&d, "brown", &format!("{path}:{l}: distortion_coefficients"))?,
+        Some((l, d)) => Distortion::from_coefficients(DistortionModel::Brown, &d)
+            .map_err(|e| bad(l as u64, format!("distortion_coefficients: {e}")))?,
         None => Distortion::None,
     };
     let size = match (yaml_scalar(text, "image_width"), yaml_scalar(text, "image_height")) {

@@ -1,6 +1,8 @@
-//! `pose`: camera poses from CSV files (design.md, the CLI contract). Every computation is the
+//! `pose`: camera poses from CSV files (docs/contracts.md, "The command line"). Every computation is the
 //! core's (`pose_core::solve`, `pose_core::calib`); this crate reads, reports and writes.
 
+mod args;
+mod calibration_file;
 mod camera;
 mod convert;
 mod error;
@@ -8,6 +10,7 @@ mod input;
 mod output;
 mod plot;
 
+use args::{DistortionModelArg, MethodArg};
 use camera::CameraArgs;
 use clap::{Parser, Subcommand};
 use error::CliError;
@@ -53,10 +56,9 @@ struct SolveArgs {
     file: String,
     #[command(flatten)]
     camera: CameraArgs,
-    /// The method: dlt, posit, posit-coplanar, p3p, epnp, gn, lm, gn-fixed, gn-fixed-pinv,
-    /// lm-fixed, lm-fixed-eigen, auto.
-    #[arg(long, default_value = "auto")]
-    method: String,
+    /// The pose method.
+    #[arg(long, value_enum, default_value_t = MethodArg(Method::Auto))]
+    method: MethodArg,
     /// JSON Lines (one object per frame) or CSV (one row per frame).
     #[arg(long, value_enum, default_value = "json")]
     format: Format,
@@ -112,18 +114,19 @@ struct TrackCmd {
 struct CalibrateCmd {
     /// CSV with a header and the columns view,X,Y,u,v (a planar target) or view,X,Y,Z,u,v with Z = 0.
     file: String,
-    /// Radial coefficients (0-3; Brown-Conrady k1..k3, or the thesis' polynomial terms).
-    #[arg(long, default_value_t = 2)]
-    radial: usize,
+    /// Radial coefficients: Brown-Conrady k1..k3 (0-3), or the thesis' polynomial terms (1-8)
+    /// (default: the core's, Zhang's k1, k2).
+    #[arg(long)]
+    radial: Option<usize>,
     /// Estimate the skew.
     #[arg(long)]
     skew: bool,
-    /// Estimate tangential distortion p1, p2.
+    /// Estimate tangential distortion p1, p2 (Brown-Conrady).
     #[arg(long)]
     tangential: bool,
-    /// The distortion model.
-    #[arg(long, default_value = "brown", value_parser = ["brown", "polynomial"])]
-    dist_model: String,
+    /// The distortion model (default: the core's, brown).
+    #[arg(long, value_enum)]
+    dist_model: Option<DistortionModelArg>,
     /// Write the calibration JSON here (whole or not at all) instead of standard output.
     #[arg(long, short)]
     output: Option<String>,
@@ -267,14 +270,8 @@ impl Report {
 fn solve(c: SolveCmd) -> Result<(), CliError> {
     let a = &c.common;
     let cam = a.camera.camera()?;
-    let method = Method::parse(&a.method).map_err(|_| {
-        CliError::Usage(format!(
-            "--method {}: expected one of {}",
-            a.method,
-            pose_core::solve::METHOD_NAMES.join(", ")
-        ))
-    })?;
-    if c.ransac && a.method != "auto" {
+    let method = a.method.0;
+    if c.ransac && method != Method::Auto {
         return Err(CliError::Usage(
             "--ransac samples with P3P and refines with the default solver; --method does not apply".into(),
         ));
@@ -282,10 +279,8 @@ fn solve(c: SolveCmd) -> Result<(), CliError> {
     let mut ro = ransac_options_px(&cam, c.threshold.unwrap_or(DEFAULT_RANSAC_THRESHOLD_PX))
         .map_err(|e| CliError::Usage(format!("--threshold: {e}")))?;
     if let Some(conf) = c.confidence {
-        if !(conf > 0.0 && conf < 1.0) {
-            return Err(CliError::Usage(format!("--confidence: must be in (0, 1), got {conf}")));
-        }
         ro.confidence = conf;
+        ro.validate().map_err(|e| CliError::Usage(format!("--confidence {conf}: {e}")))?;
     }
     if let Some(s) = c.seed {
         ro.seed = s;
@@ -343,7 +338,7 @@ fn solve(c: SolveCmd) -> Result<(), CliError> {
                 }
                 Err(e) => {
                     report.fail(f, &e.to_string());
-                    sink.failure(&f.id, &e.to_string())?;
+                    sink.failure(&f.id, &e)?;
                 }
             }
         }
@@ -367,22 +362,12 @@ fn solve(c: SolveCmd) -> Result<(), CliError> {
 fn track(c: TrackCmd) -> Result<(), CliError> {
     let a = &c.common;
     let cam = a.camera.camera()?;
-    let method = Method::parse(&a.method).map_err(|_| {
-        CliError::Usage(format!(
-            "--method {}: expected one of {}",
-            a.method,
-            pose_core::solve::METHOD_NAMES.join(", ")
-        ))
-    })?;
+    let method = a.method.0;
     let lost = c.lost_rms.unwrap_or(DEFAULT_LOST_RMS_PX);
     if !(lost.is_finite() && lost > 0.0) {
         return Err(CliError::Usage(format!("--lost-rms: must be finite and positive, got {lost}")));
     }
-    // The tracking refinement uses the named iterative method's options ("auto": the default).
-    let options = match method {
-        Method::Iterative(name) => Options::method(name)?,
-        _ => Options::default(),
-    };
+    let options = Options::default();
     let (mut reader, len) = FrameReader::new(&a.file, "frame", false, true)?;
     let mut sink = Sink::new(a.output.as_deref(), a.format)?;
     let pb = progress(len);
@@ -410,7 +395,7 @@ fn track(c: TrackCmd) -> Result<(), CliError> {
             }
             Err(e) => {
                 report.fail(&f, &format!("lost: {e}"));
-                sink.failure(&f.id, &e.to_string())?;
+                sink.failure(&f.id, &e)?;
                 previous = None;
             }
         }
@@ -443,14 +428,9 @@ fn calibrate(c: CalibrateCmd) -> Result<(), CliError> {
         views.push(f);
     }
     let mut opt = CalibrationOptions::<f64>::default();
-    opt.skew = c.skew;
-    if c.radial > 3 {
-        return Err(CliError::Usage(format!("--radial: 0 to 3, got {}", c.radial)));
-    }
-    opt.lens = match c.dist_model.as_str() {
-        "polynomial" => LensModel::Polynomial { terms: c.radial },
-        _ => LensModel::BrownConrady { radial: c.radial, tangential: c.tangential },
-    };
+    opt.skew |= c.skew;
+    opt.lens = LensModel::new(c.dist_model.map(|m| m.0), c.radial, c.tangential.then_some(true))
+        .map_err(|e| CliError::Usage(format!("--radial, --tangential, --dist-model: {e}")))?;
     let objects: Vec<Vec<Vector2<f64>>> =
         views.iter().map(|v| v.points.iter().map(|p| p.xy()).collect()).collect();
     let vs: Vec<View<'_, f64>> =
@@ -458,40 +438,8 @@ fn calibrate(c: CalibrateCmd) -> Result<(), CliError> {
     let cal =
         calibrate(&vs, &opt).map_err(|e| CliError::Frames(format!("{}: calibration failed: {e}", c.file)))?;
     let k = cal.camera.intrinsics;
-    let dist: Vec<f64> = match &cal.camera.distortion {
-        pose_core::camera::Distortion::None => vec![],
-        pose_core::camera::Distortion::BrownConrady(b) => b.to_opencv().to_vec(),
-        pose_core::camera::Distortion::Polynomial(p) => p.coefficients().to_vec(),
-    };
-    let model = if matches!(cal.camera.distortion, pose_core::camera::Distortion::Polynomial(_)) {
-        "polynomial"
-    } else {
-        "brown"
-    };
-    let view_json: Vec<serde_json::Value> = views
-        .iter()
-        .zip(&cal.poses)
-        .zip(&cal.per_view_rms_px)
-        .map(|((v, p), r)| {
-            let w = p.rotation.log();
-            serde_json::json!({ "view": output::frame_value(&v.id), "rvec": [w.x, w.y, w.z],
-                "tvec": [p.translation.x, p.translation.y, p.translation.z], "rms_px": r })
-        })
-        .collect();
-    let std: serde_json::Map<String, serde_json::Value> = cal
-        .parameter_names
-        .iter()
-        .zip(&cal.std)
-        .map(|(n, s)| (n.to_string(), serde_json::json!(s)))
-        .collect();
-    let doc = serde_json::json!({
-        "format": "posekit-calibration-1",
-        "camera": { "fx": k.fx, "fy": k.fy, "cx": k.cx, "cy": k.cy, "skew": k.skew, "model": model, "dist": dist },
-        "rms_px": cal.rms_px,
-        "iterations": cal.iterations,
-        "std": std,
-        "views": view_json,
-    });
+    let ids: Vec<&str> = views.iter().map(|v| v.id.as_str()).collect();
+    let doc = calibration_file::CalibrationFile::new(&cal, &ids);
     let text = serde_json::to_string_pretty(&doc).map_err(|e| CliError::Io(e.to_string()))? + "\n";
     match &c.output {
         Some(p) => {

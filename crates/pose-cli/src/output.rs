@@ -126,16 +126,18 @@ impl Sink {
 
     /// A frame without a pose: a JSON object with `error`, or a CSV row with only the frame and
     /// the error.
-    pub fn failure(&mut self, frame: &str, reason: &str) -> Result<(), CliError> {
+    /// A frame without a pose: the core's message and, in JSON, its kind (`Error::kind`).
+    pub fn failure(&mut self, frame: &str, e: &pose_core::Error) -> Result<(), CliError> {
         self.header()?;
+        let reason = e.to_string();
         match self.format {
             Format::Json => {
-                let v = serde_json::json!({ "frame": frame_value(frame), "error": reason });
+                let v = serde_json::json!({ "frame": frame_value(frame), "error": reason, "kind": e.kind() });
                 writeln!(self.out, "{v}").map_err(io_err)
             }
             Format::Csv => {
                 let empty = CSV_HEADER.split(',').count() - 3;
-                writeln!(self.out, "{},,{}{}", csv_field(frame), ",".repeat(empty), csv_field(reason))
+                writeln!(self.out, "{},,{}{}", csv_field(frame), ",".repeat(empty), csv_field(&reason))
                     .map_err(io_err)
             }
         }

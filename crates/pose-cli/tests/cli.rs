@@ -190,7 +190,7 @@ fn solve_json_follows_the_contract_and_the_truth() {
         assert!(rms > 0.3 && rms < 1.2, "{rms}");
     }
     // Every method name works.
-    for m in pose_core::solve::METHOD_NAMES {
+    for m in pose_core::method::Method::ALL.map(|m| m.name()) {
         if m == "posit-coplanar" {
             continue;
         }
@@ -348,7 +348,7 @@ fn camera_options_and_their_errors() {
         (vec![], "a camera is needed"),
         (vec!["--camera-file", "/nonexistent.json"], "/nonexistent.json"),
         (vec!["--camera", "ipad-2", "--intrinsics", "1,1,1,1"], "cannot be used with"),
-        (vec!["--camera", "ipad-2", "--method", "sqpnp"], "--method sqpnp"),
+        (vec!["--camera", "ipad-2", "--method", "sqpnp"], "invalid value 'sqpnp' for '--method"),
         (vec!["--camera", "ipad-2", "--ransac", "--method", "epnp"], "--method does not apply"),
         (vec!["--camera", "ipad-2", "--ransac", "--threshold", "-1"], "--threshold"),
         (vec!["--camera", "ipad-2", "--ransac", "--confidence", "1.5"], "--confidence"),
@@ -362,7 +362,7 @@ fn camera_options_and_their_errors() {
     let bad_json = write(&d, "bad.json", r#"{"camera": {"fx": 790}}"#);
     let o = pose(&["solve", &f, "--camera-file", &bad_json]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o.stderr).contains("camera.fy"));
+    assert!(text(&o.stderr).contains("missing field `fy`"), "{}", text(&o.stderr));
 }
 
 #[test]

@@ -136,7 +136,7 @@ const THESIS_BLOCKS: [[&[(usize, i8)]; 3]; 3] = [
 /// Whether this scalar type may use the normal equations: f64 only. After Hartley
 /// normalization `cond(A)` is about 1e2 on real scenes, so forming `A^T A` costs at most
 /// `cond^2 eps`, about 1e-12, in f64; in f32 it would cost about 1e-3, so f32 keeps the
-/// streaming QR (design.md, pitfalls).
+/// streaming QR (docs/numerics.md).
 pub(crate) fn normal_equations_ok<T: Real>() -> bool {
     T::EPS < T::lit(1e-10)
 }
@@ -396,7 +396,7 @@ fn in_front<'a, T: Real>(pose: &Se3<T>, points: impl Iterator<Item = &'a Vector3
 /// [`linear_pose_strided`] whose depth check covers only the points it is fitted from: for the
 /// solver, whose passes over every point make that check themselves (at `T1` itself, or at the
 /// subset's optimum when the iteration runs on a subset). At N = 10,000 the check over every
-/// point was 5 % of a solve (issue 19).
+/// point was 5 % of a solve.
 pub(crate) fn linear_pose_of_stride<T: Real>(
     points3d: &[Vector3<T>],
     normalized: &[Vector2<T>],

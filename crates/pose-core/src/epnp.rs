@@ -17,8 +17,8 @@
 //! four moment matrices of the barycentric coordinates (`sum a a^T` weighted by 1, `u`, `v` and
 //! `u^2 + v^2`) and eigen-decomposed; its condition squared costs about `cond^2 eps`, 1e-10 on
 //! these well-scaled coordinates, where the QR of the `2N x 12` system cost 140 ns a row
-//! (issue 19). f32, and f64 when the eigen-decomposition fails, take the streaming QR and an
-//! SVD of its 12x12 factor (design.md, pitfalls: `M^T M` in f32 loses half the digits). The
+//!. f32, and f64 when the eigen-decomposition fails, take the streaming QR and an
+//! SVD of its 12x12 factor (docs/numerics.md: `M^T M` in f32 loses half the digits). The
 //! pose of each candidate registers the world points with their camera-frame points through
 //! the control points' moments (`sum_i alpha_ij` and `sum_i alpha_ij X_i`): the same
 //! least-squares registration as over every point, in `O(1)` per candidate.

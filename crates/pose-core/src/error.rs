@@ -115,6 +115,57 @@ pub enum Error {
     },
 }
 
+impl Error {
+    /// The variant's name (`"PoorFit"`, `"TooFewPoints"`, ...): the machine-readable kind that
+    /// the faces report next to the message (the CLI's `kind` field, Python's `.kind`).
+    ///
+    /// ```
+    /// use pose_core::Error;
+    /// assert_eq!(Error::TooFewPoints { needed: 4, got: 3 }.kind(), "TooFewPoints");
+    /// ```
+    pub const fn kind(&self) -> &'static str {
+        match self {
+            Error::NonFinite { .. } => "NonFinite",
+            Error::NotUnit { .. } => "NotUnit",
+            Error::Zero { .. } => "Zero",
+            Error::NotRotation { .. } => "NotRotation",
+            Error::InvalidEulerSequence => "InvalidEulerSequence",
+            Error::LengthMismatch { .. } => "LengthMismatch",
+            Error::TooFewPoints { .. } => "TooFewPoints",
+            Error::Degenerate { .. } => "Degenerate",
+            Error::Singular { .. } => "Singular",
+            Error::NotConverged { .. } => "NotConverged",
+            Error::BehindCamera { .. } => "BehindCamera",
+            Error::PoorFit { .. } => "PoorFit",
+            Error::NoConsensus { .. } => "NoConsensus",
+            Error::BadView { .. } => "BadView",
+            Error::UnknownPreset => "UnknownPreset",
+            Error::InvalidArgument { .. } => "InvalidArgument",
+        }
+    }
+
+    /// Whether the error is about the data (they admit no pose, or none that fits: degenerate,
+    /// singular, not converged, behind the camera, a poor fit, no consensus) rather than about
+    /// an argument (Python raises `SolveError` for these, `ValueError` for the rest).
+    ///
+    /// ```
+    /// use pose_core::Error;
+    /// assert!(Error::PoorFit { rms_px: 9.0, limit_px: 4.0 }.is_solve_failure());
+    /// assert!(!Error::TooFewPoints { needed: 4, got: 3 }.is_solve_failure());
+    /// ```
+    pub const fn is_solve_failure(&self) -> bool {
+        matches!(
+            self,
+            Error::Degenerate { .. }
+                | Error::Singular { .. }
+                | Error::NotConverged { .. }
+                | Error::BehindCamera { .. }
+                | Error::PoorFit { .. }
+                | Error::NoConsensus { .. }
+        )
+    }
+}
+
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {

@@ -56,6 +56,7 @@ pub mod epnp;
 pub mod error;
 pub mod lie;
 pub mod linalg;
+pub mod method;
 pub mod p3p;
 pub mod planar;
 pub mod posit;

@@ -1,7 +1,7 @@
 //! Small dense linear algebra that the linear solvers share: Hartley normalization and a
 //! streaming QR whose null vector solves a homogeneous least-squares problem `A x = 0`,
 //! `|x| = 1`, without forming `A^T A` (which would square the condition number and lose
-//! f32's few digits; design.md, pitfalls) and without an allocator.
+//! f32's few digits; docs/numerics.md) and without an allocator.
 
 use crate::{real::all_finite, Error, Real, Result};
 use nalgebra::{Matrix3, Matrix4, SMatrix, SVector, Vector2, Vector3, SVD};
@@ -277,7 +277,7 @@ impl<T: Real> Normalize3<T> {
     pub(crate) fn fit_with_spread<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(
         points: I,
     ) -> Result<(Self, [T; 3])> {
-        // Both passes without an early exit or a 3x3 product per point (issue 19: they were 8 %
+        // Both passes without an early exit or a 3x3 product per point (they were 8 %
         // of a solve at N = 10,000): `0 x` is 0 for finite x and NaN otherwise. (One pass of
         // moments about the first point moved f32 knife edges of the degenerate catalogue,
         // a point at the camera centre, for 3 % of the time: rejected.)

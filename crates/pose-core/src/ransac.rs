@@ -394,6 +394,27 @@ impl<T: Real> RansacOptions<T> {
             seed: 0,
         }
     }
+
+    /// Checks the options as [`ransac_in`] does before it starts, so that a face can report a
+    /// bad option once rather than on every frame: a finite threshold `> 0`, a confidence in
+    /// `(0, 1)`.
+    ///
+    /// ```
+    /// use pose_core::ransac::RansacOptions;
+    /// let mut o = RansacOptions::<f64>::new(0.005);
+    /// assert!(o.validate().is_ok());
+    /// o.confidence = 1.0;
+    /// assert!(o.validate().is_err());
+    /// ```
+    pub fn validate(&self) -> crate::Result<()> {
+        if !(self.threshold.finite() && self.threshold > T::zero()) {
+            return Err(Error::InvalidArgument { what: "threshold", reason: "must be finite and > 0" });
+        }
+        if !(self.confidence > T::zero() && self.confidence < T::one()) {
+            return Err(Error::InvalidArgument { what: "confidence", reason: "must be in (0, 1)" });
+        }
+        Ok(())
+    }
 }
 
 /// The result of a RANSAC search.
@@ -605,12 +626,7 @@ pub fn ransac_in<T: Real, E: Estimator<T>>(
             reason: "shorter than the estimator's scratch_len()",
         });
     }
-    if !(opt.threshold.finite() && opt.threshold > T::zero()) {
-        return Err(Error::InvalidArgument { what: "threshold", reason: "must be finite and > 0" });
-    }
-    if !(opt.confidence > T::zero() && opt.confidence < T::one()) {
-        return Err(Error::InvalidArgument { what: "confidence", reason: "must be in (0, 1)" });
-    }
+    opt.validate()?;
     let t2 = opt.threshold * opt.threshold;
     let mut rng = Rng::new(opt.seed);
     let mut best: Option<(T, usize, E::Model)> = None;
@@ -651,7 +667,7 @@ pub fn ransac_in<T: Real, E: Estimator<T>>(
                 // LO: refit on the hypothesis' inliers, keep it if it scores better. Not below
                 // the consensus an answer needs (unless that is every point): the first
                 // hypotheses of a search are often the sample alone, whose refit over 10,000
-                // points with 4 of them weighted was 40 % of a RANSAC solve (issue 19); the
+                // points with 4 of them weighted was 40 % of a RANSAC solve; the
                 // final refit and the refinement still run on whatever wins.
                 for _ in 0..2 {
                     mark(est, &cand.2, t2, mask);
@@ -952,7 +968,7 @@ impl<T: Real> PnpEstimator<'_, T> {
         let count = inliers.iter().filter(|b| **b).count();
         if count <= SMALL_REFIT && count < n {
             // A small consensus (a search's first hypotheses): its points gathered, so that the
-            // refinement's passes do not walk every point for a handful of weights (issue 19:
+            // refinement's passes do not walk every point for a handful of weights (measured:
             // two 7-point refits over 10,000 were 40 % of a RANSAC solve).
             let mut p3 = [Vector3::zeros(); SMALL_REFIT];
             let mut p2 = [Vector2::zeros(); SMALL_REFIT];

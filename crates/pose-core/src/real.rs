@@ -41,7 +41,7 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
     /// ```
     fn finite(self) -> bool;
     /// Converts a count (exact below 2^24 in f32). Unlike `lit(n as f64)` it never goes
-    /// through `f64`, which on a Cortex-M4F is a software routine (issue 10).
+    /// through `f64`, which on a Cortex-M4F is a software routine.
     ///
     /// ```
     /// use pose_core::Real;
@@ -264,7 +264,7 @@ pub(crate) fn all_finite<T: Real>(xs: &[T]) -> bool {
 /// Whether every coordinate of every vector is finite: one pass without an early exit, four
 /// independent sums of `0 x` (0 for finite x, NaN for infinities and NaN), for the checks
 /// over every point of a large problem (per point with an early exit, the checks of one solve
-/// cost as much as one of its passes at N = 10,000: issue 19).
+/// cost as much as one of its passes at N = 10,000).
 pub(crate) fn all_finite_vectors<T: Real, const D: usize>(v: &[nalgebra::SVector<T, D>]) -> bool {
     let mut acc = [T::zero(); 4];
     let chunks = v.chunks_exact(4);

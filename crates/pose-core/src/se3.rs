@@ -72,7 +72,7 @@ impl<T: Real> Se3<T> {
         let v = Vector3::new(xi[0], xi[1], xi[2]);
         let w = Vector3::new(xi[3], xi[4], xi[5]);
         let translation = so3::left_jacobian(&w) * v;
-        // V v can overflow for |v| near the type's maximum (fuzzing, issue 13).
+        // V v can overflow for |v| near the type's maximum (fuzzing).
         if !all_finite(translation.as_slice()) {
             return Err(Error::NonFinite { what: "se(3) exp: the translation exceeds the type's range" });
         }

@@ -2,9 +2,7 @@
 //! Python and CLI faces call, so that neither reimplements any of the maths.
 //!
 //! The pixels are undistorted by the camera ([`Camera::unproject`]) to normalized points, then
-//! the method runs. Method names are the contract's (design.md): `dlt`, `posit`,
-//! `posit-coplanar`, `p3p`, `epnp`, `gn`, `lm`, `gn-fixed`, `gn-fixed-pinv`, `lm-fixed`,
-//! `lm-fixed-eigen`, `auto`. The iterative ones start from the patent's linear `T1` (or, for a
+//! the method runs ([`Method`], the registry of names). The iterative ones start from the patent's linear `T1` (or, for a
 //! planar target, from the better of the two IPPE poses); `auto` is the default solver
 //! ([`Options::default`]) on non-planar points and IPPE refined on planar ones.
 
@@ -21,94 +19,7 @@ use crate::{real::all_finite, Error, Real, Result, Se3};
 use alloc::vec::Vec;
 use nalgebra::{Matrix6, Vector2, Vector3};
 
-/// The pose methods by name.
-///
-/// ```
-/// use pose_core::solve::Method;
-/// assert_eq!(Method::parse("gn-fixed").unwrap(), Method::Iterative("gn-fixed"));
-/// assert_eq!(Method::Auto.name(), "auto");
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Method {
-    /// The patent's linear pose (calibrated DLT).
-    Dlt,
-    /// POSIT.
-    Posit,
-    /// Coplanar POSIT (the better pose).
-    PositCoplanar,
-    /// P3P on the first three points, the solution that best fits all of them.
-    P3p,
-    /// EPnP.
-    Epnp,
-    /// One of the patent's iterative solvers (`gn`, `lm`, `gn-fixed`, ...).
-    Iterative(&'static str),
-    /// The default: the fixed-Jacobian solver, polished when needed; planar targets via IPPE.
-    Auto,
-}
-
-/// Every method name, in the contract's order.
-pub const METHOD_NAMES: [&str; 12] = [
-    "dlt",
-    "posit",
-    "posit-coplanar",
-    "p3p",
-    "epnp",
-    "gn",
-    "lm",
-    "gn-fixed",
-    "gn-fixed-pinv",
-    "lm-fixed",
-    "lm-fixed-eigen",
-    "auto",
-];
-
-impl Method {
-    /// Parses a contract name.
-    ///
-    /// ```
-    /// use pose_core::solve::Method;
-    /// assert_eq!(Method::parse("epnp").unwrap(), Method::Epnp);
-    /// assert!(Method::parse("sqpnp").is_err());
-    /// ```
-    pub fn parse(name: &str) -> Result<Self> {
-        Ok(match name {
-            "dlt" => Method::Dlt,
-            "posit" => Method::Posit,
-            "posit-coplanar" => Method::PositCoplanar,
-            "p3p" => Method::P3p,
-            "epnp" => Method::Epnp,
-            "auto" => Method::Auto,
-            m => match crate::refine::METHODS.iter().find(|x| **x == m) {
-                Some(s) => Method::Iterative(s),
-                None => {
-                    return Err(Error::InvalidArgument {
-                        what: "method",
-                        reason: "expected one of dlt, posit, posit-coplanar, p3p, epnp, gn, lm, gn-fixed, \
-                                 gn-fixed-pinv, lm-fixed, lm-fixed-eigen, auto",
-                    })
-                }
-            },
-        })
-    }
-
-    /// The contract name.
-    ///
-    /// ```
-    /// use pose_core::solve::{Method, METHOD_NAMES};
-    /// assert!(METHOD_NAMES.iter().all(|n| Method::parse(n).unwrap().name() == *n));
-    /// ```
-    pub fn name(&self) -> &'static str {
-        match self {
-            Method::Dlt => "dlt",
-            Method::Posit => "posit",
-            Method::PositCoplanar => "posit-coplanar",
-            Method::P3p => "p3p",
-            Method::Epnp => "epnp",
-            Method::Iterative(s) => s,
-            Method::Auto => "auto",
-        }
-    }
-}
+pub use crate::method::Method;
 
 /// A pose with what the faces report about it.
 ///
@@ -462,7 +373,7 @@ pub fn solve_pnp_pixels<T: Real>(
     // The iterative methods tell planar points from their spread, which finds a non-finite
     // point too: the separate check was a pass of its own (6 % of the solve at N = 10,000).
     let planar = match method {
-        Method::Auto | Method::Iterative(_) if points.len() >= 4 => Some(is_planar(points)?),
+        m if m.is_iterative() && points.len() >= 4 => Some(is_planar(points)?),
         _ if !crate::real::all_finite_vectors(points) => return Err(Error::NonFinite { what: "3D points" }),
         _ => None,
     };
@@ -501,9 +412,13 @@ pub fn solve_pnp_pixels<T: Real>(
             (pose, 0, None, "p3p")
         }
         Method::Epnp => (epnp(points, &m)?, 0, None, "epnp"),
-        Method::Iterative(name) => {
-            let o = Options { ..Options::method(name)? };
-            let o = Options { loss: options.loss, max_iterations: options.max_iterations, ..o };
+        Method::Gn
+        | Method::Lm
+        | Method::GnFixed
+        | Method::GnFixedPinv
+        | Method::LmFixed
+        | Method::LmFixedEigen => {
+            let (o, name) = (method.options(options), method.name());
             if planar()? {
                 let start = planar_pose(points, &m)?[0].pose;
                 from_solution(refine(&problem, &start, &o)?, name)
@@ -949,9 +864,10 @@ pub enum TrackEvent {
     Reacquired,
 }
 
-/// One frame of tracking: refine from `previous` with `options`; if there is none, the
-/// refinement fails, or its RMS error exceeds `lost_rms_px`, solve the frame from scratch with
-/// `method`.
+/// One frame of tracking: refine from `previous` with the method's solver options
+/// ([`Method::options`] of `options`: a named patent iteration, or the default solver for `auto`
+/// and the closed forms); if there is no previous pose, the refinement fails, or its RMS error
+/// exceeds `lost_rms_px`, solve the frame from scratch with `method`.
 ///
 /// ```
 /// use pose_core::solve::{track_step, Method, TrackEvent, DEFAULT_LOST_RMS_PX};
@@ -980,7 +896,7 @@ pub fn track_step<T: Real>(
     lost_rms_px: T,
 ) -> Result<(PoseEstimate<T>, TrackEvent)> {
     if let Some(start) = previous {
-        if let Ok(e) = refine_pnp_pixels(points, pixels, camera, start, options) {
+        if let Ok(e) = refine_pnp_pixels(points, pixels, camera, start, &method.options(options)) {
             if e.rms_px <= lost_rms_px {
                 return Ok((PoseEstimate { method: "track", ..e }, TrackEvent::Tracked));
             }

@@ -123,7 +123,7 @@ macro_rules! suite {
                 assert!((a * l(0.5) - b).amax() <= l(64.0) * T::EPS * l(600.0));
             }
 
-            /// Without tangential terms the undistortion runs on the radius alone (issue 19);
+            /// Without tangential terms the undistortion runs on the radius alone;
             /// it lands where the 2D iteration does (the same lens with a tangential term of
             /// 1e-30, which sends it there) and distorts back to the input, to the tolerance.
             #[test]

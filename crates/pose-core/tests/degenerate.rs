@@ -1,4 +1,4 @@
-//! The degenerate-scene catalogue (issue 12): every method of `solve::METHOD_NAMES`, RANSAC and
+//! The degenerate-scene catalogue: every method of `Method::ALL`, RANSAC and
 //! the calibration, on every hostile scene, in f32 and f64. Each cell is either the error
 //! variant we expect or, where the scene is still solvable, a pose within a tolerance of the
 //! truth. README's reliability section prints this table (`cargo test -p pose-core --features
@@ -8,7 +8,7 @@
 use nalgebra::{Vector2, Vector3};
 use pose_core::camera::{BrownConrady, Camera, Distortion, Intrinsics};
 use pose_core::refine::Options;
-use pose_core::solve::{solve_pnp_pixels, solve_pnp_ransac_pixels, Method, METHOD_NAMES};
+use pose_core::solve::{solve_pnp_pixels, solve_pnp_ransac_pixels, Method};
 use pose_core::{Error, Real, Rotation, Se3};
 
 /// A scene: world points, their pixels, the camera, the truth.
@@ -237,8 +237,7 @@ fn outcomes<T: Real>() -> Vec<(String, Vec<String>)> {
     let mut rows = vec![];
     for (name, scene) in cases::<T>() {
         let mut cells = vec![];
-        for name_m in METHOD_NAMES {
-            let m = Method::parse(name_m).unwrap();
+        for m in Method::ALL {
             let r = match &scene {
                 Ok(s) => solve_pnp_pixels(&s.points, &s.pixels, &s.camera, m, &Options::default())
                     .map(|e| (e.pose, e.rms_px)),
@@ -328,7 +327,7 @@ fn expected(case: &str, column: &str, f32: bool) -> &'static str {
         }
         // EPnP's candidates all put the point a hair behind (every candidate refused: no pose
         // in front). In f64 the QR's rounding used to put it a hair in front, and the
-        // acceptance test refused the pose (PoorFit); the moment sums of issue 19 round it
+        // acceptance test refused the pose (PoorFit); the moment sums round it
         // behind, as f32 always did.
         "a point at the camera centre" if column == "epnp" => "Degenerate",
         "a point at the camera centre" if is(&iterative) => {
@@ -349,7 +348,7 @@ fn expected(case: &str, column: &str, f32: bool) -> &'static str {
 }
 
 fn check_catalogue<T: Real>() {
-    let columns: Vec<&str> = METHOD_NAMES.iter().copied().chain(["ransac"]).collect();
+    let columns: Vec<&str> = Method::ALL.iter().map(|m| m.name()).chain(["ransac"]).collect();
     let f32 = T::EPS.to_f64() > 1e-10;
     let mut bad = vec![];
     println!("\n{}\n| case | {} |\n|---|{}", T::NAME, columns.join(" | "), "---|".repeat(columns.len()));

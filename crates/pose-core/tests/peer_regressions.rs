@@ -1,4 +1,4 @@
-//! Bugs that the peers' own test suites found (issue 18: scipy's `test_rotation.py`, OpenCV's
+//! Bugs that the peers' own test suites found (scipy's `test_rotation.py`, OpenCV's
 //! `test_solvepnp_ransac.cpp`), as tests named after the bug, in f32 and f64. The Python
 //! compatibility suites (`crates/pose-py/tests/compat_*.py`) run the peers' cases themselves.
 //! The entry points from pixels need the `alloc` feature.
@@ -8,7 +8,7 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 use pose_core::camera::{Camera, Intrinsics};
 use pose_core::refine::{Acceptance, Options};
 use pose_core::register::{align_vectors, align_vectors_sensitivity};
-use pose_core::solve::{ransac_options_px, solve_pnp_pixels, solve_pnp_ransac_pixels, Method, METHOD_NAMES};
+use pose_core::solve::{ransac_options_px, solve_pnp_pixels, solve_pnp_ransac_pixels, Method};
 use pose_core::{Error, Real, Rotation, Se3};
 
 macro_rules! suite {
@@ -97,9 +97,8 @@ macro_rules! suite {
                         Vector2::new(k.fx * c.x / c.z + k.cx, k.fy * c.y / c.z + k.cy)
                     })
                     .collect();
-                for name in METHOD_NAMES {
-                    match solve_pnp_pixels(&pts, &px, &cam, Method::parse(name).unwrap(), &Options::default())
-                    {
+                for name in Method::ALL {
+                    match solve_pnp_pixels(&pts, &px, &cam, name, &Options::default()) {
                         Ok(e) => panic!("{name}: a pose with RMS {} px marked good", e.rms_px),
                         Err(
                             Error::PoorFit { .. } | Error::BehindCamera { .. } | Error::Degenerate { .. },

@@ -1,4 +1,4 @@
-//! Issue 19's shortcuts give the answers of the long way: the iteration on a subset finished
+//! The shortcuts of the subset iteration give the answers of the long way: the iteration on a subset finished
 //! over every point ([`Options::subset_points`]) lands on the least-squares optimum of every
 //! point; the acceptance test read from the solver's sums gives `accept`'s verdict and error;
 //! and a subset that is degenerate where the whole is not falls back.
@@ -137,7 +137,7 @@ fn fused_acceptance_refuses_like_accept() {
     }
 }
 
-/// Regression (issue 19): a grid whose row length equals the subset's stride gives a subset of
+/// Regression: a grid whose row length equals the subset's stride gives a subset of
 /// one column, collinear, though the grid is not: the IPPE start and the refinement fall back
 /// to every point and find the pose.
 #[test]
@@ -273,7 +273,7 @@ fn far_start_with_subset_reaches_the_optimum() {
 }
 
 /// `T1` checks the depth of the points it is fitted from only; the refinement's passes over
-/// every point check the rest (issue 19): a point outside the subset that is behind the camera
+/// every point check the rest: a point outside the subset that is behind the camera
 /// is still reported, by its index, from the first full pass.
 #[test]
 fn behind_camera_outside_the_subset_is_reported() {

@@ -1,4 +1,4 @@
-//! The rotation toolkit (issue 13): uniform random rotations, means, interpolation, the
+//! The rotation toolkit: uniform random rotations, means, interpolation, the
 //! Jacobians of `posekit::lie`, and Wahba's problem. f32 and f64 from one macro.
 //!
 //! Tolerances:

@@ -1,4 +1,4 @@
-//! The `posekit` Python module: thin bindings over pose-core (design.md, the Python contract).
+//! The `posekit` Python module: thin bindings over pose-core (docs/contracts.md, "The Python module").
 //!
 //! Nothing here computes a pose: arguments are converted (float32 or float64 numpy arrays of
 //! any memory order, checked for shape), the core is called, and its result is wrapped. Every
@@ -10,7 +10,7 @@ use numpy::{
 };
 use pose_core::calib::{calibrate, CalibrationOptions, LensModel, View};
 use pose_core::camera::presets::preset;
-use pose_core::camera::{BrownConrady, Camera as CoreCamera, Distortion, Intrinsics, RadialPolynomial};
+use pose_core::camera::{Camera as CoreCamera, Distortion, DistortionModel, Intrinsics};
 use pose_core::refine::{Acceptance, Options};
 use pose_core::solve::{
     loss_px, normalize_pixels, p3p_pixels, ransac_options_px, refine_pnp_pixels, softposit_pixels,
@@ -41,17 +41,17 @@ pyo3::create_exception!(
 
 /// A core error as a Python exception: `SolveError` (a ValueError) when the data admit no pose,
 /// plain `ValueError` when an argument is wrong.
+/// The core's error as a Python exception: SolveError where the data admit no pose
+/// (`Error::is_solve_failure`), ValueError otherwise; `.kind` is the core's `Error::kind`.
 fn err(what: &str, e: Error) -> PyErr {
     let msg = format!("{what}: {e}");
-    match e {
-        Error::Degenerate { .. }
-        | Error::Singular { .. }
-        | Error::NotConverged { .. }
-        | Error::BehindCamera { .. }
-        | Error::PoorFit { .. }
-        | Error::NoConsensus { .. } => SolveError::new_err(msg),
-        _ => PyValueError::new_err(msg),
-    }
+    let exc = if e.is_solve_failure() { SolveError::new_err(msg) } else { PyValueError::new_err(msg) };
+    Python::attach(|py| {
+        // Setting an attribute on a fresh exception object cannot fail short of memory
+        // exhaustion; the message stands either way.
+        let _ = exc.value(py).setattr("kind", e.kind());
+    });
+    exc
 }
 
 fn verr(msg: String) -> PyErr {
@@ -71,7 +71,7 @@ fn rows<const C: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[f64
         }
         if let Some(flat) = v.as_slice() {
             // C order, the common case: one copy of the buffer, not an iteration by element
-            // (at N = 10,000 the row loop was a fifth of solve_pnp's call: issue 19).
+            // (at N = 10,000 the row loop was a fifth of solve_pnp's call).
             return Ok(flat.chunks_exact(C).map(|r| core::array::from_fn(|k| r[k].into())).collect());
         }
         let mut out = Vec::with_capacity(v.nrows());
@@ -157,8 +157,9 @@ fn seq(name: &str) -> PyResult<EulerSequence> {
 
 /// A pinhole camera with lens distortion (pixels; OpenCV's pixel-centre convention).
 ///
-/// ``dist`` is OpenCV's ``(k1, k2, p1, p2[, k3])`` for ``model="brown"``, or the thesis'
-/// ``k1, k2, ...`` of ``L(r) = 1 + k1 r + k2 r^2 + ...`` (pixels) for ``model="polynomial"``.
+/// ``dist`` is OpenCV's ``(k1, k2, p1, p2[, k3])`` for ``model="brown"`` (the default), or the
+/// thesis' ``k1, k2, ...`` of ``L(r) = 1 + k1 r + k2 r^2 + ...`` (pixels) for
+/// ``model="polynomial"`` (``posekit.DISTORTION_MODELS``).
 ///
 /// >>> import posekit
 /// >>> cam = posekit.Camera(800, 800, 320, 240, dist=[-0.2, 0.05, 0, 0])
@@ -172,17 +173,10 @@ struct Camera {
 
 impl Camera {
     fn dist_vec(&self) -> Vec<f64> {
-        match &self.inner.distortion {
-            Distortion::None => vec![],
-            Distortion::BrownConrady(b) => b.to_opencv().to_vec(),
-            Distortion::Polynomial(p) => p.coefficients().to_vec(),
-        }
+        self.inner.distortion.coefficients().to_vec()
     }
     fn model(&self) -> &'static str {
-        match self.inner.distortion {
-            Distortion::Polynomial(_) => "polynomial",
-            _ => "brown",
-        }
+        self.inner.distortion.model().name()
     }
 }
 
@@ -194,28 +188,21 @@ fn make_camera(
     cy: f64,
     skew: f64,
     dist: Option<Vec<f64>>,
-    model: &str,
+    model: Option<&str>,
     size: Option<(u32, u32)>,
 ) -> PyResult<CoreCamera<f64>> {
     let k = Intrinsics::with_skew(fx, fy, cx, cy, skew).map_err(|e| err("camera", e))?;
-    let distortion = match (dist, model) {
-        (None, _) => Distortion::None,
-        (Some(d), _) if d.iter().all(|x| *x == 0.0) => Distortion::None,
-        (Some(d), "brown") => {
-            Distortion::BrownConrady(BrownConrady::from_opencv(&d).map_err(|e| err("dist", e))?)
-        }
-        (Some(d), "polynomial") => {
-            Distortion::Polynomial(RadialPolynomial::new(&d).map_err(|e| err("dist", e))?)
-        }
-        (Some(_), m) => return Err(verr(format!("model: expected 'brown' or 'polynomial', got {m:?}"))),
-    };
+    let model =
+        model.map_or(Ok(DistortionModel::default()), DistortionModel::parse).map_err(|e| err("model", e))?;
+    let distortion =
+        Distortion::from_coefficients(model, dist.as_deref().unwrap_or(&[])).map_err(|e| err("dist", e))?;
     Ok(CoreCamera { intrinsics: k, distortion, size })
 }
 
 #[pymethods]
 impl Camera {
     #[new]
-    #[pyo3(signature = (fx, fy, cx, cy, skew=0.0, dist=None, model="brown", width=None, height=None))]
+    #[pyo3(signature = (fx, fy, cx, cy, skew=0.0, dist=None, model=None, width=None, height=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         fx: f64,
@@ -224,7 +211,7 @@ impl Camera {
         cy: f64,
         skew: f64,
         dist: Option<&Bound<'_, PyAny>>,
-        model: &str,
+        model: Option<&str>,
         width: Option<u32>,
         height: Option<u32>,
     ) -> PyResult<Self> {
@@ -376,7 +363,7 @@ fn camera_arg(camera: &Bound<'_, PyAny>, dist: Option<&Bound<'_, PyAny>>) -> PyR
         Some(d) if !d.is_none() => Some(vec1(d, "dist", 0)?),
         _ => None,
     };
-    make_camera(intr.fx, intr.fy, intr.cx, intr.cy, intr.skew, d, "brown", None)
+    make_camera(intr.fx, intr.fy, intr.cx, intr.cy, intr.skew, d, None, None)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -643,19 +630,11 @@ fn solve_pnp(
     }
     let cam = camera_arg(camera, dist)?;
     let m = Method::parse(method).map_err(|e| err("method", e))?;
-    let mut o = options_from(options, &cam)?;
+    let o = options_from(options, &cam)?;
     let e = match initial {
         // An initial pose is refined by the named iterative method ("auto": the default one).
         Some(start) => {
-            if let Method::Iterative(name) = m {
-                let mut n = Options::method(name).map_err(|e| err("method", e))?;
-                n.loss = o.loss;
-                n.max_iterations = o.max_iterations;
-                n.acceptance = o.acceptance;
-                o = n;
-            } else if m != Method::Auto {
-                return Err(verr(format!("initial: refines with an iterative method, not {method:?}")));
-            }
+            let o = m.refinement_options(&o).map_err(|e| err("initial", e))?;
             py.detach(|| refine_pnp_pixels(&p3, &p2, &cam, &start.inner, &o))
         }
         None => py.detach(|| solve_pnp_pixels(&p3, &p2, &cam, m, &o)),
@@ -765,15 +744,13 @@ fn solve_pnp_ransac<'py>(
         o.max_trials = n;
     }
     if let Some(c) = confidence {
-        if !(c > 0.0 && c < 1.0) {
-            return Err(verr(format!("confidence: must be in (0, 1), got {c}")));
-        }
         o.confidence = c;
     }
     if let Some(n) = min_inliers {
         o.min_inliers = n;
     }
     o.seed = seed;
+    o.validate().map_err(|e| err("solve_pnp_ransac", e))?;
     let (e, mask) = py
         .detach(|| solve_pnp_ransac_pixels(&p3, &p2, &cam, &o, &Options::default()))
         .map_err(|e| err("solve_pnp_ransac", e))?;
@@ -1129,27 +1106,26 @@ fn calibration_views(
     Ok(data)
 }
 
-/// `calibrate_zhang`'s options (and `_time_calibrate`'s): the core's defaults with these.
+/// `calibrate_zhang`'s options (and `_time_calibrate`'s): the core's defaults (a `None` keeps
+/// the core's choice) with these.
 fn calibration_options(
-    radial: usize,
-    skew: bool,
-    tangential: bool,
-    model: &str,
+    radial: Option<usize>,
+    skew: Option<bool>,
+    tangential: Option<bool>,
+    model: Option<&str>,
 ) -> PyResult<CalibrationOptions<f64>> {
     let mut opt = CalibrationOptions::<f64>::default();
-    opt.skew = skew;
-    opt.lens = match model {
-        "brown" => LensModel::BrownConrady { radial, tangential },
-        "polynomial" => LensModel::Polynomial { terms: radial },
-        m => return Err(verr(format!("model: expected 'brown' or 'polynomial', got {m:?}"))),
-    };
+    opt.skew = skew.unwrap_or(opt.skew);
+    let model = model.map(DistortionModel::parse).transpose().map_err(|e| err("model", e))?;
+    opt.lens = LensModel::new(model, radial, tangential).map_err(|e| err("calibrate_zhang", e))?;
     Ok(opt)
 }
 
 /// Zhang's calibration from planar views: ``object_points`` a list of (M_i, 2) or (M_i, 3) with
 /// Z = 0, ``image_points`` a list of (M_i, 2) pixels. ``radial`` k-coefficients (0-3; or the
-/// thesis' polynomial with ``model="polynomial"``), ``skew``, ``tangential`` (p1, p2). Needs
-/// three views or more in different orientations.
+/// thesis' polynomial's terms, 1-8, with ``model="polynomial"``), ``skew``, ``tangential``
+/// (p1, p2); each left None is the core's default (Zhang's k1, k2, no skew, no tangential
+/// terms, ``posekit.CALIBRATION_DEFAULTS``). Needs three views or more in different orientations.
 ///
 /// >>> import numpy as np, posekit
 /// >>> cam = posekit.Camera(700, 710, 330, 250, dist=[-0.1, 0.02, 0, 0])
@@ -1162,15 +1138,15 @@ fn calibration_options(
 /// >>> np.round(c.K, 6).tolist(), c.rms_px < 1e-6
 /// ([[700.0, 0.0, 330.0], [0.0, 710.0, 250.0], [0.0, 0.0, 1.0]], True)
 #[pyfunction]
-#[pyo3(signature = (object_points, image_points, radial=2, skew=false, tangential=false, model="brown"))]
+#[pyo3(signature = (object_points, image_points, radial=None, skew=None, tangential=None, model=None))]
 fn calibrate_zhang(
     py: Python<'_>,
     object_points: &Bound<'_, PyAny>,
     image_points: &Bound<'_, PyAny>,
-    radial: usize,
-    skew: bool,
-    tangential: bool,
-    model: &str,
+    radial: Option<usize>,
+    skew: Option<bool>,
+    tangential: Option<bool>,
+    model: Option<&str>,
 ) -> PyResult<Calibration> {
     let data = calibration_views(object_points, image_points)?;
     let opt = calibration_options(radial, skew, tangential, model)?;
@@ -1356,7 +1332,7 @@ fn _time_calibrate<'py>(
     repeats: usize,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let data = calibration_views(object_points, image_points)?;
-    let opt = calibration_options(radial, false, false, "brown")?;
+    let opt = calibration_options(Some(radial), None, None, None)?;
     let views: Vec<View<'_, f64>> = data.iter().map(|(o, i)| View { object: o, image: i }).collect();
     let times = py.detach(|| {
         (0..repeats)
@@ -1400,12 +1376,21 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_overhead_probe, m)?)?;
     m.add_function(wrap_pyfunction!(_time_core, m)?)?;
     m.add_function(wrap_pyfunction!(_time_calibrate, m)?)?;
-    m.add("METHODS", pose_core::solve::METHOD_NAMES.to_vec())?;
+    m.add("METHODS", Method::ALL.iter().map(|m| m.name()).collect::<Vec<_>>())?;
     // The acceptance test's defaults, read from the core (the docs point here, not at numbers).
     let a = Acceptance::<f64>::default();
     let acceptance = pyo3::types::PyDict::new(m.py());
     acceptance.set_item("max_rms_angle", a.max_rms_angle)?;
     acceptance.set_item("max_rms_fraction", a.max_rms_fraction)?;
     m.add("ACCEPTANCE", acceptance)?;
+    // calibrate_zhang's defaults, read from the core likewise.
+    let c = CalibrationOptions::<f64>::default();
+    let calibration = pyo3::types::PyDict::new(m.py());
+    calibration.set_item("model", c.lens.model().name())?;
+    calibration.set_item("radial", c.lens.radial())?;
+    calibration.set_item("tangential", c.lens.tangential())?;
+    calibration.set_item("skew", c.skew)?;
+    m.add("CALIBRATION_DEFAULTS", calibration)?;
+    m.add("DISTORTION_MODELS", DistortionModel::ALL.iter().map(|m| m.name()).collect::<Vec<_>>())?;
     Ok(())
 }

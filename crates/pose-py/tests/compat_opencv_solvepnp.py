@@ -379,7 +379,7 @@ TVEC_14423 = np.array([7.376333362427632, 8.434449036856979, 13.79801619778456])
 def test_Calib3d_SolvePnPRansac_minPoints(n):
     """OpenCV issue 14423: RANSAC on 4 and 5 exact points (OpenCV runs its P3P or EPnP kernel on
     all of them); within 1e-4 of the truth and 1e-6 of solvePnP with that method. posekit
-    refused these before issue 18 (a consensus needed 6 points)."""
+    refused these before the fix (a consensus needed 6 points)."""
     X = MIN_POINTS[:n]
     x = cv2.projectPoints(X, RVEC_14423, TVEC_14423, np.eye(3), np.zeros(5))[0].reshape(-1, 2).astype(np.float32)
     ok, r, t, _ = cv.solvePnPRansac(X, x, np.eye(3), np.zeros(5))
@@ -447,7 +447,7 @@ def test_AP3P_ctheta1p_nan_23607():
     """OpenCV issue 23607: AP3P returned NaN on this triple. Every solution is finite and maps
     the model points onto the camera points. Upstream asks 3.34e-16 (1.5 ulp of the normalized
     coordinates, which OpenCV's AP3P reaches); posekit's P3P is at 3.8e-15 here: 17 ulp, a
-    shortfall the closing note of issue 18 records."""
+    shortfall BENCHMARKS.md records."""
     cam = np.array([[0.042784865945577621, 0.59844839572906494], [-0.028428621590137482, 0.60354739427566528],
                     [0.0046037044376134872, 0.70674681663513184]])
     model = np.array([[-0.043258000165224075, 0.020459245890378952, -0.0069921980611979961],

@@ -723,7 +723,7 @@ def test_align_vectors_no_noise():
     est, rssd = Rotation.align_vectors(a, b)
     assert_allclose(c.as_quat(canonical=True), est.as_quat(canonical=True))
     assert_allclose(rssd, 0, atol=1e-7)
-    # Two exact pairs (issue 18's regression: 1.6e-11 before the Jacobi SVD).
+    # Two exact pairs (a regression: 1.6e-11 before the Jacobi SVD).
     ours = np.abs(Rotation.align_vectors(a[:2], b[:2])[0].as_matrix() - c.as_matrix()).max()
     theirs = np.abs(SR.align_vectors(a[:2], b[:2])[0].as_matrix() - c.as_matrix()).max()
     print(f"two exact pairs: posekit {ours:.1e}, scipy {theirs:.1e}")
@@ -824,7 +824,7 @@ def test_align_vectors_align_constrain():
 
 
 def test_align_vectors_near_inf():
-    # The regression of issue 18: weights 1e10 : 1 were 0.69 from scipy's answer.
+    # A regression: weights 1e10 : 1 were 0.69 from scipy's answer.
     n = 100
     mats = [SR.random(n, rng=10 + i).as_matrix() for i in range(6)]
     ours, theirs = [], []

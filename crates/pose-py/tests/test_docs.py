@@ -7,7 +7,7 @@ import pytest
 import posekit
 import posekit.cv
 
-PUBLIC = [getattr(posekit, n) for n in posekit.__all__ if n not in ("METHODS", "ACCEPTANCE", "cv", "SolveError", "lie")]
+PUBLIC = [getattr(posekit, n) for n in posekit.__all__ if n not in ("METHODS", "ACCEPTANCE", "CALIBRATION_DEFAULTS", "DISTORTION_MODELS", "cv", "SolveError", "lie")]
 PUBLIC += [getattr(posekit.lie, n) for n in posekit.lie.__all__]
 
 

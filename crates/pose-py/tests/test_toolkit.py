@@ -1,4 +1,4 @@
-"""The rotation toolkit (issue 13) against scipy: stacks, random rotations, means,
+"""The rotation toolkit against scipy: stacks, random rotations, means,
 align_vectors, Slerp, and posekit.lie's Jacobians against central differences taken through
 the solver's update (exp(d) X on the left, X exp(d) on the right).
 

@@ -1,4 +1,4 @@
-//! The kernels whose executed instructions BENCHMARKS.md reports (issue 10), one source for
+//! The kernels whose executed instructions BENCHMARKS.md reports, one source for
 //! every instruction set: the M4 runs them in this crate's `insn-count` binary, aarch64 and
 //! x86-64 in the workspace example `insn_count`, which includes this file by `#[path]`.
 //!
@@ -239,7 +239,7 @@ pub fn ransac_frame<T: Real, const N: usize>(
     mask: &mut [bool],
     scratch: &mut [T],
 ) -> Option<(Se3<T>, usize, usize)> {
-    // The faces' default threshold in pixels, read from the core (design.md).
+    // The faces' default threshold in pixels, read from the core (docs/conventions.md, "Defaults").
     let opt = ransac_options_px(&s.camera, T::lit(DEFAULT_RANSAC_THRESHOLD_PX)).ok()?;
     let (sol, r) =
         solve_pnp_ransac_in(&s.world, &s.normalized, &opt, &Options::default(), mask, scratch).ok()?;

@@ -21,7 +21,7 @@
 
 mod lm;
 
-use crate::camera::{BrownConrady, Camera, Distortion, Intrinsics, RadialPolynomial};
+use crate::camera::{BrownConrady, Camera, Distortion, DistortionModel, Intrinsics, RadialPolynomial};
 use crate::linalg::{NullVector, StreamingQr};
 use crate::planar::{homography, pose_from_homography};
 use crate::{real::all_finite, Error, Real, Result, Se3};
@@ -50,6 +50,100 @@ pub enum LensModel {
         /// Coefficients.
         terms: usize,
     },
+}
+
+impl LensModel {
+    /// The lens to estimate, as the faces name it: a distortion model, its number of radial
+    /// coefficients (the polynomial's terms) and, for Brown-Conrady, whether `p1, p2` are
+    /// estimated; each part left `None` is the default lens's ([`CalibrationOptions::default`]:
+    /// Zhang's `k1, k2`). Checked as [`calibrate`] checks it.
+    ///
+    /// ```
+    /// use pose_core::calib::{CalibrationOptions, LensModel};
+    /// use pose_core::camera::DistortionModel;
+    /// assert_eq!(LensModel::new(None, None, None).unwrap(), CalibrationOptions::<f64>::default().lens);
+    /// assert_eq!(LensModel::new(Some(DistortionModel::Polynomial), Some(5), None).unwrap(), LensModel::Polynomial { terms: 5 });
+    /// assert!(LensModel::new(None, Some(5), None).is_err()); // k1..k3 at most
+    /// assert!(LensModel::new(Some(DistortionModel::Polynomial), None, Some(true)).is_err()); // no tangential terms
+    /// ```
+    pub fn new(
+        model: Option<DistortionModel>,
+        radial: Option<usize>,
+        tangential: Option<bool>,
+    ) -> Result<Self> {
+        let default = CalibrationOptions::<f64>::default().lens;
+        let radial = radial.unwrap_or(default.radial());
+        let lens = match model.unwrap_or(default.model()) {
+            DistortionModel::Brown => {
+                LensModel::BrownConrady { radial, tangential: tangential.unwrap_or(default.tangential()) }
+            }
+            DistortionModel::Polynomial if tangential == Some(true) => {
+                return Err(Error::InvalidArgument {
+                    what: "lens",
+                    reason: "the radial polynomial has no tangential terms",
+                })
+            }
+            DistortionModel::Polynomial => LensModel::Polynomial { terms: radial },
+        };
+        lens.validate()?;
+        Ok(lens)
+    }
+
+    /// The distortion model.
+    ///
+    /// ```
+    /// use pose_core::calib::LensModel;
+    /// use pose_core::camera::DistortionModel;
+    /// assert_eq!(LensModel::Polynomial { terms: 3 }.model(), DistortionModel::Polynomial);
+    /// ```
+    pub const fn model(&self) -> DistortionModel {
+        match self {
+            LensModel::BrownConrady { .. } => DistortionModel::Brown,
+            LensModel::Polynomial { .. } => DistortionModel::Polynomial,
+        }
+    }
+
+    /// The radial coefficients estimated (the polynomial's terms).
+    ///
+    /// ```
+    /// use pose_core::calib::LensModel;
+    /// assert_eq!(LensModel::BrownConrady { radial: 3, tangential: true }.radial(), 3);
+    /// ```
+    pub const fn radial(&self) -> usize {
+        match *self {
+            LensModel::BrownConrady { radial, .. } => radial,
+            LensModel::Polynomial { terms } => terms,
+        }
+    }
+
+    /// Whether `p1, p2` are estimated.
+    ///
+    /// ```
+    /// use pose_core::calib::LensModel;
+    /// assert!(!LensModel::Polynomial { terms: 3 }.tangential());
+    /// ```
+    pub const fn tangential(&self) -> bool {
+        matches!(self, LensModel::BrownConrady { tangential: true, .. })
+    }
+
+    /// Brown-Conrady with at most three radial coefficients, the polynomial with 1 to
+    /// [`RadialPolynomial::MAX`] terms.
+    ///
+    /// ```
+    /// use pose_core::calib::LensModel;
+    /// assert!(LensModel::Polynomial { terms: 0 }.validate().is_err());
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        match *self {
+            LensModel::BrownConrady { radial, .. } if radial > 3 => {
+                Err(Error::InvalidArgument { what: "lens", reason: "at most 3 radial coefficients" })
+            }
+            LensModel::Polynomial { terms } if terms == 0 || terms > RadialPolynomial::<f64>::MAX => {
+                Err(Error::InvalidArgument { what: "lens", reason: "1 to 8 polynomial terms" })
+            }
+            _ => Ok(()),
+        }
+    }
 }
 
 /// Calibration options. Every default lives here.
@@ -249,15 +343,7 @@ pub fn calibrate<T: Real>(views: &[View<'_, T>], opt: &CalibrationOptions<T>) ->
     if views.len() < 2 {
         return Err(Error::TooFewPoints { needed: 2, got: views.len() });
     }
-    match opt.lens {
-        LensModel::BrownConrady { radial, .. } if radial > 3 => {
-            return Err(Error::InvalidArgument { what: "lens", reason: "at most 3 radial coefficients" })
-        }
-        LensModel::Polynomial { terms } if terms == 0 || terms > RadialPolynomial::<T>::MAX => {
-            return Err(Error::InvalidArgument { what: "lens", reason: "1 to 8 polynomial terms" })
-        }
-        _ => {}
-    }
+    opt.lens.validate()?;
     // 1. Homographies.
     let mut hs = Vec::with_capacity(views.len());
     for (i, v) in views.iter().enumerate() {

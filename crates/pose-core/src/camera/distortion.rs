@@ -44,6 +44,153 @@ pub enum Distortion<T> {
     BrownConrady(BrownConrady<T>),
 }
 
+/// The distortion models by name, as the faces take them with a coefficient vector
+/// (`Camera(..., dist=..., model=...)` in Python, `--dist-model` and the calibration file's
+/// `model` in the CLI).
+///
+/// ```
+/// use pose_core::camera::DistortionModel;
+/// assert_eq!(DistortionModel::parse("polynomial").unwrap(), DistortionModel::Polynomial);
+/// assert_eq!(DistortionModel::default().name(), "brown");
+/// assert!(DistortionModel::parse("fisheye").is_err());
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum DistortionModel {
+    /// Brown-Conrady, OpenCV's `distCoeffs` order `(k1, k2, p1, p2[, k3])`; the default.
+    #[default]
+    Brown,
+    /// The thesis' radial polynomial `k1, k2, ...` of `L(r)`, in pixels (thesis 1.3).
+    Polynomial,
+}
+
+impl DistortionModel {
+    /// Every model, in the contract's order.
+    ///
+    /// ```
+    /// use pose_core::camera::DistortionModel;
+    /// assert!(DistortionModel::ALL.iter().all(|m| DistortionModel::parse(m.name()) == Ok(*m)));
+    /// ```
+    pub const ALL: [DistortionModel; 2] = [DistortionModel::Brown, DistortionModel::Polynomial];
+
+    /// The contract name: `"brown"` or `"polynomial"`.
+    ///
+    /// ```
+    /// use pose_core::camera::DistortionModel;
+    /// assert_eq!(DistortionModel::Polynomial.name(), "polynomial");
+    /// ```
+    pub const fn name(self) -> &'static str {
+        match self {
+            DistortionModel::Brown => "brown",
+            DistortionModel::Polynomial => "polynomial",
+        }
+    }
+
+    /// Parses a contract name; an unknown name is an error, never the default.
+    ///
+    /// ```
+    /// use pose_core::camera::DistortionModel;
+    /// assert!(DistortionModel::parse("Brown").is_err());
+    /// ```
+    pub fn parse(name: &str) -> Result<Self> {
+        Self::ALL.iter().copied().find(|m| m.name() == name).ok_or(Error::InvalidArgument {
+            what: "distortion model",
+            reason: "expected \"brown\" or \"polynomial\"",
+        })
+    }
+}
+
+impl core::str::FromStr for DistortionModel {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        DistortionModel::parse(s)
+    }
+}
+
+/// A distortion's coefficient vector, without an allocator (at most
+/// [`RadialPolynomial::MAX`] values); dereferences to a slice.
+///
+/// ```
+/// use pose_core::camera::{Distortion, DistortionModel};
+/// let d = Distortion::from_coefficients(DistortionModel::Brown, &[-0.2_f64, 0.05, 0.0, 0.0]).unwrap();
+/// assert_eq!(&*d.coefficients(), &[-0.2, 0.05, 0.0, 0.0, 0.0]);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Coefficients<T> {
+    v: [T; RadialPolynomial::<f64>::MAX],
+    n: usize,
+}
+
+impl<T> core::ops::Deref for Coefficients<T> {
+    type Target = [T];
+    fn deref(&self) -> &[T] {
+        &self.v[..self.n]
+    }
+}
+
+impl<T: Real> Distortion<T> {
+    /// The distortion of a model and its coefficient vector (the faces' way in): Brown-Conrady
+    /// from OpenCV's 4 or 5 values ([`BrownConrady::from_opencv`]), the polynomial from its
+    /// `k1, k2, ...`; an empty or all-zero vector is no distortion, whatever the model.
+    ///
+    /// ```
+    /// use pose_core::camera::{Distortion, DistortionModel};
+    /// assert_eq!(Distortion::<f64>::from_coefficients(DistortionModel::Brown, &[]).unwrap(), Distortion::None);
+    /// assert_eq!(Distortion::from_coefficients(DistortionModel::Polynomial, &[1e-4_f64, 0.0, 0.0, 0.0, 0.0]).unwrap().model(), DistortionModel::Polynomial);
+    /// assert!(Distortion::from_coefficients(DistortionModel::Brown, &[0.1_f64, 0.0, 0.0]).is_err()); // 3 values
+    /// assert!(Distortion::from_coefficients(DistortionModel::Polynomial, &[f64::NAN]).is_err());
+    /// ```
+    pub fn from_coefficients(model: DistortionModel, coefficients: &[T]) -> Result<Self> {
+        if coefficients.iter().all(|c| *c == T::zero()) {
+            return Ok(Distortion::None);
+        }
+        Ok(match model {
+            DistortionModel::Brown => Distortion::BrownConrady(BrownConrady::from_opencv(coefficients)?),
+            DistortionModel::Polynomial => Distortion::Polynomial(RadialPolynomial::new(coefficients)?),
+        })
+    }
+
+    /// The model's name for the faces (no distortion reports the default, `brown`, with no
+    /// coefficients).
+    ///
+    /// ```
+    /// use pose_core::camera::{Distortion, DistortionModel};
+    /// assert_eq!(Distortion::<f32>::None.model(), DistortionModel::Brown);
+    /// ```
+    pub fn model(&self) -> DistortionModel {
+        match self {
+            Distortion::Polynomial(_) => DistortionModel::Polynomial,
+            Distortion::None | Distortion::BrownConrady(_) => DistortionModel::Brown,
+        }
+    }
+
+    /// The coefficient vector that [`Distortion::from_coefficients`] takes back with
+    /// [`Distortion::model`]: OpenCV's five for Brown-Conrady, the polynomial's own, none for no
+    /// distortion.
+    ///
+    /// ```
+    /// use pose_core::camera::{Distortion, DistortionModel};
+    /// let d = Distortion::from_coefficients(DistortionModel::Polynomial, &[1e-4_f64, -2e-7]).unwrap();
+    /// assert_eq!(Distortion::from_coefficients(d.model(), &d.coefficients()).unwrap(), d);
+    /// assert!(Distortion::<f64>::None.coefficients().is_empty());
+    /// ```
+    pub fn coefficients(&self) -> Coefficients<T> {
+        let mut v = [T::zero(); RadialPolynomial::<f64>::MAX];
+        let n = match self {
+            Distortion::None => 0,
+            Distortion::BrownConrady(b) => {
+                v[..5].copy_from_slice(&b.to_opencv());
+                5
+            }
+            Distortion::Polynomial(p) => {
+                let k = p.coefficients();
+                v[..k.len()].copy_from_slice(k);
+                k.len()
+            }
+        };
+        Coefficients { v, n }
+    }
+}
+
 /// The thesis' model (1.3): `p_d = c + L(r) (p - c)` in pixels, `r = |p - c|`,
 /// `L(r) = 1 + k1 r + k2 r^2 + ... + kn r^n`, `n <= MAX` coefficients.
 ///
@@ -353,7 +500,7 @@ impl<T: Real> BrownConrady<T> {
     /// Undistorts a normalized point to `tol` (normalized units) by Newton's method with step
     /// halving, started at `d / L(|d|^2)`, the radial part's first-order inverse. Without
     /// tangential terms the distortion only scales the radius, and Newton runs on the radius
-    /// alone (`rho L(rho^2) = |d|`). Issue 19: at N = 1000 the 2D iteration from `d` was a third
+    /// alone (`rho L(rho^2) = |d|`). At N = 1000 the 2D iteration from `d` was a third
     /// of a solve through the lens (465 instructions a point, callgrind).
     ///
     /// ```

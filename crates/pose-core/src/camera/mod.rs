@@ -11,7 +11,7 @@
 pub mod distortion;
 pub mod presets;
 
-pub use distortion::{BrownConrady, Distortion, RadialPolynomial};
+pub use distortion::{BrownConrady, Coefficients, Distortion, DistortionModel, RadialPolynomial};
 
 use crate::{real::all_finite, Error, Real, Result};
 use nalgebra::{Matrix2, Matrix2x3, Matrix3, Vector2, Vector3};

@@ -428,11 +428,6 @@ impl<T: Real> Default for Options<T> {
     }
 }
 
-/// The solver method names of the Python and CLI contract (design.md) that this module
-/// implements.
-pub const METHODS: [&str; 7] =
-    ["gn", "lm", "gn-fixed", "gn-fixed-pinv", "lm-fixed", "lm-fixed-eigen", "auto"];
-
 impl<T: Real> Options<T> {
     /// These options with another acceptance test.
     ///
@@ -445,36 +440,21 @@ impl<T: Real> Options<T> {
         Self { acceptance, ..self }
     }
 
-    /// The options of a named method (design.md): `"gn"`, `"lm"` (updated Jacobian),
-    /// `"gn-fixed"` (fig. 6), `"gn-fixed-pinv"` (fig. 7), `"lm-fixed"` (fig. 8),
-    /// `"lm-fixed-eigen"` (fig. 10), all se(3) compositional and, being the patent's
-    /// iterations, never polished; `"auto"` is [`Options::default`].
+    /// The options of an iterative method by name, [`Method::options`](crate::method::Method::options)
+    /// from the defaults: `"gn"`, `"lm"` (updated Jacobian), `"gn-fixed"` (fig. 6),
+    /// `"gn-fixed-pinv"` (fig. 7), `"lm-fixed"` (fig. 8), `"lm-fixed-eigen"` (fig. 10), all se(3)
+    /// compositional and, being the patent's iterations, never polished; `"auto"` is
+    /// [`Options::default`]. A closed form's name is an error: it has no solver options.
     ///
     /// ```
     /// use pose_core::refine::{Algorithm, JacobianStrategy, Options};
     /// let o = Options::<f32>::method("gn-fixed").unwrap();
     /// assert_eq!((o.algorithm, o.jacobian), (Algorithm::GaussNewton, JacobianStrategy::Fixed));
     /// assert!(Options::<f32>::method("newton").is_err());
+    /// assert!(Options::<f32>::method("epnp").is_err());
     /// ```
     pub fn method(name: &str) -> Result<Self> {
-        if name == "auto" {
-            return Ok(Self::default());
-        }
-        let (algorithm, jacobian) = match name {
-            "gn" => (Algorithm::GaussNewton, JacobianStrategy::Updated),
-            "lm" => (Algorithm::LevenbergMarquardt, JacobianStrategy::Updated),
-            "gn-fixed" => (Algorithm::GaussNewton, JacobianStrategy::Fixed),
-            "gn-fixed-pinv" => (Algorithm::GaussNewton, JacobianStrategy::FixedPseudoInverse),
-            "lm-fixed" => (Algorithm::LevenbergMarquardt, JacobianStrategy::Fixed),
-            "lm-fixed-eigen" => (Algorithm::LevenbergMarquardt, JacobianStrategy::FixedEigen),
-            _ => {
-                return Err(Error::InvalidArgument {
-                    what: "method",
-                    reason: "expected one of gn, lm, gn-fixed, gn-fixed-pinv, lm-fixed, lm-fixed-eigen, auto",
-                })
-            }
-        };
-        Ok(Self { algorithm, jacobian, polish: Polish::Never, subset_points: 0, ..Self::default() })
+        crate::method::Method::parse(name)?.refinement_options(&Self::default())
     }
 }
 

@@ -1615,7 +1615,7 @@ fn collinear<'a, T: Real + 'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(point
 /// condition then exceeds about `1 / (100 eps)` (collinear points, too few of them), gives
 /// steps of no accuracy in this type and is refused rather than solved; the rounding floor of
 /// an exactly singular one is about there too (regression `degenerate_input_is_an_error`, f32
-/// "gn": 108 eps once the full pass summed in lanes, issue 19), so below `1e4 eps` the points'
+/// "gn": 108 eps once the full pass summed in lanes), so below `1e4 eps` the points'
 /// collinearity decides. The well-posed scenes of the refine suite have 164,000 eps and more.
 fn conditioning<T: Real, const D: usize>(q: &Sym<T, D>) -> Option<T> {
     let mut d = [T::zero(); D];

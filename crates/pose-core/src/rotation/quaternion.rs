@@ -154,7 +154,7 @@ impl<T: Real> UnitQuaternion<T> {
 
     /// The logarithm: the rotation vector `theta u` with `theta` in `[0, pi]`.
     /// `2 atan2(|v|, w)` with `w >= 0` keeps full precision near 0 and near pi, where
-    /// `acos` of the trace does not (design.md, pitfalls).
+    /// `acos` of the trace does not (docs/numerics.md).
     ///
     /// ```
     /// use pose_core::UnitQuaternion;

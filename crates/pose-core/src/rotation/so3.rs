@@ -19,7 +19,7 @@ use nalgebra::{Matrix3, Vector3};
 /// Evaluates a Taylor polynomial `c0 + c1 x2 + c2 x2^2 + c3 x2^3 + c4 x2^4` in `x2 = theta^2`
 /// (Horner). Written out rather than looped so that every `T::lit(c[k])` is a constant after
 /// inlining: a loop at `opt-level = "s"` converted the f64 coefficients at run time, which on
-/// an M4F is a software `__aeabi_d2f` call per coefficient (issue 10).
+/// an M4F is a software `__aeabi_d2f` call per coefficient.
 #[inline(always)]
 fn series<T: Real>(x2: T, c: [f64; 5]) -> T {
     let k = |i: usize| T::lit(c[i]);
@@ -107,7 +107,7 @@ pub fn left_jacobian<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
         let k = hat(&a);
         if !th.finite() {
             // |w| beyond the type's range (finite components): the limit I + [a]x^2 of the
-            // terms in 1/theta (fuzzing found NaN from cos(inf), issue 13).
+            // terms in 1/theta (fuzzing found NaN from cos(inf)).
             return Matrix3::identity() + k * k;
         }
         return Matrix3::identity() + k * ((T::one() - th.cos()) / th) + k * k * (T::one() - th.sin() / th);

@@ -21,6 +21,8 @@ Conventions (the same as OpenCV's and scipy's):
 
 from ._posekit import (
     ACCEPTANCE,
+    CALIBRATION_DEFAULTS,
+    DISTORTION_MODELS,
     METHODS,
     Calibration,
     Camera,
@@ -60,6 +62,8 @@ def __getattr__(name):
 
 __all__ = [
     "ACCEPTANCE",
+    "CALIBRATION_DEFAULTS",
+    "DISTORTION_MODELS",
     "METHODS",
     "Calibration",
     "Camera",

@@ -11,8 +11,11 @@ F64 = npt.NDArray[np.float64]
 
 METHODS: List[str]
 ACCEPTANCE: dict  # the core's acceptance-test defaults: max_rms_angle (rad), max_rms_fraction
+CALIBRATION_DEFAULTS: dict  # the core's calibration defaults: model, radial, tangential, skew
+DISTORTION_MODELS: List[str]
 
-class SolveError(ValueError): ...
+class SolveError(ValueError):
+    kind: str  # the core's error kind ("PoorFit", "Degenerate", ...); ValueErrors from the core carry it too
 
 class Camera:
     def __init__(
@@ -23,7 +26,7 @@ class Camera:
         cy: float,
         skew: float = 0.0,
         dist: Optional[ArrayLike] = None,
-        model: str = "brown",
+        model: Optional[str] = None,
         width: Optional[int] = None,
         height: Optional[int] = None,
     ) -> None: ...
@@ -222,10 +225,10 @@ def decompose_projection(P: ArrayLike) -> Tuple[F64, F64, F64]: ...
 def calibrate_zhang(
     object_points: Sequence[ArrayLike],
     image_points: Sequence[ArrayLike],
-    radial: int = 2,
-    skew: bool = False,
-    tangential: bool = False,
-    model: str = "brown",
+    radial: Optional[int] = None,
+    skew: Optional[bool] = None,
+    tangential: Optional[bool] = None,
+    model: Optional[str] = None,
 ) -> Calibration: ...
 def so3_exp(w: ArrayLike) -> F64: ...
 def so3_log(R: ArrayLike) -> F64: ...
