@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""Generates crates/pose-core/tests/lie_cases.rs: exp(w), Jl(w) and Jl(w)^-1 of SO(3) at
+"""Generates crates/pose-core/tests/suite/lie_cases.rs: exp(w), Jl(w) and Jl(w)^-1 of SO(3) at
 50 significant digits (mpmath), at rotation vectors on both sides of the f64 Taylor
 threshold eps^(1/8) and elsewhere.
 
     /tmp/v/bin/pip install mpmath
-    /tmp/v/bin/python scripts/gen_lie_reference.py > crates/pose-core/tests/lie_cases.rs
+    /tmp/v/bin/python scripts/gen_lie_reference.py > crates/pose-core/tests/suite/lie_cases.rs
 """
 import mpmath as mp
 

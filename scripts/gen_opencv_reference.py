@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""Generates crates/pose-core/tests/opencv_cases.rs: cv2.projectPoints on fixed cases, for
+"""Generates crates/pose-core/tests/suite/opencv_cases.rs: cv2.projectPoints on fixed cases, for
 the Brown-Conrady parity test.
 
     /tmp/v/bin/pip install numpy opencv-python-headless
-    /tmp/v/bin/python scripts/gen_opencv_reference.py > crates/pose-core/tests/opencv_cases.rs
+    /tmp/v/bin/python scripts/gen_opencv_reference.py > crates/pose-core/tests/suite/opencv_cases.rs
 """
 import cv2
 import numpy as np

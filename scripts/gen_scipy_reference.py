@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""Generates crates/pose-core/tests/scipy_cases.rs: reference numbers from scipy.
+"""Generates crates/pose-core/tests/suite/scipy_cases.rs: reference numbers from scipy.
 
 Run once (scipy 1.17.1, numpy 2.4.6 were used):
     python3 -m venv /tmp/v && /tmp/v/bin/pip install numpy scipy
-    /tmp/v/bin/python scripts/gen_scipy_reference.py > crates/pose-core/tests/scipy_cases.rs
-The test that reads it (tests/scipy_reference.rs) needs no Python.
+    /tmp/v/bin/python scripts/gen_scipy_reference.py > crates/pose-core/tests/suite/scipy_cases.rs
+The test that reads it (tests/suite/scipy_reference.rs) needs no Python.
 """
 import warnings
 

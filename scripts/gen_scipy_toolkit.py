@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""Generates crates/pose-core/tests/scipy_toolkit_cases.rs: scipy's Rotation.mean,
+"""Generates crates/pose-core/tests/suite/scipy_toolkit_cases.rs: scipy's Rotation.mean,
 Rotation.align_vectors and Slerp on seeded inputs, the reference for the rotation toolkit.
 
-    .venv/bin/python scripts/gen_scipy_toolkit.py > crates/pose-core/tests/scipy_toolkit_cases.rs
+    .venv/bin/python scripts/gen_scipy_toolkit.py > crates/pose-core/tests/suite/scipy_toolkit_cases.rs
 """
 import numpy as np
 import scipy

@@ -43,7 +43,7 @@ fn exact<T: Real, const N: usize>(seed: u64) -> core::result::Result<Scene<T, N>
 
 /// Rotation vector -> matrix -> quaternion -> matrix -> rotation vector, and an Euler
 /// sequence round trip, on 200 random rotations: within 32 eps (as on the host,
-/// tests/rotations.rs).
+/// tests/suite/rotations.rs).
 fn rotation_round_trips<T: Real>() -> Check {
     let mut rng = Rng::new(7);
     let mut worst = T::zero();

@@ -317,7 +317,7 @@ pub struct Options<T> {
     /// from the subset's optimum with Gauss-Newton steps on `J^T J` of the first pass and the
     /// gradient updated, stopping when the remaining step is within a quarter of a standard
     /// error of the estimate (its Mahalanobis length under the covariance): usually two passes
-    /// over all the points instead of five or six, and the same optimum (`tests/subset.rs`).
+    /// over all the points instead of five or six, and the same optimum (`tests/suite/subset.rs`).
     /// Only for the squared loss (weights are fine: RANSAC's refits weigh the outliers 0); 0
     /// turns it off, and the named patent iterations ([`Options::method`]) run as the patent
     /// writes them, on every point.

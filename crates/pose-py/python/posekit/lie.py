@@ -11,7 +11,7 @@ to first order in ``d``:
 Rotations are a single ``posekit.Rotation`` or a 3x3 matrix; rigid motions a ``posekit.Pose``
 or a 4x4 matrix; se(3) vectors are ``[v, w]``, translation first. Every Jacobian is checked
 against central differences taken through the solver's own update (pose-core's
-``tests/toolkit.rs``, and ``tests/test_toolkit.py`` here).
+``tests/suite/toolkit.rs``, and ``tests/test_toolkit.py`` here).
 
 >>> import numpy as np, posekit
 >>> r = posekit.Rotation.from_rotvec([0.1, 0.2, 0.3])

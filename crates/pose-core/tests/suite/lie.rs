@@ -11,7 +11,7 @@
 //! - central differences with step `h = eps^(1/3)` have truncation error `O(h^2)` and
 //!   rounding error `O(eps / h)`, both `eps^(2/3)`: `16 eps^(2/3)` (6e-10 in f64, 4e-4 in f32).
 
-mod common;
+use crate::common;
 #[path = "lie_cases.rs"]
 mod lie_cases;
 use common::*;

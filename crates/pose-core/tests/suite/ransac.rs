@@ -8,7 +8,7 @@
 #![cfg(feature = "alloc")] // solve_pnp_ransac allocates its mask; the no-feature run skips this file
 #![allow(clippy::needless_range_loop)]
 
-mod common;
+use crate::common;
 use common::*;
 
 use nalgebra::{Vector2, Vector3};

@@ -12,7 +12,7 @@
 //! the rotation by at most `2 sin(|c|/2) delta <= 2 delta`: there the tolerance is
 //! `2 gimbal_tolerance + 32 eps`.
 
-mod common;
+use crate::common;
 use common::*;
 
 use nalgebra::{Matrix3, Vector3};

@@ -6,7 +6,6 @@
 //! on pixel coordinates below 1000: `64 eps |p|` (1e-11 px in f64, 5e-3 px in f32). Jacobians
 //! against central differences with `h = eps^(1/3)`: `16 eps^(2/3)` relative to the entries.
 
-mod common;
 #[path = "opencv_cases.rs"]
 mod opencv_cases;
 

@@ -6,7 +6,7 @@
 //! `cond(A)` near 1e2 on these scenes, so f64 reaches about 1e-13 and f32 about 1e-5. With 1 px
 //! noise the errors are measured, printed and bounded by several times their medians.
 
-mod common;
+use crate::common;
 use common::*;
 
 use nalgebra::{Matrix3x4, Vector2, Vector3};

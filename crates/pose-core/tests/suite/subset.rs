@@ -10,7 +10,7 @@
 //! N = 10,000). RMS errors agree to `64 eps N` relative (the same sums, in another order).
 #![cfg(feature = "alloc")]
 
-mod common;
+use crate::common;
 use common::*;
 
 use nalgebra::{Vector2, Vector3};

@@ -8,7 +8,7 @@
 //! measured errors are about 1e-14 and 1e-6). Jacobians: central differences with
 //! `h = eps^(1/3)` are accurate to `O(eps^(2/3))`: `16 eps^(2/3)` relative to the entries.
 
-mod common;
+use crate::common;
 use common::*;
 
 use nalgebra::{Vector2, Vector3};

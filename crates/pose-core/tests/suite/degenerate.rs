@@ -2,7 +2,7 @@
 //! the calibration, on every hostile scene, in f32 and f64. Each cell is either the error
 //! variant we expect or, where the scene is still solvable, a pose within a tolerance of the
 //! truth. README's reliability section prints this table (`cargo test -p pose-core --features
-//! alloc --test degenerate -- --nocapture catalogue` writes it).
+//! alloc --test suite -- --nocapture degenerate::catalogue` writes it).
 #![cfg(feature = "alloc")]
 
 use nalgebra::{Vector2, Vector3};

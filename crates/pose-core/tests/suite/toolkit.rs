@@ -16,7 +16,7 @@
 
 #[path = "scipy_toolkit_cases.rs"]
 mod cases;
-mod common;
+use crate::common;
 use common::*;
 
 use nalgebra::{Matrix3, Matrix3x6, Matrix4, Matrix6, Vector3, Vector6};

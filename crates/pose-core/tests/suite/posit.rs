@@ -5,7 +5,7 @@
 //! to 1e-9 (f64) and 1e-4 (f32) like the other solvers; with noise, bounds a few times the
 //! measured medians.
 
-mod common;
+use crate::common;
 use common::*;
 
 use nalgebra::{Vector2, Vector3};

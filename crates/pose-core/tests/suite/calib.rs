@@ -7,7 +7,7 @@
 #![cfg(feature = "alloc")]
 #![allow(clippy::type_complexity)] // test fixtures: tuples of point lists
 
-mod common;
+use crate::common;
 use common::*;
 
 use nalgebra::{Vector2, Vector3};
