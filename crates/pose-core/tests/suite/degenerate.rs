@@ -347,6 +347,23 @@ fn expected(case: &str, column: &str, f32: bool) -> &'static str {
     }
 }
 
+/// `(degrees, rms px)` of a "WRONG POSE (4.55 deg, rms 4.9e-1 px)" cell.
+fn wrong_pose_numbers(cell: &str) -> Option<(f64, f64)> {
+    let inner = cell.strip_prefix("WRONG POSE (")?.strip_suffix(" px)")?;
+    let (deg, rms) = inner.split_once(" deg, rms ")?;
+    Some((deg.parse().ok()?, rms.parse().ok()?))
+}
+
+/// A cell as expected: the same verdict and, for a wrong pose, its numbers (not their
+/// formatting) within 0.05 degrees and 5 % of the RMS, about the difference between f32 and
+/// f64 on that scene (the table prints two decimals and two digits).
+fn cell_matches(got: &str, want: &str) -> bool {
+    match (wrong_pose_numbers(got), wrong_pose_numbers(want)) {
+        (Some((gd, gr)), Some((wd, wr))) => (gd - wd).abs() <= 0.05 && (gr - wr).abs() <= 0.05 * wr,
+        _ => got == want,
+    }
+}
+
 fn check_catalogue<T: Real>() {
     let columns: Vec<&str> = Method::ALL.iter().map(|m| m.name()).chain(["ransac"]).collect();
     let f32 = T::EPS.to_f64() > 1e-10;
@@ -355,12 +372,21 @@ fn check_catalogue<T: Real>() {
     for (case, cells) in outcomes::<T>() {
         println!("| {case} | {} |", cells.join(" | "));
         for (col, got) in columns.iter().zip(&cells) {
-            if got != expected(&case, col, f32) {
+            if !cell_matches(got, expected(&case, col, f32)) {
                 bad.push(format!("{case} / {col}: got {got}, expected {}", expected(&case, col, f32)));
             }
         }
     }
     assert!(bad.is_empty(), "{}:\n{}", T::NAME, bad.join("\n"));
+}
+
+#[test]
+fn wrong_pose_cells_compare_by_their_numbers() {
+    let want = "WRONG POSE (4.55 deg, rms 4.9e-1 px)";
+    assert!(cell_matches("WRONG POSE (4.58 deg, rms 4.8e-1 px)", want));
+    assert!(!cell_matches("WRONG POSE (4.70 deg, rms 4.9e-1 px)", want));
+    assert!(!cell_matches("WRONG POSE (4.55 deg, rms 6.0e-1 px)", want));
+    assert!(!cell_matches("pose", want));
 }
 
 #[test]

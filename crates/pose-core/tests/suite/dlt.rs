@@ -126,6 +126,56 @@ macro_rules! suite {
                 }
             }
 
+            /// A small marker seen nearly face-on (nine points on a 0.1 m square at 1.5 m,
+            /// tilted 5-15 degrees, 0.5 px noise) has two poses that fit almost equally well,
+            /// mirror tilts of each other, and the noise decides which fits better: the AR
+            /// "pose flip". The second IPPE candidate must then be the truth. Measured (f64 and
+            /// f32 alike): in 63 of 300 views the second candidate is the closer to the truth,
+            /// its median error 5.5 degrees (worst 11.2) against 3.7 for the first where the first is, its
+            /// RMS within 1.0-1.3 times the first's, the first then 10-21 degrees off (the
+            /// flip). Asserted: at least 30 such views, the second candidate's median error
+            /// there at most twice the first's where it wins, and none of them above 15 degrees.
+            #[test]
+            fn planar_second_pose_is_the_truth_in_ambiguous_views() {
+                let mut rng = Rng::new(15);
+                let k = pose_core::camera::Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap();
+                let grid: Vec<Vector3<f64>> =
+                    (0..9).map(|i| Vector3::new((i % 3) as f64 * 0.05 - 0.05, (i / 3) as f64 * 0.05 - 0.05, 0.0)).collect();
+                let (mut first, mut second) = (vec![], vec![]);
+                for _ in 0..300 {
+                    let tilt = rng.range(5.0f64, 15.0).to_radians();
+                    let az: f64 = rng.range(-3.1, 3.1);
+                    let axis = Vector3::new(az.cos(), az.sin(), 0.0);
+                    let rot = pose_core::Rotation::from_rotation_vector(&(axis * tilt)).unwrap();
+                    let truth = Se3::new(rot, Vector3::new(rng.range(-0.1, 0.1), rng.range(-0.1, 0.1), 1.5));
+                    let m: Vec<Vector2<T>> = grid
+                        .iter()
+                        .map(|p| {
+                            let c = truth.transform_point(p);
+                            let px = Vector2::new(k.fx * c.x / c.z + k.cx + rng.normal::<f64>() * 0.5, k.fy * c.y / c.z + k.cy + rng.normal::<f64>() * 0.5);
+                            k.pixel_to_normalized(&px).map(T::lit)
+                        })
+                        .collect();
+                    let cands = planar_pose(&cast3::<T>(&grid), &m).unwrap();
+                    assert!(cands[0].rms <= cands[1].rms);
+                    let e = [pose_errors(&cands[0].pose, &truth).0, pose_errors(&cands[1].pose, &truth).0];
+                    if e[0] <= e[1] {
+                        first.push(e[0]);
+                    } else {
+                        second.push(e[1]);
+                    }
+                }
+                let median = |v: &mut Vec<f64>| {
+                    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+                    v[v.len() / 2].to_degrees()
+                };
+                let worst = second.iter().fold(0.0f64, |a, b| a.max(*b)).to_degrees();
+                let n2 = second.len();
+                let (m1, m2) = (median(&mut first), median(&mut second));
+                println!("{}: the truth is the second IPPE pose in {n2}/300 ambiguous views, its median error there {m2:.2} deg (worst {worst:.2}); the first's where it wins {m1:.2}", T::NAME);
+                assert!(n2 >= 30 && m2 <= 2.0 * m1 && worst <= 15.0, "{n2} {m2} {m1} {worst}");
+            }
+
             #[test]
             fn planar_pose_in_any_plane_orientation() {
                 // The same target, turned into an arbitrary plane: the solver finds the plane.

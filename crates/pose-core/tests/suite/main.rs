@@ -15,6 +15,7 @@ mod lie;
 mod peer_regressions;
 mod posit;
 mod ransac;
+mod ransac_loop;
 mod refine;
 mod rotations;
 mod scipy_reference;

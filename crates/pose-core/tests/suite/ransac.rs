@@ -22,6 +22,14 @@ use pose_core::refine::Options;
 use pose_core::rng::Rng;
 use pose_core::{Error, Real, Rotation, Se3};
 
+// P3P on near-degenerate triples (`p3p_near_degenerate_triples_never_return_nan`): the least
+// share whose true pose is among the solutions, a fence below what was measured (f64: 76/150
+// nearly collinear, 125/129 near the danger cylinder; f32, ten thousand times further from
+// degenerate: 19/150 and 106/129).
+const COLLINEAR_F64: f64 = 0.4;
+const CYLINDER_F64: f64 = 0.9;
+const COLLINEAR_F32: f64 = 0.08;
+const CYLINDER_F32: f64 = 0.7;
 /// A scene whose first `outliers` fraction of image points is replaced by uniform points in
 /// the 640x480 image.
 fn outlier_scene(rng: &mut Rng, n: usize, ratio: f64, planar: bool) -> (Scene, Vec<bool>) {
@@ -85,48 +93,84 @@ macro_rules! suite {
             #[test]
             fn p3p_near_degenerate_triples_never_return_nan() {
                 let mut rng = Rng::new(32);
-                let mut found = 0;
+                // True pose among the solutions, per kind of triple: [nearly collinear, danger cylinder].
+                let (mut found, mut tried) = ([0usize; 2], [0usize; 2]);
                 let total = 300;
+                // How far from degenerate: 1e-6 of the triangle's size in f64; in f32 that is
+                // 8 ulp, collinear at its resolution (no triple of 150 solved), so 1e-2 there.
+                let near = if T::EPS.to_f64() < 1e-10 { 1e-6 } else { 1e-2 };
                 for k in 0..total {
                     let truth = Se3::new(rng.rotation::<f64>(), Vector3::new(0.0, 0.0, 5.0));
                     let a = Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
                     let b = Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
-                    let c = if k % 2 == 0 {
-                        // Nearly collinear: c on the line ab, 1e-6 of its length off it.
-                        let off = (b - a).cross(&Vector3::new(0.3, 0.5, 0.7)).normalize() * ((b - a).norm() * 1e-6);
+                    let kind = k % 2;
+                    let c = if kind == 0 {
+                        // Nearly collinear: c on the line ab, `near` of its length off it.
+                        let off = (b - a).cross(&Vector3::new(0.3, 0.5, 0.7)).normalize() * ((b - a).norm() * near);
                         a + (b - a) * rng.range(0.2, 0.8) + off
                     } else {
-                        // Near the danger cylinder: the camera centre on the cylinder through
-                        // the three points whose axis is the plane's normal (a point opposite
-                        // the camera's projection on that plane, 1e-6 from it).
+                        // Near the danger cylinder (the cylinder through the three points whose
+                        // axis is their plane's normal: a camera centre on it makes P3P's
+                        // Jacobian singular). The plane through a and b along a random
+                        // direction; P, the camera centre's foot on it; c on the circle through
+                        // a, b and P, `near` of the radius outside it.
+                        let d = Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+                        let n = (b - a).cross(&d).normalize();
                         let centre = truth.camera_center();
-                        let n = (b - a).cross(&(centre - a)).normalize();
-                        let _ = n;
-                        a + (centre - a) * rng.range(0.1, 0.3) + (b - a) * 1e-6
+                        let p = centre - n * (centre - a).dot(&n);
+                        let (u, v) = (b - a, p - a);
+                        let w = u.cross(&v);
+                        let o = a + (v * u.norm_squared() - u * v.norm_squared()).cross(&w) / (2.0 * w.norm_squared());
+                        let r = (a - o).norm();
+                        let e1 = (a - o) / r;
+                        let e2 = n.cross(&e1);
+                        let th: f64 = rng.range(0.5, 1.5);
+                        o + (e1 * th.cos() + e2 * th.sin()) * (r * (1.0 + near))
                     };
+                    // Only triples in front of the camera and not too far (the circle can be huge).
+                    let cam = [a, b, c].map(|p| truth.transform_point(&p));
+                    if cam.iter().any(|q| q.z < 0.5 || q.norm() > 50.0) {
+                        continue;
+                    }
+                    tried[kind] += 1;
                     let w = [a, b, c].map(|p| p.map(T::lit));
-                    let rays = [a, b, c].map(|p| truth.transform_point(&p).map(T::lit));
+                    let rays = cam.map(|q| q.map(T::lit));
                     let sols = p3p(&w, &rays);
                     for p in sols.as_slice() {
                         assert!(p.rotation.matrix().iter().all(|x| x.is_finite()) && p.translation.iter().all(|x| x.is_finite()));
-                        let (er, _) = errors(p, &truth);
-                        if er < 1e-3 {
-                            found += 1;
-                            break;
-                        }
+                    }
+                    if sols.as_slice().iter().any(|p| errors(p, &truth).0 < 1e-3) {
+                        found[kind] += 1;
                     }
                 }
-                println!("{}: near-degenerate triples with the true pose among the solutions: {found}/{total}", T::NAME);
+                println!("{}: true pose among the solutions: nearly collinear {}/{}, danger cylinder {}/{}",
+                         T::NAME, found[0], tried[0], found[1], tried[1]);
+                // Both kinds are ill-conditioned on purpose; what is asserted is that P3P keeps
+                // finding the truth on most of them (measured: see the bounds) and never
+                // returns a non-finite pose.
+                assert!(tried[0] >= 100 && tried[1] >= 50, "{tried:?}");
+                let rate = |i: usize| found[i] as f64 / tried[i] as f64;
+                let (collinear, cylinder) = if T::EPS.to_f64() < 1e-10 { (COLLINEAR_F64, CYLINDER_F64) } else { (COLLINEAR_F32, CYLINDER_F32) };
+                assert!(rate(0) >= collinear && rate(1) >= cylinder, "{found:?} of {tried:?}");
                 // Exactly collinear points give no solution at all.
                 let line = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 1.0, 1.0), Vector3::new(2.0, 2.0, 2.0)].map(|p| p.map(T::lit));
                 let rays = line.map(|p| (p + Vector3::new(T::zero(), T::zero(), T::lit(5.0))));
                 assert_eq!(p3p(&line, &rays).len, 0);
-                // Repeated points and non-finite input likewise.
+                // Repeated points likewise.
                 let rep = [line[0], line[0], line[1]];
                 assert_eq!(p3p(&rep, &rays).len, 0);
-                let mut bad = rays;
-                bad[1].x = T::lit(f64::NAN);
-                assert_eq!(p3p(&line, &bad).len, 0);
+                // A non-finite ray of a well-posed triple (one that solves without it).
+                let tri = [Vector3::new(-1.0, 0.0, 0.0), Vector3::new(1.0, 0.2, 0.1), Vector3::new(0.1, 1.0, -0.2)].map(|p| p.map(T::lit));
+                let rays = tri.map(|p| p + Vector3::new(T::zero(), T::zero(), T::lit(5.0)));
+                assert!(p3p(&tri, &rays).len >= 1);
+                for bad_value in [f64::NAN, f64::INFINITY] {
+                    let mut bad = rays;
+                    bad[1].x = T::lit(bad_value);
+                    assert_eq!(p3p(&tri, &bad).len, 0, "{bad_value}");
+                    let mut bad_world = tri;
+                    bad_world[2].z = T::lit(bad_value);
+                    assert_eq!(p3p(&bad_world, &rays).len, 0, "{bad_value}");
+                }
             }
 
             #[test]
