@@ -424,7 +424,57 @@ fn fit_table(out: &mut String, stats: &[Vec<FitStats>]) {
     }
 }
 
-fn report(c: &Config, quick: bool, svg: &str) -> String {
+/// The paper's results that this reproduction matches, checked on every run (`--quick` in CI
+/// included); a failure is one line saying which claim and what was measured. Experiment 1's
+/// ordering is timing, left to the report (a timed assertion on a shared machine flakes), and
+/// experiment 2 does not reproduce the paper's ranking (BENCHMARKS.md says so).
+///
+/// Experiment 3 (tables 3 and 4), from the iterations of each formulation:
+/// - the formulations without a constraint, or whose constraint the parametrization removes
+///   ((3') and (12') with spherical axes, (5) and (7) with angles), converge in 10-20
+///   iterations at either penalty (paper: 13-14);
+/// - under the stiff penalty (`mu = 1e4`) the unit-axis forms (3) and (12) need at least twice
+///   as many as the slowest of those (paper: 43 and 41 against 13-14; measured 46.8 and 47.0
+///   against 14.4 over 200 problems, 36 against 15 over the 10 of `--quick`);
+/// - every formulation converges within a degree of the truth on at least 90 % of the problems.
+fn paper_claims(stats: &[(f64, Vec<Vec<FitStats>>)]) -> Vec<String> {
+    let mut failed = vec![];
+    let iterations =
+        |s: &[FitStats]| s.iter().map(|x| x.iterations as f64).sum::<f64>() / s.len().max(1) as f64;
+    let index = |eq: &str| Formulation::ALL.iter().position(|f| f.equation() == eq).unwrap_or(0);
+    for (mu, st) in stats {
+        let free: Vec<f64> = ["3'", "12'", "5", "7"].iter().map(|e| iterations(&st[index(e)])).collect();
+        for (eq, it) in ["3'", "12'", "5", "7"].iter().zip(&free) {
+            if !(10.0..=20.0).contains(it) {
+                failed.push(format!("experiment 3, mu = {mu}: ({eq}) took {it:.1} iterations, not 10-20"));
+            }
+        }
+        let most_free = free.iter().cloned().fold(0.0, f64::max);
+        if *mu >= 1e4 {
+            for eq in ["3", "12"] {
+                let it = iterations(&st[index(eq)]);
+                if it < 2.0 * most_free {
+                    failed.push(format!(
+                        "experiment 3, mu = {mu}: ({eq}) took {it:.1} iterations, under twice the free forms' {most_free:.1}"
+                    ));
+                }
+            }
+        }
+        for (f, s) in Formulation::ALL.iter().zip(st) {
+            let conv = s.iter().filter(|x| x.converged && x.error_deg < 1.0).count();
+            if conv * 10 < s.len() * 9 {
+                failed.push(format!(
+                    "experiment 3, mu = {mu}: ({}) converged on {conv}/{}",
+                    f.equation(),
+                    s.len()
+                ));
+            }
+        }
+    }
+    failed
+}
+
+fn report(c: &Config, quick: bool, svg: &str) -> (String, Vec<String>) {
     let mut out = String::new();
     let t1 = experiment1(c);
     let fig = figure1(c, &t1, svg);
@@ -490,15 +540,18 @@ fn report(c: &Config, quick: bool, svg: &str) -> String {
          within 1 degree of the truth.\n",
         c.fits
     );
+    let mut fits = vec![];
     for mu in PENALTIES {
         let _ = writeln!(out, "Penalty `mu = {mu}`:\n");
-        fit_table(&mut out, &experiment3(c, false, mu));
+        let st = experiment3(c, false, mu);
+        fit_table(&mut out, &st);
         let _ = writeln!(out);
+        fits.push((mu, st));
     }
     let _ =
         writeln!(out, "The singular case: the true axis within 1 degree of z (`mu = {}`).\n", PENALTIES[0]);
     fit_table(&mut out, &experiment3(c, true, PENALTIES[0]));
-    out
+    (out, paper_claims(&fits))
 }
 
 fn main() -> std::process::ExitCode {
@@ -517,8 +570,13 @@ fn main() -> std::process::ExitCode {
     if let Some(dir) = std::path::Path::new(&svg).parent() {
         let _ = std::fs::create_dir_all(dir);
     }
-    let text = report(&Config::new(quick), quick, &svg);
+    let (text, failed) = report(&Config::new(quick), quick, &svg);
     print!("{text}");
+    if !failed.is_empty() {
+        eprintln!("reproduce_paper: the paper's results that this reproduction matches no longer hold:");
+        failed.iter().for_each(|f| eprintln!("  {f}"));
+        return std::process::ExitCode::from(1);
+    }
     if write {
         let path = "BENCHMARKS.md";
         let Ok(s) = std::fs::read_to_string(path) else {
