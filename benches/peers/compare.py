@@ -247,10 +247,11 @@ REAL_SETS = [("Zhang", "zhang/corners.csv"), ("OpenCV left", "opencv_left/corner
 
 
 def calibration_real():
-    """The real corner sets of ../shared/data (or $POSEKIT_DATA), k1 and k2 as above."""
+    """The real corner sets (tests/data, else ../shared/data or $POSEKIT_DATA), k1 and k2 as above."""
     import csv
     import os
-    root = pathlib.Path(os.environ.get("POSEKIT_DATA", pathlib.Path(__file__).resolve().parents[3] / "shared" / "data"))
+    repo = pathlib.Path(__file__).resolve().parents[2]
+    root = pathlib.Path(os.environ.get("POSEKIT_DATA", repo.parent / "shared" / "data"))
     rows = ["### Zhang calibration on the real corner sets", "",
             f"The corner files of `../shared/data` (its README gives their sources); radial k1, k2, no skew "
             "(OpenCV: FIX_K3 | ZERO_TANGENT_DIST), 640 x 480 images. Median of 10 runs; the core alone is "
@@ -258,7 +259,8 @@ def calibration_real():
             "| set | views x points | posekit.calibrate_zhang (ms) | core alone (ms) | cv2.calibrateCamera (ms) | RMS posekit / cv2 (px) | peer time / posekit |",
             "|---|---|---:|---:|---:|---:|---:|"]
     for name, rel in REAL_SETS:
-        path = root / rel
+        # The repository's copy first (tests/data, where the licence allows one).
+        path = repo / "tests" / "data" / rel if (repo / "tests" / "data" / rel).exists() else root / rel
         if not path.exists():
             if os.environ.get("CI") == "true":
                 raise SystemExit(f"real data not found at {path} (set POSEKIT_DATA)")

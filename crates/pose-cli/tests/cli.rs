@@ -683,26 +683,34 @@ fn presets_lists_the_thesis_devices() {
     }
 }
 
-fn data_dir() -> Option<PathBuf> {
-    let d = std::env::var_os("POSEKIT_DATA")
+/// A real data set: the repository's copy (`tests/data/NAME`, where its licence allows one),
+/// else `$POSEKIT_DATA/NAME` or `../shared/data/NAME` beside the repository; `None` (the test
+/// skips, saying so) where absent, a failure when `CI=true`.
+fn dataset(name: &str) -> Option<PathBuf> {
+    let vendored = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(name);
+    if vendored.is_dir() {
+        return Some(vendored);
+    }
+    let root = std::env::var_os("POSEKIT_DATA")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
-    if d.join("opencv_left/corners.csv").exists() {
-        return Some(d);
+    let dir = root.join(name);
+    if dir.is_dir() {
+        return Some(dir);
     }
     if std::env::var("CI").as_deref() == Ok("true") {
-        panic!("real data not found at {} (set POSEKIT_DATA)", d.display());
+        panic!("real data set {name} not found at {} (set POSEKIT_DATA)", dir.display());
     }
-    eprintln!("skipping: real data not found at {} (set POSEKIT_DATA)", d.display());
+    eprintln!("skipping: real data set {name} not found at {} (set POSEKIT_DATA)", dir.display());
     None
 }
 
 #[test]
 fn real_data_calibrate_and_solve_round_trip() {
-    let Some(data) = data_dir() else { return };
+    let Some(data) = dataset("opencv_left") else { return };
     let d = dir("real");
     let out = d.join("calib.json").to_string_lossy().into_owned();
-    let corners = data.join("opencv_left/corners.csv").to_string_lossy().into_owned();
+    let corners = data.join("corners.csv").to_string_lossy().into_owned();
     // OpenCV's default model (k1, k2, p1, p2, k3): the reference's fx 536.0742, RMS 0.408774.
     let o = pose(&["calibrate", &corners, "--radial", "3", "--tangential", "--output", &out]);
     assert!(o.status.success(), "{}", text(&o.stderr));
@@ -710,7 +718,7 @@ fn real_data_calibrate_and_solve_round_trip() {
     assert!((j["camera"]["fx"].as_f64().unwrap() - 536.0742).abs() < 0.01, "{}", j["camera"]);
     assert!((j["rms_px"].as_f64().unwrap() - 0.408774).abs() < 1e-4);
     // Solve every view with the file and with OpenCV's shipped YAML; against the reference poses.
-    let views = data.join("opencv_left/pnp_views.csv").to_string_lossy().into_owned();
+    let views = data.join("pnp_views.csv").to_string_lossy().into_owned();
     let reference: Vec<(String, Rotation<f64>)> = {
         let t = std::fs::read_to_string(&views).unwrap();
         let mut seen = vec![];
@@ -723,8 +731,7 @@ fn real_data_calibrate_and_solve_round_trip() {
         }
         seen
     };
-    for camfile in [out.clone(), data.join("opencv_left/left_intrinsics.yml").to_string_lossy().into_owned()]
-    {
+    for camfile in [out.clone(), data.join("left_intrinsics.yml").to_string_lossy().into_owned()] {
         let o = pose(&["solve", &views, "--camera-file", &camfile]);
         assert!(o.status.success(), "{}", text(&o.stderr));
         let recs = records(&o.stdout);

@@ -7,21 +7,34 @@ import numpy as np
 import pytest
 
 
-def data_dir():
-    """`$POSEKIT_DATA` or ../shared/data beside the repository; skip when absent, fail on CI."""
-    here = pathlib.Path(__file__).resolve()
-    default = here.parents[3].parent / "shared" / "data"
-    d = pathlib.Path(os.environ.get("POSEKIT_DATA", default))
-    if (d / "zhang" / "corners.csv").exists():
-        return d
+REPO = pathlib.Path(__file__).resolve().parents[3]
+
+
+def dataset(name):
+    """A real data set: the repository's copy (tests/data/NAME, where its licence allows one),
+    else `$POSEKIT_DATA/NAME` or ../shared/data/NAME beside the repository; the test skips where
+    it is absent, and fails on CI."""
+    vendored = REPO / "tests" / "data" / name
+    if vendored.is_dir():
+        return vendored
+    root = pathlib.Path(os.environ.get("POSEKIT_DATA", REPO.parent / "shared" / "data"))
+    if (root / name).is_dir():
+        return root / name
     if os.environ.get("CI") == "true":
-        pytest.fail(f"real data not found at {d} (set POSEKIT_DATA)")
-    pytest.skip(f"real data not found at {d} (set POSEKIT_DATA)")
+        pytest.fail(f"real data set {name} not found at {root / name} (set POSEKIT_DATA)")
+    pytest.skip(f"real data set {name} not found at {root / name} (set POSEKIT_DATA)")
+
+
+class _Data:
+    """`data / "name"` is `dataset("name")`."""
+
+    def __truediv__(self, name):
+        return dataset(name)
 
 
 @pytest.fixture
 def data():
-    return data_dir()
+    return _Data()
 
 
 K = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])

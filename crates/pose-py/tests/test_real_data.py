@@ -1,4 +1,4 @@
-"""The real data in ../shared/data (README there): per-view poses against OpenCV's, calibration
+"""The real data (tests/data/opencv_left in the repository, the other sets in ../shared/data; READMEs there): per-view poses against OpenCV's, calibration
 against OpenCV's calibrateCamera on the same corners."""
 
 import csv

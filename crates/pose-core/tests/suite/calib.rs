@@ -19,17 +19,25 @@ use pose_core::{Error, Rotation, Se3};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("POSEKIT_DATA")
+/// A real data set: the repository's copy (`tests/data/NAME`, where its licence allows one),
+/// else `$POSEKIT_DATA/NAME` or `../shared/data/NAME` beside the repository; `None` (the test
+/// skips, saying so) where absent, a failure when `CI=true`.
+fn dataset(name: &str) -> Option<PathBuf> {
+    let vendored = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(name);
+    if vendored.is_dir() {
+        return Some(vendored);
+    }
+    let root = std::env::var_os("POSEKIT_DATA")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
-    if dir.join("zhang/corners.csv").exists() {
+    let dir = root.join(name);
+    if dir.is_dir() {
         return Some(dir);
     }
     if std::env::var("CI").as_deref() == Ok("true") {
-        panic!("real data not found at {} (set POSEKIT_DATA)", dir.display());
+        panic!("real data set {name} not found at {} (set POSEKIT_DATA)", dir.display());
     }
-    eprintln!("skipping: real data not found at {} (set POSEKIT_DATA)", dir.display());
+    eprintln!("skipping: real data set {name} not found at {} (set POSEKIT_DATA)", dir.display());
     None
 }
 
@@ -76,8 +84,8 @@ fn sig4(a: f64, b: f64) -> bool {
 
 #[test]
 fn zhang_reproduces_his_published_calibration() {
-    let Some(dir) = data_dir() else { return };
-    let sets = corners(dir.join("zhang/corners.csv"));
+    let Some(dir) = dataset("zhang") else { return };
+    let sets = corners(dir.join("corners.csv"));
     assert_eq!(sets.len(), 5);
     let mut o = CalibrationOptions::default();
     o.skew = true;
@@ -111,10 +119,10 @@ fn zhang_reproduces_his_published_calibration() {
 
 #[test]
 fn opencv_and_bouguet_sets_match_opencv_with_its_flags() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = dataset("opencv_left") else { return };
     // OpenCV's samples, default flags (k1, k2, p1, p2, k3, no skew): OpenCV 5.1 gives RMS 0.408774,
     // fx 536.0742, fy 536.0172, cx 342.3700, cy 235.5376 (data README).
-    let sets = corners(dir.join("opencv_left/corners.csv"));
+    let sets = corners(dir.join("corners.csv"));
     let mut o = CalibrationOptions::default();
     o.lens = LensModel::BrownConrady { radial: 3, tangential: true };
     let c = run(&sets, &o);
@@ -129,7 +137,8 @@ fn opencv_and_bouguet_sets_match_opencv_with_its_flags() {
     assert!(c.rms_px <= 0.408774 + 1e-6);
     // Bouguet's toolbox corners, FIX_K3 (k1, k2, p1, p2): OpenCV RMS 0.178677, fx 657.395408,
     // fy 657.763161, cx 302.983750, cy 242.616279 (and Bouguet's own toolbox agrees to 1e-5).
-    let sets = corners(dir.join("bouguet/corners_bouguet_toolbox.csv"));
+    let Some(dir) = dataset("bouguet") else { return };
+    let sets = corners(dir.join("corners_bouguet_toolbox.csv"));
     o.lens = LensModel::BrownConrady { radial: 2, tangential: true };
     let c = run(&sets, &o);
     let k = c.camera.intrinsics;
