@@ -27,6 +27,7 @@
 //! collinear; otherwise an [`Error`].
 
 use crate::linalg::{Normalize3, StreamingQr};
+use crate::se3::reprojection_rms;
 use crate::{real::all_finite, Error, Real, Result, Se3};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector2, Vector3, SVD};
 
@@ -134,13 +135,13 @@ pub fn epnp<T: Real>(points3d: &[Vector3<T>], normalized: &[Vector2<T>]) -> Resu
     // At 4 and 5 points the betas are barely determined (the paper's N = 4 approximation then
     // lands in a wrong minimum for about a third of random non-planar scenes here), so the P3P
     // solutions of the first non-degenerate triple compete, judged on every point.
-    let mut best = result.ok().map(|p| (rms(&p, points3d, normalized), p));
+    let mut best = result.ok().and_then(|p| reprojection_rms(&p, points3d, normalized).map(|e| (e, p)));
     for t in [[0usize, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
         let w = t.map(|i| points3d[i]);
         let rays = t.map(|i| normalized[i].push(T::one()));
         let sols = crate::p3p::p3p(&w, &rays);
         for p in sols.as_slice() {
-            let e = rms(p, points3d, normalized);
+            let Some(e) = reprojection_rms(p, points3d, normalized) else { continue };
             if best.as_ref().is_none_or(|(b, _)| e < *b) {
                 best = Some((e, *p));
             }
@@ -152,19 +153,6 @@ pub fn epnp<T: Real>(points3d: &[Vector3<T>], normalized: &[Vector2<T>]) -> Resu
     best.filter(|(e, _)| e.finite())
         .map(|(_, p)| p)
         .ok_or(Error::Degenerate { reason: "EPnP found no pose in front of the camera" })
-}
-
-/// RMS reprojection error, infinite when a point is behind the camera.
-fn rms<T: Real>(pose: &Se3<T>, points3d: &[Vector3<T>], normalized: &[Vector2<T>]) -> T {
-    let mut err = T::zero();
-    for (p, m) in points3d.iter().zip(normalized) {
-        let q = pose.transform_point(p);
-        if !(q.z > T::zero()) {
-            return T::max_value().unwrap_or(T::one() / T::EPS);
-        }
-        err += (Vector2::new(q.x / q.z, q.y / q.z) - m).norm_squared();
-    }
-    (err / T::from_count(points3d.len())).fsqrt()
 }
 
 /// The control points' moments over every point (`abar_j = sum_i alpha_ij`,
@@ -505,8 +493,7 @@ fn pose_from_betas<T: Real, const C: usize, const U: usize>(
     )
     .ok()?;
     let pose = Se3::new(r, ct - r * cs);
-    let e = rms(&pose, points3d, normalized);
-    (e < T::max_value().unwrap_or(T::one() / T::EPS)).then_some((e, pose))
+    reprojection_rms(&pose, points3d, normalized).map(|e| (e, pose))
 }
 
 /// The four right singular vectors of smallest singular value of the QR's matrix (smallest

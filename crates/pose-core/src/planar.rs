@@ -20,6 +20,7 @@
 
 use crate::linalg::{Normalize2, Normalize3, NullVector, StreamingQr};
 use crate::rotation::so3::Rotation;
+use crate::se3::{reprojection_rms, rms_or_last};
 use crate::{real::all_finite, Error, Real, Result, Se3};
 use nalgebra::{Matrix2, Matrix3, SymmetricEigen, Vector2, Vector3};
 
@@ -43,7 +44,7 @@ pub struct PlanarCandidate<T> {
     /// `camera_from_world`.
     pub pose: Se3<T>,
     /// RMS reprojection error in normalized image units (multiply by the focal length for
-    /// pixels).
+    /// pixels); the type's largest value when a point is behind the camera in this pose.
     pub rms: T,
 }
 
@@ -206,20 +207,6 @@ fn translation_for<T: Real, I: Iterator<Item = (Vector3<T>, Vector2<T>)>>(
     a.cholesky().map(|c| c.solve(&b)).ok_or(Error::Singular { what: "translation of the planar pose" })
 }
 
-/// The RMS of `|m_i - pi(pose X_i)|` in normalized units; the type's largest value when a point
-/// is behind the camera.
-pub(crate) fn rms_error<T: Real>(pose: &Se3<T>, points: &[Vector3<T>], image: &[Vector2<T>]) -> T {
-    let mut s = T::zero();
-    for (x, m) in points.iter().zip(image) {
-        let c = pose.transform_point(x);
-        if !(c.z > T::zero()) {
-            return T::max_value().unwrap_or(T::one() / T::EPS);
-        }
-        s += (Vector2::new(c.x / c.z, c.y / c.z) - m).norm_squared();
-    }
-    (s / T::from_count(points.len())).fsqrt()
-}
-
 /// Both poses of the planar ambiguity (IPPE), best first, from coplanar 3D points and their
 /// normalized image points `m = K^-1 p`. See the module docs.
 ///
@@ -271,6 +258,7 @@ pub fn planar_pose<T: Real>(
     let h = homography_from_iter(points3d.iter().map(|p| to_plane(p).xy()), normalized)?;
     let rots = ippe_rotations(&h)?;
     let mut out = [PlanarCandidate { pose: Se3::identity(), rms: T::zero() }; 2];
+    let mut in_front = [false; 2];
     for (k, r) in rots.iter().enumerate() {
         // Translation in the plane frame, with plane points [u; 0].
         let pairs = points3d.iter().zip(normalized).map(|(p, m)| {
@@ -281,12 +269,15 @@ pub fn planar_pose<T: Real>(
         // camera = R F (X - c) + t.
         let rw = r * frame.f;
         let pose = Se3::new(Rotation::project(&rw)?, t - rw * frame.c);
-        out[k] = PlanarCandidate { pose, rms: rms_error(&pose, points3d, normalized) };
+        let rms = reprojection_rms(&pose, points3d, normalized);
+        in_front[k] = rms.is_some();
+        out[k] = PlanarCandidate { pose, rms: rms_or_last(rms) };
     }
     if out[1].rms < out[0].rms {
         out.swap(0, 1);
+        in_front.swap(0, 1);
     }
-    if !out[0].rms.finite() || out[0].rms == T::max_value().unwrap_or(T::one() / T::EPS) {
+    if !in_front[0] {
         return Err(Error::BehindCamera { index: 0 });
     }
     Ok(out)

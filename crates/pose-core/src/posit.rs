@@ -21,6 +21,7 @@
 //! not collinear; all in front of the camera. Otherwise an [`Error`].
 
 use crate::linalg::Normalize3;
+use crate::se3::{reprojection_rms, rms_or_last};
 use crate::{real::all_finite, Error, Real, Result, Rotation, Se3};
 use nalgebra::{Matrix3, Vector2, Vector3};
 
@@ -70,7 +71,8 @@ pub struct PositResult<T> {
     /// `true` when the corrections settled within the tolerance; `false` when the iteration
     /// limit stopped it.
     pub converged: bool,
-    /// RMS reprojection error (normalized units).
+    /// RMS reprojection error (normalized units); the type's largest value when a point is
+    /// behind the camera in this pose.
     pub rms: T,
 }
 
@@ -153,16 +155,10 @@ fn pose_from_ij<T: Real>(i: &Vector3<T>, j: &Vector3<T>, m0: &Vector3<T>, p0: &V
     Some(Se3::new(r, t0 - r * m0))
 }
 
+/// The RMS field of a result (normalized units; the type's largest value when a point is
+/// behind the camera, so that such a pose ranks last).
 fn rms<T: Real>(pose: &Se3<T>, points: &[Vector3<T>], image: &[Vector2<T>]) -> T {
-    let mut e = T::zero();
-    for (p, m) in points.iter().zip(image) {
-        let q = pose.transform_point(p);
-        if !(q.z > T::zero()) {
-            return T::max_value().unwrap_or(T::one() / T::EPS);
-        }
-        e += (Vector2::new(q.x / q.z, q.y / q.z) - m).norm_squared();
-    }
-    (e / T::from_count(points.len())).fsqrt()
+    rms_or_last(reprojection_rms(pose, points, image))
 }
 
 /// POSIT for at least 4 non-coplanar points and their normalized image points
@@ -321,7 +317,7 @@ pub fn posit_coplanar<T: Real>(
     if out[1].rms < out[0].rms {
         out.swap(0, 1);
     }
-    if !(out[0].rms < T::max_value().unwrap_or(T::one() / T::EPS)) {
+    if reprojection_rms(&out[0].pose, points, image).is_none() {
         return Err(Error::BehindCamera { index: 0 });
     }
     let ambiguous = out[1].rms <= T::lit(2.0) * out[0].rms;

@@ -296,3 +296,29 @@ impl<T: Real> core::ops::Mul<&Vector3<T>> for Se3<T> {
         self.transform_point(p)
     }
 }
+
+/// The RMS of `|m_i - pi(pose P_i)|` over the points, in normalized image units; `None` when a
+/// point is behind the camera or the sum overflows. The one measure by which the closed forms
+/// rank their candidate poses (EPnP's, POSIT's, IPPE's).
+pub(crate) fn reprojection_rms<T: Real>(
+    pose: &Se3<T>,
+    points: &[nalgebra::Vector3<T>],
+    normalized: &[nalgebra::Vector2<T>],
+) -> Option<T> {
+    let mut s = T::zero();
+    for (p, m) in points.iter().zip(normalized) {
+        let c = pose.transform_point(p);
+        if !(c.z > T::zero()) {
+            return None;
+        }
+        s += (nalgebra::Vector2::new(c.x / c.z, c.y / c.z) - m).norm_squared();
+    }
+    let rms = (s / T::from_count(points.len().max(1))).fsqrt();
+    rms.finite().then_some(rms)
+}
+
+/// What a candidate's public `rms` field holds when [`reprojection_rms`] has none (a point
+/// behind the camera): the type's largest value, so that it ranks last and stays finite.
+pub(crate) fn rms_or_last<T: Real>(rms: Option<T>) -> T {
+    rms.unwrap_or(T::max_value().unwrap_or(T::one() / T::EPS))
+}

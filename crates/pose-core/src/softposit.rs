@@ -258,7 +258,6 @@ pub fn softposit<T: Real>(
     opt: &SoftPositOptions<T>,
     workspace: &mut [T],
 ) -> Result<SoftPositResult<T>> {
-    check_opts(opt)?;
     let (m, k) = (model.len(), image.len());
     if m < 4 || k < 4 {
         return Err(Error::TooFewPoints { needed: 4, got: m.min(k) });
@@ -266,6 +265,93 @@ pub fn softposit<T: Real>(
     if model.iter().any(|p| !all_finite(p.as_slice())) || image.iter().any(|p| !all_finite(p.as_slice())) {
         return Err(Error::NonFinite { what: "SoftPOSIT points" });
     }
+    solve(&Points { model, image }, initial, opt, workspace)
+}
+
+/// What the annealing driver needs of a kind of feature (points, lines): the squared
+/// distances that drive the assignment, the terms of the weighted POSIT step, and the error
+/// of a final correspondence.
+trait Features<T: Real> {
+    /// Squared distances summed per model-image pair (`alpha` scales with it: 1 for a point,
+    /// 4 for a segment's end points and feet).
+    const DISTANCES: usize;
+    /// Model features `M` and image features `K`.
+    fn counts(&self) -> (usize, usize);
+    /// `out(j, d2)` for every image feature `j`: model feature `c`'s squared distance to it at
+    /// `pose`.
+    fn distances<F: FnMut(usize, T)>(&self, pose: &Se3<T>, c: usize, out: F);
+    /// Adds model feature `c`'s terms to the weighted POSIT step, `weight(j)` its assignment
+    /// to image feature `j`.
+    fn posit_terms<W: Fn(usize) -> T>(&self, pose: &Se3<T>, c: usize, weight: W, step: &mut PositStep<T>);
+    /// The squared reprojection error of the correspondence `(c, j)` at `pose` and its number
+    /// of terms; `None` when the model feature is behind the camera.
+    fn match_error(&self, pose: &Se3<T>, c: usize, j: usize) -> Option<(T, usize)>;
+}
+
+/// The sums of one weighted POSIT step: `L = sum m P P^T`, `b1 = sum m w x P`, `b2 = sum m w y P`.
+struct PositStep<T: Real> {
+    l: Matrix4<T>,
+    b1: Vector4<T>,
+    b2: Vector4<T>,
+}
+
+impl<T: Real> PositStep<T> {
+    /// A model point `p` with correction `w`, matched to image point `(sx, sy) / total` with
+    /// total weight `total` (the weighted sums of the image coordinates given).
+    #[inline]
+    fn add(&mut self, p: &Vector3<T>, w: T, total: T, sx: T, sy: T) {
+        let ph = p.push(T::one());
+        self.l += ph * ph.transpose() * total;
+        self.b1 += ph * (w * sx);
+        self.b2 += ph * (w * sy);
+    }
+}
+
+struct Points<'a, T> {
+    model: &'a [Vector3<T>],
+    image: &'a [Vector2<T>],
+}
+
+impl<T: Real> Features<T> for Points<'_, T> {
+    const DISTANCES: usize = 1;
+    fn counts(&self) -> (usize, usize) {
+        (self.model.len(), self.image.len())
+    }
+    fn distances<F: FnMut(usize, T)>(&self, pose: &Se3<T>, c: usize, mut out: F) {
+        let (u, w) = sop(pose, &self.model[c]);
+        for (j, x) in self.image.iter().enumerate() {
+            out(j, (u - x * w).norm_squared());
+        }
+    }
+    fn posit_terms<W: Fn(usize) -> T>(&self, pose: &Se3<T>, c: usize, weight: W, step: &mut PositStep<T>) {
+        let p = &self.model[c];
+        let (_, w) = sop(pose, p);
+        let (mut total, mut sx, mut sy) = (T::zero(), T::zero(), T::zero());
+        for (j, x) in self.image.iter().enumerate() {
+            let mjk = weight(j);
+            total += mjk;
+            sx += mjk * x.x;
+            sy += mjk * x.y;
+        }
+        step.add(p, w, total, sx, sy);
+    }
+    fn match_error(&self, pose: &Se3<T>, c: usize, j: usize) -> Option<(T, usize)> {
+        let q = pose.transform_point(&self.model[c]);
+        (q.z > T::zero()).then(|| ((Vector2::new(q.x / q.z, q.y / q.z) - self.image[j]).norm_squared(), 1))
+    }
+}
+
+/// The checks and the multi-start loop both variants share: every start annealed, the run
+/// with the most correspondences (then the smallest error) kept, its assignment left at the
+/// front of the workspace. A start whose run matches nothing yields no result.
+fn solve<T: Real, F: Features<T>>(
+    f: &F,
+    initial: &[Se3<T>],
+    opt: &SoftPositOptions<T>,
+    workspace: &mut [T],
+) -> Result<SoftPositResult<T>> {
+    check_opts(opt)?;
+    let (m, k) = f.counts();
     if workspace.len() < workspace_len(m, k) {
         return Err(Error::InvalidArgument { what: "workspace", reason: "needs 2 (K + 1)(M + 1) numbers" });
     }
@@ -276,30 +362,27 @@ pub fn softposit<T: Real>(
     let (best_ws, run_ws) = workspace.split_at_mut(n);
     let mut best: Option<SoftPositResult<T>> = None;
     for (si, start) in initial.iter().enumerate() {
-        let Some(pose) = run_points(model, image, start, opt, run_ws) else { continue };
-        let (matches, rms) = score_points(model, image, &pose, run_ws, opt.match_threshold);
-        let better =
-            best.as_ref().is_none_or(|b| matches > b.matches || (matches == b.matches && rms < b.rms));
-        if better {
+        let Some(pose) = anneal(f, start, opt, run_ws) else { continue };
+        let Some((matches, rms)) = score(f, &pose, run_ws, opt.match_threshold) else { continue };
+        if best.as_ref().is_none_or(|b| matches > b.matches || (matches == b.matches && rms < b.rms)) {
             best_ws.copy_from_slice(&run_ws[..n]);
             best = Some(SoftPositResult { pose, matches, rms, start: si });
         }
     }
-    let r = best.ok_or(Error::Degenerate { reason: "SoftPOSIT found no pose from any start" })?;
-    // Leave the winner's assignment at the front of the workspace.
-    Ok(r)
+    best.ok_or(Error::Degenerate { reason: "SoftPOSIT found no pose with a correspondence from any start" })
 }
 
-fn run_points<T: Real>(
-    model: &[Vector3<T>],
-    image: &[Vector2<T>],
+/// The deterministic annealing from `start` (the module docs' steps 1-3), the assignment in
+/// `a`. `None` when the start is behind the camera.
+fn anneal<T: Real, F: Features<T>>(
+    f: &F,
     start: &Se3<T>,
     opt: &SoftPositOptions<T>,
     a: &mut [T],
 ) -> Option<Se3<T>> {
-    let (m, k) = (model.len(), image.len());
+    let (m, k) = f.counts();
     let cols = m + 1;
-    let alpha = T::lit(9.21) * opt.noise * opt.noise;
+    let alpha = T::lit(9.21 * F::DISTANCES as f64) * opt.noise * opt.noise;
     let mut pose = *start;
     if !(pose.translation.z > T::zero()) {
         return None;
@@ -308,15 +391,13 @@ fn run_points<T: Real>(
     // The slack's prior weight (the paper initialises it to a constant; a small one keeps the
     // true matches dominant from the start).
     let slack = T::one() / T::from_count(m.max(k) + 1);
+    // exp() of a large negative distance is 0; of a large positive one it is capped so that
+    // Sinkhorn's sums stay finite.
+    let cap = T::max_value().unwrap_or(T::one() / T::EPS);
     while beta <= opt.beta_final {
         // 1. The assignment at the current pose.
-        for (c, p) in model.iter().enumerate() {
-            let (u, w) = sop(&pose, p);
-            for (j, x) in image.iter().enumerate() {
-                let d2 = (u - x * w).norm_squared();
-                a[j * cols + c] =
-                    (-beta * (d2 - alpha)).exp().min(T::max_value().unwrap_or(T::one() / T::EPS));
-            }
+        for c in 0..m {
+            f.distances(&pose, c, |j, d2| a[j * cols + c] = (-beta * (d2 - alpha)).exp().min(cap));
         }
         for j in 0..k {
             a[j * cols + m] = slack;
@@ -330,53 +411,35 @@ fn run_points<T: Real>(
             break;
         }
         // 2. The weighted POSIT step.
-        let mut l = Matrix4::zeros();
-        let (mut b1, mut b2) = (Vector4::zeros(), Vector4::zeros());
-        for (c, p) in model.iter().enumerate() {
-            let ph = p.push(T::one());
-            let (_, w) = sop(&pose, p);
-            let mut col = T::zero();
-            let (mut sx, mut sy) = (T::zero(), T::zero());
-            for (j, x) in image.iter().enumerate() {
-                let mjk = a[j * cols + c];
-                col += mjk;
-                sx += mjk * x.x;
-                sy += mjk * x.y;
-            }
-            l += ph * ph.transpose() * col;
-            b1 += ph * (w * sx);
-            b2 += ph * (w * sy);
+        let mut step = PositStep { l: Matrix4::zeros(), b1: Vector4::zeros(), b2: Vector4::zeros() };
+        for c in 0..m {
+            f.posit_terms(&pose, c, |j| a[j * cols + c], &mut step);
         }
-        let next = l.try_inverse().and_then(|li| pose_from_q(&(li * b1), &(li * b2)));
+        let next = step.l.try_inverse().and_then(|li| pose_from_q(&(li * step.b1), &(li * step.b2)));
         let Some(next) = next.filter(|p| all_finite(p.translation.as_slice()) && p.translation.z > T::zero())
         else {
             break;
         };
         pose = next;
+        // 3. Anneal.
         beta *= opt.beta_update;
     }
     Some(pose)
 }
 
-fn score_points<T: Real>(
-    model: &[Vector3<T>],
-    image: &[Vector2<T>],
-    pose: &Se3<T>,
-    a: &[T],
-    thr: T,
-) -> (usize, T) {
-    let (m, k) = (model.len(), image.len());
-    let (mut n, mut e) = (0usize, T::zero());
+/// The correspondences read from the final assignment and their RMS reprojection error;
+/// `None` when there are none (in front of the camera).
+fn score<T: Real, F: Features<T>>(f: &F, pose: &Se3<T>, a: &[T], thr: T) -> Option<(usize, T)> {
+    let (m, k) = f.counts();
+    let (mut n, mut terms, mut e) = (0usize, 0usize, T::zero());
     for j in 0..k {
-        if let Some(c) = correspondence(a, m, k, j, thr) {
-            let q = pose.transform_point(&model[c]);
-            if q.z > T::zero() {
-                n += 1;
-                e += (Vector2::new(q.x / q.z, q.y / q.z) - image[j]).norm_squared();
-            }
+        if let Some((err, t)) = correspondence(a, m, k, j, thr).and_then(|c| f.match_error(pose, c, j)) {
+            n += 1;
+            terms += t;
+            e += err;
         }
     }
-    (n, if n > 0 { (e / T::from_count(n)).fsqrt() } else { T::max_value().unwrap_or(T::one() / T::EPS) })
+    (n > 0).then(|| (n, (e / T::from_count(terms)).fsqrt()))
 }
 
 /// A 3D model segment.
@@ -428,7 +491,6 @@ pub fn softposit_lines<T: Real>(
     opt: &SoftPositOptions<T>,
     workspace: &mut [T],
 ) -> Result<SoftPositResult<T>> {
-    check_opts(opt)?;
     let (m, k) = (model.len(), image.len());
     if m < 3 || k < 3 {
         return Err(Error::TooFewPoints { needed: 3, got: m.min(k) });
@@ -438,127 +500,67 @@ pub fn softposit_lines<T: Real>(
     {
         return Err(Error::NonFinite { what: "SoftPOSIT lines" });
     }
-    if workspace.len() < workspace_len(m, k) {
-        return Err(Error::InvalidArgument { what: "workspace", reason: "needs 2 (K + 1)(M + 1) numbers" });
-    }
-    if initial.is_empty() {
-        return Err(Error::InvalidArgument { what: "initial", reason: "at least one initial pose" });
-    }
-    let n = assignment_len(m, k);
-    let (best_ws, run_ws) = workspace.split_at_mut(n);
-    let mut best: Option<SoftPositResult<T>> = None;
-    for (si, start) in initial.iter().enumerate() {
-        let Some(pose) = run_lines(model, image, start, opt, run_ws) else { continue };
-        let (matches, rms) = score_lines(model, image, &pose, run_ws, opt.match_threshold);
-        if best.as_ref().is_none_or(|b| matches > b.matches || (matches == b.matches && rms < b.rms)) {
-            best_ws.copy_from_slice(&run_ws[..n]);
-            best = Some(SoftPositResult { pose, matches, rms, start: si });
-        }
-    }
-    best.ok_or(Error::Degenerate { reason: "SoftPOSIT found no pose from any start" })
+    solve(&Lines { model, image }, initial, opt, workspace)
 }
 
-fn run_lines<T: Real>(
-    model: &[ModelLine<T>],
-    image: &[ImageLine<T>],
-    start: &Se3<T>,
-    opt: &SoftPositOptions<T>,
-    a: &mut [T],
-) -> Option<Se3<T>> {
-    let (m, k) = (model.len(), image.len());
-    let cols = m + 1;
-    // Four end-point distances per pair: four times a point's alpha.
-    let alpha = T::lit(4.0 * 9.21) * opt.noise * opt.noise;
-    let mut pose = *start;
-    if !(pose.translation.z > T::zero()) {
-        return None;
+struct Lines<'a, T> {
+    model: &'a [ModelLine<T>],
+    image: &'a [ImageLine<T>],
+}
+
+impl<T: Real> Features<T> for Lines<'_, T> {
+    const DISTANCES: usize = 4;
+    fn counts(&self) -> (usize, usize) {
+        (self.model.len(), self.image.len())
     }
-    let mut beta = opt.beta0;
-    let slack = T::one() / T::from_count(m.max(k) + 1);
-    while beta <= opt.beta_final {
-        for (c, (pa, pb)) in model.iter().enumerate() {
-            let (ua, wa) = sop(&pose, pa);
-            let (ub, wb) = sop(&pose, pb);
-            let (qa, qb) = (ua / wa, ub / wb);
-            let proj = (qa, qb);
-            for (j, l) in image.iter().enumerate() {
-                // The projected model end points' distances to the image line, and the image
-                // end points' distances to the projected model segment: both vanish only for
-                // the right pair, and an image segment shortened by occlusion still matches.
-                let d2 = line_dist2(l, &qa)
-                    + line_dist2(l, &qb)
+    fn distances<F: FnMut(usize, T)>(&self, pose: &Se3<T>, c: usize, mut out: F) {
+        let (pa, pb) = &self.model[c];
+        let (ua, wa) = sop(pose, pa);
+        let (ub, wb) = sop(pose, pb);
+        let proj = (ua / wa, ub / wb);
+        for (j, l) in self.image.iter().enumerate() {
+            // The projected model end points' distances to the image line, and the image end
+            // points' distances to the projected model segment: both vanish only for the
+            // right pair, and an image segment shortened by occlusion still matches.
+            out(
+                j,
+                line_dist2(l, &proj.0)
+                    + line_dist2(l, &proj.1)
                     + line_foot(&proj, &l.0).1
-                    + line_foot(&proj, &l.1).1;
-                a[j * cols + c] =
-                    (-beta * (d2 - alpha)).exp().min(T::max_value().unwrap_or(T::one() / T::EPS));
-            }
+                    + line_foot(&proj, &l.1).1,
+            );
         }
-        for j in 0..k {
-            a[j * cols + m] = slack;
-        }
-        for c in 0..=m {
-            a[k * cols + c] = slack;
-        }
-        sinkhorn(a, m, k, opt.sinkhorn_iterations, opt.sinkhorn_tolerance);
-        if !all_finite(&a[..(k + 1) * cols]) {
-            // The annealing broke down: the last pose stands (the score judges it).
-            break;
-        }
-        // The weighted POSIT step on the virtual point pairs (end point, its foot on the line).
-        let mut l4 = Matrix4::zeros();
-        let (mut b1, mut b2) = (Vector4::zeros(), Vector4::zeros());
-        for (c, (pa, pb)) in model.iter().enumerate() {
-            for p in [pa, pb] {
-                let ph = p.push(T::one());
-                let (u, w) = sop(&pose, p);
-                let q = u / w;
-                let mut col = T::zero();
-                let (mut sx, mut sy) = (T::zero(), T::zero());
-                for (j, l) in image.iter().enumerate() {
-                    let mjk = a[j * cols + c];
-                    if mjk == T::zero() {
-                        continue;
-                    }
-                    let (foot, _) = line_foot(l, &q);
-                    col += mjk;
-                    sx += mjk * foot.x;
-                    sy += mjk * foot.y;
+    }
+    fn posit_terms<W: Fn(usize) -> T>(&self, pose: &Se3<T>, c: usize, weight: W, step: &mut PositStep<T>) {
+        // The virtual point pairs: each end point and its foot on each image line.
+        let (pa, pb) = &self.model[c];
+        for p in [pa, pb] {
+            let (u, w) = sop(pose, p);
+            let q = u / w;
+            let (mut total, mut sx, mut sy) = (T::zero(), T::zero(), T::zero());
+            for (j, l) in self.image.iter().enumerate() {
+                let mjk = weight(j);
+                if mjk == T::zero() {
+                    continue;
                 }
-                l4 += ph * ph.transpose() * col;
-                b1 += ph * (w * sx);
-                b2 += ph * (w * sy);
+                let (foot, _) = line_foot(l, &q);
+                total += mjk;
+                sx += mjk * foot.x;
+                sy += mjk * foot.y;
             }
-        }
-        let next = l4.try_inverse().and_then(|li| pose_from_q(&(li * b1), &(li * b2)));
-        let Some(next) = next.filter(|p| all_finite(p.translation.as_slice()) && p.translation.z > T::zero())
-        else {
-            break;
-        };
-        pose = next;
-        beta *= opt.beta_update;
-    }
-    Some(pose)
-}
-
-fn score_lines<T: Real>(
-    model: &[ModelLine<T>],
-    image: &[ImageLine<T>],
-    pose: &Se3<T>,
-    a: &[T],
-    thr: T,
-) -> (usize, T) {
-    let (m, k) = (model.len(), image.len());
-    let (mut n, mut e) = (0usize, T::zero());
-    for j in 0..k {
-        if let Some(c) = correspondence(a, m, k, j, thr) {
-            let (pa, pb) = model[c];
-            let (qa, qb) = (pose.transform_point(&pa), pose.transform_point(&pb));
-            if qa.z > T::zero() && qb.z > T::zero() {
-                n += 1;
-                e += line_foot(&image[j], &Vector2::new(qa.x / qa.z, qa.y / qa.z)).1
-                    + line_foot(&image[j], &Vector2::new(qb.x / qb.z, qb.y / qb.z)).1;
-            }
+            step.add(p, w, total, sx, sy);
         }
     }
-    (n, if n > 0 { (e / T::from_count(2 * n)).fsqrt() } else { T::max_value().unwrap_or(T::one() / T::EPS) })
+    fn match_error(&self, pose: &Se3<T>, c: usize, j: usize) -> Option<(T, usize)> {
+        let (pa, pb) = self.model[c];
+        let (qa, qb) = (pose.transform_point(&pa), pose.transform_point(&pb));
+        (qa.z > T::zero() && qb.z > T::zero()).then(|| {
+            let l = &self.image[j];
+            (
+                line_foot(l, &Vector2::new(qa.x / qa.z, qa.y / qa.z)).1
+                    + line_foot(l, &Vector2::new(qb.x / qb.z, qb.y / qb.z)).1,
+                2,
+            )
+        })
+    }
 }
