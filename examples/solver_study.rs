@@ -6,7 +6,7 @@
 
 use posekit::camera::Intrinsics;
 use posekit::nalgebra::{Vector2, Vector3};
-use posekit::refine::{refine, solve_pnp, Options, Parametrization, Polish, Problem, Update};
+use posekit::refine::{refine, solve_pnp, Options, Polish, PoseParametrization, Problem, Update};
 use posekit::rng::Rng;
 use posekit::{Rotation, Se3};
 
@@ -100,10 +100,10 @@ fn main() {
         .map(|m| (m.to_string(), m.options(&Options::<f64>::default())))
         .collect();
     for (label, p, u) in [
-        ("lm, Euler additive", Parametrization::EulerR3, Update::Additive),
-        ("lm, quaternion additive", Parametrization::Quaternion, Update::Additive),
-        ("lm, se(3) additive", Parametrization::Se3, Update::Additive),
-        ("lm-fixed, quaternion compositional", Parametrization::Quaternion, Update::Compositional),
+        ("lm, Euler additive", PoseParametrization::EulerR3, Update::Additive),
+        ("lm, quaternion additive", PoseParametrization::Quaternion, Update::Additive),
+        ("lm, se(3) additive", PoseParametrization::Se3, Update::Additive),
+        ("lm-fixed, quaternion compositional", PoseParametrization::Quaternion, Update::Compositional),
     ] {
         let mut o =
             Options::<f64>::method(if label.starts_with("lm-fixed") { "lm-fixed" } else { "lm" }).unwrap();

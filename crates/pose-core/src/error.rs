@@ -105,7 +105,11 @@ pub enum Error {
         reason: &'static str,
     },
     /// No built-in camera preset matches the name (and resolution). The message lists them.
-    UnknownPreset,
+    UnknownPreset {
+        /// The presets there are (`camera::presets::NAMES`: the error module does not read
+        /// the camera's tables).
+        known: &'static str,
+    },
     /// An argument is outside its valid range.
     InvalidArgument {
         /// Which argument.
@@ -139,7 +143,7 @@ impl Error {
             Error::PoorFit { .. } => "PoorFit",
             Error::NoConsensus { .. } => "NoConsensus",
             Error::BadView { .. } => "BadView",
-            Error::UnknownPreset => "UnknownPreset",
+            Error::UnknownPreset { .. } => "UnknownPreset",
             Error::InvalidArgument { .. } => "InvalidArgument",
         }
     }
@@ -208,13 +212,11 @@ impl fmt::Display for Error {
                 write!(f, "no model found with enough inliers: the best had {best}, {needed} are required")
             }
             Error::BadView { view, reason } => write!(f, "view {view}: {reason}"),
-            Error::UnknownPreset => {
-                f.write_str("no such camera preset; the presets are:")?;
-                for p in crate::camera::presets::PRESETS {
-                    write!(f, " {}@{}x{}", p.name, p.width, p.height)?;
-                }
-                f.write_str(" (other resolutions of the same aspect ratio are scaled)")
-            }
+            Error::UnknownPreset { known } => write!(
+                f,
+                "no such camera preset; the presets are: {known} (other resolutions of the same \
+                 aspect ratio are scaled)"
+            ),
             Error::InvalidArgument { what, reason } => write!(f, "invalid {what}: {reason}"),
         }
     }

@@ -284,6 +284,33 @@ pub(crate) fn all_finite_vectors<T: Real, const D: usize>(v: &[nalgebra::SVector
     acc.iter().all(|a| *a == T::zero())
 }
 
+/// Weights (optional; all 1 when absent) for `n` items: as many, finite, `>= 0`, not all zero.
+/// Returns the largest weight (1 when absent): the means and Wahba's problem divide by it, since
+/// their answers do not change when every weight is scaled and products of weights near the
+/// type's range would overflow or underflow.
+pub(crate) fn check_weights<T: Real>(weights: Option<&[T]>, n: usize) -> crate::Result<T> {
+    let Some(w) = weights else { return Ok(T::one()) };
+    if w.len() != n {
+        return Err(crate::Error::LengthMismatch { expected: n, got: w.len() });
+    }
+    let largest = largest_weight(w.iter().copied())?;
+    if !(largest > T::zero()) {
+        return Err(crate::Error::InvalidArgument { what: "weights", reason: "must not all be zero" });
+    }
+    Ok(largest)
+}
+
+/// The largest of `weights` (0 for none), each of which must be finite and `>= 0`.
+pub(crate) fn largest_weight<T: Real>(mut weights: impl Iterator<Item = T>) -> crate::Result<T> {
+    weights.try_fold(T::zero(), |m, x| {
+        if x.finite() && x >= T::zero() {
+            Ok(m.max(x))
+        } else {
+            Err(crate::Error::InvalidArgument { what: "weights", reason: "must be finite and >= 0" })
+        }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::Real;

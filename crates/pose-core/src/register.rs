@@ -8,6 +8,7 @@
 //! Preconditions of [`register_3d3d`]: at least 3 finite pairs with non-negative finite weights, not all collinear
 //! (a rotation about the common line would be free).
 
+use crate::real::{check_weights, largest_weight};
 use crate::rotation::so3::Rotation;
 use crate::{real::all_finite, Error, Real, Result, Se3};
 use nalgebra::{Matrix3, Vector3};
@@ -41,33 +42,6 @@ pub fn register_3d3d<T: Real>(
     check_weights(weights, source.len())?;
     let w = |i: usize| weights.map_or(T::one(), |w| w[i]);
     register_pairs((0..source.len()).map(|i| (source[i], target[i], w(i))))
-}
-
-/// Weights (optional; all 1 when absent) for `n` items: as many, finite, `>= 0`, not all zero.
-/// Returns the largest weight (1 when absent): the means and Wahba's problem divide by it, since
-/// their answers do not change when every weight is scaled and products of weights near the
-/// type's range would overflow or underflow.
-pub(crate) fn check_weights<T: Real>(weights: Option<&[T]>, n: usize) -> Result<T> {
-    let Some(w) = weights else { return Ok(T::one()) };
-    if w.len() != n {
-        return Err(Error::LengthMismatch { expected: n, got: w.len() });
-    }
-    let largest = largest_weight(w.iter().copied())?;
-    if !(largest > T::zero()) {
-        return Err(Error::InvalidArgument { what: "weights", reason: "must not all be zero" });
-    }
-    Ok(largest)
-}
-
-/// The largest of `weights` (0 for none), each of which must be finite and `>= 0`.
-fn largest_weight<T: Real>(mut weights: impl Iterator<Item = T>) -> Result<T> {
-    weights.try_fold(T::zero(), |m, x| {
-        if x.finite() && x >= T::zero() {
-            Ok(m.max(x))
-        } else {
-            Err(Error::InvalidArgument { what: "weights", reason: "must be finite and >= 0" })
-        }
-    })
 }
 
 /// Wahba's problem (scipy's `Rotation.align_vectors`): the rotation `R` minimising

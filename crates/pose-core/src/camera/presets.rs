@@ -29,6 +29,16 @@ pub struct Preset {
     pub source: &'static str,
 }
 
+/// Every preset as `name@WIDTHxHEIGHT`, in [`PRESETS`]' order (what [`Error::UnknownPreset`]
+/// lists; a test keeps it equal to the table).
+///
+/// ```
+/// use pose_core::camera::presets::NAMES;
+/// assert!(NAMES.starts_with("ipod-touch-4@640x480"));
+/// ```
+pub const NAMES: &str =
+    "ipod-touch-4@640x480 ipod-touch-4@960x720 iphone-4@640x480 iphone-4@352x288 ipad-2@960x720 ipad-2@480x360";
+
 /// Every calibration in the thesis.
 pub const PRESETS: &[Preset] = &[
     Preset {
@@ -123,7 +133,7 @@ pub fn preset<T: Real>(name: &str, size: Option<(u32, u32)>) -> Result<Camera<T>
             continue;
         }
         if n == key.len() {
-            return Err(Error::UnknownPreset);
+            return Err(Error::UnknownPreset { known: NAMES });
         }
         key[n] = c.to_ascii_lowercase();
         n += 1;
@@ -139,7 +149,7 @@ pub fn preset<T: Real>(name: &str, size: Option<(u32, u32)>) -> Result<Camera<T>
         m == n
     };
     let mut device = PRESETS.iter().filter(matches).peekable();
-    let first = *device.peek().ok_or(Error::UnknownPreset)?;
+    let first = *device.peek().ok_or(Error::UnknownPreset { known: NAMES })?;
     let Some((w, h)) = size else {
         return Ok(first.camera());
     };
@@ -163,9 +173,23 @@ pub fn preset<T: Real>(name: &str, size: Option<(u32, u32)>) -> Result<Camera<T>
             }
         }
     }
-    let (p, _) = best.ok_or(Error::UnknownPreset)?;
+    let (p, _) = best.ok_or(Error::UnknownPreset { known: NAMES })?;
     let s = T::lit(w as f64 / p.width as f64);
     let mut cam = p.camera::<T>().scaled(s, s)?;
     cam.size = Some((w, h));
     Ok(cam)
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use std::string::String;
+    use std::vec::Vec;
+
+    #[test]
+    fn names_list_the_table() {
+        let listed: Vec<String> =
+            super::PRESETS.iter().map(|p| std::format!("{}@{}x{}", p.name, p.width, p.height)).collect();
+        assert_eq!(super::NAMES, listed.join(" "));
+    }
 }

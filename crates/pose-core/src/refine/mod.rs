@@ -93,20 +93,20 @@ pub enum JacobianStrategy {
 /// The parametrization of the update `d` (patent, "La parametrizacion").
 ///
 /// ```
-/// use pose_core::refine::{solve_pnp_in, workspace_len, Options, Parametrization};
+/// use pose_core::refine::{solve_pnp_in, workspace_len, Options, PoseParametrization};
 /// # use nalgebra::{Vector2, Vector3};
 /// # use pose_core::{Rotation, Se3};
 /// # let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 5.0));
 /// # let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(f.sin(), (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
 /// # let m: Vec<Vector2<f64>> = pts.iter().map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) }).collect();
 /// let mut o = Options::method("gn").unwrap();
-/// o.parametrization = Parametrization::Quaternion; // 7 entries and the unit-norm row
+/// o.parametrization = PoseParametrization::Quaternion; // 7 entries and the unit-norm row
 /// let p = pose_core::refine::Problem::pnp(&pts, &m);
 /// let s = pose_core::refine::solve_pnp_in(&p, &o, &mut vec![0.0; pose_core::refine::workspace_len(&p, &o)]).unwrap();
 /// assert!(s.pose.rotation.angle_to(&truth.rotation) < 1e-10);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Parametrization {
+pub enum PoseParametrization {
     /// se(3), the Lie algebra (claims 9-11).
     Se3,
     /// Euler angles (the patent's `Rz Ry Rx`) and R^3.
@@ -282,7 +282,7 @@ pub struct Options<T> {
     /// When `J` is computed.
     pub jacobian: JacobianStrategy,
     /// How `d` is parametrized.
-    pub parametrization: Parametrization,
+    pub parametrization: PoseParametrization,
     /// Compositional or additive.
     pub update: Update,
     /// Analytic or numeric `J`.
@@ -411,7 +411,7 @@ impl<T: Real> Default for Options<T> {
         Self {
             algorithm: Algorithm::GaussNewton,
             jacobian: JacobianStrategy::Fixed,
-            parametrization: Parametrization::Se3,
+            parametrization: PoseParametrization::Se3,
             update: Update::Compositional,
             derivatives: Derivatives::Analytic,
             loss: Loss::Squared,
@@ -630,14 +630,8 @@ impl<'a, T: Real> Problem<'a, T> {
         if finite && !all_finite_vectors(self.points) {
             return Err(Error::NonFinite { what: "3D points" });
         }
-        if let Some(w) = self.weights {
-            if w.len() != n {
-                return Err(Error::LengthMismatch { expected: n, got: w.len() });
-            }
-            if w.iter().any(|x| !x.finite() || *x < T::zero()) {
-                return Err(Error::InvalidArgument { what: "weights", reason: "must be finite and >= 0" });
-            }
-        }
+        // As many as the points, finite, >= 0, not all zero (all zero left nothing to fit).
+        crate::real::check_weights(self.weights, n)?;
         Ok(())
     }
 }

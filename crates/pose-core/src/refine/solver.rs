@@ -2,7 +2,7 @@
 
 use super::model::*;
 use super::{
-    Algorithm, Derivatives, JacobianStrategy, Loss, Observations, Options, Parametrization, Problem,
+    Algorithm, Derivatives, JacobianStrategy, Loss, Observations, Options, PoseParametrization, Problem,
 };
 use super::{Polish, Solution, Termination, Update, POLISH_BELOW, SUBSET_FACTOR};
 use crate::camera::Intrinsics;
@@ -92,7 +92,7 @@ pub fn workspace_len<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) ->
     if options.jacobian == JacobianStrategy::Updated || subset_stride(problem.len(), options).is_some() {
         return 0;
     }
-    let dof = if options.parametrization == Parametrization::Quaternion { 7 } else { 6 };
+    let dof = if options.parametrization == PoseParametrization::Quaternion { 7 } else { 6 };
     problem.len() * problem.rows_per_point() * dof
 }
 
@@ -198,7 +198,7 @@ pub(crate) fn refine_starts_validated<T: Real>(
             obs,
         }
     }
-    use Parametrization as P;
+    use PoseParametrization as P;
     use Update as U;
     match problem.observations {
         Observations::Normalized(m) => {
@@ -1549,7 +1549,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     let rows = T::from_count(used * R);
     let sigma2 = if used * R > 6 { cur.wsq / (rows - T::lit(6.0)) } else { T::zero() };
     let se3_like = D == 6
-        && matches!(opt.parametrization, Parametrization::Se3 | Parametrization::EulerR3)
+        && matches!(opt.parametrization, PoseParametrization::Se3 | PoseParametrization::EulerR3)
         && opt.update == Update::Compositional
         && opt.derivatives == Derivatives::Analytic;
     let q_cov: Option<Sym<T, 6>> = if used * R <= 6 {

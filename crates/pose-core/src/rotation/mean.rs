@@ -19,7 +19,7 @@
 use super::quaternion::UnitQuaternion;
 use super::so3::{left_jacobian_inverse, Rotation};
 use crate::linalg::{cholesky, cholesky_solve, symmetric_eigen};
-use crate::register::check_weights;
+use crate::real::check_weights;
 use crate::{Error, Real, Result};
 use nalgebra::{Matrix3, Vector3};
 

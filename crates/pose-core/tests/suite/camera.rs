@@ -245,7 +245,7 @@ macro_rules! suite {
                 // An aspect ratio nobody calibrated, and an unknown device: the message lists all.
                 for (name, size) in [("ipad-2", Some((1000, 1000))), ("galaxy-s3", None), ("", None)] {
                     let e = preset::<T>(name, size).unwrap_err();
-                    assert_eq!(e, Error::UnknownPreset);
+                    assert!(matches!(e, Error::UnknownPreset { .. }));
                     let msg = e.to_string();
                     for p in PRESETS {
                         assert!(msg.contains(&format!("{}@{}x{}", p.name, p.width, p.height)), "{msg}");

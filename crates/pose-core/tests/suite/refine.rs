@@ -15,7 +15,7 @@ use nalgebra::{Vector2, Vector3};
 use pose_core::refine::model::*;
 use pose_core::refine::{
     refine_in, register_in, solve_pnp_in, track_in, workspace_len, Algorithm, Derivatives, JacobianStrategy,
-    Loss, Options, Parametrization, Polish, Problem, Termination, Update,
+    Loss, Options, Polish, PoseParametrization, Problem, Termination, Update,
 };
 use pose_core::rng::Rng;
 use pose_core::{Error, Real, Se3};
@@ -30,7 +30,7 @@ fn all_variants<T: Real>() -> Vec<Options<T>> {
             JacobianStrategy::FixedEigen,
         ] {
             for parametrization in
-                [Parametrization::Se3, Parametrization::EulerR3, Parametrization::Quaternion]
+                [PoseParametrization::Se3, PoseParametrization::EulerR3, PoseParametrization::Quaternion]
             {
                 for update in [Update::Compositional, Update::Additive] {
                     for derivatives in [Derivatives::Analytic, Derivatives::CentralDifferences] {
@@ -406,6 +406,12 @@ macro_rules! suite {
                 assert!(matches!(refine_in(&Problem::pnp(&pts, &m), &start, &o, &mut ws[..10]), Err(Error::InvalidArgument { .. })));
                 let w = vec![-T::one(); 20];
                 assert!(refine_in(&Problem::pnp(&pts, &m).with_weights(&w), &start, &o, &mut ws).is_err());
+                // Regression: all-zero weights passed the check (every weight finite and >= 0)
+                // and left nothing to fit; they are refused as the means and Wahba's problem
+                // refuse them.
+                let w = vec![T::zero(); 20];
+                let r = refine_in(&Problem::pnp(&pts, &m).with_weights(&w), &start, &o, &mut ws);
+                assert!(matches!(r, Err(Error::InvalidArgument { what: "weights", .. })), "{r:?}");
                 let mut bo = o;
                 bo.step_tolerance = T::lit(f64::NAN);
                 assert!(refine_in(&Problem::pnp(&pts, &m), &start, &bo, &mut ws).is_err());
