@@ -3,8 +3,9 @@
 //! se(3) vectors `[v, w]`, translation first. `side` is "left" (`exp(d) X`, the solver's update)
 //! or "right" (`X exp(d)`).
 
-use super::{err, mat_out, rows, vec1, verr, Pose, Rotation};
+use super::{arr1, err, mat3, mat_out, rows, vec1, verr, Pose, Rotation};
 use nalgebra::{Matrix4, Vector3, Vector6};
+use numpy::PyArray1;
 use numpy::PyArray2;
 use pose_core::lie::{self, Side};
 use pose_core::{Rotation as CoreRotation, Se3};
@@ -231,4 +232,63 @@ pub(crate) fn register(parent: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(se3_compose_jacobians, &m)?)?;
     m.add_function(wrap_pyfunction!(se3_inverse_jacobian, &m)?)?;
     parent.add_submodule(&m)
+}
+
+/// exp of so(3): rotation vector (3,) -> rotation matrix (3, 3) (Rodrigues).
+///
+/// >>> import numpy as np, posekit
+/// >>> R = posekit.so3_exp([0, 0, np.pi / 2])
+/// >>> np.round(R @ [1, 0, 0], 12).tolist()
+/// [0.0, 1.0, 0.0]
+/// >>> bool(np.allclose(posekit.so3_log(R), [0, 0, np.pi / 2]))
+/// True
+#[pyfunction]
+pub(crate) fn so3_exp<'py>(py: Python<'py>, w: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let v = vec1(w, "w", 3)?;
+    let r = CoreRotation::from_rotation_vector(&Vector3::new(v[0], v[1], v[2])).map_err(|e| err("w", e))?;
+    Ok(mat_out(py, r.matrix()))
+}
+
+/// log of SO(3): rotation matrix -> rotation vector with angle in [0, pi] (through the
+/// quaternion, accurate near pi).
+///
+/// >>> import numpy as np, posekit
+/// >>> np.round(posekit.so3_log(np.diag([1.0, -1.0, -1.0])), 12).tolist()
+/// [3.14159265359, 0.0, 0.0]
+#[pyfunction]
+#[allow(non_snake_case)]
+pub(crate) fn so3_log<'py>(py: Python<'py>, R: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let r = CoreRotation::try_from_matrix(&mat3(R, "R")?).map_err(|e| err("R", e))?;
+    Ok(arr1(py, r.log().as_slice()))
+}
+
+/// exp of se(3): [v; w] (translation part first, the patent's d1..d6) -> 4x4 matrix.
+///
+/// >>> import numpy as np, posekit
+/// >>> T = posekit.se3_exp([1, 0, 0, 0, 0, np.pi / 2])
+/// >>> T.shape, bool(np.allclose(posekit.se3_log(T), [1, 0, 0, 0, 0, np.pi / 2]))
+/// ((4, 4), True)
+#[pyfunction]
+pub(crate) fn se3_exp<'py>(py: Python<'py>, xi: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let v = vec1(xi, "xi", 6)?;
+    let t = Se3::exp(&Vector6::from_row_slice(&v)).map_err(|e| err("xi", e))?;
+    Ok(mat_out(py, &t.to_matrix()))
+}
+
+/// log of SE(3): 4x4 matrix -> [v; w] (translation part first).
+///
+/// >>> import numpy as np, posekit
+/// >>> T = np.eye(4); T[:3, 3] = [1, 2, 3]
+/// >>> posekit.se3_log(T).tolist()
+/// [1.0, 2.0, 3.0, 0.0, 0.0, 0.0]
+#[pyfunction]
+#[allow(non_snake_case)]
+pub(crate) fn se3_log<'py>(py: Python<'py>, T: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let r = rows::<4>(T, "T")?;
+    if r.len() != 4 {
+        return Err(verr("T: expected a 4x4 matrix".into()));
+    }
+    let m = Matrix4::from_fn(|i, j| r[i][j]);
+    let t = Se3::try_from_matrix(&m).map_err(|e| err("T", e))?;
+    Ok(arr1(py, t.log().map_err(|e| err("T", e))?.as_slice()))
 }

@@ -1,0 +1,252 @@
+//! `Calibration` and `calibrate_zhang`.
+
+use super::*;
+
+/// A camera calibration (Zhang's method): the camera, the per-view poses (camera_from_target,
+/// as OpenCV's rvecs and tvecs), RMS errors in pixels and the parameters' standard deviations.
+///
+/// >>> import numpy as np, posekit
+/// >>> g = np.mgrid[0:7, 0:5].reshape(2, -1).T * 0.04
+/// >>> cam = posekit.Camera(600, 600, 320, 240)
+/// >>> views = [posekit.Pose(posekit.Rotation.from_rotvec(r).as_matrix(), [-0.12, -0.08, 0.6])
+/// ...          for r in ([0.3, 0.1, 0], [-0.2, 0.3, 0.1], [0.1, -0.35, -0.1])]
+/// >>> c = posekit.calibrate_zhang([g] * 3, [cam.project(v.transform(np.c_[g, 0 * g[:, 0]])) for v in views], radial=0)
+/// >>> round(c.camera.fx, 6), c.rvecs.shape, c.parameter_names[:2]
+/// (600.0, (3, 3), ['fx', 'fy'])
+#[pyclass(module = "posekit", frozen, from_py_object)]
+#[derive(Clone)]
+pub(crate) struct Calibration {
+    pub(crate) camera: CoreCamera<f64>,
+    pub(crate) rms_px: f64,
+    pub(crate) poses: Vec<Se3<f64>>,
+    pub(crate) per_view: Vec<f64>,
+    pub(crate) std: Vec<f64>,
+    pub(crate) names: Vec<String>,
+}
+
+#[pymethods]
+impl Calibration {
+    #[new]
+    #[pyo3(signature = (camera, rms_px, rvecs, tvecs, per_view_rms, std, parameter_names))]
+    fn new(
+        camera: Camera,
+        rms_px: f64,
+        rvecs: &Bound<'_, PyAny>,
+        tvecs: &Bound<'_, PyAny>,
+        per_view_rms: Vec<f64>,
+        std: Vec<f64>,
+        parameter_names: Vec<String>,
+    ) -> PyResult<Self> {
+        let r = rows::<3>(rvecs, "rvecs")?;
+        let t = rows::<3>(tvecs, "tvecs")?;
+        let poses = r
+            .iter()
+            .zip(&t)
+            .map(|(a, b)| {
+                Ok(Se3::new(
+                    CoreRotation::from_rotation_vector(&Vector3::new(a[0], a[1], a[2]))
+                        .map_err(|e| err("rvecs", e))?,
+                    Vector3::new(b[0], b[1], b[2]),
+                ))
+            })
+            .collect::<PyResult<_>>()?;
+        Ok(Self { camera: camera.inner, rms_px, poses, per_view: per_view_rms, std, names: parameter_names })
+    }
+    /// The calibrated camera.
+    #[getter]
+    fn camera(&self) -> Camera {
+        Camera { inner: self.camera }
+    }
+    #[getter(K)]
+    fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, &self.camera.intrinsics.matrix())
+    }
+    #[getter]
+    fn dist<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        Camera { inner: self.camera }.dist(py)
+    }
+    #[getter]
+    fn rms_px(&self) -> f64 {
+        self.rms_px
+    }
+    /// Per view, rotation vectors (V, 3) of camera_from_target.
+    #[getter]
+    fn rvecs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let v: Vec<Vec<f64>> = self.poses.iter().map(|p| p.rotation.log().as_slice().to_vec()).collect();
+        PyArray2::from_vec2(py, &v).map_err(|e| verr(e.to_string()))
+    }
+    #[getter]
+    fn tvecs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let v: Vec<Vec<f64>> = self.poses.iter().map(|p| p.translation.as_slice().to_vec()).collect();
+        PyArray2::from_vec2(py, &v).map_err(|e| verr(e.to_string()))
+    }
+    #[getter]
+    fn per_view_rms<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arr1(py, &self.per_view)
+    }
+    /// Standard deviations of the parameters named in parameter_names.
+    #[getter]
+    fn std<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arr1(py, &self.std)
+    }
+    #[getter]
+    fn parameter_names(&self) -> Vec<String> {
+        self.names.clone()
+    }
+    fn __repr__(&self) -> String {
+        let k = &self.camera.intrinsics;
+        format!("Calibration(fx={:.4}, fy={:.4}, cx={:.4}, cy={:.4}, skew={:.4}, dist={:?}, rms_px={:.6}, views={})", k.fx, k.fy, k.cx, k.cy, k.skew, Camera { inner: self.camera }.dist_vec(), self.rms_px, self.poses.len())
+    }
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .extract::<Calibration>()
+            .is_ok_and(|o| o.camera == self.camera && o.poses == self.poses && o.rms_px == self.rms_px)
+    }
+    /// Unpickling: the poses as 12 numbers each (R row-major, then t), exactly.
+    #[staticmethod]
+    fn _from_state(
+        camera: Camera,
+        rms_px: f64,
+        poses: Vec<f64>,
+        per_view_rms: Vec<f64>,
+        std: Vec<f64>,
+        parameter_names: Vec<String>,
+    ) -> PyResult<Self> {
+        if poses.len() % 12 != 0 {
+            return Err(verr("poses: expected 12 numbers per view".into()));
+        }
+        let poses = poses
+            .chunks(12)
+            .map(|c| {
+                let r = CoreRotation::try_from_matrix(&Matrix3::from_row_slice(&c[..9]))
+                    .map_err(|e| err("poses", e))?;
+                Ok(Se3::new(r, Vector3::new(c[9], c[10], c[11])))
+            })
+            .collect::<PyResult<_>>()?;
+        Ok(Self { camera: camera.inner, rms_px, poses, per_view: per_view_rms, std, names: parameter_names })
+    }
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let cls = py.import("posekit._posekit")?.getattr("Calibration")?.getattr("_from_state")?;
+        let flat: Vec<f64> = self
+            .poses
+            .iter()
+            .flat_map(|p| {
+                let m = p.rotation.matrix();
+                let t = p.translation;
+                [
+                    m[(0, 0)],
+                    m[(0, 1)],
+                    m[(0, 2)],
+                    m[(1, 0)],
+                    m[(1, 1)],
+                    m[(1, 2)],
+                    m[(2, 0)],
+                    m[(2, 1)],
+                    m[(2, 2)],
+                    t.x,
+                    t.y,
+                    t.z,
+                ]
+            })
+            .collect();
+        let args = PyTuple::new(
+            py,
+            [
+                Camera { inner: self.camera }.into_pyobject(py)?.into_any(),
+                self.rms_px.into_pyobject(py)?.into_any(),
+                flat.into_pyobject(py)?.into_any(),
+                self.per_view.clone().into_pyobject(py)?.into_any(),
+                self.std.clone().into_pyobject(py)?.into_any(),
+                self.names.clone().into_pyobject(py)?.into_any(),
+            ],
+        )?;
+        Ok((cls, args))
+    }
+}
+
+/// The views of a calibration: each view's target points ((N, 2), or (N, 3) with Z = 0) and
+/// its pixels (N, 2).
+pub(crate) type CalibrationViews = Vec<(Vec<Vector2<f64>>, Vec<Vector2<f64>>)>;
+
+pub(crate) fn calibration_views(
+    object_points: &Bound<'_, PyAny>,
+    image_points: &Bound<'_, PyAny>,
+) -> PyResult<CalibrationViews> {
+    let objs: Vec<Bound<'_, PyAny>> = object_points.try_iter()?.collect::<PyResult<_>>()?;
+    let imgs: Vec<Bound<'_, PyAny>> = image_points.try_iter()?.collect::<PyResult<_>>()?;
+    if objs.len() != imgs.len() {
+        return Err(verr(format!("image_points: {} views for {} object views", imgs.len(), objs.len())));
+    }
+    let mut data = vec![];
+    for (i, (o, im)) in objs.iter().zip(&imgs).enumerate() {
+        let name = format!("object_points[{i}]");
+        let o2: Vec<Vector2<f64>> = match vectors::<2>(o, &name) {
+            Ok(r) => r,
+            Err(_) => {
+                let r3 = rows::<3>(o, &name)?;
+                if r3.iter().any(|r| r[2] != 0.0) {
+                    return Err(verr(format!("{name}: a planar target needs Z = 0")));
+                }
+                r3.iter().map(|r| Vector2::new(r[0], r[1])).collect()
+            }
+        };
+        data.push((o2, vectors::<2>(im, &format!("image_points[{i}]"))?));
+    }
+    Ok(data)
+}
+
+/// `calibrate_zhang`'s options (and `_time_calibrate`'s): the core's defaults (a `None` keeps
+/// the core's choice) with these.
+pub(crate) fn calibration_options(
+    radial: Option<usize>,
+    skew: Option<bool>,
+    tangential: Option<bool>,
+    model: Option<&str>,
+) -> PyResult<CalibrationOptions<f64>> {
+    let mut opt = CalibrationOptions::<f64>::default();
+    opt.skew = skew.unwrap_or(opt.skew);
+    let model = model.map(DistortionModel::parse).transpose().map_err(|e| err("model", e))?;
+    opt.lens = LensModel::new(model, radial, tangential).map_err(|e| err("calibrate_zhang", e))?;
+    Ok(opt)
+}
+
+/// Zhang's calibration from planar views: ``object_points`` a list of (M_i, 2) or (M_i, 3) with
+/// Z = 0, ``image_points`` a list of (M_i, 2) pixels. ``radial`` k-coefficients (0-3; or the
+/// thesis' polynomial's terms, 1-8, with ``model="polynomial"``), ``skew``, ``tangential``
+/// (p1, p2); each left None is the core's default (Zhang's k1, k2, no skew, no tangential
+/// terms, ``posekit.CALIBRATION_DEFAULTS``). Needs three views or more in different orientations.
+///
+/// >>> import numpy as np, posekit
+/// >>> cam = posekit.Camera(700, 710, 330, 250, dist=[-0.1, 0.02, 0, 0])
+/// >>> g = np.mgrid[0:8, 0:6].reshape(2, -1).T * 0.03
+/// >>> obj = np.c_[g, np.zeros(len(g))]
+/// >>> views = [posekit.Pose(posekit.Rotation.from_rotvec(r).as_matrix(), [-0.1, -0.07, 0.5])
+/// ...          for r in ([0.3, 0.1, 0], [-0.2, 0.3, 0.1], [0.1, -0.35, -0.1], [0.25, 0.25, 0.2])]
+/// >>> img = [cam.project(v.transform(obj)) for v in views]
+/// >>> c = posekit.calibrate_zhang([g] * 4, img)
+/// >>> np.round(c.K, 6).tolist(), c.rms_px < 1e-6
+/// ([[700.0, 0.0, 330.0], [0.0, 710.0, 250.0], [0.0, 0.0, 1.0]], True)
+#[pyfunction]
+#[pyo3(signature = (object_points, image_points, radial=None, skew=None, tangential=None, model=None))]
+pub(crate) fn calibrate_zhang(
+    py: Python<'_>,
+    object_points: &Bound<'_, PyAny>,
+    image_points: &Bound<'_, PyAny>,
+    radial: Option<usize>,
+    skew: Option<bool>,
+    tangential: Option<bool>,
+    model: Option<&str>,
+) -> PyResult<Calibration> {
+    let data = calibration_views(object_points, image_points)?;
+    let opt = calibration_options(radial, skew, tangential, model)?;
+    let views: Vec<View<'_, f64>> = data.iter().map(|(o, i)| View { object: o, image: i }).collect();
+    let c = py.detach(|| calibrate(&views, &opt)).map_err(|e| err("calibrate_zhang", e))?;
+    Ok(Calibration {
+        camera: c.camera,
+        rms_px: c.rms_px,
+        poses: c.poses,
+        per_view: c.per_view_rms_px,
+        std: c.std,
+        names: c.parameter_names.iter().map(|s| s.to_string()).collect(),
+    })
+}

@@ -1,0 +1,121 @@
+//! The numpy conversion layer: arrays (float32 or float64, any memory order, lists through
+//! numpy) in, checked for shape and named in every error; the core's errors out as Python
+//! exceptions.
+
+use super::*;
+
+/// A core error as a Python exception: `SolveError` (a ValueError) when the data admit no pose,
+/// plain `ValueError` when an argument is wrong.
+/// The core's error as a Python exception: SolveError where the data admit no pose
+/// (`Error::is_solve_failure`), ValueError otherwise; `.kind` is the core's `Error::kind`.
+pub(crate) fn err(what: &str, e: Error) -> PyErr {
+    let msg = format!("{what}: {e}");
+    let exc = if e.is_solve_failure() { SolveError::new_err(msg) } else { PyValueError::new_err(msg) };
+    Python::attach(|py| {
+        // Setting an attribute on a fresh exception object cannot fail short of memory
+        // exhaustion; the message stands either way.
+        let _ = exc.value(py).setattr("kind", e.kind());
+    });
+    exc
+}
+
+pub(crate) fn verr(msg: String) -> PyErr {
+    PyValueError::new_err(msg)
+}
+
+/// A float array of shape (N, C) as rows of f64, from float32 or float64 numpy arrays of any
+/// memory order (lists too, through numpy).
+pub(crate) fn rows<const C: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[f64; C]>> {
+    fn take<T: numpy::Element + Copy + Into<f64>, const C: usize>(
+        a: &PyReadonlyArray2<'_, T>,
+        name: &str,
+    ) -> PyResult<Vec<[f64; C]>> {
+        let v = a.as_array();
+        if v.ncols() != C {
+            return Err(verr(format!("{name}: expected shape (N, {C}), got {:?}", v.shape())));
+        }
+        if let Some(flat) = v.as_slice() {
+            // C order, the common case: one copy of the buffer, not an iteration by element
+            // (at N = 10,000 the row loop was a fifth of solve_pnp's call).
+            return Ok(flat.chunks_exact(C).map(|r| core::array::from_fn(|k| r[k].into())).collect());
+        }
+        let mut out = Vec::with_capacity(v.nrows());
+        for r in v.rows() {
+            let mut row = [0.0; C];
+            for (k, x) in r.iter().enumerate() {
+                row[k] = (*x).into();
+            }
+            out.push(row);
+        }
+        Ok(out)
+    }
+    if let Ok(a) = obj.extract::<PyReadonlyArray2<'_, f64>>() {
+        return take(&a, name);
+    }
+    if let Ok(a) = obj.extract::<PyReadonlyArray2<'_, f32>>() {
+        return take(&a, name);
+    }
+    if let Ok(arr) = obj.cast::<numpy::PyUntypedArray>() {
+        let shape = arr.shape().to_vec();
+        if shape.len() != 2 {
+            return Err(verr(format!("{name}: expected a 2-D array of shape (N, {C}), got shape {shape:?}")));
+        }
+        return Err(verr(format!("{name}: expected a float32 or float64 array, got dtype {}", arr.dtype())));
+    }
+    // Lists and other sequences: through numpy.asarray.
+    let np = obj.py().import("numpy")?;
+    let a = np
+        .call_method1("asarray", (obj, "float64"))
+        .map_err(|_| verr(format!("{name}: not convertible to a float array")))?;
+    match a.extract::<PyReadonlyArray2<'_, f64>>() {
+        Ok(a) => take(&a, name),
+        Err(_) => Err(verr(format!("{name}: expected shape (N, {C})"))),
+    }
+}
+
+pub(crate) fn vec1(obj: &Bound<'_, PyAny>, name: &str, len: usize) -> PyResult<Vec<f64>> {
+    let np = obj.py().import("numpy")?;
+    let a = np
+        .call_method1("asarray", (obj, "float64"))
+        .map_err(|_| verr(format!("{name}: not a float array")))?;
+    let a = a.call_method1("reshape", (-1,))?;
+    let a: PyReadonlyArray1<'_, f64> = a.extract().map_err(|_| verr(format!("{name}: not a float array")))?;
+    let v = a.as_array().to_vec();
+    if len > 0 && v.len() != len {
+        return Err(verr(format!("{name}: expected {len} values, got {}", v.len())));
+    }
+    Ok(v)
+}
+
+pub(crate) fn mat3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Matrix3<f64>> {
+    let r = rows::<3>(obj, name)?;
+    if r.len() != 3 {
+        return Err(verr(format!("{name}: expected a 3x3 matrix")));
+    }
+    Ok(Matrix3::from_fn(|i, j| r[i][j]))
+}
+
+/// [`rows`] as nalgebra vectors (the same memory layout: the map reuses the buffer).
+pub(crate) fn vectors<const C: usize>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+) -> PyResult<Vec<nalgebra::SVector<f64, C>>> {
+    Ok(rows::<C>(obj, name)?.into_iter().map(nalgebra::SVector::from).collect())
+}
+
+/// A nalgebra matrix as a numpy array of the same shape (nalgebra stores columns first, numpy
+/// rows: the one place the order is turned).
+pub(crate) fn mat_out<'py, R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
+    py: Python<'py>,
+    m: &nalgebra::Matrix<f64, R, C, S>,
+) -> Bound<'py, PyArray2<f64>> {
+    numpy::ndarray::Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
+}
+
+pub(crate) fn arr1<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    v.to_pyarray(py)
+}
+
+pub(crate) fn seq(name: &str) -> PyResult<EulerSequence> {
+    EulerSequence::parse(name).map_err(|e| err("seq", e))
+}
