@@ -1,0 +1,237 @@
+//! Hartley's normalization (patent: 3D points to mean 0 and RMS distance `sqrt 3`, 2D points
+//! to mean 0 and `sqrt 2`), which keeps the linear systems of the DLT, the homography and EPnP
+//! well conditioned.
+
+use super::symmetric::eigen_ratios;
+use crate::{real::all_finite, Error, Real, Result};
+use nalgebra::{Matrix3, Matrix4, Vector2, Vector3};
+
+/// Hartley normalization of 3D points (patent: mean 0, standard deviation `sqrt(3)`, i.e. an
+/// RMS distance of `sqrt(3)` from the centroid): `T3` with `T3 [X; 1] = [s (X - c); 1]`.
+///
+/// ```
+/// use pose_core::linalg::Normalize3;
+/// use nalgebra::Vector3;
+/// let pts = [Vector3::new(10.0, 0.0, 0.0), Vector3::new(12.0, 0.0, 0.0), Vector3::new(11.0, 1.0, 0.0), Vector3::new(11.0, -1.0, 1.0)];
+/// let n = Normalize3::fit(&pts).unwrap();
+/// let moved: Vec<_> = pts.iter().map(|p| n.apply(p)).collect();
+/// assert!(moved.iter().sum::<Vector3<f64>>().norm() < 1e-12); // centred
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct Normalize3<T> {
+    /// Centroid.
+    pub c: Vector3<T>,
+    /// Scale.
+    pub s: T,
+}
+
+impl<T: Real> Normalize3<T> {
+    /// From the points; an error when they are not finite or all equal.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize3;
+    /// use nalgebra::Vector3;
+    /// assert!(Normalize3::fit(&[Vector3::new(1.0_f64, 2.0, 3.0); 4]).is_err()); // all equal
+    /// ```
+    pub fn fit(points: &[Vector3<T>]) -> Result<Self> {
+        Self::fit_iter(points.iter())
+    }
+
+    /// [`Normalize3::fit`] over any (cloneable) sequence of points.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize3;
+    /// use nalgebra::Vector3;
+    /// let pts = [Vector3::new(0.0_f64, 0.0, 0.0), Vector3::new(2.0, 0.0, 0.0), Vector3::new(0.0, 2.0, 0.0), Vector3::new(0.0, 0.0, 2.0)];
+    /// let (a, b) = (Normalize3::fit_iter(pts.iter()).unwrap(), Normalize3::fit(&pts).unwrap());
+    /// assert_eq!((a.c, a.s), (b.c, b.s));
+    /// ```
+    pub fn fit_iter<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(points: I) -> Result<Self> {
+        Ok(Self::fit_with_spread(points)?.0)
+    }
+
+    /// The normalization and the spread ratios `[1, l2/l1, l3/l1]` of the points' covariance
+    /// (see [`eigen_ratios`]; coplanar points have `l3/l1 ~ 0`, collinear ones `l2/l1 ~ 0`), in two passes: the
+    /// centroid, then the covariance (whose trace gives the scale). Coordinates so large that
+    /// their squares overflow are scaled down first (a third pass).
+    pub(crate) fn fit_with_spread<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(
+        points: I,
+    ) -> Result<(Self, [T; 3])> {
+        // Both passes without an early exit or a 3x3 product per point (they were 8 %
+        // of a solve at N = 10,000): `0 x` is 0 for finite x and NaN otherwise. (One pass of
+        // moments about the first point moved f32 knife edges of the degenerate catalogue,
+        // a point at the camera centre, for 3 % of the time: rejected.)
+        let mut c = Vector3::zeros();
+        let mut count = 0usize;
+        let mut bad = T::zero();
+        for p in points.clone() {
+            bad += T::zero() * p.x + T::zero() * p.y + T::zero() * p.z;
+            c += p;
+            count += 1;
+        }
+        if bad != T::zero() {
+            return Err(Error::NonFinite { what: "3D points" });
+        }
+        let n = T::from_count(count);
+        c /= n;
+        let z = T::zero();
+        let (mut xx, mut xy, mut xz, mut yy, mut yz, mut zz) = (z, z, z, z, z, z);
+        for p in points.clone() {
+            let (dx, dy, dz) = (p.x - c.x, p.y - c.y, p.z - c.z);
+            xx += dx * dx;
+            xy += dx * dy;
+            xz += dx * dz;
+            yy += dy * dy;
+            yz += dy * dz;
+            zz += dz * dz;
+        }
+        let mut cov = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+        let mut tr = cov.trace();
+        if !tr.finite() || !all_finite(cov.as_slice()) || (tr > T::zero() && tr < T::lit(1e-30)) {
+            // Huge or tiny coordinates: scale by the largest deviation first.
+            let m = points.clone().fold(T::zero(), |m, p| m.max((p - c).amax()));
+            if !(m > T::zero()) {
+                return Err(Error::Degenerate { reason: "all 3D points are equal" });
+            }
+            cov = Matrix3::zeros();
+            for p in points {
+                let d = (p - c) / m;
+                cov += d * d.transpose();
+            }
+            let ms = cov.trace() / n;
+            return Ok((Self { c, s: T::lit(3.0).fsqrt() / (ms.fsqrt() * m) }, eigen_ratios(&cov)));
+        }
+        if !(tr > T::zero()) {
+            return Err(Error::Degenerate { reason: "all 3D points are equal" });
+        }
+        tr /= n;
+        Ok((Self { c, s: T::lit(3.0).fsqrt() / tr.fsqrt() }, eigen_ratios(&cov)))
+    }
+
+    /// `s (X - c)`.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize3;
+    /// use nalgebra::Vector3;
+    /// let n = Normalize3 { c: Vector3::new(1.0_f64, 1.0, 1.0), s: 2.0 };
+    /// assert_eq!(n.apply(&Vector3::new(2.0, 1.0, 0.0)), Vector3::new(2.0, 0.0, -2.0));
+    /// ```
+    #[inline]
+    pub fn apply(&self, p: &Vector3<T>) -> Vector3<T> {
+        (p - self.c) * self.s
+    }
+    /// `T3` as a 4x4 matrix.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize3;
+    /// use nalgebra::Vector3;
+    /// let n = Normalize3 { c: Vector3::new(1.0_f64, 1.0, 1.0), s: 2.0 };
+    /// let p = Vector3::new(2.0, 1.0, 0.0);
+    /// assert_eq!((n.matrix() * p.push(1.0)).xyz(), n.apply(&p));
+    /// ```
+    pub fn matrix(&self) -> Matrix4<T> {
+        let mut m = Matrix4::identity() * self.s;
+        m[(3, 3)] = T::one();
+        for i in 0..3 {
+            m[(i, 3)] = -self.s * self.c[i];
+        }
+        m
+    }
+}
+
+/// Hartley normalization of 2D points (patent: mean 0, standard deviation `sqrt(2)`).
+///
+/// ```
+/// use pose_core::linalg::Normalize2;
+/// use nalgebra::Vector2;
+/// let px = [Vector2::new(300.0, 200.0), Vector2::new(340.0, 200.0), Vector2::new(320.0, 230.0)];
+/// let n = Normalize2::fit(&px).unwrap();
+/// let mean_dist = px.iter().map(|p| n.apply(p).norm()).sum::<f64>() / 3.0;
+/// assert!(mean_dist > 0.5 && mean_dist < 2.0); // about sqrt(2), Hartley's normalization
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct Normalize2<T> {
+    /// Centroid.
+    pub c: Vector2<T>,
+    /// Scale.
+    pub s: T,
+}
+
+impl<T: Real> Normalize2<T> {
+    /// From the points; an error when they are not finite or all equal.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize2;
+    /// use nalgebra::Vector2;
+    /// assert!(Normalize2::fit(&[Vector2::new(f64::NAN, 0.0), Vector2::new(1.0, 1.0)]).is_err());
+    /// ```
+    pub fn fit(points: &[Vector2<T>]) -> Result<Self> {
+        Self::fit_iter(points.iter())
+    }
+
+    /// [`Normalize2::fit`] over any (cloneable) sequence of points.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize2;
+    /// use nalgebra::Vector2;
+    /// let px = [Vector2::new(0.0_f64, 0.0), Vector2::new(4.0, 0.0), Vector2::new(0.0, 4.0)];
+    /// let (a, b) = (Normalize2::fit_iter(px.iter().step_by(1)).unwrap(), Normalize2::fit(&px).unwrap());
+    /// assert_eq!((a.c, a.s), (b.c, b.s));
+    /// ```
+    pub fn fit_iter<'a, I: Iterator<Item = &'a Vector2<T>> + Clone>(points: I) -> Result<Self> {
+        let mut c = Vector2::zeros();
+        let mut count = 0usize;
+        for p in points.clone() {
+            if !all_finite(p.as_slice()) {
+                return Err(Error::NonFinite { what: "image points" });
+            }
+            c += p;
+            count += 1;
+        }
+        let n = T::from_count(count);
+        c /= n;
+        let m = points.clone().fold(T::zero(), |m, p| m.max((p - c).amax()));
+        if !(m > T::zero()) {
+            return Err(Error::Degenerate { reason: "all image points are equal" });
+        }
+        let ms = points.fold(T::zero(), |a, p| a + ((p - c) / m).norm_squared()) / n;
+        Ok(Self { c, s: T::lit(2.0).fsqrt() / (ms.fsqrt() * m) })
+    }
+    /// `s (x - c)`.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize2;
+    /// use nalgebra::Vector2;
+    /// let n = Normalize2 { c: Vector2::new(320.0_f64, 240.0), s: 0.01 };
+    /// assert_eq!(n.apply(&Vector2::new(420.0, 240.0)), Vector2::new(1.0, 0.0));
+    /// ```
+    #[inline]
+    pub fn apply(&self, p: &Vector2<T>) -> Vector2<T> {
+        (p - self.c) * self.s
+    }
+    /// `T2` as a 3x3 matrix.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize2;
+    /// use nalgebra::Vector2;
+    /// let n = Normalize2 { c: Vector2::new(320.0_f64, 240.0), s: 0.01 };
+    /// let p = Vector2::new(420.0, 250.0);
+    /// assert!(((n.matrix() * p.push(1.0)).xy() - n.apply(&p)).norm() < 1e-15);
+    /// ```
+    pub fn matrix(&self) -> Matrix3<T> {
+        let z = T::zero();
+        Matrix3::new(self.s, z, -self.s * self.c.x, z, self.s, -self.s * self.c.y, z, z, T::one())
+    }
+    /// `T2^-1`.
+    ///
+    /// ```
+    /// use pose_core::linalg::Normalize2;
+    /// use nalgebra::Vector2;
+    /// let n = Normalize2 { c: Vector2::new(320.0_f64, 240.0), s: 0.01 };
+    /// assert!((n.matrix() * n.inverse_matrix() - nalgebra::Matrix3::identity()).amax() < 1e-15);
+    /// ```
+    pub fn inverse_matrix(&self) -> Matrix3<T> {
+        let (z, is) = (T::zero(), T::one() / self.s);
+        Matrix3::new(is, z, self.c.x, z, is, self.c.y, z, z, T::one())
+    }
+}
