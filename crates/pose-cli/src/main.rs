@@ -267,6 +267,32 @@ impl Report {
     }
 }
 
+/// The end of `solve` and `track`: the progress bar cleared, an input without data rows
+/// refused, the output moved into place (whole or not at all), the plot written.
+fn finish_frames(
+    pb: indicatif::ProgressBar,
+    report: &Report,
+    sink: Sink,
+    plot_path: Option<&str>,
+    panels: &[plot::Panel],
+    size: Option<(u32, u32)>,
+    what: &str,
+) -> Result<(), CliError> {
+    pb.finish_and_clear();
+    if report.total == 0 {
+        return Err(CliError::Input {
+            file: report.file.clone(),
+            line: 1,
+            reason: "no data rows after the header".into(),
+        });
+    }
+    sink.finish()?;
+    if let Some(p) = plot_path {
+        plot::write(p, panels, size, what)?;
+    }
+    Ok(())
+}
+
 fn solve(c: SolveCmd) -> Result<(), CliError> {
     let a = &c.common;
     let cam = a.camera.camera()?;
@@ -344,18 +370,7 @@ fn solve(c: SolveCmd) -> Result<(), CliError> {
         }
         pb.set_position(reader.position);
     }
-    pb.finish_and_clear();
-    if report.total == 0 {
-        return Err(CliError::Input {
-            file: a.file.clone(),
-            line: 1,
-            reason: "no data rows after the header".into(),
-        });
-    }
-    sink.finish()?;
-    if let Some(p) = &a.plot {
-        plot::write(p, &panels, cam.size, "solve")?;
-    }
+    finish_frames(pb, &report, sink, a.plot.as_deref(), &panels, cam.size, "solve")?;
     report.finish("pose")
 }
 
@@ -401,18 +416,7 @@ fn track(c: TrackCmd) -> Result<(), CliError> {
         }
         pb.set_position(reader.position);
     }
-    pb.finish_and_clear();
-    if report.total == 0 {
-        return Err(CliError::Input {
-            file: a.file.clone(),
-            line: 1,
-            reason: "no data rows after the header".into(),
-        });
-    }
-    sink.finish()?;
-    if let Some(p) = &a.plot {
-        plot::write(p, &panels, cam.size, "track")?;
-    }
+    finish_frames(pb, &report, sink, a.plot.as_deref(), &panels, cam.size, "track")?;
     if reacquired > 0 {
         eprintln!("pose track: {} frames, {reacquired} reacquired after the track was lost", report.total);
     }
