@@ -23,6 +23,55 @@ pub(crate) fn verr(msg: String) -> PyErr {
     PyValueError::new_err(msg)
 }
 
+/// Every shape error of the wheel: `NAME: expected WANT, got shape GOT`.
+pub(crate) fn shape_error(name: &str, want: &str, got: &[usize]) -> PyErr {
+    verr(format!("{name}: expected {want}, got shape {got:?}"))
+}
+
+/// Every element-type error of the wheel: `NAME: expected a float32 or float64 array, got
+/// dtype D` for an array, `NAME: expected numbers ..., got a TYPE that numpy cannot read as
+/// floats` for anything else.
+pub(crate) fn dtype_error(name: &str, obj: &Bound<'_, PyAny>) -> PyErr {
+    match obj.cast::<numpy::PyUntypedArray>() {
+        Ok(a) => verr(format!("{name}: expected a float32 or float64 array, got dtype {}", a.dtype())),
+        Err(_) => {
+            let t = obj.get_type().name().map_or_else(|_| "value".into(), |n| n.to_string());
+            verr(format!(
+                "{name}: expected numbers (a float32 or float64 array, or a list of numbers), got a {t} that numpy cannot read as floats"
+            ))
+        }
+    }
+}
+
+/// A float array as (flat row-major data, shape), from any array-like (float32 or float64,
+/// any memory order, lists).
+pub(crate) fn floats(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
+    with_floats(obj, name, |data, shape| Ok((data.to_vec(), shape.to_vec())))
+}
+
+/// `f` on the array's data as one row-major slice and its shape, without copying a C-ordered
+/// float64 array.
+pub(crate) fn with_floats<R>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    f: impl FnOnce(&[f64], &[usize]) -> PyResult<R>,
+) -> PyResult<R> {
+    let np = obj.py().import("numpy")?;
+    // asarray keeps a scalar 0-d (ascontiguousarray would make it 1-d); then C order, so that
+    // the data are one slice (an element-wise walk over a dynamic-rank array costs 3 ns per
+    // number: it made apply() 4x slower than scipy's).
+    let mut a = np.call_method1("asarray", (obj, "float64")).map_err(|_| dtype_error(name, obj))?;
+    if a.getattr("ndim")?.extract::<usize>()? > 0 {
+        a = np.call_method1("ascontiguousarray", (a,))?;
+    }
+    let a: PyReadonlyArrayDyn<'_, f64> = a.extract().map_err(|_| dtype_error(name, obj))?;
+    let shape = a.shape().to_vec();
+    match a.as_slice() {
+        Ok(s) => f(s, &shape),
+        Err(_) => f(&a.as_array().iter().copied().collect::<Vec<f64>>(), &shape),
+    }
+}
+
 /// A float array of shape (N, C) as rows of f64, from float32 or float64 numpy arrays of any
 /// memory order (lists too, through numpy).
 pub(crate) fn rows<const C: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[f64; C]>> {
@@ -32,7 +81,7 @@ pub(crate) fn rows<const C: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResu
     ) -> PyResult<Vec<[f64; C]>> {
         let v = a.as_array();
         if v.ncols() != C {
-            return Err(verr(format!("{name}: expected shape (N, {C}), got {:?}", v.shape())));
+            return Err(shape_error(name, &format!("shape (N, {C})"), v.shape()));
         }
         if let Some(flat) = v.as_slice() {
             // C order, the common case: one copy of the buffer, not an iteration by element
@@ -58,39 +107,31 @@ pub(crate) fn rows<const C: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResu
     if let Ok(arr) = obj.cast::<numpy::PyUntypedArray>() {
         let shape = arr.shape().to_vec();
         if shape.len() != 2 {
-            return Err(verr(format!("{name}: expected a 2-D array of shape (N, {C}), got shape {shape:?}")));
+            return Err(shape_error(name, &format!("shape (N, {C})"), &shape));
         }
-        return Err(verr(format!("{name}: expected a float32 or float64 array, got dtype {}", arr.dtype())));
+        return Err(dtype_error(name, obj));
     }
     // Lists and other sequences: through numpy.asarray.
-    let np = obj.py().import("numpy")?;
-    let a = np
-        .call_method1("asarray", (obj, "float64"))
-        .map_err(|_| verr(format!("{name}: not convertible to a float array")))?;
-    match a.extract::<PyReadonlyArray2<'_, f64>>() {
-        Ok(a) => take(&a, name),
-        Err(_) => Err(verr(format!("{name}: expected shape (N, {C})"))),
-    }
+    with_floats(obj, name, |data, shape| match shape {
+        [_, c] if *c == C => Ok(data.chunks_exact(C).map(|r| core::array::from_fn(|k| r[k])).collect()),
+        _ => Err(shape_error(name, &format!("shape (N, {C})"), shape)),
+    })
 }
 
+/// Every value of an array-like, flattened; `len` of them when `len > 0`.
 pub(crate) fn vec1(obj: &Bound<'_, PyAny>, name: &str, len: usize) -> PyResult<Vec<f64>> {
-    let np = obj.py().import("numpy")?;
-    let a = np
-        .call_method1("asarray", (obj, "float64"))
-        .map_err(|_| verr(format!("{name}: not a float array")))?;
-    let a = a.call_method1("reshape", (-1,))?;
-    let a: PyReadonlyArray1<'_, f64> = a.extract().map_err(|_| verr(format!("{name}: not a float array")))?;
-    let v = a.as_array().to_vec();
-    if len > 0 && v.len() != len {
-        return Err(verr(format!("{name}: expected {len} values, got {}", v.len())));
-    }
-    Ok(v)
+    with_floats(obj, name, |data, shape| {
+        if len > 0 && data.len() != len {
+            return Err(shape_error(name, &format!("{len} values"), shape));
+        }
+        Ok(data.to_vec())
+    })
 }
 
 pub(crate) fn mat3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Matrix3<f64>> {
     let r = rows::<3>(obj, name)?;
     if r.len() != 3 {
-        return Err(verr(format!("{name}: expected a 3x3 matrix")));
+        return Err(shape_error(name, "a 3x3 matrix", &[r.len(), 3]));
     }
     Ok(Matrix3::from_fn(|i, j| r[i][j]))
 }

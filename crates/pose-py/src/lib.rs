@@ -11,7 +11,7 @@
 
 use nalgebra::{Matrix3, Matrix3x4, Matrix6, Vector2, Vector3};
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods, ToPyArray,
+    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods, ToPyArray,
 };
 use pose_core::calib::{calibrate, CalibrationOptions, LensModel, View};
 use pose_core::camera::presets::preset;

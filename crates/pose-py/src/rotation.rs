@@ -1,9 +1,9 @@
 //! `posekit.Rotation` (one rotation or a stack, scipy's names and semantics), `posekit.Slerp`
 //! and `posekit.catmull_rom`. Every computation is the core's; this file converts shapes.
 
-use super::{err, vec1, verr, Arr1};
+use super::{err, floats, shape_error, vec1, verr, with_floats, Arr1};
 use nalgebra::{Matrix3, Vector3};
-use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use pose_core::register::{
     align_vectors as core_align_vectors, align_vectors_sensitivity as core_align_vectors_sensitivity,
 };
@@ -16,38 +16,6 @@ use pose_core::{Rotation as CoreRotation, UnitQuaternion};
 use pyo3::exceptions::{PyIndexError, PyTypeError, PyUserWarning};
 use pyo3::prelude::*;
 use pyo3::types::{PySlice, PyTuple};
-
-/// A float array as (flat row-major data, shape), from any array-like (float32 or float64,
-/// any memory order, lists).
-fn floats(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
-    with_floats(obj, name, |data, shape| Ok((data.to_vec(), shape.to_vec())))
-}
-
-/// `f` on the array's data as one row-major slice and its shape, without copying a C-ordered
-/// float64 array.
-fn with_floats<R>(
-    obj: &Bound<'_, PyAny>,
-    name: &str,
-    f: impl FnOnce(&[f64], &[usize]) -> PyResult<R>,
-) -> PyResult<R> {
-    let np = obj.py().import("numpy")?;
-    // asarray keeps a scalar 0-d (ascontiguousarray would make it 1-d); then C order, so that
-    // the data are one slice (an element-wise walk over a dynamic-rank array costs 3 ns per
-    // number: it made apply() 4x slower than scipy's).
-    let mut a = np
-        .call_method1("asarray", (obj, "float64"))
-        .map_err(|_| verr(format!("{name}: not convertible to a float array")))?;
-    if a.getattr("ndim")?.extract::<usize>()? > 0 {
-        a = np.call_method1("ascontiguousarray", (a,))?;
-    }
-    let a: PyReadonlyArrayDyn<'_, f64> =
-        a.extract().map_err(|_| verr(format!("{name}: not a float array")))?;
-    let shape = a.shape().to_vec();
-    match a.as_slice() {
-        Ok(s) => f(s, &shape),
-        Err(_) => f(&a.as_array().iter().copied().collect::<Vec<f64>>(), &shape),
-    }
-}
 
 /// An array of shape `inner` (one item) or `(N, *inner)` (a stack): the data and `Some(N)` for
 /// a stack.
@@ -66,14 +34,14 @@ fn items(obj: &Bound<'_, PyAny>, name: &str, inner: &[usize]) -> PyResult<(Vec<f
         _ => (format!("a {} array", dims.join("x")), format!("({})", dims.join(", "))),
     };
     let many = format!("(N, {})", dims.join(", "));
-    Err(verr(format!("{name}: expected {what}, shape {one} or {many}, got shape {shape:?}")))
+    Err(shape_error(name, &format!("{what}, shape {one} or {many}"), &shape))
 }
 
 /// A 1-D float array (scipy's weights, times): a ValueError naming `name` for any other shape.
 fn vec1d(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
     let (data, shape) = floats(obj, name)?;
     if shape.len() != 1 {
-        return Err(verr(format!("{name}: expected a 1-dimensional array, got shape {shape:?}")));
+        return Err(shape_error(name, "a 1-dimensional array (N,)", &shape));
     }
     Ok(data)
 }

@@ -17,7 +17,7 @@ PX_LINE = CAM.project(LINE + [0, 0, 5])
 CASES = {
     # argument conversion
     "points3d wrong width": (lambda: posekit.solve_pnp(X[:, :2], PX, K), ValueError, "points3d: expected shape (N, 3)"),
-    "points3d 3-D": (lambda: posekit.solve_pnp(X[None], PX, K), ValueError, "points3d: expected a 2-D array"),
+    "points3d 3-D": (lambda: posekit.solve_pnp(X[None], PX, K), ValueError, "points3d: expected shape (N, 3), got shape [1, 20, 3]"),
     "points2d int dtype": (lambda: posekit.solve_pnp(X, PX.astype(np.int64), K), ValueError, "points2d: expected a float32 or float64 array, got dtype int64"),
     "points3d strings": (lambda: posekit.solve_pnp([["a", "b", "c"]] * 6, PX[:6], K), ValueError, "points3d"),
     "length mismatch": (lambda: posekit.solve_pnp(X, PX[:-1], K), ValueError, "points2d: 19 points for 20 3D points"),
