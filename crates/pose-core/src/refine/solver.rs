@@ -1187,6 +1187,75 @@ enum Fixed<T, const D: usize> {
     Eigen([T; D], Sym<T, D>),
 }
 
+/// `J^T J` at the start is singular or too ill-conditioned to solve with.
+const SINGULAR_AT_T1: Error =
+    Error::Singular { what: "J^T J at the initial pose (the points do not constrain the pose)" };
+
+/// The fixed strategies' set-up from `Q(T1)` (`q0`) and the scaling `sinv = diag(Q)^(-1/2)`:
+/// its Cholesky factor (patent fig. 6), `Q` itself for LM (figs. 8, 9), the pseudo-inverse rows
+/// stored in `J`'s place in `ws` (fig. 7), or its eigen-decomposition (fig. 10); nothing for the
+/// updated Jacobian. The iteration of [`run`] then reads what this returns. Inlined: one call
+/// per solve, whose `Result` otherwise copies the up to 42 numbers of `Fixed` (callgrind: +0.1 %
+/// of a solve at N = 100 without, +0.04 % with).
+#[inline(always)]
+fn fixed_strategy<T: Real, const R: usize, const D: usize, O: Obs<T, R>>(
+    ctx: &Ctx<'_, T, O>,
+    q0: &Sym<T, D>,
+    sinv: &[T; D],
+    ws: &mut [T],
+) -> Result<Fixed<T, D>> {
+    use Algorithm::{GaussNewton as Gn, LevenbergMarquardt as Lm};
+    use JacobianStrategy as J;
+    let singular = SINGULAR_AT_T1;
+    Ok(match (ctx.opt.jacobian, ctx.opt.algorithm) {
+        (J::Updated, _) => Fixed::None,
+        (J::Fixed, Gn) => Fixed::Cholesky(cholesky(&scale_sym(q0, sinv)).ok_or(singular)?),
+        // LM with Q precomputed (fig. 8), and with the generalized inverse (fig. 9): Q is kept
+        // and (Q + lambda I) solved per lambda.
+        (J::Fixed, Lm) | (J::FixedPseudoInverse, Lm) => {
+            cholesky(&scale_sym(q0, sinv)).ok_or(singular)?;
+            Fixed::Q(*q0)
+        }
+        (J::FixedPseudoInverse, Gn) => {
+            let l = cholesky(&scale_sym(q0, sinv)).ok_or(singular)?;
+            // Jp_i = Q^-1 J_i^T w_i, stored in J's place (fig. 7); Q^-1 = S^-1 (S^-1 Q S^-1)^-1 S^-1.
+            let qi = scale_sym(&cholesky_inverse(&l), sinv);
+            for (k, (i, _)) in ctx.taken().enumerate() {
+                let w = ctx.weights.map_or(T::one(), |w| w[i]);
+                let base = k * R * D;
+                for r in 0..R {
+                    let mut row = [T::zero(); D];
+                    row.copy_from_slice(&ws[base + r * D..base + r * D + D]);
+                    for a in 0..D {
+                        let mut acc = T::zero();
+                        for b in 0..D {
+                            acc += qi[a][b] * row[b];
+                        }
+                        ws[base + r * D + a] = acc * w;
+                    }
+                }
+            }
+            Fixed::Cholesky(l)
+        }
+        (J::FixedEigen, _) => {
+            // The eigen-decomposition of the scaled S^-1 Q S^-1 (see the damping above).
+            let mut qs = *q0;
+            for a in 0..D {
+                for b in 0..D {
+                    qs[a][b] = q0[a][b] * sinv[a] * sinv[b];
+                }
+            }
+            let (vals, vecs) =
+                symmetric_eigen(&qs).ok_or(Error::Singular { what: "eigen-decomposition of J^T J" })?;
+            let vmax = vals.iter().fold(T::zero(), |a, v| a.max(*v));
+            if vals.iter().any(|v| !(*v > T::EPS * vmax)) {
+                return Err(singular);
+            }
+            Fixed::Eigen(vals, vecs)
+        }
+    })
+}
+
 fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, R>>(
     ctx: &Ctx<'_, T, O>,
     initial: &Se3<T>,
@@ -1214,8 +1283,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     let kappa2 = (3..D).fold(T::zero(), |a, k| a + cur.q[k][k]) / T::from_count(D - 3);
     let ones = [T::one(); D];
     let q0 = finish_q(&cur.q, U::constraint(&state), kappa2, T::zero(), &ones);
-    let singular =
-        Error::Singular { what: "J^T J at the initial pose (the points do not constrain the pose)" };
+    let singular = SINGULAR_AT_T1;
     match conditioning(&q0) {
         Some(p) if p >= T::lit(1e4) => {}
         // Near the rounding floor (ten exactly collinear points leave 108 eps in f32; points
@@ -1231,55 +1299,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
     // stopped at 2.4 px instead of 1.3 px (regression test `lm_in_kilometres`).
     let dscale: [T; D] = core::array::from_fn(|k| q0[k][k]);
     let sinv: [T; D] = core::array::from_fn(|k| T::one() / dscale[k].fsqrt());
-    use Algorithm::{GaussNewton as Gn, LevenbergMarquardt as Lm};
-    use JacobianStrategy as J;
-    let fixed = match (strategy, opt.algorithm) {
-        (J::Updated, _) => Fixed::None,
-        (J::Fixed, Gn) => Fixed::Cholesky(cholesky(&scale_sym(&q0, &sinv)).ok_or(singular)?),
-        // LM with Q precomputed (fig. 8), and with the generalized inverse (fig. 9): Q is kept
-        // and (Q + lambda I) solved per lambda.
-        (J::Fixed, Lm) | (J::FixedPseudoInverse, Lm) => {
-            cholesky(&scale_sym(&q0, &sinv)).ok_or(singular)?;
-            Fixed::Q(q0)
-        }
-        (J::FixedPseudoInverse, Gn) => {
-            let l = cholesky(&scale_sym(&q0, &sinv)).ok_or(singular)?;
-            // Jp_i = Q^-1 J_i^T w_i, stored in J's place (fig. 7); Q^-1 = S^-1 (S^-1 Q S^-1)^-1 S^-1.
-            let qi = scale_sym(&cholesky_inverse(&l), &sinv);
-            for (k, (i, _)) in ctx.taken().enumerate() {
-                let w = ctx.weights.map_or(T::one(), |w| w[i]);
-                let base = k * R * D;
-                for r in 0..R {
-                    let mut row = [T::zero(); D];
-                    row.copy_from_slice(&ws[base + r * D..base + r * D + D]);
-                    for a in 0..D {
-                        let mut acc = T::zero();
-                        for b in 0..D {
-                            acc += qi[a][b] * row[b];
-                        }
-                        ws[base + r * D + a] = acc * w;
-                    }
-                }
-            }
-            Fixed::Cholesky(l)
-        }
-        (J::FixedEigen, _) => {
-            // The eigen-decomposition of the scaled S^-1 Q S^-1 (see the damping above).
-            let mut qs = q0;
-            for a in 0..D {
-                for b in 0..D {
-                    qs[a][b] = q0[a][b] * sinv[a] * sinv[b];
-                }
-            }
-            let (vals, vecs) =
-                symmetric_eigen(&qs).ok_or(Error::Singular { what: "eigen-decomposition of J^T J" })?;
-            let vmax = vals.iter().fold(T::zero(), |a, v| a.max(*v));
-            if vals.iter().any(|v| !(*v > T::EPS * vmax)) {
-                return Err(singular);
-            }
-            Fixed::Eigen(vals, vecs)
-        }
-    };
+    let fixed = fixed_strategy::<T, R, D, O>(ctx, &q0, &sinv, ws)?;
     if strategy == JacobianStrategy::FixedPseudoInverse && opt.algorithm == Algorithm::GaussNewton {
         // The step of the first iteration from the Jp just stored.
         cur = ctx.pass::<D, U>(&state, Pass::PseudoInverseStep, ws).ok_or_else(behind)?;
