@@ -188,6 +188,10 @@ pub fn symmetric_eigen<T: Real, const D: usize>(a: &Sym<T, D>) -> Option<([T; D]
 /// when `M` is singular, as it is for exact data). Converges at the rate
 /// `lambda_1 / lambda_2` per step, fast for the well-posed linear pose problems; `None` when it
 /// has not settled after 40 steps (near-degenerate input; the caller falls back to the SVD).
+// Kept out of its callers: inlined into the linear pose (as it was once this module stood
+// apart), it pushed `Se3::transform_point` out of line there, +2,600 instructions (+1.8 %) of a
+// whole solve at N = 100 (callgrind, profile_pnp).
+#[inline(never)]
 pub(crate) fn smallest_eigenvector<T: Real, const D: usize>(m: &Sym<T, D>) -> Option<[T; D]> {
     let tr = (0..D).fold(T::zero(), |a, i| a + m[i][i]);
     if !(tr > T::zero()) || !tr.finite() {
