@@ -291,6 +291,23 @@ mod tests {
         }
     }
 
+    /// The error messages spell the lists out (they are `&'static str`); they must name every
+    /// method the registry has, and `refinement_options`' only the iterative ones.
+    #[test]
+    fn error_messages_list_the_registry() {
+        let Err(Error::InvalidArgument { reason, .. }) = Method::parse("x") else { panic!() };
+        let listed = reason.trim_start_matches("expected one of ").split(", ").map(str::trim);
+        assert!(listed.eq(Method::ALL.iter().map(|m| m.name())), "{reason}");
+        let Err(Error::InvalidArgument { reason, .. }) =
+            Method::Epnp.refinement_options(&Options::<f64>::default())
+        else {
+            panic!()
+        };
+        let inner = &reason[reason.find('(').unwrap() + 1..reason.find(')').unwrap()];
+        let iterative = Method::ALL.iter().filter(|m| m.is_iterative()).map(|m| m.name());
+        assert!(inner.split(", ").map(str::trim).eq(iterative), "{reason}");
+    }
+
     #[test]
     fn named_iterations_run_as_the_patent_states_them() {
         let base = Options::<f32> { max_iterations: 3, ..Options::default() };

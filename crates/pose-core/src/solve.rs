@@ -397,8 +397,8 @@ pub fn solve_pnp_pixels<T: Real>(
         Method::P3p => {
             // Three points admit up to four poses that fit them exactly; a fourth picks one
             // (OpenCV's SOLVEPNP_P3P also takes four).
-            if points.len() < 4 {
-                return Err(Error::TooFewPoints { needed: 4, got: points.len() });
+            if points.len() < method.min_points() {
+                return Err(Error::TooFewPoints { needed: method.min_points(), got: points.len() });
             }
             let w = [points[0], points[1], points[2]];
             let rays = [m[0].push(T::one()), m[1].push(T::one()), m[2].push(T::one())];
@@ -429,8 +429,8 @@ pub fn solve_pnp_pixels<T: Real>(
             }
         }
         Method::Auto => {
-            if points.len() < 4 {
-                return Err(Error::TooFewPoints { needed: 4, got: points.len() });
+            if points.len() < method.min_points() {
+                return Err(Error::TooFewPoints { needed: method.min_points(), got: points.len() });
             }
             if planar()? {
                 // Both planar poses refined, the lower cost wins; the second only when its IPPE

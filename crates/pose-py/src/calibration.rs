@@ -131,22 +131,11 @@ impl Calibration {
             .poses
             .iter()
             .flat_map(|p| {
-                let m = p.rotation.matrix();
                 let t = p.translation;
-                [
-                    m[(0, 0)],
-                    m[(0, 1)],
-                    m[(0, 2)],
-                    m[(1, 0)],
-                    m[(1, 1)],
-                    m[(1, 2)],
-                    m[(2, 0)],
-                    m[(2, 1)],
-                    m[(2, 2)],
-                    t.x,
-                    t.y,
-                    t.z,
-                ]
+                let mut row = [0.0; 12];
+                row[..9].copy_from_slice(&row_major(p.rotation.matrix()));
+                row[9..].copy_from_slice(&[t.x, t.y, t.z]);
+                row
             })
             .collect();
         let args = PyTuple::new(

@@ -23,6 +23,11 @@ pub(crate) fn verr(msg: String) -> PyErr {
     PyValueError::new_err(msg)
 }
 
+/// A 3x3 matrix's entries in row-major order (numpy's), from nalgebra's column-major storage.
+pub(crate) fn row_major(m: &Matrix3<f64>) -> [f64; 9] {
+    core::array::from_fn(|k| m[(k / 3, k % 3)])
+}
+
 /// Every shape error of the wheel: `NAME: expected WANT, got shape GOT`.
 pub(crate) fn shape_error(name: &str, want: &str, got: &[usize]) -> PyErr {
     verr(format!("{name}: expected {want}, got shape {got:?}"))

@@ -1,7 +1,7 @@
 //! `posekit.Rotation` (one rotation or a stack, scipy's names and semantics), `posekit.Slerp`
 //! and `posekit.catmull_rom`. Every computation is the core's; this file converts shapes.
 
-use super::{err, floats, shape_error, vec1, verr, with_floats, Arr1};
+use super::{err, floats, row_major, shape_error, vec1, verr, with_floats, Arr1};
 use nalgebra::{Matrix3, Vector3};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use pose_core::register::{
@@ -533,20 +533,7 @@ impl Rotation {
     /// >>> posekit.Rotation.identity(2).as_matrix().shape
     /// (2, 3, 3)
     fn as_matrix<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        self.map_out(py, &[3, 3], |q| {
-            let m = q.to_matrix();
-            [
-                m[(0, 0)],
-                m[(0, 1)],
-                m[(0, 2)],
-                m[(1, 0)],
-                m[(1, 1)],
-                m[(1, 2)],
-                m[(2, 0)],
-                m[(2, 1)],
-                m[(2, 2)],
-            ]
-        })
+        self.map_out(py, &[3, 3], |q| row_major(&q.to_matrix()))
     }
     /// The rotation vectors (radians, or degrees), (3,) or (N, 3).
     ///
