@@ -9,9 +9,7 @@ use posekit::calib::{calibrate, CalibrationOptions, View};
 use posekit::camera::Intrinsics;
 use posekit::rng::Rng;
 use posekit::{Rotation, Se3};
-use std::collections::BTreeMap;
 use std::hint::black_box;
-use std::path::PathBuf;
 use std::time::Duration;
 
 type Pair = (Vec<Vector2<f64>>, Vec<Vector2<f64>>);
@@ -42,24 +40,14 @@ fn synthetic(rng: &mut Rng, views: usize, cols: usize, rows: usize) -> Set {
         .collect()
 }
 
+#[path = "../tests/support/data.rs"]
+mod data;
+
+/// A real corner set (absent: `None`, the benchmark skips it).
 fn real(file: &str) -> Option<Set> {
-    let dir = std::env::var_os("POSEKIT_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from("../shared/data"));
-    let text = std::fs::read_to_string(dir.join(file)).ok()?;
-    let mut order = vec![];
-    let mut map: BTreeMap<String, Pair> = BTreeMap::new();
-    for line in text.lines().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        let n = |i: usize| f[i].parse::<f64>().unwrap();
-        let e = map.entry(f[0].to_string()).or_insert_with(|| {
-            order.push(f[0].to_string());
-            (vec![], vec![])
-        });
-        e.0.push(Vector2::new(n(4), n(5)));
-        e.1.push(Vector2::new(n(2), n(3)));
-    }
-    Some(order.into_iter().map(|k| map.remove(&k).unwrap()).collect())
+    let (name, csv) = file.split_once('/')?;
+    let views = data::corner_views(&data::dataset_path(name).join(csv))?;
+    Some(views.into_iter().map(|(_, o, i)| (o, i)).collect())
 }
 
 fn bench(c: &mut Criterion) {

@@ -683,27 +683,9 @@ fn presets_lists_the_thesis_devices() {
     }
 }
 
-/// A real data set: the repository's copy (`tests/data/NAME`, where its licence allows one),
-/// else `$POSEKIT_DATA/NAME` or `../shared/data/NAME` beside the repository; `None` (the test
-/// skips, saying so) where absent, a failure when `CI=true`.
-fn dataset(name: &str) -> Option<PathBuf> {
-    let vendored = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(name);
-    if vendored.is_dir() {
-        return Some(vendored);
-    }
-    let root = std::env::var_os("POSEKIT_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
-    let dir = root.join(name);
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").as_deref() == Ok("true") {
-        panic!("real data set {name} not found at {} (set POSEKIT_DATA)", dir.display());
-    }
-    eprintln!("skipping: real data set {name} not found at {} (set POSEKIT_DATA)", dir.display());
-    None
-}
+#[path = "../../../tests/support/data.rs"]
+mod data;
+use data::dataset;
 
 #[test]
 fn real_data_calibrate_and_solve_round_trip() {

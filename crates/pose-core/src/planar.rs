@@ -18,11 +18,11 @@
 //! [`Real::unit_tolerance`] of their extent), not collinear, and a plane that is not seen
 //! edge-on (the image points must not be collinear).
 
-use crate::linalg::{Normalize2, Normalize3, NullVector, StreamingQr};
+use crate::linalg::{symmetric_eigen, Normalize2, Normalize3, NullVector, StreamingQr};
 use crate::rotation::so3::Rotation;
-use crate::se3::{reprojection_rms, rms_or_last};
+use crate::se3::{reprojection_rms_pairs, rms_or_last};
 use crate::{real::all_finite, Error, Real, Result, Se3};
-use nalgebra::{Matrix2, Matrix3, SymmetricEigen, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
 /// Minimum number of correspondences of a homography.
 pub const PLANAR_MIN_POINTS: usize = 4;
@@ -64,15 +64,7 @@ pub fn homography<T: Real>(plane: &[Vector2<T>], image: &[Vector2<T>]) -> Result
     if plane.len() != image.len() {
         return Err(Error::LengthMismatch { expected: plane.len(), got: image.len() });
     }
-    if plane.len() < PLANAR_MIN_POINTS {
-        return Err(Error::TooFewPoints { needed: PLANAR_MIN_POINTS, got: plane.len() });
-    }
-    let h = homography_from_iter(plane.iter().copied(), image)?;
-    let n = h.norm();
-    if !all_finite(h.as_slice()) || !(n > T::zero()) {
-        return Err(Error::Degenerate { reason: "the homography is singular" });
-    }
-    Ok(if h[(2, 2)] < T::zero() { -h / n } else { h / n })
+    homography_unit(plane.iter().copied().zip(image.iter().copied()))
 }
 
 /// [`homography`] over the pairs marked in `mask` (RANSAC's consensus set), without copying.
@@ -81,28 +73,24 @@ pub(crate) fn homography_masked<T: Real>(
     image: &[Vector2<T>],
     mask: &[bool],
 ) -> Result<Matrix3<T>> {
-    fn sel<'a, T>(v: &'a [Vector2<T>], mask: &'a [bool]) -> impl Iterator<Item = &'a Vector2<T>> + Clone {
-        v.iter().zip(mask).filter(|(_, m)| **m).map(|(p, _)| p)
-    }
-    let count = sel(plane, mask).count();
+    homography_unit(
+        plane.iter().copied().zip(image.iter().copied()).zip(mask).filter(|(_, m)| **m).map(|(p, _)| p),
+    )
+}
+
+/// [`homography`] of (plane point, image point) pairs: at least four, scaled to `|H| = 1`
+/// with `H[2][2] >= 0`.
+fn homography_unit<T: Real, I: Iterator<Item = (Vector2<T>, Vector2<T>)> + Clone>(
+    pairs: I,
+) -> Result<Matrix3<T>> {
+    let count = pairs.clone().count();
     if count < PLANAR_MIN_POINTS {
         return Err(Error::TooFewPoints { needed: PLANAR_MIN_POINTS, got: count });
     }
-    let nu = Normalize2::fit_iter(sel(plane, mask))?;
-    let nm = Normalize2::fit_iter(sel(image, mask))?;
-    let mut qr = StreamingQr::<T, 9>::new();
-    let (z, o) = (T::zero(), T::one());
-    for (u, m) in sel(plane, mask).zip(sel(image, mask)) {
-        let u = nu.apply(u);
-        let m = nm.apply(m);
-        qr.add_row(&[u.x, u.y, o, z, z, z, -m.x * u.x, -m.x * u.y, -m.x]);
-        qr.add_row(&[z, z, z, u.x, u.y, o, -m.y * u.x, -m.y * u.y, -m.y]);
+    if pairs.clone().any(|(u, _)| !all_finite(u.as_slice())) {
+        return Err(Error::NonFinite { what: "plane points" });
     }
-    let (h, ratio) = qr.null_vector()?;
-    if ratio <= T::degeneracy_tolerance() {
-        return Err(Error::Degenerate { reason: "the correspondences do not determine the homography" });
-    }
-    let h = nm.inverse_matrix() * Matrix3::from_row_slice(h.as_slice()) * nu.matrix();
+    let h = homography_from_pairs(pairs)?;
     let n = h.norm();
     if !all_finite(h.as_slice()) || !(n > T::zero()) {
         return Err(Error::Degenerate { reason: "the homography is singular" });
@@ -148,46 +136,63 @@ struct PlaneFrame<T> {
     f: Matrix3<T>,
 }
 
-fn plane_frame<T: Real>(points: &[Vector3<T>]) -> Result<PlaneFrame<T>> {
-    let norm = Normalize3::fit(points)?;
+fn plane_frame<'a, T: Real, I: Iterator<Item = &'a Vector3<T>> + Clone>(points: I) -> Result<PlaneFrame<T>> {
+    // The covariance (up to scale) comes with the centroid: no third pass over the points.
+    let (norm, cov) = Normalize3::fit_with_covariance(points.clone())?;
     let c = norm.c;
-    if points.iter().all(|p| p.z == T::zero()) {
+    // A clearly non-coplanar set is rejected without a decomposition (RANSAC asks this of
+    // every consensus set): `l3 / l1 >= 2 det / tr^3` for the eigenvalues `l1 >= l2 >= l3 >= 0`
+    // (`l1 <= tr`, `l2 <= tr / 2`), against twice the threshold below; the decomposition
+    // decides the rest.
+    // On the covariance scaled to a unit trace (huge and tiny coordinates alike).
+    let tol = T::unit_tolerance();
+    let k = cov / cov.trace();
+    if T::lit(2.0) * k.determinant() > T::lit(4.0) * tol * tol {
+        return Err(Error::Degenerate { reason: NOT_COPLANAR });
+    }
+    if points.clone().all(|p| p.z == T::zero()) {
         // The contract's Z = 0 targets: keep the world axes, so no rounding enters.
-        let mut cov = Matrix2::zeros();
-        for p in points {
-            let q = norm.apply(p).xy();
-            cov += q * q.transpose();
-        }
-        let e = SymmetricEigen::new(cov).eigenvalues;
-        let (lo, hi) = (e[0].abs().min(e[1].abs()), e[0].abs().max(e[1].abs()));
-        if lo <= T::degeneracy_tolerance() * hi {
+        if thin_spread(&cov.fixed_view::<2, 2>(0, 0).into_owned()) {
             return Err(Error::Degenerate { reason: "the 3D points are collinear" });
         }
         return Ok(PlaneFrame { c, f: Matrix3::identity() });
     }
-    let mut cov = Matrix3::zeros();
-    for p in points {
-        let q = norm.apply(p);
-        cov += q * q.transpose();
-    }
-    let eig = SymmetricEigen::new(cov);
+    // Jacobi (linalg's, small in code: nalgebra's SymmetricEigen was 3 KB of the firmware).
+    let rows = [
+        [k[(0, 0)], k[(0, 1)], k[(0, 2)]],
+        [k[(1, 0)], k[(1, 1)], k[(1, 2)]],
+        [k[(2, 0)], k[(2, 1)], k[(2, 2)]],
+    ];
+    let (values, vectors) = symmetric_eigen(&rows)
+        .ok_or(Error::Singular { what: "eigen-decomposition of the 3D points' spread" })?;
     let mut idx = [0usize, 1, 2];
-    idx.sort_unstable_by(|a, b| {
-        eig.eigenvalues[*b].partial_cmp(&eig.eigenvalues[*a]).unwrap_or(core::cmp::Ordering::Equal)
-    });
-    let l = [eig.eigenvalues[idx[0]], eig.eigenvalues[idx[1]], eig.eigenvalues[idx[2]]];
+    idx.sort_unstable_by(|a, b| values[*b].partial_cmp(&values[*a]).unwrap_or(core::cmp::Ordering::Equal));
+    let l = [values[idx[0]], values[idx[1]], values[idx[2]]];
     if l[1] <= T::degeneracy_tolerance() * l[0] {
         return Err(Error::Degenerate { reason: "the 3D points are collinear" });
     }
     // Coplanar to unit_tolerance of the extent: RMS thickness over RMS extent.
-    if l[2].abs().fsqrt() > T::unit_tolerance() * l[0].fsqrt() {
-        return Err(Error::Degenerate { reason: "the 3D points are not coplanar: use a non-planar solver" });
+    if l[2].abs().fsqrt() > tol * l[0].fsqrt() {
+        return Err(Error::Degenerate { reason: NOT_COPLANAR });
     }
-    let e1 = eig.eigenvectors.column(idx[0]).into_owned();
-    let e2 = eig.eigenvectors.column(idx[1]).into_owned();
+    let column = |k: usize| Vector3::new(vectors[0][k], vectors[1][k], vectors[2][k]);
+    let (e1, e2) = (column(idx[0]), column(idx[1]));
     let n = e1.cross(&e2);
     Ok(PlaneFrame { c, f: Matrix3::from_rows(&[e1.transpose(), e2.transpose(), n.transpose()]) })
 }
+
+/// Whether a 2x2 spread (a symmetric positive semi-definite matrix) is thin: its smaller
+/// eigenvalue at most [`Real::degeneracy_tolerance`] of its larger. In closed form (the smaller
+/// as `det / larger`), accurate to about `eps` times the larger, as an iterative
+/// decomposition is.
+fn thin_spread<T: Real>(cov: &Matrix2<T>) -> bool {
+    let (a, b, c) = (cov[(0, 0)], cov[(0, 1)], cov[(1, 1)]);
+    let hi = T::lit(0.5) * (a + c + ((a - c) * (a - c) + T::lit(4.0) * b * b).fsqrt());
+    let lo = (a * c - b * b) / hi;
+    !(hi > T::zero()) || !(lo > T::degeneracy_tolerance() * hi)
+}
+
+const NOT_COPLANAR: &str = "the 3D points are not coplanar: use a non-planar solver";
 
 /// Least-squares translation for a known rotation: the two rows
 /// `[1 0 -x; 0 1 -y] (R X + t) = 0` per point, as 3x3 normal equations.
@@ -231,45 +236,62 @@ pub fn planar_pose<T: Real>(
     if points3d.len() != normalized.len() {
         return Err(Error::LengthMismatch { expected: points3d.len(), got: normalized.len() });
     }
-    if points3d.len() < PLANAR_MIN_POINTS {
-        return Err(Error::TooFewPoints { needed: PLANAR_MIN_POINTS, got: points3d.len() });
+    planar_pose_pairs(points3d.iter().zip(normalized))
+}
+
+/// [`planar_pose`] over the pairs marked in `mask` (RANSAC's consensus set), without copying.
+pub(crate) fn planar_pose_masked<T: Real>(
+    points3d: &[Vector3<T>],
+    normalized: &[Vector2<T>],
+    mask: &[bool],
+) -> Result<[PlanarCandidate<T>; 2]> {
+    planar_pose_pairs(points3d.iter().zip(normalized).zip(mask).filter(|(_, m)| **m).map(|(p, _)| p))
+}
+
+/// [`planar_pose`] of (3D point, normalized image point) pairs given by an iterator.
+fn planar_pose_pairs<'a, T: Real, I>(pairs: I) -> Result<[PlanarCandidate<T>; 2]>
+where
+    I: Iterator<Item = (&'a Vector3<T>, &'a Vector2<T>)> + Clone,
+{
+    let count = pairs.clone().count();
+    if count < PLANAR_MIN_POINTS {
+        return Err(Error::TooFewPoints { needed: PLANAR_MIN_POINTS, got: count });
     }
-    if normalized.iter().any(|m| !all_finite(m.as_slice())) {
+    let images = pairs.clone().map(|(_, m)| m);
+    if images.clone().any(|m| !all_finite(m.as_slice())) {
         return Err(Error::NonFinite { what: "image points" });
     }
-    let frame = plane_frame(points3d)?;
+    let frame = plane_frame(pairs.clone().map(|(p, _)| p))?;
     // An edge-on plane projects to a line.
     {
-        let nm = Normalize2::fit(normalized)?;
+        let nm = Normalize2::fit_iter(images.clone())?;
         let mut cov = Matrix2::zeros();
-        for m in normalized {
+        for m in images {
             let q = nm.apply(m);
             cov += q * q.transpose();
         }
-        let e = SymmetricEigen::new(cov).eigenvalues;
-        let (lo, hi) = (e[0].abs().min(e[1].abs()), e[0].abs().max(e[1].abs()));
-        if lo <= T::degeneracy_tolerance() * hi {
+        if thin_spread(&cov) {
             return Err(Error::Degenerate {
                 reason: "the image points are collinear (the plane is seen edge-on)",
             });
         }
     }
     let to_plane = |p: &Vector3<T>| frame.f * (p - frame.c);
-    let h = homography_from_iter(points3d.iter().map(|p| to_plane(p).xy()), normalized)?;
+    let h = homography_from_pairs(pairs.clone().map(|(p, m)| (to_plane(p).xy(), *m)))?;
     let rots = ippe_rotations(&h)?;
     let mut out = [PlanarCandidate { pose: Se3::identity(), rms: T::zero() }; 2];
     let mut in_front = [false; 2];
     for (k, r) in rots.iter().enumerate() {
         // Translation in the plane frame, with plane points [u; 0].
-        let pairs = points3d.iter().zip(normalized).map(|(p, m)| {
+        let plane_pairs = pairs.clone().map(|(p, m)| {
             let x = to_plane(p);
             (Vector3::new(x.x, x.y, T::zero()), *m)
         });
-        let t = translation_for(r, pairs)?;
+        let t = translation_for(r, plane_pairs)?;
         // camera = R F (X - c) + t.
         let rw = r * frame.f;
         let pose = Se3::new(Rotation::project(&rw)?, t - rw * frame.c);
-        let rms = reprojection_rms(&pose, points3d, normalized);
+        let rms = reprojection_rms_pairs(&pose, pairs.clone());
         in_front[k] = rms.is_some();
         out[k] = PlanarCandidate { pose, rms: rms_or_last(rms) };
     }
@@ -283,44 +305,46 @@ pub fn planar_pose<T: Real>(
     Ok(out)
 }
 
-/// [`homography`] for plane coordinates given by an iterator (no buffer).
-fn homography_from_iter<T: Real, I: Iterator<Item = Vector2<T>> + Clone>(
-    plane: I,
-    image: &[Vector2<T>],
+/// The homography of (plane point, image point) pairs given by an iterator (no buffer), up
+/// to scale; the image points are checked for finiteness here.
+fn homography_from_pairs<T: Real, I: Iterator<Item = (Vector2<T>, Vector2<T>)> + Clone>(
+    pairs: I,
 ) -> Result<Matrix3<T>> {
     // Normalization of the plane coordinates, computed in one pass over the iterator.
-    let n = T::from_count(image.len());
     let mut c = Vector2::zeros();
-    let mut m = T::zero();
-    for u in plane.clone() {
+    let mut count = 0usize;
+    for (u, _) in pairs.clone() {
         c += u;
+        count += 1;
     }
+    let n = T::from_count(count);
     c /= n;
-    for u in plane.clone() {
+    let mut m = T::zero();
+    for (u, _) in pairs.clone() {
         m = m.max((u - c).amax());
     }
     if !(m > T::zero()) {
         return Err(Error::Degenerate { reason: "all 3D points are equal" });
     }
     let mut ms = T::zero();
-    for u in plane.clone() {
+    for (u, _) in pairs.clone() {
         ms += ((u - c) / m).norm_squared();
     }
     let nu = Normalize2 { c, s: T::lit(2.0).fsqrt() / ((ms / n).fsqrt() * m) };
-    let nm = Normalize2::fit(image)?;
+    let nm = Normalize2::fit_iter(pairs.clone().map(|(_, m)| m))?;
     // f64: the normal equations from four 3x3 moment sums (about 30 multiply-adds a point,
     // against about 1,600 instructions a point for folding the two rows into the 9x9 QR: 56 %
     // of the planar solve at N = 10,000), as the patent's T1 does (dlt.rs); the smallest
     // eigenvector by inverse iteration, and the QR below when it does not settle (a
     // near-degenerate system, whose rank the SVD then decides). f32 keeps the QR.
     let fast = if crate::dlt::normal_equations_ok::<T>() {
-        crate::linalg::smallest_eigenvector(&homography_normal_matrix(plane.clone(), image, &nu, &nm))
+        crate::linalg::smallest_eigenvector(&homography_normal_matrix(pairs.clone(), &nu, &nm))
     } else {
         None
     };
     let h = match fast {
         Some(h) => h,
-        None => homography_qr(plane, image, &nu, &nm)?,
+        None => homography_qr(pairs, &nu, &nm)?,
     };
     let h = nm.inverse_matrix() * Matrix3::from_row_slice(&h) * nu.matrix();
     if !all_finite(h.as_slice()) {
@@ -331,17 +355,16 @@ fn homography_from_iter<T: Real, I: Iterator<Item = Vector2<T>> + Clone>(
 
 /// The homography's DLT null vector by the streaming QR (f32, and f64's fallback), the
 /// reference the normal equations are tested against.
-fn homography_qr<T: Real, I: Iterator<Item = Vector2<T>>>(
-    plane: I,
-    image: &[Vector2<T>],
+fn homography_qr<T: Real, I: Iterator<Item = (Vector2<T>, Vector2<T>)>>(
+    pairs: I,
     nu: &Normalize2<T>,
     nm: &Normalize2<T>,
 ) -> Result<[T; 9]> {
     let mut qr = StreamingQr::<T, 9>::new();
     let (z, o) = (T::zero(), T::one());
-    for (u, mm) in plane.zip(image) {
+    for (u, mm) in pairs {
         let u = nu.apply(&u);
-        let mm = nm.apply(mm);
+        let mm = nm.apply(&mm);
         qr.add_row(&[u.x, u.y, o, z, z, z, -mm.x * u.x, -mm.x * u.y, -mm.x]);
         qr.add_row(&[z, z, z, u.x, u.y, o, -mm.y * u.x, -mm.y * u.y, -mm.y]);
     }
@@ -358,17 +381,16 @@ fn homography_qr<T: Real, I: Iterator<Item = Vector2<T>>>(
 /// plane point `u = (X, Y, 1)`, image point `(x, y)`), from its 3x3 blocks: `S = sum u u^T` on
 /// the first two diagonal blocks, `-sum x u u^T` and `-sum y u u^T` against the third, and
 /// `sum (x^2 + y^2) u u^T` on it.
-fn homography_normal_matrix<T: Real, I: Iterator<Item = Vector2<T>>>(
-    plane: I,
-    image: &[Vector2<T>],
+fn homography_normal_matrix<T: Real, I: Iterator<Item = (Vector2<T>, Vector2<T>)>>(
+    pairs: I,
     nu: &Normalize2<T>,
     nm: &Normalize2<T>,
 ) -> crate::linalg::Sym<T, 9> {
     // The six distinct entries of u u^T, weighted by 1, x, y and x^2 + y^2.
     let mut acc = [[T::zero(); 6]; 4];
-    for (u, mm) in plane.zip(image) {
+    for (u, mm) in pairs {
         let u = nu.apply(&u);
-        let m = nm.apply(mm);
+        let m = nm.apply(&mm);
         let uu = [u.x * u.x, u.x * u.y, u.x, u.y * u.y, u.y, T::one()];
         let w = [T::one(), m.x, m.y, m.x * m.x + m.y * m.y];
         for (a, wk) in acc.iter_mut().zip(w) {
@@ -455,6 +477,59 @@ mod tests {
     use crate::rng::Rng;
     use std::vec::Vec;
 
+    /// The coplanarity test's threshold, `unit_tolerance` of RMS thickness over RMS extent, on
+    /// both of its paths (the determinant's early rejection, from about four times the
+    /// threshold here; the decomposition below that): a tilted 5 x 5 grid whose points
+    /// alternate `+-h` off the plane.
+    fn coplanarity_threshold<T: Real>() {
+        let tol = T::unit_tolerance();
+        let grid: Vec<Vector3<T>> = (0..25)
+            .map(|i| {
+                Vector3::new(
+                    T::from_count(i % 5) - T::lit(2.0),
+                    T::from_count(i / 5) - T::lit(2.0),
+                    T::zero(),
+                )
+            })
+            .collect();
+        let sd = T::lit(2.0).fsqrt(); // RMS of -2..2 along each axis
+        let tilt =
+            Rotation::from_rotation_vector(&Vector3::new(T::lit(0.4), T::lit(-0.3), T::lit(0.2))).unwrap();
+        let pose = Se3::new(
+            Rotation::from_rotation_vector(&Vector3::new(T::lit(0.1), T::lit(0.2), T::zero())).unwrap(),
+            Vector3::new(T::zero(), T::zero(), T::lit(12.0)),
+        );
+        for (ratio, coplanar) in [(0.5, true), (1.5, false), (3.0, false), (30.0, false)] {
+            let h = T::lit(ratio) * tol * sd;
+            let pts: Vec<Vector3<T>> = grid
+                .iter()
+                .enumerate()
+                .map(|(i, g)| tilt * Vector3::new(g.x, g.y, if i % 2 == 0 { h } else { -h }))
+                .collect();
+            let m: Vec<Vector2<T>> = pts
+                .iter()
+                .map(|p| {
+                    let c = pose * p;
+                    Vector2::new(c.x / c.z, c.y / c.z)
+                })
+                .collect();
+            let r = planar_pose(&pts, &m);
+            match (coplanar, r) {
+                (true, Ok(c)) => {
+                    assert!(c[0].pose.rotation.angle_to(&pose.rotation) < T::lit(10.0) * tol, "{}", T::NAME)
+                }
+                (false, Err(Error::Degenerate { reason })) => assert_eq!(reason, NOT_COPLANAR, "{}", T::NAME),
+                (_, r) => panic!("{} thickness {ratio} x tolerance: {r:?}", T::NAME),
+            }
+        }
+    }
+
+    #[test]
+    fn coplanarity_threshold_f64_and_f32() {
+        coplanarity_threshold::<f64>();
+        coplanarity_threshold::<f32>();
+    }
+
     /// The normal-equation homography (f64's fast path) against the QR reference on noisy
     /// scenes: the same null vector to the conditioning of the normal matrix.
     #[test]
@@ -475,13 +550,11 @@ mod tests {
                     .collect();
                 let nu = Normalize2::fit(&plane).unwrap();
                 let nm = Normalize2::fit(&image).unwrap();
-                let qr = homography_qr(plane.iter().copied(), &image, &nu, &nm).unwrap();
-                let Some(fast) = crate::linalg::smallest_eigenvector(&homography_normal_matrix(
-                    plane.iter().copied(),
-                    &image,
-                    &nu,
-                    &nm,
-                )) else {
+                let pairs = plane.iter().copied().zip(image.iter().copied());
+                let qr = homography_qr(pairs.clone(), &nu, &nm).unwrap();
+                let Some(fast) =
+                    crate::linalg::smallest_eigenvector(&homography_normal_matrix(pairs, &nu, &nm))
+                else {
                     continue; // the caller falls back to the QR
                 };
                 fast_used += 1;

@@ -1170,8 +1170,14 @@ pub fn ransac_options_px<T: Real>(
 
 /// P3P RANSAC on 2D-3D correspondences, then the patent's solver on the consensus set (0/1
 /// weights), in the caller's buffers: `mask` holds one flag per point, `scratch`
-/// [`Estimator::scratch_len`] of a [`PnpEstimator`] (the weights, then the fixed Jacobian).
-/// What a firmware runs per frame; [`solve_pnp_ransac`] adds the planar-target check.
+/// [`Estimator::scratch_len`] of a [`PnpEstimator`] (the weights, then the fixed Jacobian;
+/// nothing in it is meant to be read afterwards). What a firmware runs per frame, and what
+/// [`solve_pnp_ransac`] runs after allocating the two buffers: both return the same pose.
+///
+/// A planar target has two poses that both explain its image (IPPE): when the consensus is
+/// coplanar, both IPPE poses of the inliers are refined too and the lowest cost wins; `mask`
+/// and the result's `inliers` are then rescored against the returned pose. Otherwise `mask`
+/// is RANSAC's consensus set.
 ///
 /// ```
 /// use pose_core::ransac::{solve_pnp_ransac_in, RansacOptions};
@@ -1195,7 +1201,7 @@ pub fn solve_pnp_ransac_in<T: Real>(
     scratch: &mut [T],
 ) -> Result<(crate::refine::Solution<T>, RansacResult<Se3<T>>)> {
     let est = PnpEstimator::new(points, normalized)?.with_refine(*refine);
-    let r = ransac_in(&est, options, mask, scratch)?;
+    let mut r = ransac_in(&est, options, mask, scratch)?;
     let (w, ws) = scratch.split_at_mut(points.len());
     for (x, m) in w.iter_mut().zip(mask.iter()) {
         *x = if *m { T::one() } else { T::zero() };
@@ -1203,11 +1209,29 @@ pub fn solve_pnp_ransac_in<T: Real>(
     let p = Problem::pnp(points, normalized).with_weights(w);
     // The points passed PnpEstimator::new's checks and the weights are 0 or 1: no validation
     // (three passes over every point).
-    Ok((refine_validated(&p, &r.model, refine, ws, Finish::Every)?, r))
+    let mut sol = refine_validated(&p, &r.model, refine, ws, Finish::Every)?;
+    if let Ok(cands) = crate::planar::planar_pose_masked(points, normalized, mask) {
+        for c in cands {
+            if let Ok(alt) = refine_validated(&p, &c.pose, refine, ws, Finish::Every) {
+                if alt.cost < sol.cost * (T::one() - T::EPS.fsqrt()) {
+                    sol = alt;
+                }
+            }
+        }
+        let t2 = options.threshold * options.threshold;
+        let mut count = 0;
+        for (i, m) in mask.iter_mut().enumerate() {
+            *m = est.residual(&sol.pose, i) <= t2;
+            count += *m as usize;
+        }
+        r.inliers = count;
+    }
+    Ok((sol, r))
 }
 
 /// P3P RANSAC on 2D-3D correspondences then the patent's solver on the inliers (feature
-/// `alloc`). Returns the refined solution and the inlier mask.
+/// `alloc`): [`solve_pnp_ransac_in`] with buffers it allocates. Returns the refined solution
+/// and the inlier mask.
 ///
 /// ```
 /// use pose_core::ransac::{solve_pnp_ransac, RansacOptions};
@@ -1228,36 +1252,10 @@ pub fn solve_pnp_ransac<T: Real>(
     options: &RansacOptions<T>,
     refine: &Options<T>,
 ) -> Result<(crate::refine::Solution<T>, alloc::vec::Vec<bool>)> {
-    use alloc::vec::Vec;
     let est = PnpEstimator::new(points, normalized)?.with_refine(*refine);
     let mut mask = alloc::vec![false; points.len()];
     let mut scratch = alloc::vec![T::zero(); est.scratch_len()];
-    let (mut sol, _) = solve_pnp_ransac_in(points, normalized, options, refine, &mut mask, &mut scratch)?;
-    let (w, ws) = scratch.split_at_mut(points.len());
-    let p = Problem::pnp(points, normalized).with_weights(w);
-    // A planar target has two poses that both explain its image (IPPE); when the inliers are
-    // coplanar, the other one is refined too and the lower cost wins.
-    // Sized first: collecting a filter grew the vectors by reallocation (5 % of RANSAC at
-    // N = 10,000).
-    let count = mask.iter().filter(|m| **m).count();
-    let (mut inl3, mut inl2) = (Vec::with_capacity(count), Vec::with_capacity(count));
-    for ((p, q), _) in points.iter().zip(normalized).zip(&mask).filter(|(_, m)| **m) {
-        inl3.push(*p);
-        inl2.push(*q);
-    }
-    if let Ok(cands) = crate::planar::planar_pose(&inl3, &inl2) {
-        for c in cands {
-            if let Ok(alt) = refine_validated(&p, &c.pose, refine, ws, Finish::Every) {
-                if alt.cost < sol.cost * (T::one() - T::EPS.fsqrt()) {
-                    sol = alt;
-                }
-            }
-        }
-        let t2 = options.threshold * options.threshold;
-        for (i, m) in mask.iter_mut().enumerate() {
-            *m = est.residual(&sol.pose, i) <= t2;
-        }
-    }
+    let (sol, _) = solve_pnp_ransac_in(points, normalized, options, refine, &mut mask, &mut scratch)?;
     Ok((sol, mask))
 }
 

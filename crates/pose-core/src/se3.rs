@@ -305,15 +305,24 @@ pub(crate) fn reprojection_rms<T: Real>(
     points: &[nalgebra::Vector3<T>],
     normalized: &[nalgebra::Vector2<T>],
 ) -> Option<T> {
-    let mut s = T::zero();
-    for (p, m) in points.iter().zip(normalized) {
+    reprojection_rms_pairs(pose, points.iter().zip(normalized))
+}
+
+/// [`reprojection_rms`] of (3D point, normalized image point) pairs given by an iterator.
+pub(crate) fn reprojection_rms_pairs<'a, T: Real, I>(pose: &Se3<T>, pairs: I) -> Option<T>
+where
+    I: Iterator<Item = (&'a nalgebra::Vector3<T>, &'a nalgebra::Vector2<T>)>,
+{
+    let (mut s, mut count) = (T::zero(), 0usize);
+    for (p, m) in pairs {
         let c = pose.transform_point(p);
         if !(c.z > T::zero()) {
             return None;
         }
         s += (nalgebra::Vector2::new(c.x / c.z, c.y / c.z) - m).norm_squared();
+        count += 1;
     }
-    let rms = (s / T::from_count(points.len().max(1))).fsqrt();
+    let rms = (s / T::from_count(count.max(1))).fsqrt();
     rms.finite().then_some(rms)
 }
 

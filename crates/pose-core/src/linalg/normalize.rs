@@ -4,6 +4,7 @@
 
 use super::symmetric::eigen_ratios;
 use crate::{real::all_finite, Error, Real, Result};
+use core::borrow::Borrow;
 use nalgebra::{Matrix3, Matrix4, Vector2, Vector3};
 
 /// Hartley normalization of 3D points (patent: mean 0, standard deviation `sqrt(3)`, i.e. an
@@ -57,6 +58,17 @@ impl<T: Real> Normalize3<T> {
     pub(crate) fn fit_with_spread<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(
         points: I,
     ) -> Result<(Self, [T; 3])> {
+        let (norm, cov) = Self::fit_with_covariance(points)?;
+        Ok((norm, eigen_ratios(&cov)))
+    }
+
+    /// The normalization and the points' covariance about their centroid, up to a positive
+    /// scale (the sum of the outer products, or of the scaled deviations' for huge or tiny
+    /// coordinates): what [`Normalize3::fit_with_spread`] takes its ratios from, for callers
+    /// that need the axes too.
+    pub(crate) fn fit_with_covariance<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(
+        points: I,
+    ) -> Result<(Self, Matrix3<T>)> {
         // Both passes without an early exit or a 3x3 product per point (they were 8 %
         // of a solve at N = 10,000): `0 x` is 0 for finite x and NaN otherwise. (One pass of
         // moments about the first point moved f32 knife edges of the degenerate catalogue,
@@ -99,13 +111,13 @@ impl<T: Real> Normalize3<T> {
                 cov += d * d.transpose();
             }
             let ms = cov.trace() / n;
-            return Ok((Self { c, s: T::lit(3.0).fsqrt() / (ms.fsqrt() * m) }, eigen_ratios(&cov)));
+            return Ok((Self { c, s: T::lit(3.0).fsqrt() / (ms.fsqrt() * m) }, cov));
         }
         if !(tr > T::zero()) {
             return Err(Error::Degenerate { reason: "all 3D points are equal" });
         }
         tr /= n;
-        Ok((Self { c, s: T::lit(3.0).fsqrt() / tr.fsqrt() }, eigen_ratios(&cov)))
+        Ok((Self { c, s: T::lit(3.0).fsqrt() / tr.fsqrt() }, cov))
     }
 
     /// `s (X - c)`.
@@ -169,7 +181,7 @@ impl<T: Real> Normalize2<T> {
         Self::fit_iter(points.iter())
     }
 
-    /// [`Normalize2::fit`] over any (cloneable) sequence of points.
+    /// [`Normalize2::fit`] over any (cloneable) sequence of points or references to them.
     ///
     /// ```
     /// use pose_core::linalg::Normalize2;
@@ -178,7 +190,8 @@ impl<T: Real> Normalize2<T> {
     /// let (a, b) = (Normalize2::fit_iter(px.iter().step_by(1)).unwrap(), Normalize2::fit(&px).unwrap());
     /// assert_eq!((a.c, a.s), (b.c, b.s));
     /// ```
-    pub fn fit_iter<'a, I: Iterator<Item = &'a Vector2<T>> + Clone>(points: I) -> Result<Self> {
+    pub fn fit_iter<B: Borrow<Vector2<T>>, I: Iterator<Item = B> + Clone>(points: I) -> Result<Self> {
+        let points = points.map(|p| *p.borrow());
         let mut c = Vector2::zeros();
         let mut count = 0usize;
         for p in points.clone() {

@@ -16,57 +16,14 @@ use pose_core::camera::presets::preset;
 use pose_core::camera::{Distortion, Intrinsics};
 use pose_core::rng::Rng;
 use pose_core::{Error, Rotation, Se3};
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-/// A real data set: the repository's copy (`tests/data/NAME`, where its licence allows one),
-/// else `$POSEKIT_DATA/NAME` or `../shared/data/NAME` beside the repository; `None` (the test
-/// skips, saying so) where absent, a failure when `CI=true`.
-fn dataset(name: &str) -> Option<PathBuf> {
-    let vendored = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(name);
-    if vendored.is_dir() {
-        return Some(vendored);
-    }
-    let root = std::env::var_os("POSEKIT_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
-    let dir = root.join(name);
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").as_deref() == Ok("true") {
-        panic!("real data set {name} not found at {} (set POSEKIT_DATA)", dir.display());
-    }
-    eprintln!("skipping: real data set {name} not found at {} (set POSEKIT_DATA)", dir.display());
-    None
-}
+#[path = "../../../../tests/support/data.rs"]
+mod data;
+use data::{corner_views, dataset};
 
-/// `image_id,corner_id,u,v,X,Y,Z` grouped by image, in file order.
-type Pair = (Vec<Vector2<f64>>, Vec<Vector2<f64>>);
-type Named = (String, Vec<Vector2<f64>>, Vec<Vector2<f64>>);
-
-fn corners(path: PathBuf) -> Vec<Named> {
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut order = vec![];
-    let mut map: BTreeMap<String, Pair> = BTreeMap::new();
-    for line in text.lines().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        let n = |i: usize| f[i].parse::<f64>().unwrap();
-        let e = map.entry(f[0].to_string()).or_insert_with(|| {
-            order.push(f[0].to_string());
-            (vec![], vec![])
-        });
-        assert_eq!(n(6), 0.0, "planar targets only");
-        e.0.push(Vector2::new(n(4), n(5)));
-        e.1.push(Vector2::new(n(2), n(3)));
-    }
-    order
-        .into_iter()
-        .map(|k| {
-            let (o, i) = map.remove(&k).unwrap();
-            (k, o, i)
-        })
-        .collect()
+fn corners(path: PathBuf) -> Vec<(String, Vec<Vector2<f64>>, Vec<Vector2<f64>>)> {
+    corner_views(&path).unwrap_or_else(|| panic!("cannot read {}", path.display()))
 }
 
 fn run(

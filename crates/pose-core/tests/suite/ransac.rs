@@ -15,8 +15,8 @@ use nalgebra::{Vector2, Vector3};
 use pose_core::epnp::epnp;
 use pose_core::p3p::p3p;
 use pose_core::ransac::{
-    ransac_in, solve_pnp_ransac, Estimator, HomographyEstimator, PnpEstimator, RansacOptions,
-    RegistrationEstimator, Scoring,
+    ransac_in, solve_pnp_ransac, solve_pnp_ransac_in, Estimator, HomographyEstimator, PnpEstimator,
+    RansacOptions, RegistrationEstimator, Scoring,
 };
 use pose_core::refine::Options;
 use pose_core::rng::Rng;
@@ -268,7 +268,12 @@ macro_rules! suite {
                     let m = cast2::<T>(&s.normalized);
                     let mut o = RansacOptions::new(T::lit(4.0 / 800.0));
                     o.seed = k as u64;
-                    let (sol, mask) = solve_pnp_ransac(&pts, &m, &o, &Options::default()).unwrap();
+                    // The firmware path (caller's buffers), which must reach the optimum on
+                    // its own: the second IPPE pose is refined in solve_pnp_ransac_in.
+                    let est = PnpEstimator::new(&pts, &m).unwrap();
+                    let (mut mask, mut scratch) = (vec![false; pts.len()], vec![T::zero(); est.scratch_len()]);
+                    let (sol, r) = solve_pnp_ransac_in(&pts, &m, &o, &Options::default(), &mut mask, &mut scratch).unwrap();
+                    assert_eq!(r.inliers, mask.iter().filter(|b| **b).count());
                     let w: Vec<T> = mask.iter().map(|b| if *b { T::one() } else { T::zero() }).collect();
                     let lm = Options::<T>::method("lm").unwrap();
                     let from_truth = pose_core::refine::refine_in(&pose_core::refine::Problem::pnp(&pts, &m).with_weights(&w), &cast_pose::<T>(&s.pose), &lm, &mut []).unwrap();
