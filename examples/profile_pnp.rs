@@ -5,6 +5,7 @@
 //! cargo run --release --example profile_pnp -- planar-dist 100       the same through compare.py's lens
 //! cargo run --release --example profile_pnp -- planar 1000 loop 5   only the whole solve, for 5 s (perf record)
 //! cargo run --release --example profile_pnp -- planar 1000 once      one solve (callgrind, below)
+//! cargo run --release --example profile_pnp -- both 1000 once        both poses of a planar target
 //! valgrind --tool=callgrind --toggle-collect='*solve_pnp_pixels*' target/release/examples/profile_pnp planar 1000 once
 //! ```
 //! The machine is noisy; callgrind's instruction counts are not, and tell before and after apart.
@@ -68,10 +69,12 @@ fn median_us(reps: usize, mut f: impl FnMut()) -> f64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    // "planar", "nonplanar" or "ransac"; "-dist" after it puts the lens of compare.py on the camera.
+    // "planar", "nonplanar", "ransac" or "both" (a planar target, both poses:
+    // solve_planar_pixels); "-dist" after it puts the lens of compare.py on the camera.
     let kind = args.first().map_or("nonplanar", |a| a.as_str());
     let dist = kind.ends_with("-dist");
-    let planar = kind.starts_with("planar");
+    let both = kind.starts_with("both");
+    let planar = kind.starts_with("planar") || both;
     let ransac = kind.starts_with("ransac");
     let n: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(1000);
     let mut rng = Rng::new(7);
@@ -134,6 +137,19 @@ fn main() {
                 (t[1] - t[0]) / 2.0 / n as f64 * 1e3
             );
         }
+        return;
+    }
+    if both {
+        let call = || posekit::solve::solve_planar_pixels(&pts, &px, &cam, &options).unwrap();
+        if args.get(2).is_some_and(|a| a == "once") {
+            black_box(call());
+            return;
+        }
+        let reps = (200_000 / n).clamp(50, 20_000);
+        let t = median_us(reps, || {
+            black_box(call());
+        });
+        println!("both planar poses, N = {n}: {t:.1} us");
         return;
     }
     if args.get(2).is_some_and(|a| a == "once") {

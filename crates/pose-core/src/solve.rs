@@ -203,8 +203,9 @@ fn planar_start<T: Real>(
     planar_pose(points, m)
 }
 
-/// Each of `starts` refined under `options` ([`Refined`]: over every point, or left at the
-/// subset's optimum when another start's is clearly better).
+/// Each of `starts` (the poses of a planar target) refined under `options`, the subset grown
+/// for the planar pose's conditioning ([`crate::refine::planar_subset`]) ([`Refined`]: over
+/// every point, or left at the subset's optimum when another start's is clearly better).
 fn refine_starts<T: Real, const S: usize>(
     problem: &Problem<'_, T>,
     starts: &[Se3<T>; S],
@@ -212,6 +213,7 @@ fn refine_starts<T: Real, const S: usize>(
     options: &Options<T>,
     finite_checked: bool,
 ) -> Result<[Refined<T>; S]> {
+    let options = &crate::refine::planar_subset(problem.len(), options);
     // Where the planarity test has found the points finite and `normalize_pixels` the
     // observations, not again (two passes: 4 % of a planar solve at N = 10,000).
     problem.validate_with(!finite_checked)?;

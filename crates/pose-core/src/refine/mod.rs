@@ -45,10 +45,10 @@ mod solver;
 
 #[cfg(feature = "alloc")]
 pub use solver::refine;
+pub(crate) use solver::{planar_subset, refine_validated, subset_stride, Finish};
 pub use solver::{refine_in, workspace_len};
 #[cfg(feature = "alloc")]
 pub(crate) use solver::{refine_starts_validated, Refined};
-pub(crate) use solver::{refine_validated, subset_stride, Finish};
 
 use crate::camera::Intrinsics;
 use crate::dlt::linear_pose_of_stride;
@@ -320,7 +320,8 @@ pub struct Options<T> {
     /// over all the points instead of five or six, and the same optimum (`tests/suite/subset.rs`).
     /// Only for the squared loss (weights are fine: RANSAC's refits weigh the outliers 0); 0
     /// turns it off, and the named patent iterations ([`Options::method`]) run as the patent
-    /// writes them, on every point.
+    /// writes them, on every point. The planar paths of [`crate::solve`] grow it as `sqrt(N)`
+    /// beyond `20 m` points (a planar pose is worse conditioned: ARCHITECTURE.md, "Large N").
     pub subset_points: usize,
     /// When the entry points from pixels ([`crate::solve`]) accept the pose they found.
     pub acceptance: Acceptance<T>,

@@ -104,6 +104,24 @@ pub(crate) fn subset_stride<T: Real>(n: usize, opt: &Options<T>) -> Option<usize
     (m > 0 && n >= SUBSET_FACTOR * m && matches!(opt.loss, Loss::Squared)).then(|| n.div_ceil(m))
 }
 
+/// The options a planar target of `n` points is refined with: [`Options::subset_points`] `m`
+/// grown, from [`SUBSET_GROWTH`] `m` points on, to `sqrt(n m / SUBSET_GROWTH)`.
+///
+/// The finish's first step from the subset's optimum has a Mahalanobis length `M ~ sqrt(6 n / k)`
+/// over every point and a relative size `nu ~ 1 / sqrt(k)` (the subset's standard error), and
+/// the step after it measured 2-9 `M nu` standard errors (BENCHMARKS.md, "The subset's size"):
+/// with `k` fixed that grows as `sqrt(n)`, and `k ~ sqrt(n)` keeps it constant. A planar
+/// target's pose is the worse conditioned (its `M nu` at N = 10,000, 1 px: up to 2.7, a
+/// non-planar box's 0.18), so it took three and more finishing passes there; the non-planar
+/// box's finish takes two either way, and a larger subset only costs it (+3.5 % at N = 10,000).
+pub(crate) fn planar_subset<T: Real>(n: usize, options: &Options<T>) -> Options<T> {
+    let m = options.subset_points;
+    Options { subset_points: m.max((n.saturating_mul(m) / SUBSET_GROWTH).isqrt()), ..*options }
+}
+
+/// From this many times [`Options::subset_points`] a planar target's subset grows as `sqrt(N)`.
+const SUBSET_GROWTH: usize = 20;
+
 /// Refines `initial` (`camera_from_world`) with the patent's solver, using `workspace` (at
 /// least [`workspace_len`] numbers) for the fixed Jacobian. See the module docs.
 ///

@@ -87,13 +87,14 @@ fn subset_then_finish_is_the_optimum_f32() {
 
 /// Through the pixel entry point, planar and not: with and without the subset, the same pose
 /// (within the finish's quarter of a standard error) and the same RMS, which the fused
-/// acceptance test reports exactly as `accept` computes it.
+/// acceptance test reports exactly as `accept` computes it. N = 10,000 planar: the subset
+/// grown as sqrt(N) (`planar_subset`, 357 points).
 #[test]
 fn pixel_path_with_and_without_subset() {
     let mut rng = Rng::new(5);
-    for planar in [false, true] {
+    for (planar, n) in [(false, 3000), (true, 3000), (true, 10_000)] {
         for _ in 0..4 {
-            let s = scene(&mut rng, 3000, 1.0, planar);
+            let s = scene(&mut rng, n, 1.0, planar);
             let cam = Camera::pinhole(s.k);
             let with =
                 solve_pnp_pixels(&s.points, &s.pixels, &cam, Method::Auto, &Options::default()).unwrap();
@@ -104,7 +105,7 @@ fn pixel_path_with_and_without_subset() {
             assert!(d <= 0.3, "planar {planar}: {d:.3}");
             let again = accept(&cam, &with.pose, &s.points, &s.pixels, &Options::default()).unwrap();
             assert!(
-                (with.rms_px - again).abs() <= 64.0 * f64::EPSILON * 3000.0 * again,
+                (with.rms_px - again).abs() <= 64.0 * f64::EPSILON * n as f64 * again,
                 "{} vs {again}",
                 with.rms_px
             );
