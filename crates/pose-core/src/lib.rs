@@ -35,7 +35,9 @@
 //! assert!((e.solutions[0][0] - core::f64::consts::FRAC_PI_2).abs() < 1e-15);
 //! ```
 #![no_std]
-// One `unsafe` block exists: the hardware square root on 32-bit ARM FPUs (real.rs, `arm`).
+// Two `unsafe` blocks exist: the hardware square root on 32-bit ARM FPUs (real.rs, `arm`), and
+// the call of the refinement pass's AVX2 copy after the CPU check (refine/solver.rs, x86-64
+// with `std`).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 // `!(x > 0)` is deliberate throughout: unlike `x <= 0` it is also true for NaN.

@@ -44,11 +44,13 @@ pub mod model;
 mod solver;
 
 #[cfg(feature = "alloc")]
+pub(crate) use solver::planar_subset;
+#[cfg(feature = "alloc")]
 pub use solver::refine;
-pub(crate) use solver::{planar_subset, refine_validated, subset_stride, Finish};
 pub use solver::{refine_in, workspace_len};
 #[cfg(feature = "alloc")]
 pub(crate) use solver::{refine_starts_validated, Refined};
+pub(crate) use solver::{refine_validated, subset_stride, Finish};
 
 use crate::camera::Intrinsics;
 use crate::dlt::linear_pose_of_stride;

@@ -114,12 +114,14 @@ pub(crate) fn subset_stride<T: Real>(n: usize, opt: &Options<T>) -> Option<usize
 /// target's pose is the worse conditioned (its `M nu` at N = 10,000, 1 px: up to 2.7, a
 /// non-planar box's 0.18), so it took three and more finishing passes there; the non-planar
 /// box's finish takes two either way, and a larger subset only costs it (+3.5 % at N = 10,000).
+#[cfg(feature = "alloc")]
 pub(crate) fn planar_subset<T: Real>(n: usize, options: &Options<T>) -> Options<T> {
     let m = options.subset_points;
     Options { subset_points: m.max((n.saturating_mul(m) / SUBSET_GROWTH).isqrt()), ..*options }
 }
 
 /// From this many times [`Options::subset_points`] a planar target's subset grows as `sqrt(N)`.
+#[cfg(feature = "alloc")]
 const SUBSET_GROWTH: usize = 20;
 
 /// Refines `initial` (`camera_from_world`) with the patent's solver, using `workspace` (at
@@ -356,6 +358,8 @@ impl<T, O> Ctx<'_, T, O> {
 impl<T: Real, O> Ctx<'_, T, O> {
     /// The 2D-3D se(3) pass in [`FullSums`]' lanes: `J^T J` when `Q`, `J^T e` and the sums of
     /// `e e^T` always (without `Q`, the finish's gradient pass); weighted when `W`.
+    // Inlined into the pass, so that the pass's AVX2 copy (`pass_pnp_se3_wide`) vectorises it too.
+    #[cfg_attr(not(target_arch = "arm"), inline(always))]
     fn lanes_pnp_se3<const D: usize, const Q: bool, const W: bool, const R: usize>(
         &self,
         pose: &Se3<T>,
@@ -463,6 +467,57 @@ impl<T: Real, const D: usize> Eval<T, D> {
     }
 }
 
+/// The closed-form 2D-3D pass ([`Passes::pass_pnp_se3`]), compiled twice on x86-64 with `std`:
+/// for the baseline (SSE2: a lane of four f64 sums is two registers) and for AVX2 (one), the
+/// copy chosen at run time by the CPU (`is_x86_feature_detected!`, which caches its answer).
+/// The two give the same bits: Rust never contracts `a * b + c` into a fused multiply-add, so
+/// only the registers' width differs (test `wide_pass_is_bitwise_the_baseline`). Measured,
+/// non-planar N = 10,000, whole solve: 174 -> 142 us with every function for AVX2.
+#[inline(never)]
+fn pass_pnp_se3_dispatch<T: Real, O: Obs<T, R>, const R: usize, const D: usize>(
+    ctx: &Ctx<'_, T, O>,
+    pose: &Se3<T>,
+    pass: Pass,
+    ws: &mut [T],
+) -> Option<Eval<T, D>> {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    if wide_simd() {
+        // SAFETY: the CPU has AVX2 (checked at run time just above), all the copy asks for.
+        #[allow(unsafe_code)]
+        return unsafe { pass_pnp_se3_wide::<T, O, R, D>(ctx, pose, pass, ws) };
+    }
+    ctx.pass_pnp_se3::<D>(pose, pass, ws)
+}
+
+/// Whether this CPU runs [`pass_pnp_se3_wide`] (AVX2; `POSEKIT_NO_AVX2` set turns it off, for
+/// the bitwise test and for measuring).
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+fn wide_simd() -> bool {
+    use core::sync::atomic::{AtomicU8, Ordering};
+    static WIDE: AtomicU8 = AtomicU8::new(0);
+    match WIDE.load(Ordering::Relaxed) {
+        1 => true,
+        2 => false,
+        _ => {
+            let yes = std::is_x86_feature_detected!("avx2") && std::env::var_os("POSEKIT_NO_AVX2").is_none();
+            WIDE.store(if yes { 1 } else { 2 }, Ordering::Relaxed);
+            yes
+        }
+    }
+}
+
+/// [`Passes::pass_pnp_se3`] compiled for AVX2 (its lanes inlined into it).
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[target_feature(enable = "avx,avx2")]
+fn pass_pnp_se3_wide<T: Real, O: Obs<T, R>, const R: usize, const D: usize>(
+    ctx: &Ctx<'_, T, O>,
+    pose: &Se3<T>,
+    pass: Pass,
+    ws: &mut [T],
+) -> Option<Eval<T, D>> {
+    ctx.pass_pnp_se3::<D>(pose, pass, ws)
+}
+
 /// What a pass computes besides the cost.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Pass {
@@ -545,8 +600,9 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
     /// The passes of the common case in closed form: 2D-3D, `dQ/dd = [I | -[q]x]`, analytic,
     /// squared loss. With `(x, y) = (X/Z, Y/Z)` the two rows of `J` are
     /// `[1/Z, 0, -x/Z, -x y, 1 + x^2, -y]` and `[0, 1/Z, -y/Z, -(1 + y^2), x y, x]`, and
-    /// `J^T J` is summed over its 21 distinct entries. Only called with `R = 2`, `D = 6`.
-    #[inline(never)]
+    /// `J^T J` is summed over its 21 distinct entries. Only called with `R = 2`, `D = 6`, through
+    /// [`pass_pnp_se3_dispatch`].
+    #[inline(always)]
     fn pass_pnp_se3<const D: usize>(&self, pose: &Se3<T>, pass: Pass, ws: &mut [T]) -> Option<Eval<T, D>> {
         let m = pose.rotation.matrix();
         let (r00, r01, r02) = (m[(0, 0)], m[(0, 1)], m[(0, 2)]);
@@ -763,7 +819,7 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
             && self.opt.derivatives == Derivatives::Analytic
             && matches!(self.opt.loss, Loss::Squared)
         {
-            return self.pass_pnp_se3::<D>(&pose, pass, ws);
+            return pass_pnp_se3_dispatch::<T, O, R, D>(self, &pose, pass, ws);
         }
         let m = *pose.rotation.matrix();
         let t = pose.translation;
@@ -1786,6 +1842,65 @@ mod tests {
                 assert!((ga.g[r] - gb.g[r]).abs() <= tol(gb.g[r]), "{} n {n} fixed g{r}", T::NAME);
             }
         }
+    }
+
+    /// The AVX2 copy of the closed-form pass gives the baseline's bits, for every pass kind, a
+    /// subset view, weights, every lane tail, in both types (where the CPU has AVX2; else the
+    /// test says so and checks nothing).
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    fn wide_pass_is_bitwise_the_baseline_for<T: Real>() {
+        if !std::is_x86_feature_detected!("avx2") {
+            std::eprintln!("skipping: no AVX2 on this CPU");
+            return;
+        }
+        let mut rng = Rng::new(13);
+        let k =
+            Intrinsics::with_skew(T::lit(810.0), T::lit(790.0), T::lit(320.0), T::lit(240.0), T::lit(2.5))
+                .unwrap();
+        for n in [1usize, 3, 4, 5, 9, 33, 130] {
+            let (pose, pts, obs) = lane_scene::<T>(&mut rng, n);
+            let w: alloc::vec::Vec<T> = (0..n).map(|i| T::from_count(i % 3)).collect();
+            for (stride, weights, finish) in
+                [(1, None, false), (2, None, false), (1, Some(&w[..]), false), (1, None, true)]
+            {
+                let ctx = Ctx {
+                    points: &pts,
+                    stride,
+                    finish,
+                    statistical_stop: false,
+                    weights,
+                    intrinsics: Some(k),
+                    opt: Options::<T>::default(),
+                    obs: Image(&obs),
+                };
+                let mut ws = alloc::vec![T::zero(); 12 * n];
+                let _ = ctx.pass_pnp_se3::<6>(&pose, Pass::Full { store: true }, &mut ws);
+                for pass in
+                    [Pass::Full { store: false }, Pass::Gradient, Pass::FixedGradient { with_q: false }]
+                {
+                    let base = ctx.pass_pnp_se3::<6>(&pose, pass, &mut ws);
+                    // SAFETY: AVX2 checked above.
+                    #[allow(unsafe_code)]
+                    let wide = unsafe { pass_pnp_se3_wide::<T, _, 2, 6>(&ctx, &pose, pass, &mut ws) };
+                    let bits = |e: &Option<Eval<T, 6>>| {
+                        e.map(|e| {
+                            let mut v = alloc::vec![e.cost, e.wsq, e.sq, e.px];
+                            v.extend_from_slice(&e.g);
+                            v.extend(e.q.iter().flatten().copied());
+                            v.iter().map(|x| x.to_f64().to_bits()).collect::<alloc::vec::Vec<u64>>()
+                        })
+                    };
+                    assert_eq!(bits(&base), bits(&wide), "{} n {n} stride {stride} {pass:?}", T::NAME);
+                }
+            }
+        }
+    }
+
+    #[test]
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    fn wide_pass_is_bitwise_the_baseline() {
+        wide_pass_is_bitwise_the_baseline_for::<f64>();
+        wide_pass_is_bitwise_the_baseline_for::<f32>();
     }
 
     /// Weighted (RANSAC's refits: 0/1, and any other weight), the lane passes equal the generic
