@@ -6,9 +6,12 @@
 //! cargo run --release --example profile_pnp -- planar 1000 loop 5   only the whole solve, for 5 s (perf record)
 //! cargo run --release --example profile_pnp -- planar 1000 once      one solve (callgrind, below)
 //! cargo run --release --example profile_pnp -- both 1000 once        both poses of a planar target
-//! valgrind --tool=callgrind --toggle-collect='*solve_pnp_pixels*' target/release/examples/profile_pnp planar 1000 once
+//! POSEKIT_NO_AVX2=1 valgrind --tool=callgrind --toggle-collect='*solve_pnp_pixels*' target/release/examples/profile_pnp planar 1000 once
 //! ```
 //! The machine is noisy; callgrind's instruction counts are not, and tell before and after apart.
+//! Under valgrind the refinement pass's AVX2 copy goes uncounted (its instructions are missing
+//! from every total), so counts are taken on the baseline copy (`POSEKIT_NO_AVX2=1`; the same
+//! bits).
 //! The scenes are the peer comparison's (`benches/peers/compare.py`): fx = fy = 800, a unit box
 //! (or the square Z = 0) 4-8 units away, 1 px Gaussian noise.
 

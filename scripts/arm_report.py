@@ -152,7 +152,10 @@ def callgrind_counts(binary):
                 f = os.path.join(d, f"cg.{s}.{k}")
                 p = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={f}", "--collect-atstart=no",
                                     "--toggle-collect=*kernels::timed*", str(binary), "only", s, str(k)],
-                                   check=True, capture_output=True, text=True)
+                                   check=True, capture_output=True, text=True,
+                                   # callgrind loses count of the refinement pass's AVX2 copy:
+                                   # count the baseline copy (the same bits).
+                                   env={**os.environ, "POSEKIT_NO_AVX2": "1"})
                 digests.update(parse_digests(p.stdout)[0])
                 text = Path(f).read_text()
                 m = re.search(r"^(?:summary|totals): (\d+)", text, re.M)
