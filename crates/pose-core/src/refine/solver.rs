@@ -1250,8 +1250,10 @@ fn pixel_sum<T: Real>(k: &Intrinsics<T>, sxx: T, syy: T, sxy: T) -> T {
     k.fx * k.fx * sxx + T::lit(2.0) * k.fx * k.skew * sxy + (k.skew * k.skew + k.fy * k.fy) * syy
 }
 
-/// The most points whose mean distance scales the step tolerance.
-const LENGTH_POINTS: usize = 256;
+/// The most points whose mean distance scales the step tolerance: a scale, not an estimate
+/// (256 points, a transform and a square root each, every run, were 3.4 % of the solve at
+/// N = 1000: callgrind 447 -> 432 k with 32, planar 517 -> 493 k).
+const LENGTH_POINTS: usize = 32;
 
 /// What the fixed strategies precompute at `T1`.
 enum Fixed<T, const D: usize> {
