@@ -22,6 +22,11 @@ const POINTS: usize = 50;
 
 /// Median rotation error (degrees), median relative translation error, failures.
 fn cell<T: Real>(ratio: f64, noise: f64) -> (f64, f64, usize) {
+    cell_with::<T>(ratio, noise, &Options::default())
+}
+
+/// [`cell`] under other solver options.
+fn cell_with<T: Real>(ratio: f64, noise: f64, options: &Options<T>) -> (f64, f64, usize) {
     let (mut rot, mut tra, mut fail) = (vec![], vec![], 0);
     for seed in 0..SCENES {
         let mut rng = Rng::new(seed * 7919 + 1);
@@ -45,7 +50,7 @@ fn cell<T: Real>(ratio: f64, noise: f64) -> (f64, f64, usize) {
             Camera::pinhole(Intrinsics::new(T::lit(f), T::lit(f), T::lit(320.0), T::lit(240.0)).unwrap());
         let p: Vec<Vector3<T>> = points.iter().map(|v| v.map(T::lit)).collect();
         let q: Vec<Vector2<T>> = pixels.iter().map(|v| v.map(T::lit)).collect();
-        match solve_pnp_pixels(&p, &q, &cam, Method::Auto, &Options::default()) {
+        match solve_pnp_pixels(&p, &q, &cam, Method::Auto, options) {
             Ok(e) => {
                 let r = e.pose.rotation.matrix().map(|x| x.to_f64());
                 let r = Rotation::from_matrix_unchecked(r);
@@ -127,21 +132,37 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 /// f32 must do what f64 does there. Run by `cargo test` (the example has `test = true`).
 #[cfg(test)]
 mod tests {
-    use super::cell;
+    use super::{cell, cell_with};
+    use posekit::refine::Options;
 
     #[test]
     fn f32_matches_f64_at_ar_working_points() {
+        // f64's default iterates Gauss-Newton on the updated Jacobian from 30 points (to the
+        // optimum); f32's keeps the patent's fixed Jacobian with its polish: f32 is held to
+        // f64 under the same iteration (`subset_points = 0`), and f64's default to that.
+        let mut patent = Options::<f64>::default();
+        patent.subset_points = 0;
         for ratio in [1.0, 5.0, 20.0, 50.0] {
             for noise in [0.5, 1.0, 2.0] {
-                let (r64, t64, f64_failed) = cell::<f64>(ratio, noise);
+                let (r64, t64, f64_failed) = cell_with::<f64>(ratio, noise, &patent);
                 let (r32, t32, f32_failed) = cell::<f32>(ratio, noise);
-                assert_eq!((f64_failed, f32_failed), (0, 0), "ratio {ratio}, noise {noise}");
+                let (g64, h64, default_failed) = cell::<f64>(ratio, noise);
+                assert_eq!(
+                    (f64_failed, f32_failed, default_failed),
+                    (0, 0, 0),
+                    "ratio {ratio}, noise {noise}"
+                );
                 // The noise sets the error (0.05 degrees per 0.5 px here); f32 may add 1 %.
                 assert!(
                     r32 <= r64 * 1.01 + 1e-4,
                     "ratio {ratio}, noise {noise}: f32 {r32} deg, f64 {r64} deg"
                 );
                 assert!(t32 <= t64 * 1.01 + 1e-6, "ratio {ratio}, noise {noise}: f32 {t32}, f64 {t64}");
+                // f64's default (at the optimum) is no worse than the patent's iteration.
+                assert!(
+                    g64 <= r64 * 1.01 + 1e-4 && h64 <= t64 * 1.01 + 1e-6,
+                    "ratio {ratio}, noise {noise}: default {g64} {h64}, patent {r64} {t64}"
+                );
                 // And the physics: 0.11 degrees per pixel of noise at these distances (the table).
                 assert!(r64 < 0.12 * noise + 1e-3, "ratio {ratio}, noise {noise}: {r64} deg");
             }

@@ -324,6 +324,8 @@ pub struct Options<T> {
     /// turns it off, and the named patent iterations ([`Options::method`]) run as the patent
     /// writes them, on every point. The planar paths of [`crate::solve`] grow it as `sqrt(N)`
     /// beyond `20 m` points (a planar pose is worse conditioned: ARCHITECTURE.md, "Large N").
+    /// Below the subset, from [`POLISH_BELOW`] points, f64 runs the subset's iteration on every
+    /// point instead of the fixed Jacobian (to the optimum, and faster: ARCHITECTURE.md).
     pub subset_points: usize,
     /// When the entry points from pixels ([`crate::solve`]) accept the pose they found.
     pub acceptance: Acceptance<T>,

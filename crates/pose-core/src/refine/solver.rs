@@ -89,7 +89,10 @@ impl<T: Real> Obs<T, 3> for Points<'_, T> {
 /// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::default()), 0);
 /// ```
 pub fn workspace_len<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) -> usize {
-    if options.jacobian == JacobianStrategy::Updated || subset_stride(problem.len(), options).is_some() {
+    if options.jacobian == JacobianStrategy::Updated
+        || subset_stride(problem.len(), options).is_some()
+        || whole_gauss_newton(problem.len(), options)
+    {
         return 0;
     }
     let dof = if options.parametrization == PoseParametrization::Quaternion { 7 } else { 6 };
@@ -102,6 +105,29 @@ pub fn workspace_len<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) ->
 pub(crate) fn subset_stride<T: Real>(n: usize, opt: &Options<T>) -> Option<usize> {
     let m = opt.subset_points;
     (m > 0 && n >= SUBSET_FACTOR * m && matches!(opt.loss, Loss::Squared)).then(|| n.div_ceil(m))
+}
+
+/// Whether [`solve_starts`] runs the subset phase's iteration (Gauss-Newton on the updated
+/// Jacobian with the statistical stop, here at an eighth of a standard error; Levenberg-Marquardt
+/// when its first step raises the cost) on every point, with no finish: from [`POLISH_BELOW`]
+/// points up to where the subset applies, squared loss, [`Options::subset_points`] not 0 (the
+/// named patent iterations set it to 0 and run as the patent writes them). Measured (300 scenes
+/// per cell, 1 px, N = 30 / 100 / 300; the cost's excess over the optimum in standard errors):
+/// the patent's fixed Jacobian stops 0.02 of them from the optimum at the median (its bias) and
+/// up to 0.59, this iteration within its stop everywhere (test
+/// `whole_gauss_newton_reaches_the_optimum`: 0.26 for the patent's, at most 0.15 asserted for
+/// this one); callgrind, the whole solve from pixels: non-planar N = 100 / 300 147.0 -> 108.4 k
+/// / 306.9 -> 189.9 k, planar 213.4 -> 155.2 k / 566.5 -> 387.6 k (ARCHITECTURE.md, "Large N").
+///
+/// f64 only: in f32 at 50 object sizes away (`examples/numerical_limits.rs`' AR working points,
+/// 1 px) it stopped with a translation error 6 % above f64's, where the fixed Jacobian with its
+/// polish stays within 1 % (that test); the firmware's f32 solve keeps the patent's iteration.
+pub(crate) fn whole_gauss_newton<T: Real>(n: usize, opt: &Options<T>) -> bool {
+    T::EPS < T::lit(1e-10)
+        && opt.subset_points > 0
+        && matches!(opt.loss, Loss::Squared)
+        && n >= POLISH_BELOW
+        && subset_stride(n, opt).is_none()
 }
 
 /// The options a planar target of `n` points is refined with: [`Options::subset_points`] `m`
@@ -1046,7 +1072,9 @@ fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O
             Phase::Whole => run::<T, R, D, U, O>(ctx, initial, ws),
         }
     };
-    starts_logic(&go, subset_stride(n, &opt), opt.max_iterations, starts, ws, out, finish);
+    // Stride 1: the subset phase on every point, which is then the answer.
+    let stride = subset_stride(n, &opt).or_else(|| whole_gauss_newton(n, &opt).then_some(1));
+    starts_logic(&go, stride, opt.max_iterations, starts, ws, out, finish);
 }
 
 /// A run of [`solve_starts`].
@@ -1086,6 +1114,23 @@ fn starts_logic<T: Real>(
         }
         return;
     };
+    let good = |f: &Solution<T>| {
+        matches!(
+            f.termination,
+            Termination::SmallStep | Termination::SmallCostDecrease | Termination::ZeroCost
+        )
+    };
+    if stride == 1 {
+        // Every point: the subset phase's optimum is the whole problem's.
+        for (o, s) in out.iter_mut().zip(starts) {
+            *o = match finite(s).then(|| go(Phase::Subset(1), s, ws)) {
+                None => bad_start,
+                Some(Ok(f)) if good(&f) => Refined::Every(f),
+                Some(_) => whole(s, ws),
+            };
+        }
+        return;
+    }
     for (o, s) in out.iter_mut().zip(starts) {
         *o = if finite(s) {
             go(Phase::Subset(stride), s, ws).map_or_else(Refined::Failed, Refined::Subset)
@@ -1097,12 +1142,6 @@ fn starts_logic<T: Real>(
         Refined::Subset(s) if b.is_none_or(|b| s.cost < b) => Some(s.cost),
         _ => b,
     });
-    let good = |f: &Solution<T>| {
-        matches!(
-            f.termination,
-            Termination::SmallStep | Termination::SmallCostDecrease | Termination::ZeroCost
-        )
-    };
     for (o, start) in out.iter_mut().zip(starts) {
         match *o {
             Refined::Subset(s)
@@ -1519,7 +1558,11 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
                         dqd += d[a] * q[a][b] * d[b];
                     }
                 }
-                if dqd <= T::lit(1.0 / 16.0) * cur.wsq / sigma2_rows {
+                // On every point with no finish after it (`whole_gauss_newton`), an eighth of a
+                // standard error: a quarter left f64's median translation error 1.3 % above
+                // the fixed Jacobian's at 5 object sizes (examples/numerical_limits.rs' test).
+                let stop = if ctx.stride == 1 && !ctx.finish { 1.0 / 64.0 } else { 1.0 / 16.0 };
+                if dqd <= T::lit(stop) * cur.wsq / sigma2_rows {
                     termination = Termination::SmallStep;
                     break;
                 }

@@ -85,6 +85,32 @@ fn subset_then_finish_is_the_optimum_f32() {
     optimum_agrees::<f32>();
 }
 
+/// From 30 points up to the subset (f64), the default iterates Gauss-Newton on the updated
+/// Jacobian on every point and stops within an eighth of a standard error of the optimum (the
+/// f64 updated LM's from the truth): asserted within 0.15 of one, planar and not, N = 30, 100,
+/// 300, against the patent's fixed Jacobian (`subset_points = 0`), whose bias leaves it up to
+/// 0.6 away (measured). f32 keeps the patent's iteration: it stores a fixed Jacobian.
+#[test]
+fn whole_gauss_newton_reaches_the_optimum() {
+    let mut rng = Rng::new(23);
+    let mut worst = 0.0f64;
+    for (n, planar) in [(30, false), (100, false), (300, false), (30, true), (100, true), (300, true)] {
+        for _ in 0..10 {
+            let s = scene(&mut rng, n, 1.0, planar);
+            let problem = Problem::pnp(&s.points, &s.normalized);
+            let lm = pose_core::refine::refine(&problem, &s.pose, &Options::method("lm").unwrap()).unwrap();
+            let cam = Camera::pinhole(s.k);
+            let e = solve_pnp_pixels(&s.points, &s.pixels, &cam, Method::Auto, &Options::default()).unwrap();
+            worst = worst.max(mahalanobis(&e.pose, &lm.pose, &lm.covariance.unwrap()));
+        }
+    }
+    assert!(worst <= 0.15, "{worst:.3} standard errors from the optimum");
+    let (p, m) = (vec![Vector3::<f64>::zeros(); 100], vec![Vector2::<f64>::zeros(); 100]);
+    assert_eq!(pose_core::refine::workspace_len(&Problem::pnp(&p, &m), &Options::default()), 0);
+    let (p, m) = (vec![Vector3::<f32>::zeros(); 100], vec![Vector2::<f32>::zeros(); 100]);
+    assert_eq!(pose_core::refine::workspace_len(&Problem::pnp(&p, &m), &Options::default()), 100 * 12);
+}
+
 /// Through the pixel entry point, planar and not: with and without the subset, the same pose
 /// (within the finish's quarter of a standard error) and the same RMS, which the fused
 /// acceptance test reports exactly as `accept` computes it. N = 10,000 planar: the subset
