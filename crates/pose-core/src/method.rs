@@ -48,7 +48,9 @@ pub enum Method {
     LmFixed,
     /// Levenberg-Marquardt on the fixed Jacobian's eigen-decomposition (patent fig. 10).
     LmFixedEigen,
-    /// The default: the fixed-Jacobian solver, polished when needed; planar targets via IPPE.
+    /// The default: the fixed-Jacobian solver, polished when needed (f32, and under 30 points),
+    /// else Gauss-Newton on the updated Jacobian to the optimum, on a subset finished over every
+    /// point from 512 points; planar targets via IPPE.
     Auto,
 }
 
@@ -170,7 +172,7 @@ impl Method {
                 "Levenberg-Marquardt on the fixed Jacobian's eigenvectors (patent fig. 10)"
             }
             Method::Auto => {
-                "the default solver: fixed Jacobian, polished when needed; IPPE start on planar targets"
+                "the default solver: fixed Jacobian (f32, under 30 points) or updated Gauss-Newton, on a subset from 512 points; IPPE start on planar targets"
             }
         }
     }
