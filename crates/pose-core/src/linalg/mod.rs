@@ -24,6 +24,35 @@ mod tests {
     use crate::Real;
     use nalgebra::{Matrix3, Vector3};
 
+    /// The centroid's sum is the finiteness check: a NaN or an infinity anywhere is
+    /// `NonFinite`, while finite coordinates whose sum overflows (1e308 each) still normalise
+    /// (the centroid from the scaled sum), in both types.
+    fn normalisation_tells_overflow_from_non_finite<T: Real>() {
+        let big = T::max_value().unwrap() * T::lit(0.75);
+        let pts: [Vector3<T>; 4] = core::array::from_fn(|i| {
+            let f = T::from_count(i);
+            Vector3::new(big, big * (T::one() - T::lit(0.1) * f), big * (T::lit(0.5) + T::lit(0.1) * f))
+        });
+        let n = Normalize3::fit(&pts).unwrap();
+        assert!(n.c.iter().all(|x| x.finite()) && n.s > T::zero() && n.s.finite(), "{}", T::NAME);
+        assert!((n.c.x - big).abs() <= T::lit(4.0) * T::EPS * big, "{}", T::NAME);
+        for bad in [T::lit(f64::NAN), T::lit(f64::INFINITY), T::lit(f64::NEG_INFINITY)] {
+            let mut q = pts;
+            q[2].y = bad;
+            assert!(
+                matches!(Normalize3::fit(&q), Err(crate::Error::NonFinite { .. })),
+                "{} {bad:?}",
+                T::NAME
+            );
+        }
+    }
+
+    #[test]
+    fn normalisation_tells_overflow_from_non_finite_f64_and_f32() {
+        normalisation_tells_overflow_from_non_finite::<f64>();
+        normalisation_tells_overflow_from_non_finite::<f32>();
+    }
+
     #[test]
     fn closed_form_eigen_ratios_match_jacobi() {
         let mut rng = Rng::new(1);

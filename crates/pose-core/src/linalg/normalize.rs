@@ -70,22 +70,27 @@ impl<T: Real> Normalize3<T> {
         points: I,
     ) -> Result<(Self, Matrix3<T>)> {
         // Both passes without an early exit or a 3x3 product per point (they were 8 %
-        // of a solve at N = 10,000): `0 x` is 0 for finite x and NaN otherwise. (One pass of
-        // moments about the first point moved f32 knife edges of the degenerate catalogue,
-        // a point at the camera centre, for 3 % of the time: rejected.)
+        // of a solve at N = 10,000). (One pass of moments about the first point moved f32
+        // knife edges of the degenerate catalogue, a point at the camera centre, for 3 % of
+        // the time: rejected.)
         let mut c = Vector3::zeros();
         let mut count = 0usize;
-        let mut bad = T::zero();
         for p in points.clone() {
-            bad += T::zero() * p.x + T::zero() * p.y + T::zero() * p.z;
             c += p;
             count += 1;
         }
-        if bad != T::zero() {
-            return Err(Error::NonFinite { what: "3D points" });
-        }
         let n = T::from_count(count);
-        c /= n;
+        if !all_finite(c.as_slice()) {
+            // A non-finite coordinate makes the sum non-finite; so do finite ones whose sum
+            // overflows, which a second look tells apart (the common case pays nothing for the
+            // check: the flag `0 x` summed per point was a quarter of this pass).
+            if points.clone().any(|p| !all_finite(p.as_slice())) {
+                return Err(Error::NonFinite { what: "3D points" });
+            }
+            c = points.clone().fold(Vector3::zeros(), |a, p| a + p / n);
+        } else {
+            c /= n;
+        }
         let z = T::zero();
         let (mut xx, mut xy, mut xz, mut yy, mut yz, mut zz) = (z, z, z, z, z, z);
         for p in points.clone() {
