@@ -297,10 +297,8 @@ fn solve(c: SolveCmd) -> Result<(), CliError> {
     let a = &c.common;
     let cam = a.camera.camera()?;
     let method = a.method.0;
-    if c.ransac && method != Method::Auto {
-        return Err(CliError::Usage(
-            "--ransac samples with P3P and refines with the default solver; --method does not apply".into(),
-        ));
+    if c.ransac {
+        method.check_ransac().map_err(|e| CliError::Usage(format!("--method with --ransac: {e}")))?;
     }
     let mut ro = ransac_options_px(&cam, c.threshold.unwrap_or(DEFAULT_RANSAC_THRESHOLD_PX))
         .map_err(|e| CliError::Usage(format!("--threshold: {e}")))?;

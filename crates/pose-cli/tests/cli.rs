@@ -349,7 +349,7 @@ fn camera_options_and_their_errors() {
         (vec!["--camera-file", "/nonexistent.json"], "/nonexistent.json"),
         (vec!["--camera", "ipad-2", "--intrinsics", "1,1,1,1"], "cannot be used with"),
         (vec!["--camera", "ipad-2", "--method", "sqpnp"], "invalid value 'sqpnp' for '--method"),
-        (vec!["--camera", "ipad-2", "--ransac", "--method", "epnp"], "--method does not apply"),
+        (vec!["--camera", "ipad-2", "--ransac", "--method", "epnp"], "only p3p or auto applies"),
         (vec!["--camera", "ipad-2", "--ransac", "--threshold", "-1"], "--threshold"),
         (vec!["--camera", "ipad-2", "--ransac", "--confidence", "1.5"], "--confidence"),
     ] {

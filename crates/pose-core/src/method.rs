@@ -266,6 +266,26 @@ impl Method {
             })
         }
     }
+
+    /// Whether this method may be named with RANSAC ([`crate::ransac::solve_pnp_ransac`]), which
+    /// samples with P3P and refines the consensus with the default solver: `p3p` (the sampler,
+    /// OpenCV's habit) and `auto` (the default) are accepted, any other is an error.
+    ///
+    /// ```
+    /// use pose_core::method::Method;
+    /// assert!(Method::P3p.check_ransac().is_ok() && Method::Auto.check_ransac().is_ok());
+    /// assert!(Method::Epnp.check_ransac().is_err());
+    /// ```
+    pub fn check_ransac(self) -> Result<()> {
+        match self {
+            Method::P3p | Method::Auto => Ok(()),
+            _ => Err(Error::InvalidArgument {
+                what: "method",
+                reason:
+                    "RANSAC samples with p3p and refines with the default solver: only p3p or auto applies",
+            }),
+        }
+    }
 }
 
 impl core::str::FromStr for Method {

@@ -3,6 +3,19 @@
 
 use super::*;
 
+/// (N, 3) points and their (N, 2) pixels.
+type Correspondences = (Vec<Vector3<f64>>, Vec<Vector2<f64>>);
+
+/// The 2D-3D correspondences of a call: (N, 3) points and (N, 2) pixels, the same N.
+fn correspondences(points3d: &Bound<'_, PyAny>, points2d: &Bound<'_, PyAny>) -> PyResult<Correspondences> {
+    let p3 = vectors::<3>(points3d, "points3d")?;
+    let p2 = vectors::<2>(points2d, "points2d")?;
+    if p3.len() != p2.len() {
+        return Err(verr(format!("points2d: {} points for {} 3D points", p2.len(), p3.len())));
+    }
+    Ok((p3, p2))
+}
+
 pub(crate) fn options_from(
     kwargs: Option<&Bound<'_, pyo3::types::PyDict>>,
     cam: &CoreCamera<f64>,
@@ -80,11 +93,7 @@ pub(crate) fn solve_pnp(
     initial: Option<Pose>,
     options: Option<&Bound<'_, pyo3::types::PyDict>>,
 ) -> PyResult<Pose> {
-    let p3 = vectors::<3>(points3d, "points3d")?;
-    let p2 = vectors::<2>(points2d, "points2d")?;
-    if p3.len() != p2.len() {
-        return Err(verr(format!("points2d: {} points for {} 3D points", p2.len(), p3.len())));
-    }
+    let (p3, p2) = correspondences(points3d, points2d)?;
     let cam = camera_arg(camera, dist)?;
     let m = Method::parse(method).map_err(|e| err("method", e))?;
     let o = options_from(options, &cam)?;
@@ -186,14 +195,8 @@ pub(crate) fn solve_pnp_ransac<'py>(
     seed: u64,
     method: &str,
 ) -> PyResult<(Pose, Bound<'py, PyArray1<bool>>)> {
-    if method != "p3p" {
-        return Err(verr(format!("method: RANSAC samples with 'p3p', got {method:?}")));
-    }
-    let p3 = vectors::<3>(points3d, "points3d")?;
-    let p2 = vectors::<2>(points2d, "points2d")?;
-    if p3.len() != p2.len() {
-        return Err(verr(format!("points2d: {} points for {} 3D points", p2.len(), p3.len())));
-    }
+    Method::parse(method).and_then(Method::check_ransac).map_err(|e| err("method", e))?;
+    let (p3, p2) = correspondences(points3d, points2d)?;
     let cam = camera_arg(camera, dist)?;
     let mut o = ransac_options_px(&cam, threshold_px.unwrap_or(DEFAULT_RANSAC_THRESHOLD_PX))
         .map_err(|e| err("threshold_px", e))?;
@@ -234,8 +237,7 @@ pub(crate) fn solve_pnp_planar(
     camera: &Bound<'_, PyAny>,
     dist: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<Pose>> {
-    let p3 = vectors::<3>(points3d, "points3d")?;
-    let p2 = vectors::<2>(points2d, "points2d")?;
+    let (p3, p2) = correspondences(points3d, points2d)?;
     let cam = camera_arg(camera, dist)?;
     let r = py
         .detach(|| solve_planar_pixels(&p3, &p2, &cam, &Options::default()))

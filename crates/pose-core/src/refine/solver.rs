@@ -497,8 +497,8 @@ impl<T: Real, const D: usize> Eval<T, D> {
 /// for the baseline (SSE2: a lane of four f64 sums is two registers) and for AVX2 (one), the
 /// copy chosen at run time by the CPU (`is_x86_feature_detected!`, which caches its answer).
 /// The two give the same bits: Rust never contracts `a * b + c` into a fused multiply-add, so
-/// only the registers' width differs (test `wide_pass_is_bitwise_the_baseline`). Measured,
-/// non-planar N = 10,000, whole solve: 174 -> 142 us with every function for AVX2.
+/// only the registers' width differs (test `wide_pass_is_bitwise_the_baseline`). Measured
+/// (ARCHITECTURE.md, "Large N"): non-planar N = 10,000, whole solve, 172.7 -> 136.5 us.
 #[inline(never)]
 fn pass_pnp_se3_dispatch<T: Real, O: Obs<T, R>, const R: usize, const D: usize>(
     ctx: &Ctx<'_, T, O>,
@@ -516,7 +516,7 @@ fn pass_pnp_se3_dispatch<T: Real, O: Obs<T, R>, const R: usize, const D: usize>(
 }
 
 /// Whether this CPU runs [`pass_pnp_se3_wide`] (AVX2; `POSEKIT_NO_AVX2` set turns it off, for
-/// the bitwise test and for measuring).
+/// measuring, and for valgrind, which does not count the copy's instructions).
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 fn wide_simd() -> bool {
     use core::sync::atomic::{AtomicU8, Ordering};
