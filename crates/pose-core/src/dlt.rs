@@ -63,31 +63,36 @@ struct Moments<T> {
     m: [[[T; 4]; 4]; 6],
 }
 
+/// The entries `(a, b)`, `a <= b`, of `S = X X^T` that the moments keep.
+const S_ENTRIES: [(usize, usize); 10] =
+    [(0, 0), (0, 1), (0, 2), (0, 3), (1, 1), (1, 2), (1, 3), (2, 2), (2, 3), (3, 3)];
+
 impl<T: Real> Moments<T> {
     fn accumulate<'a>(
         pts: impl Iterator<Item = (&'a Vector3<T>, &'a Vector2<T>)>,
         n3: &Normalize3<T>,
         n2: &Normalize2<T>,
     ) -> Self {
-        let mut m = [[[T::zero(); 4]; 4]; 6];
+        // The 6 x 10 sums in one flat array, the ten entries of `S` contiguous: straight-line
+        // code that the compiler pairs into vector operations (the 4 x 4 upper-triangle loops
+        // did not: 27 k instructions at N = 100).
+        let mut acc = [[T::zero(); 10]; 6];
         for (x3, x2) in pts {
             let h = homogeneous(&n3.apply(x3));
             let v = n2.apply(x2);
             let w = [T::one(), v.x, v.y, v.x * v.x, v.y * v.y, v.x * v.y];
-            for a in 0..4 {
-                for b in a..4 {
-                    let sab = h[a] * h[b];
-                    for (k, wk) in w.iter().enumerate() {
-                        m[k][a][b] += *wk * sab;
-                    }
+            let sv: [T; 10] = core::array::from_fn(|j| h[S_ENTRIES[j].0] * h[S_ENTRIES[j].1]);
+            for (ak, wk) in acc.iter_mut().zip(&w) {
+                for (a, sj) in ak.iter_mut().zip(&sv) {
+                    *a += *wk * *sj;
                 }
             }
         }
-        for mk in m.iter_mut() {
-            for a in 0..4 {
-                for b in 0..a {
-                    mk[a][b] = mk[b][a];
-                }
+        let mut m = [[[T::zero(); 4]; 4]; 6];
+        for (mk, ak) in m.iter_mut().zip(&acc) {
+            for (t, (a, b)) in ak.iter().zip(&S_ENTRIES) {
+                mk[*a][*b] = *t;
+                mk[*b][*a] = *t;
             }
         }
         Self { m }

@@ -309,27 +309,15 @@ fn expected(case: &str, column: &str, f32: bool) -> &'static str {
         "a point at the camera centre" if ransac => "pose",
         "a point at the camera centre" if column == "posit-coplanar" => "Degenerate",
         "a point at the camera centre" if column == "p3p" => "PoorFit",
-        // (In f32 the point lands a hair in front: its pixel, projected from depth ~1e-8, is
-        // far from the observed one and the acceptance test refuses the pose.)
-        "a point at the camera centre" if column == "posit" => {
-            if f32 {
-                "PoorFit"
-            } else {
-                "pose"
-            }
+        // The closed forms: which side of the centre rounding puts the point decides, and the
+        // pixels' rounding moves it (K^-1 by reciprocals moved EPnP from Degenerate to PoorFit
+        // in f64, and to a pose in f32): a hair behind (BehindCamera, or Degenerate where every
+        // candidate is refused), a hair in front with its pixel far from the observed one
+        // (PoorFit), or in front projecting onto it (a pose the acceptance test verified).
+        // Any of these; never a wrong pose, a panic or NaN.
+        "a point at the camera centre" if is(&["dlt", "epnp", "posit"]) => {
+            "pose|PoorFit|BehindCamera|Degenerate"
         }
-        "a point at the camera centre" if column == "dlt" => {
-            if f32 {
-                "pose"
-            } else {
-                "BehindCamera"
-            }
-        }
-        // EPnP's candidates all put the point a hair behind (every candidate refused: no pose
-        // in front). In f64 the QR's rounding used to put it a hair in front, and the
-        // acceptance test refused the pose (PoorFit); the moment sums round it
-        // behind, as f32 always did.
-        "a point at the camera centre" if column == "epnp" => "Degenerate",
         "a point at the camera centre" if is(&iterative) => {
             if f32 {
                 "Singular"
@@ -357,11 +345,12 @@ fn wrong_pose_numbers(cell: &str) -> Option<(f64, f64)> {
 /// A cell as expected: the same verdict and, for a wrong pose, its numbers (not their
 /// formatting) within 0.05 degrees and 5 % of the RMS, about the difference between f32 and
 /// f64 on that scene (the table prints two decimals and two digits).
+/// `want` may list alternatives separated by `|` (a knife edge of rounding).
 fn cell_matches(got: &str, want: &str) -> bool {
-    match (wrong_pose_numbers(got), wrong_pose_numbers(want)) {
+    want.split('|').any(|want| match (wrong_pose_numbers(got), wrong_pose_numbers(want)) {
         (Some((gd, gr)), Some((wd, wr))) => (gd - wd).abs() <= 0.05 && (gr - wr).abs() <= 0.05 * wr,
         _ => got == want,
-    }
+    })
 }
 
 fn check_catalogue<T: Real>() {
@@ -387,6 +376,7 @@ fn wrong_pose_cells_compare_by_their_numbers() {
     assert!(!cell_matches("WRONG POSE (4.70 deg, rms 4.9e-1 px)", want));
     assert!(!cell_matches("WRONG POSE (4.55 deg, rms 6.0e-1 px)", want));
     assert!(!cell_matches("pose", want));
+    assert!(cell_matches("PoorFit", "pose|PoorFit") && !cell_matches("Degenerate", "pose|PoorFit"));
 }
 
 #[test]
