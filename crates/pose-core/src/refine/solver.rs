@@ -15,6 +15,11 @@ use nalgebra::{Matrix6, Vector2, Vector3};
 /// problem and share one instance of the solver (as `&O` they doubled the firmware's `.text`).
 trait Obs<T: Real, const R: usize>: Copy {
     fn observed(&self, i: usize) -> [T; R];
+    /// Observations `start..start + L` (one bounds check for the chunk).
+    #[inline(always)]
+    fn observed_chunk<const L: usize>(&self, start: usize) -> [[T; R]; L] {
+        core::array::from_fn(|l| self.observed(start + l))
+    }
     /// `None` where the prediction is undefined (behind the camera).
     fn predict(q: &Vector3<T>) -> Option<[T; R]>;
     fn predict_jacobian(q: &Vector3<T>) -> [[T; 3]; R];
@@ -28,6 +33,11 @@ impl<T: Real> Obs<T, 2> for Image<'_, T> {
     #[inline(always)]
     fn observed(&self, i: usize) -> [T; 2] {
         [self.0[i].x, self.0[i].y]
+    }
+    #[inline(always)]
+    fn observed_chunk<const L: usize>(&self, start: usize) -> [[T; 2]; L] {
+        let c = &self.0[start..start + L];
+        core::array::from_fn(|l| [c[l].x, c[l].y])
     }
     #[inline(always)]
     fn predict(q: &Vector3<T>) -> Option<[T; 2]> {
@@ -417,7 +427,7 @@ impl<T: Real, O> Ctx<'_, T, O> {
             rest = self.points.len() - chunks.remainder().len();
             for (c, chunk) in chunks.enumerate() {
                 let q: [(T, T, T); LANES] = core::array::from_fn(|l| cam(&chunk[l]));
-                let o: [[T; R]; LANES] = core::array::from_fn(|l| self.obs.observed(c * LANES + l));
+                let o: [[T; R]; LANES] = self.obs.observed_chunk::<LANES>(c * LANES);
                 let w: [T; LANES] = core::array::from_fn(|l| weight(c * LANES + l));
                 for ((_, _, z), w) in q.iter().zip(&w) {
                     in_front &= *z > T::zero() || (W && *w == T::zero());
