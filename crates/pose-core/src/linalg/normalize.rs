@@ -69,39 +69,10 @@ impl<T: Real> Normalize3<T> {
     pub(crate) fn fit_with_covariance<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(
         points: I,
     ) -> Result<(Self, Matrix3<T>)> {
-        // Both passes without an early exit or a 3x3 product per point (they were 8 %
-        // of a solve at N = 10,000). (One pass of moments about the first point moved f32
-        // knife edges of the degenerate catalogue, a point at the camera centre, for 3 % of
-        // the time: rejected.)
-        let mut c = Vector3::zeros();
-        let mut count = 0usize;
-        for p in points.clone() {
-            c += p;
-            count += 1;
-        }
-        let n = T::from_count(count);
-        if !all_finite(c.as_slice()) {
-            // A non-finite coordinate makes the sum non-finite; so do finite ones whose sum
-            // overflows, which a second look tells apart (the common case pays nothing for the
-            // check: the flag `0 x` summed per point was a quarter of this pass).
-            if points.clone().any(|p| !all_finite(p.as_slice())) {
-                return Err(Error::NonFinite { what: "3D points" });
-            }
-            c = points.clone().fold(Vector3::zeros(), |a, p| a + p / n);
-        } else {
-            c /= n;
-        }
-        let z = T::zero();
-        let (mut xx, mut xy, mut xz, mut yy, mut yz, mut zz) = (z, z, z, z, z, z);
-        for p in points.clone() {
-            let (dx, dy, dz) = (p.x - c.x, p.y - c.y, p.z - c.z);
-            xx += dx * dx;
-            xy += dx * dy;
-            xz += dx * dz;
-            yy += dy * dy;
-            yz += dy * dz;
-            zz += dz * dz;
-        }
+        let (c, n, [xx, xy, xz, yy, yz, zz]) = match Self::one_pass(points.clone()) {
+            Some(r) => r,
+            None => Self::two_passes(points.clone())?,
+        };
         let mut cov = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
         let mut tr = cov.trace();
         if !tr.finite() || !all_finite(cov.as_slice()) || (tr > T::zero() && tr < T::lit(1e-30)) {
@@ -123,6 +94,85 @@ impl<T: Real> Normalize3<T> {
         }
         tr /= n;
         Ok((Self { c, s: T::lit(3.0).fsqrt() / tr.fsqrt() }, cov))
+    }
+
+    /// The centroid, the count and the moments about the centroid in one pass, where the type
+    /// allows (f64): the offsets from the first point (in the cloud, so nothing far from it is
+    /// squared) and their moments, moved to the centroid (`M - n d d^T`, `d` the mean
+    /// offset). The subtraction's rounding is about `eps (n |d|^2 + trace)` per entry; where
+    /// that could reach a thousandth of the planarity tolerance of the trace (`n |d|^2` is at
+    /// most `n` traces: a first point far out among thousands), or a sum is not finite, `None`: the caller takes
+    /// [`Normalize3::two_passes`]. In f32, whose tolerance is 3e3 eps, never: always two
+    /// passes. The two passes were 13 % of a non-planar solve at N = 10,000.
+    fn one_pass<'a, I: Iterator<Item = &'a Vector3<T>>>(mut points: I) -> Option<(Vector3<T>, T, [T; 6])> {
+        if T::EPS >= T::lit(1e-10) {
+            return None;
+        }
+        let p0 = *points.next()?;
+        let z = T::zero();
+        let (mut sx, mut sy, mut sz) = (z, z, z);
+        let (mut xx, mut xy, mut xz, mut yy, mut yz, mut zz) = (z, z, z, z, z, z);
+        let mut count = 1usize;
+        for p in points {
+            let (dx, dy, dz) = (p.x - p0.x, p.y - p0.y, p.z - p0.z);
+            sx += dx;
+            sy += dy;
+            sz += dz;
+            xx += dx * dx;
+            xy += dx * dy;
+            xz += dx * dz;
+            yy += dy * dy;
+            yz += dy * dz;
+            zz += dz * dz;
+            count += 1;
+        }
+        let n = T::from_count(count);
+        let d = Vector3::new(sx / n, sy / n, sz / n);
+        let (nx, ny, nz) = (sx, sy, sz);
+        let m = [xx - nx * d.x, xy - nx * d.y, xz - nx * d.z, yy - ny * d.y, yz - ny * d.z, zz - nz * d.z];
+        let trace = m[0] + m[3] + m[5];
+        let shift = n * d.norm_squared();
+        let exact = all_finite(&m)
+            && shift.finite()
+            && T::lit(64.0) * T::EPS * (shift + trace) <= T::lit(1e-3) * T::degeneracy_tolerance() * trace;
+        exact.then_some((p0 + d, n, m))
+    }
+
+    /// The centroid (its sum also the finiteness check), the count, and the moments about the
+    /// centroid: two passes without an early exit or a 3x3 product per point.
+    fn two_passes<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(
+        points: I,
+    ) -> Result<(Vector3<T>, T, [T; 6])> {
+        let mut c = Vector3::zeros();
+        let mut count = 0usize;
+        for p in points.clone() {
+            c += p;
+            count += 1;
+        }
+        let n = T::from_count(count);
+        if !all_finite(c.as_slice()) {
+            // A non-finite coordinate makes the sum non-finite; so do finite ones whose sum
+            // overflows, which a second look tells apart (the common case pays nothing for the
+            // check: the flag `0 x` summed per point was a quarter of this pass).
+            if points.clone().any(|p| !all_finite(p.as_slice())) {
+                return Err(Error::NonFinite { what: "3D points" });
+            }
+            c = points.clone().fold(Vector3::zeros(), |a, p| a + p / n);
+        } else {
+            c /= n;
+        }
+        let z = T::zero();
+        let (mut xx, mut xy, mut xz, mut yy, mut yz, mut zz) = (z, z, z, z, z, z);
+        for p in points {
+            let (dx, dy, dz) = (p.x - c.x, p.y - c.y, p.z - c.z);
+            xx += dx * dx;
+            xy += dx * dy;
+            xz += dx * dz;
+            yy += dy * dy;
+            yz += dy * dz;
+            zz += dz * dz;
+        }
+        Ok((c, n, [xx, xy, xz, yy, yz, zz]))
     }
 
     /// `s (X - c)`.
@@ -251,5 +301,73 @@ impl<T: Real> Normalize2<T> {
     pub fn inverse_matrix(&self) -> Matrix3<T> {
         let (z, is) = (T::zero(), T::one() / self.s);
         Matrix3::new(is, z, self.c.x, z, is, self.c.y, z, z, T::one())
+    }
+}
+
+#[cfg(all(test, feature = "alloc"))]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+    use alloc::vec::Vec;
+
+    /// The scalar reference: the centroid, then the moments about it (two passes).
+    fn two_pass<T: Real>(points: &[Vector3<T>]) -> (Vector3<T>, Matrix3<T>) {
+        let c = points.iter().fold(Vector3::zeros(), |a, p| a + p) / T::from_count(points.len());
+        let cov = points.iter().fold(Matrix3::zeros(), |a, p| a + (p - c) * (p - c).transpose());
+        (c, cov)
+    }
+
+    fn cloud<T: Real>(rng: &mut Rng, n: usize, offset: f64, first: Option<f64>) -> Vec<Vector3<T>> {
+        (0..n)
+            .map(|i| {
+                let far = if i == 0 { first.unwrap_or(0.0) } else { 0.0 };
+                Vector3::new(
+                    T::lit(offset + far + rng.range(-1.0, 1.0)),
+                    T::lit(offset + rng.range(-1.0, 1.0)),
+                    T::lit(offset + 0.3 * rng.range(-1.0, 1.0)),
+                )
+            })
+            .collect()
+    }
+
+    /// The one-pass moments about the first point equal the two-pass reference to within the
+    /// rounding that the guard allows (a thousandth of the planarity tolerance of the trace),
+    /// near and far from the origin and with the first point 1e4 spreads away from the rest,
+    /// where the guard takes the second pass; f32 always takes it, with the reference's bits.
+    #[test]
+    fn one_pass_moments_match_two_passes() {
+        let mut rng = Rng::new(5);
+        for (offset, first) in [(0.0, None), (1e6, None), (0.0, Some(1e4)), (1e3, Some(-3e4))] {
+            for n in [4usize, 7, 100, 1000] {
+                let pts = cloud::<f64>(&mut rng, n, offset, first);
+                // The reference about the offset, subtracted exactly (Sterbenz): its own rounding
+                // is then that of the spread, not of the offset.
+                let o = Vector3::repeat(offset);
+                let shifted: Vec<Vector3<f64>> = pts.iter().map(|p| p - o).collect();
+                let (norm, cov) = Normalize3::fit_with_covariance(pts.iter()).unwrap();
+                let (c, reference) = two_pass(&shifted);
+                let tr = reference.trace();
+                let extent = 1.0 + offset + first.map_or(0.0, f64::abs);
+                // Recursive summation's bound: (n - 1) eps of the mean magnitude, both sums.
+                let bound = 2.0 * f64::EPSILON * extent * n as f64;
+                assert!((norm.c - o - c).amax() <= bound, "{offset} {first:?} {n}");
+                let err = (cov - reference).amax() / tr;
+                assert!(err <= 1e-3 * f64::degeneracy_tolerance(), "{offset} {first:?} {n}: {err:e}");
+                let pts32: Vec<Vector3<f32>> = pts.iter().map(|p| p.cast::<f32>()).collect();
+                let ((n32, cov32), (c32, ref32)) =
+                    (Normalize3::fit_with_covariance(pts32.iter()).unwrap(), two_pass(&pts32));
+                assert_eq!((n32.c, cov32), (c32, ref32), "f32 {offset} {first:?} {n}");
+                assert!(
+                    Normalize3::<f64>::one_pass(pts.iter()).is_some()
+                        && Normalize3::<f32>::one_pass(pts32.iter()).is_none()
+                );
+            }
+        }
+        // The shift's weight against the trace is at most n (the first point's own deviation
+        // is in the trace): 10,000 points with the first one 1e4 spreads out take two passes.
+        let pts = cloud::<f64>(&mut rng, 10_000, 0.0, Some(1e4));
+        assert!(Normalize3::<f64>::one_pass(pts.iter()).is_none());
+        let (norm, cov) = Normalize3::fit_with_covariance(pts.iter()).unwrap();
+        assert_eq!((norm.c, cov), two_pass(&pts));
     }
 }
