@@ -526,17 +526,17 @@ impl<T: Real> BrownConrady<T> {
             if rd == T::zero() {
                 return Ok(*d);
             }
-            let f = |rho: T| rho * self.radial(rho * rho).0 - rd;
+            // Each candidate's L and L' in one evaluation: the accepted one's derivative is the
+            // next step's (evaluating it again was half of the undistortion).
             let mut rho = rd * first;
-            let mut res = f(rho);
+            let (mut l, mut dl) = self.radial(rho * rho);
+            let mut res = rho * l - rd;
             for _ in 0..MAX_UNDISTORT_ITERATIONS {
                 if res.abs() <= tol {
                     return Ok(d * (rho / rd));
                 }
-                let u = rho * rho;
-                let (l, dl) = self.radial(u);
                 // d(rho L)/d rho; the 2D Jacobian's determinant is L times it.
-                let g = l + T::lit(2.0) * u * dl;
+                let g = l + T::lit(2.0) * (rho * rho) * dl;
                 if !(l * g > T::EPS) {
                     return Err(folds);
                 }
@@ -545,9 +545,10 @@ impl<T: Real> BrownConrady<T> {
                 for _ in 0..30 {
                     let cand = rho - step;
                     if cand > T::zero() {
-                        let r = f(cand);
+                        let (lc, dlc) = self.radial(cand * cand);
+                        let r = cand * lc - rd;
                         if r.abs() < res.abs() {
-                            (rho, res) = (cand, r);
+                            (rho, res, l, dl) = (cand, r, lc, dlc);
                             accepted = true;
                             break;
                         }

@@ -368,6 +368,7 @@ impl<T: Real> Camera<T> {
     /// let m = Vector2::new(0.2, -0.1);
     /// assert!((cam.unproject(&cam.normalized_to_pixel(&m)).unwrap() - m).amax() < 1e-12);
     /// ```
+    #[inline]
     pub fn unproject(&self, p: &Vector2<T>) -> Result<Vector2<T>> {
         if !all_finite(p.as_slice()) {
             return Err(Error::NonFinite { what: "image point" });
