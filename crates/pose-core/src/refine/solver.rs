@@ -1609,9 +1609,20 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
                     // A step that raises the cost by less than sqrt(cost_tolerance) has
                     // converged: the fixed Jacobian's fixed point (where J(T1)^T e = 0) is not a
                     // minimum of the cost, so near it the steps oscillate by about the bias
-                    // (BENCHMARKS.md: 1e-6 of the RMS at N = 100).
+                    // (BENCHMARKS.md: 1e-6 of the RMS at N = 100). Only where the step also
+                    // promised no more than that (`d . g`, the model's decrease; the
+                    // pseudo-inverse pass carries the step, not the gradient): far from the
+                    // fixed point a step that overshoots by a hair is no convergence, and the
+                    // polish takes over (regression `first_step_overshoot_is_not_convergence`:
+                    // an f32 solve at 50 object sizes stopped at T1, at 20 times the optimum's
+                    // cost).
+                    let tol = opt.cost_tolerance.fsqrt();
+                    let promised_little = pass_kind == Pass::PseudoInverseStep || {
+                        let g = finish_g(&cur.g, U::constraint(&state), kappa2);
+                        d.iter().zip(&g).fold(T::zero(), |a, (x, y)| a + *x * *y) <= tol * cur.cost
+                    };
                     if let Some(ev) = ev {
-                        if ev.cost <= cur.cost * (T::one() + opt.cost_tolerance.fsqrt()) {
+                        if promised_little && ev.cost <= cur.cost * (T::one() + tol) {
                             termination = Termination::SmallCostDecrease;
                             break;
                         }

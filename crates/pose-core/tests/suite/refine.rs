@@ -426,3 +426,50 @@ macro_rules! suite {
 
 suite!(f64_suite, f64, 1e-9);
 suite!(f32_suite, f32, 1e-4);
+
+/// Regression: a fixed-Jacobian step from `T1` that raised the cost by a hair was taken for the
+/// fixed point's oscillation ("converged", so no polish), and the f32 solve returned `T1` at 20
+/// times the optimum's cost (translation 36 times worse) on this scene of the numerical-limits
+/// table (50 object sizes away, 1 px noise, seed 71); whether it happened turned on an ulp of the
+/// normalized pixels. Now the rule also asks that the step promised little (`d . g`), and the
+/// polish takes over: the solve reaches LM's optimum from it, in f32 and f64.
+#[test]
+fn first_step_overshoot_is_not_convergence() {
+    use pose_core::camera::{Camera, Intrinsics};
+    use pose_core::solve::normalize_pixels;
+    use pose_core::Rotation;
+    fn check<T: Real>() {
+        let (ratio, noise, seed) = (50.0, 1.0, 71u64);
+        let mut rng = Rng::new(seed * 7919 + 1);
+        let f = 400.0 * ratio;
+        let k64 = Intrinsics::new(f, f, 320.0, 240.0).unwrap();
+        let rv = Vector3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), rng.range(-0.5, 0.5));
+        let truth = Se3::new(Rotation::from_rotation_vector(&rv).unwrap(), Vector3::new(0.0, 0.0, ratio));
+        let points: Vec<Vector3<f64>> = (0..50)
+            .map(|_| Vector3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), rng.range(-0.5, 0.5)))
+            .collect();
+        let pixels: Vec<Vector2<f64>> = points
+            .iter()
+            .map(|p| {
+                let c = truth * p;
+                k64.normalized_to_pixel(&Vector2::new(c.x / c.z, c.y / c.z))
+                    + Vector2::new(rng.normal::<f64>(), rng.normal::<f64>()) * noise
+            })
+            .collect();
+        let cam =
+            Camera::pinhole(Intrinsics::new(T::lit(f), T::lit(f), T::lit(320.0), T::lit(240.0)).unwrap());
+        let p: Vec<Vector3<T>> = points.iter().map(|v| v.map(T::lit)).collect();
+        let q: Vec<Vector2<T>> = pixels.iter().map(|v| v.map(T::lit)).collect();
+        let m = normalize_pixels(&cam, &q).unwrap();
+        let problem = Problem::pnp(&p, &m);
+        let s = pose_core::refine::solve_pnp(&problem, &Options::default()).unwrap();
+        let lm = pose_core::refine::refine(&problem, &s.pose, &Options::method("lm").unwrap()).unwrap();
+        // At the optimum for every statistical purpose: LM from the answer lowers the cost by
+        // less than a sixteenth of sigma^2 (a quarter of a standard error; sigma^2 = cost /
+        // (2N - 6)). Before the fix f32's excess was 19 times the cost itself.
+        let sigma2 = lm.cost / T::lit(94.0);
+        assert!(s.cost - lm.cost <= sigma2 / T::lit(16.0), "{}: {} vs {}", T::NAME, s.cost, lm.cost);
+    }
+    check::<f32>();
+    check::<f64>();
+}
