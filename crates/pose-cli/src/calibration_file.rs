@@ -151,12 +151,21 @@ mod tests {
         round_trip(Camera { intrinsics: k, distortion: Distortion::BrownConrady(b), size: Some((640, 480)) });
         let p = RadialPolynomial::new(&[1e-4, -2e-8, 3e-12]).unwrap();
         round_trip(Camera { intrinsics: k, distortion: Distortion::Polynomial(p), size: None });
+        // OpenCV's full model (14 values) and the fisheye model keep their vectors and names.
+        let c = [
+            -0.28, 0.07, 0.0018, -0.0003, 0.05, 0.12, -0.02, 0.01, 0.002, -0.0004, -0.0015, 0.0003, 0.01,
+            -0.015,
+        ];
+        let f = pose_core::camera::FullOpenCv::from_opencv(&c).unwrap();
+        round_trip(Camera { intrinsics: k, distortion: Distortion::FullOpenCv(f), size: None });
+        let f = pose_core::camera::Fisheye::from_opencv(&[-0.012, 0.021, -0.0043, 0.0011]).unwrap();
+        round_trip(Camera { intrinsics: k, distortion: Distortion::Fisheye(f), size: None });
     }
 
     #[test]
     fn unknown_model_is_refused_not_taken_for_brown() {
         let r = parse_camera(
-            r#"{"fx": 800, "fy": 800, "cx": 320, "cy": 240, "model": "fisheye", "dist": [0.1, 0, 0, 0]}"#,
+            r#"{"fx": 800, "fy": 800, "cx": 320, "cy": 240, "model": "kannala-brandt", "dist": [0.1, 0, 0, 0]}"#,
         )
         .unwrap();
         assert_eq!(r.camera().unwrap_err().0, "camera.model");

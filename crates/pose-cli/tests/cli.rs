@@ -751,3 +751,70 @@ fn progress_bar_on_a_terminal() {
     assert!(tty.contains("MiB") || tty.contains("KiB"), "no progress bar on the terminal: {tty:?}");
     assert_eq!(std::fs::read_to_string(&out).unwrap().lines().count(), 3000);
 }
+
+/// Issue 21: an OpenCV calibration made with CALIB_RATIONAL_MODEL (8 coefficients, as OpenCV's
+/// YAML writes them), the full 14-value vector on `--dist`, and a fisheye lens by
+/// `--dist-model fisheye`: each recovers the scene's pose from its pixels, and a count that
+/// no model has is a usage error naming `--dist`.
+#[test]
+fn rational_tilted_and_fisheye_cameras() {
+    use pose_core::camera::{Fisheye, FullOpenCv};
+    let d = dir("lens-models");
+    let k = Intrinsics::new(790.0, 800.0, 330.0, 250.0).unwrap();
+    let full = [
+        -0.28, 0.07, 0.0018, -0.0003, 0.05, 0.12, -0.02, 0.01, 0.002, -0.0004, -0.0015, 0.0003, 0.01, -0.015,
+    ];
+    let fish = [-0.012, 0.021, -0.0043, 0.0011];
+    let list = |c: &[f64]| c.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",");
+    let cases: Vec<(Distortion<f64>, Vec<String>)> = vec![
+        (
+            Distortion::FullOpenCv(FullOpenCv::from_opencv(&full[..8]).unwrap()),
+            vec!["--camera-file".into(), write(&d, "rational.yml", &format!(
+                "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 790., 0., 330., 0.,\n       800., 250., 0., 0., 1. ]\ndistortion_coefficients: !!opencv-matrix\n   rows: 8\n   cols: 1\n   dt: d\n   data: [ {} ]\n",
+                full[..8].iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",\n       ")
+            ))],
+        ),
+        (
+            Distortion::FullOpenCv(FullOpenCv::from_opencv(&full).unwrap()),
+            vec!["--intrinsics".into(), "790,800,330,250".into(), "--dist".into(), list(&full)],
+        ),
+        (
+            Distortion::Fisheye(Fisheye::from_opencv(&fish).unwrap()),
+            vec!["--intrinsics".into(), "790,800,330,250".into(), "--dist".into(), list(&fish), "--dist-model".into(), "fisheye".into()],
+        ),
+    ];
+    for (i, (lens, args)) in cases.iter().enumerate() {
+        let c = Camera { intrinsics: k, distortion: *lens, size: None };
+        let (csv, truth) = scene_csv_at(1, 30, &c, 10 + i as u64, 0.0, 3.0);
+        let f = write(&d, &format!("s{i}.csv"), &csv);
+        let mut a: Vec<&str> = vec!["solve", &f];
+        a.extend(args.iter().map(|s| s.as_str()));
+        let o = pose(&a);
+        assert!(o.status.success(), "{i}: {}", text(&o.stderr));
+        // The scene's pixels carry noise (as in camera_options_and_their_errors): the pose within
+        // half a degree, and the lens visibly better than none.
+        let r = &records(&o.stdout)[0];
+        assert!(rot_of(r).angle_to(&truth[0].rotation).to_degrees() < 0.5, "{i}: {r}");
+        let plain = pose(&["solve", &f, "--intrinsics", "790,800,330,250"]);
+        let rms = |o: &Output| {
+            records(&o.stdout).first().and_then(|r| r["rms_px"].as_f64()).unwrap_or(f64::INFINITY)
+        };
+        assert!(rms(&plain) > 5.0 * rms(&o), "{i}: {} vs {}", rms(&plain), rms(&o));
+    }
+    let f = write(
+        &d,
+        "t.csv",
+        &scene_csv_at(
+            1,
+            30,
+            &Camera { intrinsics: k, distortion: Distortion::None, size: None },
+            20,
+            0.0,
+            3.0,
+        )
+        .0,
+    );
+    let o = pose(&["solve", &f, "--intrinsics", "790,800,330,250", "--dist", &list(&full[..6])]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("--dist") && text(&o.stderr).contains("14"), "{}", text(&o.stderr));
+}

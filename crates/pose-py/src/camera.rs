@@ -4,9 +4,10 @@ use super::*;
 
 /// A pinhole camera with lens distortion (pixels; OpenCV's pixel-centre convention).
 ///
-/// ``dist`` is OpenCV's ``(k1, k2, p1, p2[, k3])`` for ``model="brown"`` (the default), or the
-/// thesis' ``k1, k2, ...`` of ``L(r) = 1 + k1 r + k2 r^2 + ...`` (pixels) for
-/// ``model="polynomial"`` (``posekit.DISTORTION_MODELS``).
+/// ``dist`` is OpenCV's ``distCoeffs`` (4, 5, 8, 12 or 14 values: rational, thin-prism and
+/// tilted lenses too) for ``model="brown"`` (the default), ``cv2.fisheye``'s ``(k1, k2, k3,
+/// k4)`` for ``model="fisheye"``, or the thesis' ``k1, k2, ...`` of ``L(r) = 1 + k1 r + k2 r^2 +
+/// ...`` (pixels) for ``model="polynomial"`` (``posekit.DISTORTION_MODELS``).
 ///
 /// >>> import posekit
 /// >>> cam = posekit.Camera(800, 800, 320, 240, dist=[-0.2, 0.05, 0, 0])

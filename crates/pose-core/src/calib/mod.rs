@@ -84,6 +84,12 @@ impl LensModel {
                 })
             }
             DistortionModel::Polynomial => LensModel::Polynomial { terms: radial },
+            DistortionModel::Fisheye => {
+                return Err(Error::InvalidArgument {
+                    what: "lens",
+                    reason: "calibrating the fisheye model is not implemented yet (brown or polynomial)",
+                })
+            }
         };
         lens.validate()?;
         Ok(lens)

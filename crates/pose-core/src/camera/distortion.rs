@@ -42,6 +42,10 @@ pub enum Distortion<T> {
     Polynomial(RadialPolynomial<T>),
     /// Brown-Conrady in normalized coordinates (OpenCV, Zhang).
     BrownConrady(BrownConrady<T>),
+    /// OpenCV's full model: rational, thin prism, tilted sensor (8, 12 or 14 coefficients).
+    FullOpenCv(super::FullOpenCv<T>),
+    /// OpenCV's fisheye model (Kannala-Brandt, `cv::fisheye`).
+    Fisheye(super::Fisheye<T>),
 }
 
 /// The distortion models by name, as the faces take them with a coefficient vector
@@ -52,7 +56,8 @@ pub enum Distortion<T> {
 /// use pose_core::camera::DistortionModel;
 /// assert_eq!(DistortionModel::parse("polynomial").unwrap(), DistortionModel::Polynomial);
 /// assert_eq!(DistortionModel::default().name(), "brown");
-/// assert!(DistortionModel::parse("fisheye").is_err());
+/// assert_eq!(DistortionModel::parse("fisheye").unwrap(), DistortionModel::Fisheye);
+/// assert!(DistortionModel::parse("rational").is_err());
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum DistortionModel {
@@ -61,6 +66,8 @@ pub enum DistortionModel {
     Brown,
     /// The thesis' radial polynomial `k1, k2, ...` of `L(r)`, in pixels (thesis 1.3).
     Polynomial,
+    /// OpenCV's fisheye model, `cv::fisheye`'s `(k1, k2, k3, k4)`.
+    Fisheye,
 }
 
 impl DistortionModel {
@@ -70,9 +77,11 @@ impl DistortionModel {
     /// use pose_core::camera::DistortionModel;
     /// assert!(DistortionModel::ALL.iter().all(|m| DistortionModel::parse(m.name()) == Ok(*m)));
     /// ```
-    pub const ALL: [DistortionModel; 2] = [DistortionModel::Brown, DistortionModel::Polynomial];
+    pub const ALL: [DistortionModel; 3] =
+        [DistortionModel::Brown, DistortionModel::Polynomial, DistortionModel::Fisheye];
 
-    /// The contract name: `"brown"` or `"polynomial"`.
+    /// The contract name: `"brown"` (OpenCV's `distCoeffs`, 4 to 14 values), `"polynomial"` or
+    /// `"fisheye"`.
     ///
     /// ```
     /// use pose_core::camera::DistortionModel;
@@ -82,6 +91,7 @@ impl DistortionModel {
         match self {
             DistortionModel::Brown => "brown",
             DistortionModel::Polynomial => "polynomial",
+            DistortionModel::Fisheye => "fisheye",
         }
     }
 
@@ -94,7 +104,7 @@ impl DistortionModel {
     pub fn parse(name: &str) -> Result<Self> {
         Self::ALL.iter().copied().find(|m| m.name() == name).ok_or(Error::InvalidArgument {
             what: "distortion model",
-            reason: "expected \"brown\" or \"polynomial\"",
+            reason: "expected \"brown\", \"polynomial\" or \"fisheye\"",
         })
     }
 }
@@ -106,8 +116,8 @@ impl core::str::FromStr for DistortionModel {
     }
 }
 
-/// A distortion's coefficient vector, without an allocator (at most
-/// [`RadialPolynomial::MAX`] values); dereferences to a slice.
+/// A distortion's coefficient vector, without an allocator (at most [`Coefficients::MAX`]
+/// values); dereferences to a slice.
 ///
 /// ```
 /// use pose_core::camera::{Distortion, DistortionModel};
@@ -116,8 +126,16 @@ impl core::str::FromStr for DistortionModel {
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Coefficients<T> {
-    v: [T; RadialPolynomial::<f64>::MAX],
+    v: [T; COEFFICIENTS_MAX],
     n: usize,
+}
+
+/// The longest coefficient vector of any model (OpenCV's 14).
+const COEFFICIENTS_MAX: usize = 14;
+
+impl<T> Coefficients<T> {
+    /// The longest coefficient vector of any model: OpenCV's 14.
+    pub const MAX: usize = COEFFICIENTS_MAX;
 }
 
 impl<T> core::ops::Deref for Coefficients<T> {
@@ -128,9 +146,12 @@ impl<T> core::ops::Deref for Coefficients<T> {
 }
 
 impl<T: Real> Distortion<T> {
-    /// The distortion of a model and its coefficient vector (the faces' way in): Brown-Conrady
-    /// from OpenCV's 4 or 5 values ([`BrownConrady::from_opencv`]), the polynomial from its
-    /// `k1, k2, ...`; an empty or all-zero vector is no distortion, whatever the model.
+    /// The distortion of a model and its coefficient vector (the faces' way in): for `brown`,
+    /// OpenCV's `distCoeffs` of 4, 5, 8, 12 or 14 values, [`BrownConrady`] where only `k1, k2,
+    /// p1, p2, k3` are nonzero and [`FullOpenCv`](super::FullOpenCv) otherwise; the polynomial
+    /// from its `k1, k2, ...`; the fisheye model from `cv::fisheye`'s four (none: the
+    /// equidistant lens). For `brown` and `polynomial` an empty or all-zero vector is no
+    /// distortion.
     ///
     /// ```
     /// use pose_core::camera::{Distortion, DistortionModel};
@@ -138,13 +159,29 @@ impl<T: Real> Distortion<T> {
     /// assert_eq!(Distortion::from_coefficients(DistortionModel::Polynomial, &[1e-4_f64, 0.0, 0.0, 0.0, 0.0]).unwrap().model(), DistortionModel::Polynomial);
     /// assert!(Distortion::from_coefficients(DistortionModel::Brown, &[0.1_f64, 0.0, 0.0]).is_err()); // 3 values
     /// assert!(Distortion::from_coefficients(DistortionModel::Polynomial, &[f64::NAN]).is_err());
+    /// // CALIB_RATIONAL_MODEL's eight: the full model.
+    /// let r = Distortion::from_coefficients(DistortionModel::Brown, &[0.1_f64, -0.05, 0.0, 0.0, 0.0, 0.3, 0.0, 0.0]).unwrap();
+    /// assert!(matches!(r, Distortion::FullOpenCv(_)) && r.coefficients().len() == 8);
+    /// assert!(matches!(Distortion::<f64>::from_coefficients(DistortionModel::Fisheye, &[]).unwrap(), Distortion::Fisheye(_)));
     /// ```
     pub fn from_coefficients(model: DistortionModel, coefficients: &[T]) -> Result<Self> {
-        if coefficients.iter().all(|c| *c == T::zero()) {
-            return Ok(Distortion::None);
-        }
+        let zeros = [T::zero(); 4];
         Ok(match model {
-            DistortionModel::Brown => Distortion::BrownConrady(BrownConrady::from_opencv(coefficients)?),
+            // Zero coefficients are the equidistant lens, not a pinhole; none are the same.
+            DistortionModel::Fisheye => {
+                Distortion::Fisheye(super::Fisheye::from_opencv(if coefficients.is_empty() {
+                    &zeros[..]
+                } else {
+                    coefficients
+                })?)
+            }
+            _ if coefficients.iter().all(|c| *c == T::zero()) => Distortion::None,
+            // The full model only where a term beyond Brown-Conrady's is nonzero: the same
+            // numbers on a shorter path otherwise.
+            DistortionModel::Brown => match BrownConrady::from_opencv(coefficients) {
+                Ok(b) => Distortion::BrownConrady(b),
+                Err(_) => Distortion::FullOpenCv(super::FullOpenCv::from_opencv(coefficients)?),
+            },
             DistortionModel::Polynomial => Distortion::Polynomial(RadialPolynomial::new(coefficients)?),
         })
     }
@@ -159,7 +196,10 @@ impl<T: Real> Distortion<T> {
     pub fn model(&self) -> DistortionModel {
         match self {
             Distortion::Polynomial(_) => DistortionModel::Polynomial,
-            Distortion::None | Distortion::BrownConrady(_) => DistortionModel::Brown,
+            Distortion::Fisheye(_) => DistortionModel::Fisheye,
+            Distortion::None | Distortion::BrownConrady(_) | Distortion::FullOpenCv(_) => {
+                DistortionModel::Brown
+            }
         }
     }
 
@@ -174,12 +214,21 @@ impl<T: Real> Distortion<T> {
     /// assert!(Distortion::<f64>::None.coefficients().is_empty());
     /// ```
     pub fn coefficients(&self) -> Coefficients<T> {
-        let mut v = [T::zero(); RadialPolynomial::<f64>::MAX];
+        let mut v = [T::zero(); COEFFICIENTS_MAX];
         let n = match self {
             Distortion::None => 0,
             Distortion::BrownConrady(b) => {
                 v[..5].copy_from_slice(&b.to_opencv());
                 5
+            }
+            Distortion::FullOpenCv(f) => {
+                let n = f.opencv_len();
+                v[..n].copy_from_slice(&f.to_opencv()[..n]);
+                n
+            }
+            Distortion::Fisheye(f) => {
+                v[..4].copy_from_slice(&f.to_opencv());
+                4
             }
             Distortion::Polynomial(p) => {
                 let k = p.coefficients();
@@ -407,7 +456,7 @@ impl<T: Real> BrownConrady<T> {
     }
 
     /// From an OpenCV `distCoeffs` vector of 4 or 5 entries `(k1, k2, p1, p2[, k3])`, or of
-    /// 8 or more whose extra entries (rational and thin-prism terms) are all zero.
+    /// 8, 12 or 14 whose extra entries (rational, thin-prism and tilt terms) are all zero.
     ///
     /// ```
     /// use pose_core::camera::BrownConrady;
@@ -418,10 +467,10 @@ impl<T: Real> BrownConrady<T> {
         match c.len() {
             4 => Self::new(c[0], c[1], c[2], c[3], T::zero()),
             5 => Self::new(c[0], c[1], c[2], c[3], c[4]),
-            n if n >= 8 && c[5..].iter().all(|x| *x == T::zero()) => Self::new(c[0], c[1], c[2], c[3], c[4]),
-            n if n >= 8 => Err(Error::InvalidArgument {
+            8 | 12 | 14 if c[5..].iter().all(|x| *x == T::zero()) => Self::new(c[0], c[1], c[2], c[3], c[4]),
+            8 | 12 | 14 => Err(Error::InvalidArgument {
                 what: "distortion coefficients",
-                reason: "rational (k4-k6) and thin-prism terms are not supported",
+                reason: "rational (k4-k6), thin-prism and tilt terms are OpenCV's full model (FullOpenCv)",
             }),
             _ => Err(Error::InvalidArgument {
                 what: "distortion coefficients",

@@ -9,9 +9,13 @@
 //! -> `K` -> (thesis polynomial: distort about the principal point, in pixels) -> pixel.
 
 pub mod distortion;
+pub mod fisheye;
+pub mod opencv;
 pub mod presets;
 
 pub use distortion::{BrownConrady, Coefficients, Distortion, DistortionModel, RadialPolynomial};
+pub use fisheye::Fisheye;
+pub use opencv::FullOpenCv;
 
 use crate::{real::all_finite, Error, Real, Result};
 use nalgebra::{Matrix2, Matrix2x3, Matrix3, Vector2, Vector3};
@@ -312,6 +316,8 @@ impl<T: Real> Camera<T> {
         match &self.distortion {
             Distortion::None => k.normalized_to_pixel(m),
             Distortion::BrownConrady(b) => k.normalized_to_pixel(&b.distort(m)),
+            Distortion::FullOpenCv(f) => k.normalized_to_pixel(&f.distort(m)),
+            Distortion::Fisheye(f) => k.normalized_to_pixel(&f.distort(m)),
             Distortion::Polynomial(p) => {
                 let c = Vector2::new(k.cx, k.cy);
                 p.distort(&(k.normalized_to_pixel(m) - c)) + c
@@ -335,6 +341,8 @@ impl<T: Real> Camera<T> {
         match &self.distortion {
             Distortion::None => k.jacobian(),
             Distortion::BrownConrady(b) => k.jacobian() * b.jacobian(m),
+            Distortion::FullOpenCv(f) => k.jacobian() * f.jacobian(m),
+            Distortion::Fisheye(f) => k.jacobian() * f.jacobian(m),
             Distortion::Polynomial(p) => {
                 let c = Vector2::new(k.cx, k.cy);
                 p.jacobian(&(k.normalized_to_pixel(m) - c)) * k.jacobian()
@@ -353,7 +361,21 @@ impl<T: Real> Camera<T> {
     /// ```
     pub fn project(&self, p_cam: &Vector3<T>, index: usize) -> Result<Vector2<T>> {
         let (m, _) = project_normalized(p_cam, index)?;
-        Ok(self.normalized_to_pixel(&m))
+        match &self.distortion {
+            Distortion::Fisheye(f) if !f.in_range(&m) => {
+                Err(Error::Degenerate { reason: "the point is beyond the fisheye model's valid angle" })
+            }
+            // The rational denominator can vanish far from the centre.
+            Distortion::FullOpenCv(_) => {
+                let px = self.normalized_to_pixel(&m);
+                if all_finite(px.as_slice()) {
+                    Ok(px)
+                } else {
+                    Err(Error::Degenerate { reason: "the lens model is not defined at this point" })
+                }
+            }
+            _ => Ok(self.normalized_to_pixel(&m)),
+        }
     }
 
     /// Normalized coordinates `m` of a pixel (the patent's `m = K^-1 p`, with the distortion
@@ -377,10 +399,10 @@ impl<T: Real> Camera<T> {
         let tol_px = distortion::pixel_tolerance::<T>();
         match &self.distortion {
             Distortion::None => Ok(k.pixel_to_normalized(p)),
-            Distortion::BrownConrady(b) => {
-                // Tolerance in normalized units: the pixel tolerance over the larger focal length.
-                b.undistort(&k.pixel_to_normalized(p), tol_px / k.fx.max(k.fy))
-            }
+            // Tolerance in normalized units: the pixel tolerance over the larger focal length.
+            Distortion::BrownConrady(b) => b.undistort(&k.pixel_to_normalized(p), tol_px / k.fx.max(k.fy)),
+            Distortion::FullOpenCv(f) => f.undistort(&k.pixel_to_normalized(p), tol_px / k.fx.max(k.fy)),
+            Distortion::Fisheye(f) => f.undistort(&k.pixel_to_normalized(p), tol_px / k.fx.max(k.fy)),
             Distortion::Polynomial(poly) => {
                 let c = Vector2::new(k.cx, k.cy);
                 Ok(k.pixel_to_normalized(&(poly.undistort(&(p - c), tol_px)? + c)))

@@ -11,6 +11,7 @@ mod camera;
 mod degenerate;
 mod dlt;
 mod fuzz_regressions;
+mod lens_models;
 mod lie;
 mod peer_regressions;
 mod posit;

@@ -91,7 +91,8 @@ def solvePnP(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec=None, tve
              useExtrinsicGuess=False, flags=SOLVEPNP_ITERATIVE):
     """``cv2.solvePnP``'s signature and result: ``(ok, rvec (3, 1), tvec (3, 1))``.
 
-    ``distCoeffs`` is OpenCV's ``(k1, k2, p1, p2[, k3])`` or None. A bad argument raises
+    ``distCoeffs`` is OpenCV's 4, 5, 8, 12 or 14 values (rational, thin-prism and tilted lenses
+    too) or None. A bad argument raises
     ValueError (OpenCV raises cv2.error); points that admit no pose, or no pose that fits them
     (posekit's acceptance test: all points in front, an RMS error within the limits of
     ``posekit.ACCEPTANCE``), return ``ok=False`` with zero vectors, never a bad pose marked good. rvec

@@ -1,0 +1,206 @@
+//! OpenCV's full distortion model (4, 5, 8, 12, 14 coefficients) and its fisheye model, in f64
+//! and f32 (issue 21): round trips through undistortion, Jacobians against central differences,
+//! the Brown-Conrady fast path giving the full model's numbers, a pose solved through each lens,
+//! and the errors of bad coefficient vectors. Parity with cv2's own projectPoints is tested
+//! against the live OpenCV from Python (crates/pose-py/tests/test_lens_models.py).
+//!
+//! Tolerances: the models are a few dozen roundings of normalized coordinates below 10, so
+//! `256 eps` on the round trip (in normalized units); Jacobians with `h = eps^(1/3)` to
+//! `64 eps^(2/3)` relative; poses from noiseless pixels to `1e4 eps` (the solve's conditioning).
+
+use nalgebra::{Matrix2, Vector2, Vector3};
+use pose_core::camera::{Camera, Distortion, DistortionModel, Fisheye, FullOpenCv, Intrinsics};
+use pose_core::refine::Options;
+use pose_core::solve::{solve_pnp_pixels, Method};
+use pose_core::{Error, Real, Rotation, Se3};
+
+const FULL: [f64; 14] =
+    [-0.28, 0.07, 0.0018, -0.0003, 0.05, 0.12, -0.02, 0.01, 0.002, -0.0004, -0.0015, 0.0003, 0.01, -0.015];
+const FISHEYE: [f64; 4] = [-0.012, 0.021, -0.0043, 0.0011];
+
+fn numeric_jacobian<T: Real>(f: impl Fn(&Vector2<T>) -> Vector2<T>, x: &Vector2<T>) -> Matrix2<T> {
+    let h = T::EPS.powf(T::lit(1.0 / 3.0)) * (T::lit(1.0) + x.amax());
+    let mut j = Matrix2::zeros();
+    for i in 0..2 {
+        let mut e = Vector2::zeros();
+        e[i] = h;
+        j.set_column(i, &((f(&(x + e)) - f(&(x - e))) / (h * T::lit(2.0))));
+    }
+    j
+}
+
+/// A grid of normalized points within `extent` of the axis.
+fn grid<T: Real>(extent: f64) -> Vec<Vector2<T>> {
+    let mut out = vec![];
+    for i in -4..=4 {
+        for j in -4..=4 {
+            out.push(Vector2::new(T::lit(extent * i as f64 / 4.0), T::lit(extent * j as f64 / 4.0)));
+        }
+    }
+    out
+}
+
+macro_rules! suite {
+    ($m:ident, $t:ty) => {
+        mod $m {
+            use super::*;
+            type T = $t;
+            fn l(x: f64) -> T {
+                T::lit(x)
+            }
+
+            #[test]
+            fn full_model_round_trips_and_jacobian_for_every_length() {
+                for n in FullOpenCv::<T>::LENGTHS {
+                    let c: Vec<T> = FULL[..n].iter().map(|x| l(*x)).collect();
+                    let d = FullOpenCv::from_opencv(&c).unwrap();
+                    assert_eq!(d.opencv_len(), n);
+                    for m in grid::<T>(0.6) {
+                        let back = d.undistort(&d.distort(&m), l(16.0) * T::EPS).unwrap();
+                        assert!((back - m).amax() <= l(256.0) * T::EPS, "{n} {m:?} {back:?}");
+                        let (ja, jn) = (d.jacobian(&m), numeric_jacobian(|x| d.distort(x), &m));
+                        let tol = l(64.0) * T::EPS.powf(l(2.0 / 3.0)) * (l(1.0) + ja.amax());
+                        assert!((ja - jn).amax() <= tol, "{n} {m:?}: {ja} vs {jn}");
+                    }
+                }
+            }
+
+            #[test]
+            fn brown_conrady_fast_path_gives_the_full_models_numbers() {
+                // Five coefficients: from_coefficients keeps Brown-Conrady; the full model with
+                // the same five (and zeros after them) gives the same pixels.
+                let c: Vec<T> = FULL[..5].iter().map(|x| l(*x)).collect();
+                let fast = Distortion::from_coefficients(DistortionModel::Brown, &c).unwrap();
+                assert!(matches!(fast, Distortion::BrownConrady(_)));
+                let mut c14 = c.clone();
+                c14.resize(14, l(0.0));
+                assert!(matches!(
+                    Distortion::from_coefficients(DistortionModel::Brown, &c14).unwrap(),
+                    Distortion::BrownConrady(_)
+                ));
+                let full = FullOpenCv::from_opencv(&c14).unwrap();
+                let Distortion::BrownConrady(b) = fast else { unreachable!() };
+                for m in grid::<T>(0.6) {
+                    assert!((b.distort(&m) - full.distort(&m)).amax() <= l(8.0) * T::EPS, "{m:?}");
+                }
+            }
+
+            #[test]
+            fn fisheye_round_trips_to_85_degrees_and_jacobian() {
+                let f = Fisheye::from_opencv(&FISHEYE.map(l)).unwrap();
+                assert!(f.max_angle() > l(1.5));
+                for k in 0..=17 {
+                    // Rays from the axis to 85 degrees, at a few azimuths.
+                    let theta = l(85.0_f64.to_radians() * k as f64 / 17.0);
+                    for az in [0.3, 2.0, 4.4] {
+                        let r = theta.tan();
+                        let m = Vector2::new(r * l(az).cos(), r * l(az).sin());
+                        let back = f.undistort(&f.distort(&m), l(16.0) * T::EPS).unwrap();
+                        // Relative to |m| (tan(85 deg) = 11.4) and the slope of tan there.
+                        let tol = l(4096.0) * T::EPS * (l(1.0) + r * r);
+                        assert!((back - m).amax() <= tol, "{theta} {m:?} {back:?}");
+                        let (ja, jn) = (f.jacobian(&m), numeric_jacobian(|x| f.distort(x), &m));
+                        let jt = l(64.0) * T::EPS.powf(l(2.0 / 3.0)) * (l(1.0) + ja.amax());
+                        assert!((ja - jn).amax() <= jt, "{theta}: {ja} vs {jn}");
+                    }
+                }
+            }
+
+            #[test]
+            fn fisheye_beyond_its_valid_angle_is_an_error() {
+                // theta (1 - 0.3 theta^2): one-to-one up to 1/sqrt(0.9) rad.
+                let f = Fisheye::from_opencv(&[l(-0.3), l(0.0), l(0.0), l(0.0)]).unwrap();
+                assert!((f.max_angle() - l(1.0 / 0.9_f64.sqrt())).abs() <= l(64.0) * T::EPS);
+                assert!(matches!(
+                    f.undistort(&Vector2::new(l(0.8), l(0.0)), l(1e-6)),
+                    Err(Error::Degenerate { .. })
+                ));
+                let cam = Camera::new(
+                    Intrinsics::new(l(500.0), l(500.0), l(320.0), l(240.0)).unwrap(),
+                    Distortion::Fisheye(f),
+                );
+                assert!(matches!(
+                    cam.project(&Vector3::new(l(1.2).tan(), l(0.0), l(1.0)), 0),
+                    Err(Error::Degenerate { .. })
+                ));
+                assert!(cam.project(&Vector3::new(l(0.9).tan(), l(0.0), l(1.0)), 0).is_ok());
+            }
+
+            #[test]
+            fn bad_coefficient_vectors_are_the_cores_errors() {
+                for n in [1usize, 2, 3, 6, 7, 9, 10, 11, 13, 15] {
+                    let c = vec![l(0.01); n];
+                    let e = Distortion::from_coefficients(DistortionModel::Brown, &c).unwrap_err();
+                    assert!(
+                        matches!(e, Error::InvalidArgument { what: "distortion coefficients", .. }),
+                        "{n}: {e}"
+                    );
+                }
+                let mut c: Vec<T> = FULL[..8].iter().map(|x| l(*x)).collect();
+                c[6] = T::NAN;
+                assert!(matches!(
+                    Distortion::from_coefficients(DistortionModel::Brown, &c),
+                    Err(Error::NonFinite { .. })
+                ));
+                assert!(matches!(
+                    Distortion::from_coefficients(DistortionModel::Fisheye, &[l(0.0); 5]),
+                    Err(Error::InvalidArgument { .. })
+                ));
+                assert!(matches!(
+                    Distortion::from_coefficients(
+                        DistortionModel::Fisheye,
+                        &[l(0.0), T::INFINITY, l(0.0), l(0.0)]
+                    ),
+                    Err(Error::NonFinite { .. })
+                ));
+                // The coefficient vector round trips through the faces' pair (model, values).
+                for n in [8usize, 12, 14] {
+                    let c: Vec<T> = FULL[..n].iter().map(|x| l(*x)).collect();
+                    let d = Distortion::from_coefficients(DistortionModel::Brown, &c).unwrap();
+                    assert_eq!(&*d.coefficients(), &c[..]);
+                    assert_eq!(Distortion::from_coefficients(d.model(), &d.coefficients()).unwrap(), d);
+                }
+                let f = Distortion::from_coefficients(DistortionModel::Fisheye, &FISHEYE.map(l)).unwrap();
+                assert_eq!(f.model(), DistortionModel::Fisheye);
+                assert_eq!(Distortion::from_coefficients(f.model(), &f.coefficients()).unwrap(), f);
+            }
+
+            #[test]
+            fn pose_through_every_lens() {
+                let k = Intrinsics::new(l(536.07), l(536.02), l(342.37), l(235.54)).unwrap();
+                let truth = Se3::new(
+                    Rotation::from_rotation_vector(&Vector3::new(l(0.2), l(-0.3), l(0.1))).unwrap(),
+                    Vector3::new(l(0.1), l(-0.05), l(5.0)),
+                );
+                let pts: Vec<Vector3<T>> = (0..40)
+                    .map(|i| {
+                        let f = i as f64;
+                        Vector3::new(l((1.3 * f).sin()), l((0.7 * f).cos()), l((2.1 * f).sin() * 0.8))
+                    })
+                    .collect();
+                let mut lenses: Vec<Distortion<T>> = FullOpenCv::<T>::LENGTHS
+                    .iter()
+                    .map(|n| {
+                        Distortion::FullOpenCv(
+                            FullOpenCv::from_opencv(&FULL[..*n].iter().map(|x| l(*x)).collect::<Vec<_>>())
+                                .unwrap(),
+                        )
+                    })
+                    .collect();
+                lenses.push(Distortion::Fisheye(Fisheye::from_opencv(&FISHEYE.map(l)).unwrap()));
+                for d in lenses {
+                    let cam = Camera::new(k, d);
+                    let px: Vec<Vector2<T>> =
+                        pts.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+                    let e = solve_pnp_pixels(&pts, &px, &cam, Method::Auto, &Options::default()).unwrap();
+                    let tol = l(1e4) * T::EPS;
+                    assert!(e.pose.rotation.angle_to(&truth.rotation) <= tol, "{d:?}");
+                    assert!((e.pose.translation - truth.translation).amax() <= tol * l(5.0), "{d:?}");
+                }
+            }
+        }
+    };
+}
+
+suite!(f64_suite, f64);
+suite!(f32_suite, f32);
