@@ -361,20 +361,25 @@ impl<T: Real> Camera<T> {
     /// ```
     pub fn project(&self, p_cam: &Vector3<T>, index: usize) -> Result<Vector2<T>> {
         let (m, _) = project_normalized(p_cam, index)?;
+        let k = &self.intrinsics;
+        // One match (the projection of RANSAC's scoring and the acceptance test).
         match &self.distortion {
+            Distortion::None => Ok(k.normalized_to_pixel(&m)),
+            Distortion::BrownConrady(b) => Ok(k.normalized_to_pixel(&b.distort(&m))),
             Distortion::Fisheye(f) if !f.in_range(&m) => {
                 Err(Error::Degenerate { reason: "the point is beyond the fisheye model's valid angle" })
             }
+            Distortion::Fisheye(f) => Ok(k.normalized_to_pixel(&f.distort(&m))),
             // The rational denominator can vanish far from the centre.
-            Distortion::FullOpenCv(_) => {
-                let px = self.normalized_to_pixel(&m);
+            Distortion::FullOpenCv(f) => {
+                let px = k.normalized_to_pixel(&f.distort(&m));
                 if all_finite(px.as_slice()) {
                     Ok(px)
                 } else {
                     Err(Error::Degenerate { reason: "the lens model is not defined at this point" })
                 }
             }
-            _ => Ok(self.normalized_to_pixel(&m)),
+            Distortion::Polynomial(_) => Ok(self.normalized_to_pixel(&m)),
         }
     }
 
