@@ -135,6 +135,11 @@ const COEFFICIENTS_MAX: usize = 14;
 
 impl<T> Coefficients<T> {
     /// The longest coefficient vector of any model: OpenCV's 14.
+    ///
+    /// ```
+    /// use pose_core::camera::Coefficients;
+    /// assert_eq!(Coefficients::<f64>::MAX, 14);
+    /// ```
     pub const MAX: usize = COEFFICIENTS_MAX;
 }
 

@@ -62,6 +62,11 @@ impl<T: Real> Fisheye<T> {
     }
 
     /// `cv::fisheye`'s `(k1, k2, k3, k4)`.
+    ///
+    /// ```
+    /// use pose_core::camera::Fisheye;
+    /// assert_eq!(Fisheye::from_opencv(&[0.1_f64, 0.0, 0.0, 0.2]).unwrap().to_opencv(), [0.1, 0.0, 0.0, 0.2]);
+    /// ```
     pub fn to_opencv(&self) -> [T; 4] {
         self.k
     }
@@ -93,6 +98,13 @@ impl<T: Real> Fisheye<T> {
     }
 
     /// Whether the ray through the normalized point `m` is within [`Fisheye::max_angle`].
+    ///
+    /// ```
+    /// use pose_core::camera::Fisheye;
+    /// use nalgebra::Vector2;
+    /// let f = Fisheye::from_opencv(&[-0.3_f64, 0.0, 0.0, 0.0]).unwrap(); // valid to 1.054 rad
+    /// assert!(f.in_range(&Vector2::new(1.0_f64.tan(), 0.0)) && !f.in_range(&Vector2::new(1.1_f64.tan(), 0.0)));
+    /// ```
     pub fn in_range(&self, m: &Vector2<T>) -> bool {
         m.norm().atan() < self.theta_max
     }

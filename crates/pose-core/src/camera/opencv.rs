@@ -54,6 +54,11 @@ const FOLDS: Error =
 
 impl<T: Real> FullOpenCv<T> {
     /// The lengths of OpenCV's `distCoeffs` vectors.
+    ///
+    /// ```
+    /// use pose_core::camera::FullOpenCv;
+    /// assert_eq!(FullOpenCv::<f64>::LENGTHS, [4, 5, 8, 12, 14]);
+    /// ```
     pub const LENGTHS: [usize; 5] = [4, 5, 8, 12, 14];
 
     /// From an OpenCV `distCoeffs` vector of 4, 5, 8, 12 or 14 values, all finite.
