@@ -10,9 +10,13 @@
 
 use nalgebra::{Matrix2, Vector2, Vector3};
 use pose_core::camera::{Camera, Distortion, DistortionModel, Fisheye, FullOpenCv, Intrinsics};
+#[cfg(feature = "alloc")]
 use pose_core::refine::Options;
+#[cfg(feature = "alloc")]
 use pose_core::solve::{solve_pnp_pixels, Method};
-use pose_core::{Error, Real, Rotation, Se3};
+use pose_core::{Error, Real};
+#[cfg(feature = "alloc")]
+use pose_core::{Rotation, Se3};
 
 const FULL: [f64; 14] =
     [-0.28, 0.07, 0.0018, -0.0003, 0.05, 0.12, -0.02, 0.01, 0.002, -0.0004, -0.0015, 0.0003, 0.01, -0.015];
@@ -165,6 +169,8 @@ macro_rules! suite {
                 assert_eq!(Distortion::from_coefficients(f.model(), &f.coefficients()).unwrap(), f);
             }
 
+            // The solve from pixels allocates (feature `alloc`); the models above do not.
+            #[cfg(feature = "alloc")]
             #[test]
             fn pose_through_every_lens() {
                 let k = Intrinsics::new(l(536.07), l(536.02), l(342.37), l(235.54)).unwrap();

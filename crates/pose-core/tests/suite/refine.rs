@@ -433,6 +433,7 @@ suite!(f32_suite, f32, 1e-4);
 /// table (50 object sizes away, 1 px noise, seed 71); whether it happened turned on an ulp of the
 /// normalized pixels. Now the rule also asks that the step promised little (`d . g`), and the
 /// polish takes over: the solve reaches LM's optimum from it, in f32 and f64.
+#[cfg(feature = "alloc")]
 #[test]
 fn first_step_overshoot_is_not_convergence() {
     use pose_core::camera::{Camera, Intrinsics};
