@@ -621,39 +621,66 @@ impl<T: Real> BrownConrady<T> {
                 iterations: MAX_UNDISTORT_ITERATIONS,
             });
         }
-        let mut x = d * first;
-        let mut res = self.distort(&x) - d;
-        for _ in 0..MAX_UNDISTORT_ITERATIONS {
-            if res.amax() <= tol {
-                return Ok(x);
-            }
-            let j = self.jacobian(&x);
-            let det = j.determinant();
-            if !(det > T::EPS) {
-                return Err(folds);
-            }
-            let mut step = Matrix2::new(j[(1, 1)], -j[(0, 1)], -j[(1, 0)], j[(0, 0)]) * res / det;
-            let n0 = res.norm_squared();
-            let mut accepted = false;
-            for _ in 0..30 {
-                let cand = x - step;
-                let r = self.distort(&cand) - d;
-                if r.norm_squared() < n0 {
-                    x = cand;
-                    res = r;
-                    accepted = true;
-                    break;
-                }
-                step *= T::lit(0.5);
-            }
-            if !accepted {
-                // No decrease is possible in floating point: converged as far as it can be.
-                break;
-            }
+        newton_2d(
+            d * first,
+            d,
+            tol,
+            |x| self.distort(x),
+            |x| self.jacobian(x),
+            folds,
+            "Brown-Conrady undistortion",
+        )
+    }
+}
+
+/// Solves `f(x) = target` to `tol` (the largest residual coordinate) by Newton's method with the
+/// Jacobian `jac` and step halving from `x0`: the 2D undistortion of every lens model that has
+/// tangential or prism terms. `folds` where the Jacobian's determinant is not positive or the
+/// residual is not finite; [`Error::NotConverged`] naming `what` otherwise.
+pub(crate) fn newton_2d<T: Real>(
+    x0: Vector2<T>,
+    target: &Vector2<T>,
+    tol: T,
+    f: impl Fn(&Vector2<T>) -> Vector2<T>,
+    jac: impl Fn(&Vector2<T>) -> Matrix2<T>,
+    folds: Error,
+    what: &'static str,
+) -> Result<Vector2<T>> {
+    let mut x = x0;
+    let mut res = f(&x) - target;
+    for _ in 0..MAX_UNDISTORT_ITERATIONS {
+        if !all_finite(res.as_slice()) {
+            return Err(folds);
         }
         if res.amax() <= tol {
             return Ok(x);
         }
-        Err(Error::NotConverged { what: "Brown-Conrady undistortion", iterations: MAX_UNDISTORT_ITERATIONS })
+        let j = jac(&x);
+        let det = j.determinant();
+        if !(det > T::EPS) {
+            return Err(folds);
+        }
+        let mut step = Matrix2::new(j[(1, 1)], -j[(0, 1)], -j[(1, 0)], j[(0, 0)]) * res / det;
+        let n0 = res.norm_squared();
+        let mut accepted = false;
+        for _ in 0..30 {
+            let cand = x - step;
+            let r = f(&cand) - target;
+            if r.norm_squared() < n0 {
+                x = cand;
+                res = r;
+                accepted = true;
+                break;
+            }
+            step *= T::lit(0.5);
+        }
+        if !accepted {
+            // No decrease is possible in floating point: converged as far as it can be.
+            break;
+        }
     }
+    if res.amax() <= tol {
+        return Ok(x);
+    }
+    Err(Error::NotConverged { what, iterations: MAX_UNDISTORT_ITERATIONS })
 }

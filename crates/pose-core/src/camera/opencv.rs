@@ -20,7 +20,7 @@
 //! error ([`Error::NotConverged`]; a fold, where the Jacobian's determinant reaches zero, is
 //! [`Error::Degenerate`]).
 
-use super::distortion::MAX_UNDISTORT_ITERATIONS;
+use super::distortion::newton_2d;
 use crate::{real::all_finite, Error, Real, Result};
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
@@ -232,44 +232,12 @@ impl<T: Real> FullOpenCv<T> {
         };
         // The radial part's first-order inverse as the start.
         let (_, r0, _, _) = self.untilted(&target);
-        let mut x = if r0 > T::zero() && r0.finite() { target / r0 } else { target };
-        let (u0, mut ratio, mut dratio, mut r2) = self.untilted(&x);
-        let mut res = u0 - target;
-        for _ in 0..MAX_UNDISTORT_ITERATIONS {
-            if !all_finite(res.as_slice()) {
-                return Err(FOLDS);
-            }
-            if res.amax() <= tol {
-                return Ok(x);
-            }
-            let j = self.untilted_jacobian(&x, ratio, dratio, r2);
-            let det = j.determinant();
-            if !(det > T::EPS) {
-                return Err(FOLDS);
-            }
-            let mut step = Matrix2::new(j[(1, 1)], -j[(0, 1)], -j[(1, 0)], j[(0, 0)]) * res / det;
-            let n0 = res.norm_squared();
-            let mut accepted = false;
-            for _ in 0..30 {
-                let cand = x - step;
-                let (uc, rc, dc, r2c) = self.untilted(&cand);
-                let r = uc - target;
-                if r.norm_squared() < n0 {
-                    (x, ratio, dratio, r2, res) = (cand, rc, dc, r2c, r);
-                    accepted = true;
-                    break;
-                }
-                step *= T::lit(0.5);
-            }
-            if !accepted {
-                // No decrease is possible in floating point: converged as far as it can be.
-                break;
-            }
-        }
-        if res.amax() <= tol {
-            return Ok(x);
-        }
-        Err(Error::NotConverged { what: "OpenCV-model undistortion", iterations: MAX_UNDISTORT_ITERATIONS })
+        let x0 = if r0 > T::zero() && r0.finite() { target / r0 } else { target };
+        let jac = |x: &Vector2<T>| {
+            let (_, ratio, dratio, r2) = self.untilted(x);
+            self.untilted_jacobian(x, ratio, dratio, r2)
+        };
+        newton_2d(x0, &target, tol, |x| self.untilted(x).0, jac, FOLDS, "OpenCV-model undistortion")
     }
 }
 

@@ -111,25 +111,27 @@ impl<T: Real> Normalize3<T> {
         let p0 = *points.next()?;
         let z = T::zero();
         let (mut sx, mut sy, mut sz) = (z, z, z);
-        let (mut xx, mut xy, mut xz, mut yy, mut yz, mut zz) = (z, z, z, z, z, z);
+        let mut m = [z; 6];
         let mut count = 1usize;
         for p in points {
             let (dx, dy, dz) = (p.x - p0.x, p.y - p0.y, p.z - p0.z);
             sx += dx;
             sy += dy;
             sz += dz;
-            xx += dx * dx;
-            xy += dx * dy;
-            xz += dx * dz;
-            yy += dy * dy;
-            yz += dy * dz;
-            zz += dz * dz;
+            add_outer(&mut m, dx, dy, dz);
             count += 1;
         }
         let n = T::from_count(count);
         let d = Vector3::new(sx / n, sy / n, sz / n);
-        let (nx, ny, nz) = (sx, sy, sz);
-        let m = [xx - nx * d.x, xy - nx * d.y, xz - nx * d.z, yy - ny * d.y, yz - ny * d.z, zz - nz * d.z];
+        // `M - n d d^T`, with `n d` the offsets' sums.
+        let m = [
+            m[0] - sx * d.x,
+            m[1] - sx * d.y,
+            m[2] - sx * d.z,
+            m[3] - sy * d.y,
+            m[4] - sy * d.z,
+            m[5] - sz * d.z,
+        ];
         let trace = m[0] + m[3] + m[5];
         let shift = n * d.norm_squared();
         let exact = all_finite(&m)
@@ -161,18 +163,11 @@ impl<T: Real> Normalize3<T> {
         } else {
             c /= n;
         }
-        let z = T::zero();
-        let (mut xx, mut xy, mut xz, mut yy, mut yz, mut zz) = (z, z, z, z, z, z);
+        let mut m = [T::zero(); 6];
         for p in points {
-            let (dx, dy, dz) = (p.x - c.x, p.y - c.y, p.z - c.z);
-            xx += dx * dx;
-            xy += dx * dy;
-            xz += dx * dz;
-            yy += dy * dy;
-            yz += dy * dz;
-            zz += dz * dz;
+            add_outer(&mut m, p.x - c.x, p.y - c.y, p.z - c.z);
         }
-        Ok((c, n, [xx, xy, xz, yy, yz, zz]))
+        Ok((c, n, m))
     }
 
     /// `s (X - c)`.
@@ -302,6 +297,17 @@ impl<T: Real> Normalize2<T> {
         let (z, is) = (T::zero(), T::one() / self.s);
         Matrix3::new(is, z, self.c.x, z, is, self.c.y, z, z, T::one())
     }
+}
+
+/// `m += d d^T` for `d = (dx, dy, dz)`, its six distinct entries `[xx, xy, xz, yy, yz, zz]`.
+#[inline(always)]
+fn add_outer<T: Real>(m: &mut [T; 6], dx: T, dy: T, dz: T) {
+    m[0] += dx * dx;
+    m[1] += dx * dy;
+    m[2] += dx * dz;
+    m[3] += dy * dy;
+    m[4] += dy * dz;
+    m[5] += dz * dz;
 }
 
 #[cfg(all(test, feature = "alloc"))]

@@ -15,16 +15,7 @@ use pose_core::camera::presets::{preset, PRESETS};
 use pose_core::camera::{project_normalized, BrownConrady, Camera, Distortion, Intrinsics, RadialPolynomial};
 use pose_core::{Error, Real, Rotation};
 
-fn numeric_jacobian<T: Real>(f: impl Fn(&Vector2<T>) -> Vector2<T>, x: &Vector2<T>) -> Matrix2<T> {
-    let h = T::EPS.powf(T::lit(1.0 / 3.0)) * (T::one() + x.amax());
-    let mut j = Matrix2::zeros();
-    for i in 0..2 {
-        let mut e = Vector2::zeros();
-        e[i] = h;
-        j.set_column(i, &((f(&(x + e)) - f(&(x - e))) / (h * T::lit(2.0))));
-    }
-    j
-}
+use crate::common::numeric_jacobian_2d as numeric_jacobian;
 
 macro_rules! suite {
     ($m:ident, $t:ty) => {

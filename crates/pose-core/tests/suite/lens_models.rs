@@ -8,30 +8,21 @@
 //! `256 eps` on the round trip (in normalized units); Jacobians with `h = eps^(1/3)` to
 //! `64 eps^(2/3)` relative; poses from noiseless pixels to `1e4 eps` (the solve's conditioning).
 
-use nalgebra::{Matrix2, Vector2, Vector3};
+use nalgebra::{Vector2, Vector3};
 use pose_core::camera::{Camera, Distortion, DistortionModel, Fisheye, FullOpenCv, Intrinsics};
 #[cfg(feature = "alloc")]
 use pose_core::refine::Options;
 #[cfg(feature = "alloc")]
 use pose_core::solve::{solve_pnp_pixels, Method};
 use pose_core::{Error, Real};
+
+use crate::common::numeric_jacobian_2d as numeric_jacobian;
 #[cfg(feature = "alloc")]
 use pose_core::{Rotation, Se3};
 
 const FULL: [f64; 14] =
     [-0.28, 0.07, 0.0018, -0.0003, 0.05, 0.12, -0.02, 0.01, 0.002, -0.0004, -0.0015, 0.0003, 0.01, -0.015];
 const FISHEYE: [f64; 4] = [-0.012, 0.021, -0.0043, 0.0011];
-
-fn numeric_jacobian<T: Real>(f: impl Fn(&Vector2<T>) -> Vector2<T>, x: &Vector2<T>) -> Matrix2<T> {
-    let h = T::EPS.powf(T::lit(1.0 / 3.0)) * (T::lit(1.0) + x.amax());
-    let mut j = Matrix2::zeros();
-    for i in 0..2 {
-        let mut e = Vector2::zeros();
-        e[i] = h;
-        j.set_column(i, &((f(&(x + e)) - f(&(x - e))) / (h * T::lit(2.0))));
-    }
-    j
-}
 
 /// A grid of normalized points within `extent` of the axis.
 fn grid<T: Real>(extent: f64) -> Vec<Vector2<T>> {

@@ -138,3 +138,19 @@ pub fn errors<T: Real>(est: &Se3<T>, truth: &Se3<f64>) -> (f64, f64) {
 pub fn cast_pose<T: Real>(p: &Se3<f64>) -> Se3<T> {
     Se3::new(Rotation::from_matrix_unchecked(p.rotation.matrix().map(T::lit)), p.translation.map(T::lit))
 }
+
+/// The central-difference Jacobian of a map of the plane, `h = eps^(1/3) (1 + |x|)`: the lens
+/// models' reference (their analytic Jacobians are held to it to `~eps^(2/3)`).
+pub fn numeric_jacobian_2d<T: Real>(
+    f: impl Fn(&Vector2<T>) -> Vector2<T>,
+    x: &Vector2<T>,
+) -> nalgebra::Matrix2<T> {
+    let h = T::EPS.powf(T::lit(1.0 / 3.0)) * (T::lit(1.0) + x.amax());
+    let mut j = nalgebra::Matrix2::zeros();
+    for i in 0..2 {
+        let mut e = Vector2::zeros();
+        e[i] = h;
+        j.set_column(i, &((f(&(x + e)) - f(&(x - e))) / (h * T::lit(2.0))));
+    }
+    j
+}
