@@ -40,11 +40,19 @@ pub(crate) fn make_camera(
     size: Option<(u32, u32)>,
 ) -> PyResult<CoreCamera<f64>> {
     let k = Intrinsics::with_skew(fx, fy, cx, cy, skew).map_err(|e| err("camera", e))?;
+    Ok(CoreCamera { intrinsics: k, distortion: make_distortion(dist.as_deref(), model, "dist")?, size })
+}
+
+/// The distortion of a model name (the default when `None`) and its coefficients, errors
+/// naming the argument `dist_name`.
+pub(crate) fn make_distortion(
+    dist: Option<&[f64]>,
+    model: Option<&str>,
+    dist_name: &str,
+) -> PyResult<Distortion<f64>> {
     let model =
         model.map_or(Ok(DistortionModel::default()), DistortionModel::parse).map_err(|e| err("model", e))?;
-    let distortion =
-        Distortion::from_coefficients(model, dist.as_deref().unwrap_or(&[])).map_err(|e| err("dist", e))?;
-    Ok(CoreCamera { intrinsics: k, distortion, size })
+    Distortion::from_coefficients(model, dist.unwrap_or(&[])).map_err(|e| err(dist_name, e))
 }
 
 #[pymethods]

@@ -43,3 +43,58 @@ pub(crate) fn _rodrigues<'py>(
         n => Err(verr(format!("src: expected a rotation vector (3 values) or a 3x3 matrix, got {n} values"))),
     }
 }
+
+/// The camera of OpenCV's ``(cameraMatrix, distCoeffs)`` for a distortion model
+/// (``"brown"``: 4-14 ``distCoeffs``; ``"fisheye"``: ``cv2.fisheye``'s four, whose skew is
+/// ``K[0, 1]``): the core checks both.
+#[pyfunction]
+#[pyo3(signature = (camera_matrix, dist=None, model=None))]
+pub(crate) fn _camera(
+    camera_matrix: &Bound<'_, PyAny>,
+    dist: Option<&Bound<'_, PyAny>>,
+    model: Option<&str>,
+) -> PyResult<Camera> {
+    let k = mat3(camera_matrix, "cameraMatrix")?;
+    let intr = Intrinsics::from_matrix(&k).map_err(|e| err("cameraMatrix", e))?;
+    let d = match dist {
+        Some(d) if !d.is_none() => Some(vec1(d, "distCoeffs", 0)?),
+        _ => None,
+    };
+    let distortion = make_distortion(d.as_deref(), model, "distCoeffs")?;
+    Ok(Camera { inner: CoreCamera::new(intr, distortion) })
+}
+
+/// ``cv.projectPoints`` / ``cv.fisheye.projectPoints`` in one pass: pixels (N, 2) of world
+/// points under ``(rvec, tvec)`` and OpenCV's Jacobian (2N, columns) in the layout of
+/// ``RvecPose::opencv_jacobian`` (``coefficients`` distortion columns; fisheye: 15).
+#[pyfunction]
+#[pyo3(signature = (points3d, rvec, tvec, camera, coefficients, fixed_aspect=false))]
+pub(crate) fn _project_points<'py>(
+    py: Python<'py>,
+    points3d: &Bound<'py, PyAny>,
+    rvec: &Bound<'py, PyAny>,
+    tvec: &Bound<'py, PyAny>,
+    camera: Camera,
+    coefficients: usize,
+    fixed_aspect: bool,
+) -> PyResult<(Arr2<'py>, Arr2<'py>)> {
+    use pose_core::camera::RvecPose;
+    let p = vectors::<3>(points3d, "objectPoints")?;
+    let r = vec1(rvec, "rvec", 3)?;
+    let t = vec1(tvec, "tvec", 3)?;
+    let pose = RvecPose::new(&Vector3::new(r[0], r[1], r[2]), &Vector3::new(t[0], t[1], t[2]))
+        .map_err(|e| err("rvec, tvec", e))?;
+    let cam = &camera.inner;
+    let cols = RvecPose::<f64>::opencv_columns(cam, coefficients);
+    let mut px = numpy::ndarray::Array2::<f64>::zeros((p.len(), 2));
+    let mut jac = numpy::ndarray::Array2::<f64>::zeros((2 * p.len(), cols));
+    let rows = jac.as_slice_mut().ok_or_else(|| verr("jacobian: not contiguous".into()))?;
+    for (i, (x, r)) in p.iter().zip(rows.chunks_exact_mut(2 * cols)).enumerate() {
+        let q = pose
+            .opencv_jacobian(cam, x, i, coefficients, fixed_aspect, r)
+            .map_err(|e| err("objectPoints", e))?;
+        px[[i, 0]] = q.x;
+        px[[i, 1]] = q.y;
+    }
+    Ok((px.into_pyarray(py), jac.into_pyarray(py)))
+}

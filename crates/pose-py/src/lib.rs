@@ -82,6 +82,8 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(calibrate_zhang, m)?)?;
     m.add_function(wrap_pyfunction!(_solve_p3p, m)?)?;
     m.add_function(wrap_pyfunction!(_rodrigues, m)?)?;
+    m.add_function(wrap_pyfunction!(_camera, m)?)?;
+    m.add_function(wrap_pyfunction!(_project_points, m)?)?;
     m.add_function(wrap_pyfunction!(so3_exp, m)?)?;
     m.add_function(wrap_pyfunction!(so3_log, m)?)?;
     m.add_function(wrap_pyfunction!(se3_exp, m)?)?;

@@ -6,6 +6,7 @@ import pytest
 
 import posekit
 import posekit.cv
+import posekit.cv.fisheye
 
 PUBLIC = [getattr(posekit, n) for n in posekit.__all__ if n not in ("METHODS", "ACCEPTANCE", "CALIBRATION_DEFAULTS", "DISTORTION_MODELS", "cv", "SolveError", "lie")]
 PUBLIC += [getattr(posekit.lie, n) for n in posekit.lie.__all__]
@@ -23,7 +24,7 @@ def test_docstring_example_runs(obj):
     assert ran > 0
 
 
-@pytest.mark.parametrize("mod", [posekit, posekit.cv, posekit.lie])
+@pytest.mark.parametrize("mod", [posekit, posekit.cv, posekit.cv.fisheye, posekit.lie])
 def test_module_examples(mod):
     r = doctest.testmod(mod)
     assert r.failed == 0 and r.attempted > 0

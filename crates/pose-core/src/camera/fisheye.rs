@@ -155,6 +155,38 @@ impl<T: Real> Fisheye<T> {
         Matrix2::new(s + m.x * ds * ux, m.x * ds * uy, m.y * ds * ux, s + m.y * ds * uy)
     }
 
+    /// The derivatives of [`Fisheye::distort`] at `m` with respect to `k1..k4`:
+    /// `theta^(2i+1) / r (x, y)` (`cv::fisheye::projectPoints`' `dpdk` before `K`).
+    ///
+    /// ```
+    /// use pose_core::camera::Fisheye;
+    /// use nalgebra::Vector2;
+    /// let c = [-0.01_f64, 0.02, -0.004, 0.001];
+    /// let m = Vector2::new(0.9, -0.6);
+    /// let cols = Fisheye::from_opencv(&c).unwrap().coefficient_jacobian(&m);
+    /// for i in 0..4 {
+    ///     let (mut a, mut b, h) = (c, c, 1e-6);
+    ///     a[i] += h;
+    ///     b[i] -= h;
+    ///     let fd = (Fisheye::from_opencv(&a).unwrap().distort(&m) - Fisheye::from_opencv(&b).unwrap().distort(&m)) / (2.0 * h);
+    ///     assert!((cols[i] - fd).amax() < 1e-9);
+    /// }
+    /// ```
+    pub fn coefficient_jacobian(&self, m: &Vector2<T>) -> [Vector2<T>; 4] {
+        let r = m.norm();
+        if r < tiny::<T>() {
+            return [Vector2::zeros(); 4];
+        }
+        let theta = r.atan();
+        let t2 = theta * theta;
+        let mut tk = theta * t2 / r;
+        core::array::from_fn(|_| {
+            let c = m * tk;
+            tk *= t2;
+            c
+        })
+    }
+
     /// Undistorts a point to `tol` (normalized units): `theta` from `theta_d = |d|` by Newton's
     /// method within `[0, max_angle)`, then `r = tan(theta)`. A point beyond the image of
     /// [`Fisheye::max_angle`] is [`Error::Degenerate`].

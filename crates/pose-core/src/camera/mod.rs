@@ -10,11 +10,13 @@
 
 pub mod distortion;
 pub mod fisheye;
+pub mod jacobian;
 pub mod opencv;
 pub mod presets;
 
 pub use distortion::{BrownConrady, Coefficients, Distortion, DistortionModel, RadialPolynomial};
 pub use fisheye::Fisheye;
+pub use jacobian::{ProjectionJacobian, RvecPose};
 pub use opencv::FullOpenCv;
 
 use crate::{real::all_finite, Error, Real, Result};

@@ -205,6 +205,79 @@ impl<T: Real> FullOpenCv<T> {
         }
     }
 
+    /// The derivatives of [`FullOpenCv::distort`] at `m` with respect to the first
+    /// `out.len()` (at most 14) coefficients in OpenCV's `distCoeffs` order (`k1, k2, p1, p2,
+    /// k3, k4, k5, k6, s1..s4, tau_x, tau_y`), one column each; nonzero where a coefficient is
+    /// zero too (what a calibration estimating it needs). `cv::projectPoints`' `dpddist`.
+    ///
+    /// ```
+    /// use pose_core::camera::FullOpenCv;
+    /// use nalgebra::Vector2;
+    /// let c = [0.1_f64, -0.05, 1e-3, -5e-4, 0.01, 0.4, -0.02, 0.01, 1e-3, 2e-4, -1e-3, 3e-4, 0.01, -0.02];
+    /// let m = Vector2::new(0.3, -0.2);
+    /// let mut cols = [Vector2::zeros(); 14];
+    /// FullOpenCv::from_opencv(&c).unwrap().coefficient_jacobian(&m, &mut cols);
+    /// for i in 0..14 {
+    ///     let (mut a, mut b, h) = (c, c, 1e-7);
+    ///     a[i] += h;
+    ///     b[i] -= h;
+    ///     let fd = (FullOpenCv::from_opencv(&a).unwrap().distort(&m) - FullOpenCv::from_opencv(&b).unwrap().distort(&m)) / (2.0 * h);
+    ///     assert!((cols[i] - fd).amax() < 1e-8, "coefficient {i}");
+    /// }
+    /// ```
+    pub fn coefficient_jacobian(&self, m: &Vector2<T>, out: &mut [Vector2<T>]) {
+        let (u, ratio, _, r2) = self.untilted(m);
+        let (x, y) = (m.x, m.y);
+        let two = T::lit(2.0);
+        let k = &self.k;
+        let r4 = r2 * r2;
+        let r6 = r4 * r2;
+        let den = T::one() + r2 * (k[3] + r2 * (k[4] + r2 * k[5]));
+        // d ratio / d k1..k3 = r^2k / den; d ratio / d k4..k6 = -ratio r^2k / den.
+        let (n1, n2, n3) = (r2 / den, r4 / den, r6 / den);
+        let z = T::zero();
+        let n = out.len().min(14);
+        let tj = self.tilt.map(|(t, _)| tilt_jacobian(&t, &u));
+        for (i, o) in out.iter_mut().enumerate().take(n.min(12)) {
+            let c = match i {
+                0 => Vector2::new(x * n1, y * n1),
+                1 => Vector2::new(x * n2, y * n2),
+                2 => Vector2::new(two * x * y, r2 + two * y * y),
+                3 => Vector2::new(r2 + two * x * x, two * x * y),
+                4 => Vector2::new(x * n3, y * n3),
+                5 => Vector2::new(x, y) * (-ratio * n1),
+                6 => Vector2::new(x, y) * (-ratio * n2),
+                7 => Vector2::new(x, y) * (-ratio * n3),
+                8 => Vector2::new(r2, z),
+                9 => Vector2::new(r4, z),
+                10 => Vector2::new(z, r2),
+                _ => Vector2::new(z, r4),
+            };
+            *o = match &tj {
+                None => c,
+                Some(j) => j * c,
+            };
+        }
+        if n > 12 {
+            // d dehomogenize(T(tau) [u; 1]) / d tau = D(v) (dT/dtau) [u; 1], v = T [u; 1].
+            let (t, dtx, dty) = tilt_matrix_derivatives(self.tau[0], self.tau[1]);
+            let uh = Vector3::new(u.x, u.y, T::one());
+            let v = t * uh;
+            let iz = if v.z != T::zero() { T::one() / v.z } else { T::one() };
+            let d = |dv: Vector3<T>| {
+                if v.z != T::zero() {
+                    Vector2::new((dv.x - v.x * iz * dv.z) * iz, (dv.y - v.y * iz * dv.z) * iz)
+                } else {
+                    Vector2::new(dv.x, dv.y)
+                }
+            };
+            out[12] = d(dtx * uh);
+            if n > 13 {
+                out[13] = d(dty * uh);
+            }
+        }
+    }
+
     /// Undistorts a normalized point to `tol` (normalized units); see the module docs.
     ///
     /// ```
@@ -241,6 +314,22 @@ impl<T: Real> FullOpenCv<T> {
     }
 }
 
+impl<T: Real> From<super::BrownConrady<T>> for FullOpenCv<T> {
+    /// The same lens as the full model (the terms beyond Brown-Conrady's zero).
+    ///
+    /// ```
+    /// use pose_core::camera::{BrownConrady, FullOpenCv};
+    /// use nalgebra::Vector2;
+    /// let b = BrownConrady::new(-0.2_f64, 0.05, 1e-3, -2e-3, 0.01).unwrap();
+    /// let m = Vector2::new(0.3, -0.2);
+    /// assert!((FullOpenCv::from(b).distort(&m) - b.distort(&m)).amax() < 1e-16);
+    /// ```
+    fn from(b: super::BrownConrady<T>) -> Self {
+        let z = T::zero();
+        Self { k: [b.k1, b.k2, b.k3, z, z, z], p: [b.p1, b.p2], s: [z; 4], tau: [z; 2], tilt: None }
+    }
+}
+
 /// `[v.x, v.y] / v.z`, or `[v.x, v.y]` where `v.z` is zero (OpenCV's `invProj`).
 #[inline]
 fn dehomogenize<T: Real>(v: &Vector3<T>) -> Vector2<T> {
@@ -262,6 +351,25 @@ fn tilt_jacobian<T: Real>(t: &Matrix3<T>, u: &Vector2<T>) -> Matrix2<T> {
         (t[(1, 0)] * v.z - v.y * t[(2, 0)]) * iz2,
         (t[(1, 1)] * v.z - v.y * t[(2, 1)]) * iz2,
     )
+}
+
+/// OpenCV's `computeTiltProjectionMatrix(tau_x, tau_y)` and its derivatives in `tau_x` and
+/// `tau_y` (its `dMatTiltdTauX`, `dMatTiltdTauY`).
+fn tilt_matrix_derivatives<T: Real>(tau_x: T, tau_y: T) -> (Matrix3<T>, Matrix3<T>, Matrix3<T>) {
+    let (z, o) = (T::zero(), T::one());
+    let (cx, sx) = (tau_x.cos(), tau_x.sin());
+    let (cy, sy) = (tau_y.cos(), tau_y.sin());
+    let rot_x = Matrix3::new(o, z, z, z, cx, sx, z, -sx, cx);
+    let rot_y = Matrix3::new(cy, z, -sy, z, o, z, sy, z, cy);
+    let d_rot_x = Matrix3::new(z, z, z, z, -sx, cx, z, -cx, -sx);
+    let d_rot_y = Matrix3::new(-sy, z, -cy, z, z, z, cy, z, -sy);
+    let rot_xy = rot_y * rot_x;
+    let proj = |r: &Matrix3<T>, one: T| {
+        Matrix3::new(r[(2, 2)], z, -r[(0, 2)], z, r[(2, 2)], -r[(1, 2)], z, z, one)
+    };
+    let proj_z = proj(&rot_xy, o);
+    let (drx, dry) = (rot_y * d_rot_x, d_rot_y * rot_x);
+    (proj_z * rot_xy, proj(&drx, z) * rot_xy + proj_z * drx, proj(&dry, z) * rot_xy + proj_z * dry)
 }
 
 /// OpenCV's `computeTiltProjectionMatrix(tau_x, tau_y)`.

@@ -160,6 +160,121 @@ macro_rules! suite {
                 assert_eq!(Distortion::from_coefficients(f.model(), &f.coefficients()).unwrap(), f);
             }
 
+            /// One analytic derivative against the central difference of `f` at `x0`, with
+            /// `h = eps^(1/3) (1 + |x0|)`: the difference's rounding is `eps |f| / h`, hence
+            /// the pixel's size over the parameter's in the tolerance.
+            fn check(what: &str, analytic: Vector2<T>, f: impl Fn(T) -> Vector2<T>, x0: T) {
+                let h = T::EPS.powf(l(1.0 / 3.0)) * (l(1.0) + x0.abs());
+                let fd = (f(x0 + h) - f(x0 - h)) / (l(2.0) * h);
+                let scale = l(1.0) + analytic.amax() + f(x0).amax() / (l(1.0) + x0.abs());
+                let tol = l(64.0) * T::EPS.powf(l(2.0 / 3.0)) * scale;
+                assert!((analytic - fd).amax() <= tol, "{what}: {analytic:?} vs {fd:?}");
+            }
+
+            /// Every model's camera, with the coefficient vector its Jacobian's columns follow.
+            fn cameras() -> Vec<(DistortionModel, Vec<T>)> {
+                let full = |n: usize| FULL[..n].iter().map(|x| l(*x)).collect::<Vec<T>>();
+                vec![
+                    (DistortionModel::Brown, vec![l(0.0); 14]),
+                    (DistortionModel::Brown, full(5)),
+                    (DistortionModel::Brown, full(8)),
+                    (DistortionModel::Brown, full(14)),
+                    (DistortionModel::Fisheye, FISHEYE.map(l).to_vec()),
+                    (DistortionModel::Polynomial, vec![l(2e-4), l(-3e-7), l(1e-10)]),
+                ]
+            }
+
+            #[test]
+            fn projection_jacobian_matches_central_differences_for_every_model() {
+                let (fx, fy, cx, cy, s) = (l(536.0), l(530.0), l(342.0), l(235.0), l(0.7));
+                let cam_of = |k: [T; 5], model: DistortionModel, c: &[T]| {
+                    Camera::new(
+                        Intrinsics::with_skew(k[0], k[1], k[2], k[3], k[4]).unwrap(),
+                        Distortion::from_coefficients(model, c).unwrap(),
+                    )
+                };
+                let k0 = [fx, fy, cx, cy, s];
+                for (model, c) in cameras() {
+                    let cam = cam_of(k0, model, &c);
+                    for p in [Vector3::new(l(0.3), l(-0.2), l(1.5)), Vector3::new(l(-0.5), l(0.4), l(1.2))] {
+                        let j = cam.project_jacobian(&p, 0, c.len()).unwrap();
+                        assert_eq!(j.pixel, cam.project(&p, 0).unwrap());
+                        assert_eq!(j.coefficient_count, c.len());
+                        for a in 0..3 {
+                            let f = |v: T| {
+                                let mut q = p;
+                                q[a] = v;
+                                cam.project(&q, 0).unwrap()
+                            };
+                            check(&format!("{model:?} point {a}"), j.point.column(a).into_owned(), f, p[a]);
+                        }
+                        for a in 0..5 {
+                            let f = |v: T| {
+                                let mut k = k0;
+                                k[a] = v;
+                                cam_of(k, model, &c).project(&p, 0).unwrap()
+                            };
+                            check(&format!("{model:?} {c:?} intrinsic {a}"), j.intrinsics[a], f, k0[a]);
+                        }
+                        for a in 0..c.len() {
+                            let f = |v: T| {
+                                let mut cc = c.clone();
+                                cc[a] = v;
+                                cam_of(k0, model, &cc).project(&p, 0).unwrap()
+                            };
+                            check(&format!("{model:?} {c:?} coefficient {a}"), j.coefficients[a], f, c[a]);
+                        }
+                    }
+                }
+            }
+
+            #[test]
+            fn opencv_jacobian_rows_match_central_differences() {
+                use pose_core::camera::RvecPose;
+                let k = Intrinsics::with_skew(l(536.0), l(530.0), l(342.0), l(235.0), l(0.7)).unwrap();
+                let (r0, t0) = (Vector3::new(l(0.2), l(-0.3), l(0.1)), Vector3::new(l(0.1), l(-0.05), l(3.0)));
+                let x = Vector3::new(l(0.4), l(-0.3), l(0.2));
+                for (model, c) in cameras().into_iter().filter(|(m, _)| *m != DistortionModel::Polynomial) {
+                    let cam = Camera::new(k, Distortion::from_coefficients(model, &c).unwrap());
+                    let n = RvecPose::<T>::opencv_columns(&cam, c.len());
+                    let mut rows = vec![l(0.0); 2 * n];
+                    let pose = RvecPose::new(&r0, &t0).unwrap();
+                    let px = pose.opencv_jacobian(&cam, &x, 0, c.len(), false, &mut rows).unwrap();
+                    let (du, dv) = rows.split_at(n);
+                    assert_eq!(px, cam.project(&pose.transform_point(&x), 0).unwrap());
+                    let fisheye = model == DistortionModel::Fisheye;
+                    let (rot, trans) = if fisheye { (8, 11) } else { (0, 3) };
+                    for a in 0..3 {
+                        let fr = |v: T| {
+                            let mut r = r0;
+                            r[a] = v;
+                            let p = RvecPose::new(&r, &t0).unwrap();
+                            cam.project(&p.transform_point(&x), 0).unwrap()
+                        };
+                        check(&format!("{model:?} rvec {a}"), Vector2::new(du[rot + a], dv[rot + a]), fr, r0[a]);
+                        let ft = |v: T| {
+                            let mut t = t0;
+                            t[a] = v;
+                            let p = RvecPose::new(&r0, &t).unwrap();
+                            cam.project(&p.transform_point(&x), 0).unwrap()
+                        };
+                        check(&format!("{model:?} tvec {a}"), Vector2::new(du[trans + a], dv[trans + a]), ft, t0[a]);
+                    }
+                    if fisheye {
+                        // OpenCV's alpha = skew / fx, held fixed when fx moves.
+                        let alpha = k.skew / k.fx;
+                        let with = |fx: T, alpha: T| {
+                            let kk = Intrinsics::with_skew(fx, k.fy, k.cx, k.cy, alpha * fx).unwrap();
+                            Camera::new(kk, cam.distortion).project(&pose.transform_point(&x), 0).unwrap()
+                        };
+                        check("fisheye fx", Vector2::new(du[0], dv[0]), |v| with(v, alpha), k.fx);
+                        check("fisheye alpha", Vector2::new(du[14], dv[14]), |v| with(k.fx, v), alpha);
+                    }
+                }
+                let cam = Camera::pinhole(k);
+                assert!(RvecPose::new(&r0, &t0).unwrap().opencv_jacobian(&cam, &x, 0, 0, false, &mut [l(0.0); 19]).is_err());
+            }
+
             // The solve from pixels allocates (feature `alloc`); the models above do not.
             #[cfg(feature = "alloc")]
             #[test]

@@ -16,7 +16,7 @@ camera position (that is ``-R.T @ tvec``).
 
 import numpy as np
 
-from . import _posekit
+from .. import _posekit
 
 # The flags' numbers changed between OpenCV 4 (DLS 3, UPNP 4, AP3P 5, IPPE 6, IPPE_SQUARE 7,
 # SQPNP 8) and 5 (DLS and UPNP removed, AP3P 3, IPPE 4, IPPE_SQUARE 5, SQPNP 6). Where cv2 is
@@ -98,20 +98,28 @@ def solvePnP(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec=None, tve
     ``posekit.ACCEPTANCE``), return ``ok=False`` with zero vectors, never a bad pose marked good. rvec
     and tvec come back in the dtype of the ``rvec``/``tvec`` given, float64 otherwise.
     """
+    return _solve(objectPoints, imagePoints, _camera(cameraMatrix, distCoeffs), rvec, tvec, useExtrinsicGuess,
+                  flags)
+
+
+def _camera(cameraMatrix, distCoeffs, model=None):
+    return _posekit._camera(cameraMatrix, _dist(distCoeffs), model)
+
+
+def _solve(objectPoints, imagePoints, camera, rvec, tvec, useExtrinsicGuess, flags):
     if flags not in _METHODS:
         raise ValueError(f"flags: unknown SOLVEPNP flag {flags!r}")
     X = _points(objectPoints, 3, "objectPoints")
     x = _points(imagePoints, 2, "imagePoints")
-    dist = _dist(distCoeffs)
     method = _METHODS[flags]
     try:
         if useExtrinsicGuess:
             start = _pose(rvec, tvec, "useExtrinsicGuess")
-            pose = _posekit.solve_pnp(X, x, cameraMatrix, dist, method="auto", initial=start)
+            pose = _posekit.solve_pnp(X, x, camera, method="auto", initial=start)
         elif method == "planar":
-            pose = _posekit.solve_pnp_planar(X, x, cameraMatrix, dist)[0]
+            pose = _posekit.solve_pnp_planar(X, x, camera)[0]
         else:
-            pose = _posekit.solve_pnp(X, x, cameraMatrix, dist, method=method)
+            pose = _posekit.solve_pnp(X, x, camera, method=method)
     except _posekit.SolveError:
         return False, _out(np.zeros(3), rvec), _out(np.zeros(3), tvec)
     return True, _out(pose.rvec, rvec), _out(pose.t, tvec)
@@ -127,11 +135,15 @@ def solvePnPRansac(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec=Non
     five points all consistent with one pose are a consensus (OpenCV's minimal kernels), as is
     a smaller one that chance cannot explain (OpenCV's issue-19253 test).
     """
+    return _ransac(objectPoints, imagePoints, _camera(cameraMatrix, distCoeffs), rvec, tvec, iterationsCount,
+                   reprojectionError, confidence)
+
+
+def _ransac(objectPoints, imagePoints, camera, rvec, tvec, iterationsCount, reprojectionError, confidence):
     X = _points(objectPoints, 3, "objectPoints")
     x = _points(imagePoints, 2, "imagePoints")
-    dist = _dist(distCoeffs)
     try:
-        pose, mask = _posekit.solve_pnp_ransac(X, x, cameraMatrix, dist, threshold_px=float(reprojectionError),
+        pose, mask = _posekit.solve_pnp_ransac(X, x, camera, threshold_px=float(reprojectionError),
                                                max_trials=int(iterationsCount), confidence=float(confidence))
     except _posekit.SolveError:
         return False, _out(np.zeros(3), rvec), _out(np.zeros(3), tvec), None
@@ -184,6 +196,103 @@ def solvePnPRefineVVS(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec,
                    "solvePnPRefineVVS")
 
 
+def _like(a, *like):
+    """float32 where the input points are (OpenCV keeps their depth), float64 otherwise."""
+    f32 = any(getattr(np.asarray(x), "dtype", None) == np.float32 for x in like)
+    return a.astype(np.float32) if f32 else a
+
+
+def _project(objectPoints, rvec, tvec, camera, coefficients, fixed_aspect=False):
+    X = _points(objectPoints, 3, "objectPoints")
+    px, jac = _posekit._project_points(X.astype(float), np.asarray(rvec, float), np.asarray(tvec, float), camera,
+                                       coefficients, fixed_aspect)
+    return _like(px.reshape(-1, 1, 2), objectPoints), jac
+
+
+def projectPoints(objectPoints, rvec, tvec, cameraMatrix, distCoeffs, imagePoints=None, jacobian=None,
+                  aspectRatio=0):
+    """``cv2.projectPoints``: ``(imagePoints (N, 1, 2), jacobian (2N, 10 + n))`` for world points
+    under ``(rvec, tvec)``, with any of OpenCV's 4, 5, 8, 12 or 14 ``distCoeffs`` (None: 5
+    columns of zero coefficients, as OpenCV). The Jacobian's columns are OpenCV's: ``rvec``,
+    ``tvec``, ``fx, fy, cx, cy``, then the coefficients in ``distCoeffs`` order; a nonzero
+    ``aspectRatio`` sets ``fx = aspectRatio fy`` and folds ``fx``'s column into ``fy``'s. Unlike
+    OpenCV, a skew in ``cameraMatrix[0, 1]`` is used (OpenCV ignores it). A point behind the
+    camera (or beyond the lens model's domain) raises ValueError naming it.
+
+    >>> import numpy as np
+    >>> from posekit import cv
+    >>> K = np.array([[800.0, 0, 320], [0, 800, 240], [0, 0, 1]])
+    >>> px, J = cv.projectPoints(np.array([[0.1, -0.2, 1.0]]), np.zeros(3), np.array([0, 0, 1.0]), K,
+    ...                          [-0.2, 0.05, 0, 0, 0, 0.1, 0, 0])
+    >>> px.shape, J.shape
+    ((1, 1, 2), (2, 18))
+    """
+    dist = _dist(distCoeffs)
+    n = 5 if dist is None else dist.size
+    if aspectRatio:
+        K = np.array(cameraMatrix, dtype=float)
+        if K.shape != (3, 3):
+            raise ValueError(f"cameraMatrix: expected a 3x3 matrix, got shape {K.shape}")
+        K[0, 0] = float(aspectRatio) * K[1, 1]
+        return _project(objectPoints, rvec, tvec, _camera(K, dist), n, True)
+    return _project(objectPoints, rvec, tvec, _camera(cameraMatrix, dist), n)
+
+
+def _rectify(m, R, P):
+    """OpenCV's ``R`` (3x3 rectification) and ``P`` (3x3 or 3x4 new camera) on normalized points."""
+    if R is None and P is None:
+        return m
+    h = np.c_[m, np.ones(len(m))]
+    if R is not None:
+        R = np.asarray(R, float)
+        if R.size == 3:
+            R = _posekit.so3_exp(R.ravel())
+        if R.shape != (3, 3):
+            raise ValueError(f"R: expected a 3x3 matrix or a rotation vector, got shape {R.shape}")
+        h = h @ R.T
+    if P is not None:
+        P = np.asarray(P, float)
+        if P.shape not in ((3, 3), (3, 4)):
+            raise ValueError(f"P: expected a 3x3 or 3x4 matrix, got shape {P.shape}")
+        h = h @ P[:, :3].T
+    return h[:, :2] / h[:, 2:]
+
+
+def _undistort(src, camera, R, P):
+    x = _points(src, 2, "src")
+    m = camera.unproject(x.astype(float))
+    return _like(_rectify(m, R, P).reshape(-1, 1, 2), src)
+
+
+def undistortPoints(src, cameraMatrix, distCoeffs, dst=None, R=None, P=None, criteria=None):
+    """``cv2.undistortPoints``: normalized coordinates ``(N, 1, 2)`` of pixels, or pixels of
+    the new camera ``P`` (after the rectification ``R``) when given. The distortion is removed
+    by Newton's method to 1e-10 px (OpenCV iterates a fixed-point map a fixed number of times,
+    which stops short for strong lenses); ``criteria`` is accepted and not needed. A pixel the
+    lens model cannot undistort (a fold, beyond a fisheye's valid angle) raises ValueError.
+
+    >>> import numpy as np
+    >>> from posekit import cv
+    >>> K = np.array([[800.0, 0, 320], [0, 800, 240], [0, 0, 1]])
+    >>> cv.undistortPoints(np.array([[400.0, 160.0]]), K, None).ravel().tolist()
+    [0.1, -0.1]
+    """
+    return _undistort(src, _camera(cameraMatrix, distCoeffs), R, P)
+
+
+def undistortPointsIter(src, cameraMatrix, distCoeffs, R, P, criteria):
+    """``cv2.undistortPointsIter``: as ``undistortPoints`` (which already converges; the
+    ``criteria`` are not needed).
+
+    >>> import numpy as np
+    >>> from posekit import cv
+    >>> K = np.array([[800.0, 0, 320], [0, 800, 240], [0, 0, 1]])
+    >>> cv.undistortPointsIter(np.array([[400.0, 160.0]]), K, None, None, K, None).ravel().tolist()
+    [400.0, 160.0]
+    """
+    return _undistort(src, _camera(cameraMatrix, distCoeffs), R, P)
+
+
 def Rodrigues(src, dst=None, jacobian=None):
     """``cv2.Rodrigues``: a rotation vector -> ``(R (3, 3), jacobian (3, 9))``, or a rotation
     matrix -> ``(rvec (3, 1), jacobian (9, 3))``, in the dtype of ``src`` (float32 or float64).
@@ -197,3 +306,6 @@ def Rodrigues(src, dst=None, jacobian=None):
         dst, jacobian = _posekit._rodrigues(a.ravel())
         return dst.reshape((3, 3) if a.size == 3 else (3, 1)).astype(dtype), jacobian.astype(dtype)
     raise ValueError(f"src: expected a rotation vector (3,) or a 3x3 matrix, got shape {a.shape}")
+
+
+from . import fisheye  # noqa: E402  (cv2.fisheye's calls; it imports this module's helpers)

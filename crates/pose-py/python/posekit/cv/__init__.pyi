@@ -66,3 +66,32 @@ def solvePnPRefineVVS(
 def Rodrigues(
     src: npt.ArrayLike, dst: object = None, jacobian: object = None
 ) -> Tuple[npt.NDArray[np.floating], npt.NDArray[np.floating]]: ...
+def projectPoints(
+    objectPoints: npt.ArrayLike,
+    rvec: npt.ArrayLike,
+    tvec: npt.ArrayLike,
+    cameraMatrix: npt.ArrayLike,
+    distCoeffs: Optional[npt.ArrayLike],
+    imagePoints: object = None,
+    jacobian: object = None,
+    aspectRatio: float = 0,
+) -> Tuple[npt.NDArray[np.floating], npt.NDArray[np.float64]]: ...
+def undistortPoints(
+    src: npt.ArrayLike,
+    cameraMatrix: npt.ArrayLike,
+    distCoeffs: Optional[npt.ArrayLike],
+    dst: object = None,
+    R: Optional[npt.ArrayLike] = None,
+    P: Optional[npt.ArrayLike] = None,
+    criteria: Optional[Tuple[int, int, float]] = None,
+) -> npt.NDArray[np.floating]: ...
+def undistortPointsIter(
+    src: npt.ArrayLike,
+    cameraMatrix: npt.ArrayLike,
+    distCoeffs: Optional[npt.ArrayLike],
+    R: Optional[npt.ArrayLike],
+    P: Optional[npt.ArrayLike],
+    criteria: Optional[Tuple[int, int, float]],
+) -> npt.NDArray[np.floating]: ...
+
+from . import fisheye as fisheye
