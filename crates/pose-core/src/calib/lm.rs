@@ -5,117 +5,146 @@
 //! `db_i = V_i^-1 (g_i - W_i^T da)`. Damping is Marquardt's, `lambda diag`, since the parameters'
 //! scales differ by orders of magnitude (a focal length against a distortion coefficient).
 
-use super::{camera_of, lift, Calibration, CalibrationOptions, LensModel, View};
-use crate::camera::{project_normalized, Camera, Distortion, Intrinsics};
+use super::{lift, Calibration, CalibrationOptions, LensModel, View};
+use crate::camera::{project_normalized, Camera, Distortion, DistortionModel, Intrinsics, RadialPolynomial};
 use crate::linalg::{cholesky, cholesky_inverse, Sym};
 use crate::{Error, Real, Result, Se3};
 use alloc::vec;
 use alloc::vec::Vec;
 use nalgebra::{DMatrix, DVector, Vector2, Vector6};
 
-/// The parameter names for a layout.
-fn names(skew: bool, lens: LensModel) -> Vec<&'static str> {
-    let mut v = vec!["fx", "fy", "cx", "cy"];
-    if skew {
-        v.push("skew");
-    }
-    match lens {
-        LensModel::BrownConrady { radial, tangential } => {
-            v.extend(["k1", "k2", "k3"].iter().take(radial));
-            if tangential {
-                v.extend(["p1", "p2"]);
+/// The longest coefficient vector (OpenCV's 14).
+pub(super) const COEFFICIENTS: usize = 14;
+/// The full parameter vector: `fx, fy, cx, cy, skew`, then the coefficients.
+const FULL: usize = 5 + COEFFICIENTS;
+/// Most estimated parameters (every one of the full vector).
+const PMAX: usize = FULL;
+
+/// Which parameters are estimated, and the values of the others: the full vector `[fx, fy,
+/// cx, cy, skew, c0, c1, ...]` holds every value; `free` lists the estimated entries. With a
+/// held aspect ratio `fx` is not free but `ratio fy`, and `fy`'s Jacobian column carries both.
+#[derive(Clone, Copy)]
+struct Layout<T> {
+    full: [T; FULL],
+    free: [usize; PMAX],
+    p: usize,
+    aspect: Option<T>,
+    lens: LensModel,
+    /// Coefficient columns to ask the projection for (the last estimated entry + 1).
+    columns: usize,
+}
+
+impl<T: Real> Layout<T> {
+    fn new(k: &Intrinsics<T>, coefficients: [T; COEFFICIENTS], opt: &CalibrationOptions<T>) -> Self {
+        let mut full = [T::zero(); FULL];
+        full[..5].copy_from_slice(&[k.fx, k.fy, k.cx, k.cy, k.skew]);
+        full[5..].copy_from_slice(&coefficients);
+        let mut free = [0; PMAX];
+        let mut p = 0;
+        let mut push = |i: usize| {
+            free[p] = i;
+            p += 1;
+        };
+        if !opt.fix_focal_length {
+            if opt.fix_aspect_ratio.is_none() {
+                push(0);
+            }
+            push(1);
+        }
+        if !opt.fix_principal_point {
+            push(2);
+            push(3);
+        }
+        if opt.skew {
+            push(4);
+        }
+        let mask = opt.lens.free_coefficients();
+        let n = opt.lens.coefficient_count().min(COEFFICIENTS);
+        let mut columns = 0;
+        for i in 0..n {
+            if mask & (1 << i) != 0 {
+                push(5 + i);
+                columns = i + 1;
+            } else if matches!(opt.lens, LensModel::BrownConrady { .. }) {
+                // Brown-Conrady's unestimated terms are zero, whatever the start.
+                full[5 + i] = T::zero();
             }
         }
-        LensModel::Polynomial { terms } => {
-            v.extend(["k1", "k2", "k3", "k4", "k5", "k6", "k7", "k8"].iter().take(terms));
+        for c in full[5 + n..].iter_mut() {
+            *c = T::zero();
         }
+        let aspect = if opt.fix_focal_length { None } else { opt.fix_aspect_ratio };
+        if let Some(r) = aspect {
+            full[0] = r * full[1];
+        }
+        Self { full, free, p, aspect, lens: opt.lens, columns }
     }
-    v
+
+    /// The estimated parameters' current values.
+    fn params(&self) -> Vec<T> {
+        self.free[..self.p].iter().map(|&i| self.full[i]).collect()
+    }
+
+    /// The layout with the estimated parameters set to `params`.
+    fn with(&self, params: &[T]) -> Self {
+        let mut l = *self;
+        for (&i, v) in self.free[..self.p].iter().zip(params) {
+            l.full[i] = *v;
+        }
+        if let Some(r) = self.aspect {
+            l.full[0] = r * l.full[1];
+        }
+        l
+    }
+
+    fn camera(&self) -> Result<Camera<T>> {
+        let f = &self.full;
+        let k = Intrinsics::with_skew(f[0], f[1], f[2], f[3], f[4])?;
+        let c = &f[5..5 + self.lens.coefficient_count().min(COEFFICIENTS)];
+        let distortion = match self.lens.model() {
+            // Built directly: zero coefficients are still the polynomial (its Jacobian columns
+            // are in pixels, not those of no distortion).
+            DistortionModel::Polynomial => Distortion::Polynomial(RadialPolynomial::new(c)?),
+            m => Distortion::from_coefficients(m, c)?,
+        };
+        Ok(Camera::new(k, distortion))
+    }
+
+    fn names(&self) -> Vec<&'static str> {
+        const K: [&str; 5] = ["fx", "fy", "cx", "cy", "skew"];
+        self.free[..self.p]
+            .iter()
+            .map(|&i| if i < 5 { K[i] } else { self.lens.coefficient_name(i - 5) })
+            .collect()
+    }
 }
 
 /// Residual `observed - projected` and the Jacobians of the projection with respect to the
-/// parameters (`2 x p`, row-major in `ja`) and to the left se(3) perturbation of the pose.
-#[allow(clippy::too_many_arguments)] // the per-point kernel: model, layout, pose and the point pair
+/// estimated parameters (`2 x p`, row-major in `ja`) and to the left se(3) perturbation of the
+/// pose, from the camera's own [`Camera::project_jacobian`].
 fn point<T: Real>(
     cam: &Camera<T>,
-    p: usize,
-    skew: bool,
-    lens: LensModel,
+    layout: &Layout<T>,
     pose: &Se3<T>,
     obj: &Vector2<T>,
     img: &Vector2<T>,
     ja: &mut [T],
 ) -> Option<(Vector2<T>, [[T; 6]; 2])> {
     let q = pose.transform_point(&lift(obj));
-    let (x, jpi) = project_normalized(&q, 0).ok()?;
-    let k = &cam.intrinsics;
-    let kj = k.jacobian();
-    let off = if skew { 5 } else { 4 };
-    for v in ja.iter_mut().take(2 * p) {
-        *v = T::zero();
+    // The columns of the full parameter vector, which the estimated ones index.
+    let mut cols = [Vector2::zeros(); FULL];
+    let (pixel, jq) = cam.project_jacobian_into(&q, 0, &mut cols[..5 + layout.columns]).ok()?;
+    if let Some(r) = layout.aspect {
+        // fx = r fy.
+        cols[1] += cols[0] * r;
     }
-    let (px, dpx_dx) = match (&cam.distortion, lens) {
-        (Distortion::BrownConrady(b), LensModel::BrownConrady { radial, tangential }) => {
-            let xd = b.distort(&x);
-            let px = k.normalized_to_pixel(&xd);
-            ja[0] = xd.x;
-            ja[p + 1] = xd.y;
-            ja[2] = T::one();
-            ja[p + 3] = T::one();
-            if skew {
-                ja[4] = xd.y;
-            }
-            let r2 = x.norm_squared();
-            let mut rk = r2;
-            for i in 0..radial {
-                let (dx, dy) = (x.x * rk, x.y * rk);
-                ja[off + i] = k.fx * dx + k.skew * dy;
-                ja[p + off + i] = k.fy * dy;
-                rk *= r2;
-            }
-            if tangential {
-                let two = T::lit(2.0);
-                let (xy2, ax, ay) = (two * x.x * x.y, r2 + two * x.x * x.x, r2 + two * x.y * x.y);
-                // p1: dxd = 2xy, dyd = r^2 + 2y^2; p2: dxd = r^2 + 2x^2, dyd = 2xy.
-                ja[off + radial] = k.fx * xy2 + k.skew * ay;
-                ja[p + off + radial] = k.fy * ay;
-                ja[off + radial + 1] = k.fx * ax + k.skew * xy2;
-                ja[p + off + radial + 1] = k.fy * xy2;
-            }
-            (px, kj * b.jacobian(&x))
-        }
-        (Distortion::Polynomial(poly), LensModel::Polynomial { terms }) => {
-            let uo = Vector2::new(k.fx * x.x + k.skew * x.y, k.fy * x.y);
-            let jp = poly.jacobian(&uo);
-            let px = poly.distort(&uo) + Vector2::new(k.cx, k.cy);
-            let col = |v: Vector2<T>| jp * v;
-            let c_fx = col(Vector2::new(x.x, T::zero()));
-            let c_fy = col(Vector2::new(T::zero(), x.y));
-            ja[0] = c_fx.x;
-            ja[p] = c_fx.y;
-            ja[1] = c_fy.x;
-            ja[p + 1] = c_fy.y;
-            ja[2] = T::one();
-            ja[p + 3] = T::one();
-            if skew {
-                let c_s = col(Vector2::new(x.y, T::zero()));
-                ja[4] = c_s.x;
-                ja[p + 4] = c_s.y;
-            }
-            let r = uo.norm();
-            let mut ri = r;
-            for i in 0..terms {
-                ja[off + i] = uo.x * ri;
-                ja[p + off + i] = uo.y * ri;
-                ri *= r;
-            }
-            (px, jp * kj)
-        }
-        _ => return None,
-    };
-    let e = img - px;
-    // Pose: d px / dx . d pi / dQ . [I | -[Q]x].
-    let jq = dpx_dx * jpi; // 2 x 3
+    let p = layout.p;
+    for (a, &i) in layout.free[..p].iter().enumerate() {
+        ja[a] = cols[i].x;
+        ja[p + a] = cols[i].y;
+    }
+    let e = img - pixel;
+    // Pose: d px / dQ . [I | -[Q]x].
     let mut jb = [[T::zero(); 6]; 2];
     for r in 0..2 {
         let (a, b, c) = (jq[(r, 0)], jq[(r, 1)], jq[(r, 2)]);
@@ -124,22 +153,24 @@ fn point<T: Real>(
     Some((e, jb))
 }
 
-/// Zhang's linear estimate of the distortion (section 3.3) at the closed-form `K` and poses.
-fn initial_distortion<T: Real>(
+/// Zhang's linear estimate of the radial distortion (section 3.3) at the closed-form `K` and
+/// poses, as the start of the coefficient vector: Brown-Conrady's and the full model's `k1..k3`
+/// (entries 0, 1, 4) up to the last one estimated, the polynomial's terms; zeros elsewhere.
+pub(super) fn initial_distortion<T: Real>(
     views: &[View<'_, T>],
     k: &Intrinsics<T>,
     poses: &[Se3<T>],
     lens: LensModel,
-) -> Vec<T> {
-    let n = match lens {
-        LensModel::BrownConrady { radial, tangential } => radial + if tangential { 2 } else { 0 },
-        LensModel::Polynomial { terms } => terms,
+) -> [T; COEFFICIENTS] {
+    let mut out = [T::zero(); COEFFICIENTS];
+    let mask = lens.free_coefficients();
+    // Where each radial power's coefficient sits in the vector.
+    let (slots, polynomial): (&[usize], bool) = match lens {
+        LensModel::BrownConrady { .. } | LensModel::OpenCv { .. } => (&[0, 1, 4], false),
+        LensModel::Polynomial { .. } => (&[0, 1, 2, 3, 4, 5, 6, 7], true),
+        LensModel::Fisheye { .. } => return out,
     };
-    let nr = match lens {
-        LensModel::BrownConrady { radial, .. } => radial,
-        LensModel::Polynomial { terms } => terms,
-    };
-    let mut out = vec![T::zero(); n];
+    let nr = slots.iter().rposition(|&i| mask & (1 << i) != 0).map_or(0, |i| i + 1);
     if nr == 0 {
         return out;
     }
@@ -150,10 +181,7 @@ fn initial_distortion<T: Real>(
             let Ok((x, _)) = project_normalized(&pose.transform_point(&lift(o)), 0) else { continue };
             let ideal = k.normalized_to_pixel(&x);
             let d = ideal - Vector2::new(k.cx, k.cy);
-            let r = match lens {
-                LensModel::BrownConrady { .. } => x.norm_squared(),
-                LensModel::Polynomial { .. } => d.norm(),
-            };
+            let r = if polynomial { d.norm() } else { x.norm_squared() };
             let res = im - ideal;
             for comp in 0..2 {
                 let mut row = [T::zero(); 8];
@@ -174,14 +202,15 @@ fn initial_distortion<T: Real>(
     if let Some(c) = a.cholesky() {
         let s = c.solve(&b);
         if s.iter().all(|x| x.finite()) {
-            out[..nr].copy_from_slice(s.as_slice());
+            for (i, &slot) in slots.iter().take(nr).enumerate() {
+                if mask & (1 << slot) != 0 {
+                    out[slot] = s[i];
+                }
+            }
         }
     }
     out
 }
-
-/// Most intrinsic parameters: fx, fy, cx, cy, skew and 8 polynomial terms.
-const PMAX: usize = 13;
 
 /// The sums of one pass (fixed-size arrays: the hot loop runs without bounds checks on heap
 /// matrices).
@@ -196,16 +225,9 @@ struct Sums<T: Real> {
     p: usize,
 }
 
-fn pass<T: Real>(
-    views: &[View<'_, T>],
-    params: &[T],
-    poses: &[Se3<T>],
-    skew: bool,
-    lens: LensModel,
-    jac: bool,
-) -> Option<Sums<T>> {
-    let p = params.len();
-    let cam = camera_of(params, skew, lens).ok()?;
+fn pass<T: Real>(views: &[View<'_, T>], layout: &Layout<T>, poses: &[Se3<T>], jac: bool) -> Option<Sums<T>> {
+    let p = layout.p;
+    let cam = layout.camera().ok()?;
     let z = T::zero();
     let mut s = Sums {
         cost: z,
@@ -221,7 +243,7 @@ fn pass<T: Real>(
     for (vi, (v, pose)) in views.iter().zip(poses).enumerate() {
         let (w, vv, gb) = (&mut s.w[vi], &mut s.v[vi], &mut s.gb[vi]);
         for (o, im) in v.object.iter().zip(v.image) {
-            let (e, jb) = point(&cam, p, skew, lens, pose, o, im, &mut ja)?;
+            let (e, jb) = point(&cam, layout, pose, o, im, &mut ja)?;
             let e2 = e.norm_squared();
             s.cost += e2;
             s.per_view[vi] += e2;
@@ -304,24 +326,19 @@ fn schur<T: Real>(s: &Sums<T>, lambda: T) -> Option<(DMatrix<T>, DVector<T>, Vec
 pub(super) fn refine<T: Real>(
     views: &[View<'_, T>],
     k: Intrinsics<T>,
+    coefficients: [T; COEFFICIENTS],
     poses0: &[Se3<T>],
     opt: &CalibrationOptions<T>,
 ) -> Result<Calibration<T>> {
-    let lens = opt.lens;
-    let skew = opt.skew;
-    let mut params = vec![k.fx, k.fy, k.cx, k.cy];
-    if skew {
-        params.push(k.skew);
-    }
-    params.extend(initial_distortion(views, &k, poses0, lens));
-    let p = params.len();
+    let mut layout = Layout::new(&k, coefficients, opt);
+    let p = layout.p;
     let mut poses = poses0.to_vec();
     let fail = Error::Singular { what: "the calibration's normal equations" };
-    let mut cur = pass(views, &params, &poses, skew, lens, true)
+    let mut cur = pass(views, &layout, &poses, true)
         .ok_or(Error::Degenerate { reason: "a target point is behind the camera at the initial estimate" })?;
     let mut lambda = T::lit(1e-3);
     let mut iterations = 0;
-    while iterations < opt.max_iterations {
+    while iterations < opt.max_iterations && p > 0 {
         iterations += 1;
         let Some((sm, rhs, vinv)) = schur(&cur, lambda) else {
             lambda *= T::lit(10.0);
@@ -335,10 +352,8 @@ pub(super) fn refine<T: Real>(
             continue;
         };
         let da = ch.solve(&rhs);
-        let mut cand_params = params.clone();
-        for a in 0..p {
-            cand_params[a] += da[a];
-        }
+        let cand_params: Vec<T> = layout.params().iter().zip(da.iter()).map(|(a, d)| *a + *d).collect();
+        let cand = layout.with(&cand_params);
         let mut cand_poses = poses.clone();
         for (i, pose) in cand_poses.iter_mut().enumerate() {
             // db_i = V_i^-1 (g_i - W_i^T da).
@@ -354,10 +369,10 @@ pub(super) fn refine<T: Real>(
             let dt = Se3::exp(&Vector6::from_row_slice(&db)).unwrap_or(Se3::identity());
             *pose = dt * *pose;
         }
-        match pass(views, &cand_params, &cand_poses, skew, lens, true) {
+        match pass(views, &cand, &cand_poses, true) {
             Some(next) if next.cost < cur.cost => {
                 let rel = (cur.cost - next.cost) / cur.cost;
-                params = cand_params;
+                layout = cand;
                 poses = cand_poses;
                 cur = next;
                 lambda = (lambda / T::lit(10.0)).max(T::lit(1e-12));
@@ -374,7 +389,8 @@ pub(super) fn refine<T: Real>(
         }
     }
     let total: usize = views.iter().map(|v| v.object.len()).sum();
-    let camera = camera_of(&params, skew, lens)?;
+    let mut camera = layout.camera()?;
+    camera.size = opt.initial.and_then(|c| c.size).or(opt.image_size);
     // Standard deviations: sigma^2 S^-1 with the undamped Schur complement (the intrinsic block
     // of (J^T J)^-1), sigma^2 = SSE / (2 M - parameters).
     let dof = 2 * total as isize - (p + 6 * views.len()) as isize;
@@ -391,7 +407,7 @@ pub(super) fn refine<T: Real>(
         rms_px: (cur.cost / T::from_count(total)).fsqrt(),
         per_view_rms_px,
         std,
-        parameter_names: names(skew, lens),
+        parameter_names: layout.names(),
         iterations,
     })
 }
@@ -399,11 +415,11 @@ pub(super) fn refine<T: Real>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::camera::{BrownConrady, RadialPolynomial};
     use crate::Rotation;
     use nalgebra::Vector3;
 
-    /// The analytic Jacobians against central differences, for both lens models.
+    /// The analytic Jacobians against central differences taken through the layout's own
+    /// update, for every lens model, a held aspect ratio and the skew.
     #[test]
     fn point_jacobians_match_central_differences() {
         let pose: Se3<f64> = Se3::new(
@@ -412,58 +428,48 @@ mod tests {
         );
         let obj = Vector2::new(0.7f64, -0.4);
         let img = Vector2::new(100.0f64, 200.0);
-        let cases: [(bool, LensModel, Vec<f64>); 3] = [
-            (
-                true,
-                LensModel::BrownConrady { radial: 3, tangential: true },
-                vec![800.0, 790.0, 320.0, 240.0, 0.5, -0.2, 0.05, 0.01, 0.001, -0.002],
-            ),
-            (
-                false,
-                LensModel::BrownConrady { radial: 2, tangential: false },
-                vec![800.0, 790.0, 320.0, 240.0, -0.2, 0.05],
-            ),
-            (true, LensModel::Polynomial { terms: 2 }, vec![800.0, 790.0, 320.0, 240.0, 0.5, 1e-4, -2e-8]),
+        let k = Intrinsics::with_skew(800.0, 790.0, 320.0, 240.0, 0.5).unwrap();
+        let mut full = [0.0; COEFFICIENTS];
+        full.copy_from_slice(&[
+            -0.2, 0.05, 0.01, 0.001, -0.002, 0.1, -0.02, 0.01, 0.002, -0.0004, -0.0015, 0.0003, 0.01, -0.015,
+        ]);
+        let mut poly = [0.0; COEFFICIENTS];
+        poly[..2].copy_from_slice(&[1e-4, -2e-8]);
+        let mut fish = [0.0; COEFFICIENTS];
+        fish[..4].copy_from_slice(&[-0.012, 0.021, -0.0043, 0.0011]);
+        let cases: [(bool, Option<f64>, LensModel, [f64; COEFFICIENTS]); 5] = [
+            (true, None, LensModel::BrownConrady { radial: 3, tangential: true }, full),
+            (false, Some(1.01), LensModel::BrownConrady { radial: 2, tangential: false }, full),
+            (true, None, LensModel::opencv(true, true, true), full),
+            (true, None, LensModel::Polynomial { terms: 2 }, poly),
+            (true, Some(0.99), LensModel::Fisheye { free: 0xf }, fish),
         ];
-        for (skew, lens, params) in cases {
-            let p = params.len();
-            let cam = camera_of(&params, skew, lens).unwrap();
-            let mut ja = vec![0.0; 2 * p];
-            let (e0, jb) = point(&cam, p, skew, lens, &pose, &obj, &img, &mut ja).unwrap();
+        for (skew, aspect, lens, coefficients) in cases {
+            let opt = CalibrationOptions::<f64> { skew, lens, fix_aspect_ratio: aspect, ..Default::default() };
+            let layout = Layout::new(&k, coefficients, &opt);
+            let p = layout.p;
+            let params = layout.params();
+            let err_at = |pp: &[f64], pose: &Se3<f64>| {
+                let l = layout.with(pp);
+                let mut scratch = vec![0.0; 2 * PMAX];
+                point(&l.camera().unwrap(), &l, pose, &obj, &img, &mut scratch).unwrap().0
+            };
+            let mut ja = vec![0.0; 2 * PMAX];
+            let (_, jb) = point(&layout.camera().unwrap(), &layout, &pose, &obj, &img, &mut ja).unwrap();
             for a in 0..p {
-                let h = 1e-6 * params[a].abs().max(1e-3);
+                let h = 1e-6 * params[a].abs().max(1.0);
                 let mut pp = params.clone();
                 pp[a] += h;
-                let mut scratch = vec![0.0; 2 * p];
-                let (ep, _) = point(
-                    &camera_of(&pp, skew, lens).unwrap(),
-                    p,
-                    skew,
-                    lens,
-                    &pose,
-                    &obj,
-                    &img,
-                    &mut scratch,
-                )
-                .unwrap();
+                let ep = err_at(&pp, &pose);
                 pp[a] -= 2.0 * h;
-                let (em, _) = point(
-                    &camera_of(&pp, skew, lens).unwrap(),
-                    p,
-                    skew,
-                    lens,
-                    &pose,
-                    &obj,
-                    &img,
-                    &mut scratch,
-                )
-                .unwrap();
+                let em = err_at(&pp, &pose);
                 // e = observed - projected, so d(projected) = -(de).
                 let num = -(ep - em) / (2.0 * h);
                 for r in 0..2 {
                     assert!(
                         (num[r] - ja[r * p + a]).abs() < 1e-5 * (1.0 + num[r].abs()),
-                        "{lens:?} param {a} row {r}: {} vs {}",
+                        "{lens:?} {} row {r}: {} vs {}",
+                        layout.names()[a],
                         num[r],
                         ja[r * p + a]
                     );
@@ -473,14 +479,9 @@ mod tests {
                 let h = 1e-7;
                 let mut d = Vector6::<f64>::zeros();
                 d[c] = h;
-                let mut scratch = vec![0.0; 2 * p];
-                let (ep, _) =
-                    point(&cam, p, skew, lens, &(Se3::exp(&d).unwrap() * pose), &obj, &img, &mut scratch)
-                        .unwrap();
+                let ep = err_at(&params, &(Se3::exp(&d).unwrap() * pose));
                 d[c] = -h;
-                let (em, _) =
-                    point(&cam, p, skew, lens, &(Se3::exp(&d).unwrap() * pose), &obj, &img, &mut scratch)
-                        .unwrap();
+                let em = err_at(&params, &(Se3::exp(&d).unwrap() * pose));
                 let num = -(ep - em) / (2.0 * h);
                 for r in 0..2 {
                     assert!(
@@ -491,8 +492,6 @@ mod tests {
                     );
                 }
             }
-            let _ =
-                (e0, BrownConrady::<f64>::new(0.0, 0.0, 0.0, 0.0, 0.0), RadialPolynomial::<f64>::new(&[]));
         }
     }
 }

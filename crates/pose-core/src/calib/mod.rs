@@ -21,7 +21,7 @@
 
 mod lm;
 
-use crate::camera::{BrownConrady, Camera, Distortion, DistortionModel, Intrinsics, RadialPolynomial};
+use crate::camera::{Camera, Distortion, DistortionModel, Intrinsics, RadialPolynomial};
 use crate::linalg::{NullVector, StreamingQr};
 use crate::planar::{homography, pose_from_homography};
 use crate::{real::all_finite, Error, Real, Result, Se3};
@@ -34,6 +34,7 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 /// use pose_core::calib::{CalibrationOptions, LensModel};
 /// let mut o = CalibrationOptions::<f64>::default();
 /// o.lens = LensModel::BrownConrady { radial: 3, tangential: true }; // OpenCV's five coefficients
+/// o.lens = LensModel::opencv(true, false, false); // CALIB_RATIONAL_MODEL: eight
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LensModel {
@@ -50,19 +51,64 @@ pub enum LensModel {
         /// Coefficients.
         terms: usize,
     },
+    /// OpenCV's full model ([`FullOpenCv`](crate::camera::FullOpenCv)): entry `i` of OpenCV's
+    /// `distCoeffs` (`k1, k2, p1, p2, k3, k4, k5, k6, s1..s4, tau_x, tau_y`) is estimated where
+    /// bit `i` of `free` is set, and held at the initial camera's value (zero without one)
+    /// otherwise: OpenCV's `CALIB_FIX_K1` ... `CALIB_FIX_TAUX_TAUY` and `CALIB_ZERO_TANGENT_DIST`.
+    OpenCv {
+        /// Bit `i`: estimate `distCoeffs[i]` (14 bits).
+        free: u16,
+    },
+    /// OpenCV's fisheye model ([`Fisheye`](crate::camera::Fisheye)): `k(i+1)` estimated where
+    /// bit `i` of `free` is set (`cv::fisheye::CALIB_FIX_K1` ... `K4` clear them).
+    Fisheye {
+        /// Bit `i`: estimate `k(i+1)` (4 bits).
+        free: u8,
+    },
 }
 
+/// OpenCV's `distCoeffs` names, in its order.
+const OPENCV_NAMES: [&str; 14] =
+    ["k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6", "s1", "s2", "s3", "s4", "tau_x", "tau_y"];
+
 impl LensModel {
+    /// OpenCV's full model as `cv::calibrateCamera` estimates it with its model flags: `k1, k2,
+    /// p1, p2, k3`, and `k4..k6` with `rational` (`CALIB_RATIONAL_MODEL`), `s1..s4` with
+    /// `thin_prism` (`CALIB_THIN_PRISM_MODEL`), `tau_x, tau_y` with `tilted`
+    /// (`CALIB_TILTED_MODEL`).
+    ///
+    /// ```
+    /// use pose_core::calib::LensModel;
+    /// assert_eq!(LensModel::opencv(true, false, false), LensModel::OpenCv { free: 0xff });
+    /// assert_eq!(LensModel::opencv(false, false, false).coefficient_count(), 5);
+    /// assert_eq!(LensModel::opencv(false, false, true).coefficient_count(), 14);
+    /// ```
+    pub const fn opencv(rational: bool, thin_prism: bool, tilted: bool) -> Self {
+        let mut free = 0x1f;
+        if rational {
+            free |= 0xe0;
+        }
+        if thin_prism {
+            free |= 0xf00;
+        }
+        if tilted {
+            free |= 0x3000;
+        }
+        LensModel::OpenCv { free }
+    }
+
     /// The lens to estimate, as the faces name it: a distortion model, its number of radial
-    /// coefficients (the polynomial's terms) and, for Brown-Conrady, whether `p1, p2` are
-    /// estimated; each part left `None` is the default lens's ([`CalibrationOptions::default`]:
-    /// Zhang's `k1, k2`). Checked as [`calibrate`] checks it.
+    /// coefficients (the polynomial's terms, the fisheye model's `k`s) and, for Brown-Conrady,
+    /// whether `p1, p2` are estimated; each part left `None` is the default lens's
+    /// ([`CalibrationOptions::default`]: Zhang's `k1, k2`; the fisheye model's four). Checked
+    /// as [`calibrate`] checks it.
     ///
     /// ```
     /// use pose_core::calib::{CalibrationOptions, LensModel};
     /// use pose_core::camera::DistortionModel;
     /// assert_eq!(LensModel::new(None, None, None).unwrap(), CalibrationOptions::<f64>::default().lens);
     /// assert_eq!(LensModel::new(Some(DistortionModel::Polynomial), Some(5), None).unwrap(), LensModel::Polynomial { terms: 5 });
+    /// assert_eq!(LensModel::new(Some(DistortionModel::Fisheye), None, None).unwrap(), LensModel::Fisheye { free: 0xf });
     /// assert!(LensModel::new(None, Some(5), None).is_err()); // k1..k3 at most
     /// assert!(LensModel::new(Some(DistortionModel::Polynomial), None, Some(true)).is_err()); // no tangential terms
     /// ```
@@ -72,24 +118,23 @@ impl LensModel {
         tangential: Option<bool>,
     ) -> Result<Self> {
         let default = CalibrationOptions::<f64>::default().lens;
-        let radial = radial.unwrap_or(default.radial());
+        let no_tangential = |m: &'static str| Error::InvalidArgument { what: "lens", reason: m };
         let lens = match model.unwrap_or(default.model()) {
-            DistortionModel::Brown => {
-                LensModel::BrownConrady { radial, tangential: tangential.unwrap_or(default.tangential()) }
-            }
+            DistortionModel::Brown => LensModel::BrownConrady {
+                radial: radial.unwrap_or(default.radial()),
+                tangential: tangential.unwrap_or(default.tangential()),
+            },
             DistortionModel::Polynomial if tangential == Some(true) => {
-                return Err(Error::InvalidArgument {
-                    what: "lens",
-                    reason: "the radial polynomial has no tangential terms",
-                })
+                return Err(no_tangential("the radial polynomial has no tangential terms"))
             }
-            DistortionModel::Polynomial => LensModel::Polynomial { terms: radial },
-            DistortionModel::Fisheye => {
-                return Err(Error::InvalidArgument {
-                    what: "lens",
-                    reason: "calibrating the fisheye model is not implemented yet (brown or polynomial)",
-                })
+            DistortionModel::Polynomial => LensModel::Polynomial { terms: radial.unwrap_or(default.radial()) },
+            DistortionModel::Fisheye if tangential == Some(true) => {
+                return Err(no_tangential("the fisheye model has no tangential terms"))
             }
+            DistortionModel::Fisheye => match radial.unwrap_or(4) {
+                n @ 0..=4 => LensModel::Fisheye { free: ((1u16 << n) - 1) as u8 },
+                _ => return Err(no_tangential("the fisheye model has 4 coefficients (k1..k4)")),
+            },
         };
         lens.validate()?;
         Ok(lens)
@@ -101,24 +146,101 @@ impl LensModel {
     /// use pose_core::calib::LensModel;
     /// use pose_core::camera::DistortionModel;
     /// assert_eq!(LensModel::Polynomial { terms: 3 }.model(), DistortionModel::Polynomial);
+    /// assert_eq!(LensModel::opencv(true, true, true).model(), DistortionModel::Brown);
     /// ```
     pub const fn model(&self) -> DistortionModel {
         match self {
-            LensModel::BrownConrady { .. } => DistortionModel::Brown,
+            LensModel::BrownConrady { .. } | LensModel::OpenCv { .. } => DistortionModel::Brown,
             LensModel::Polynomial { .. } => DistortionModel::Polynomial,
+            LensModel::Fisheye { .. } => DistortionModel::Fisheye,
         }
     }
 
-    /// The radial coefficients estimated (the polynomial's terms).
+    /// Bit `i` set: entry `i` of the model's coefficient vector is estimated (OpenCV's
+    /// `distCoeffs` order for the Brown-Conrady family).
+    ///
+    /// ```
+    /// use pose_core::calib::LensModel;
+    /// // k1, k2, p1, p2: entries 0 to 3; k3 is entry 4.
+    /// assert_eq!(LensModel::BrownConrady { radial: 2, tangential: true }.free_coefficients(), 0b1111);
+    /// assert_eq!(LensModel::BrownConrady { radial: 3, tangential: false }.free_coefficients(), 0b10011);
+    /// ```
+    pub const fn free_coefficients(&self) -> u16 {
+        match *self {
+            LensModel::BrownConrady { radial, tangential } => {
+                let r = [0u16, 0b1, 0b11, 0b10011];
+                let r = if radial < 4 { r[radial] } else { 0 };
+                r | if tangential { 0b1100 } else { 0 }
+            }
+            LensModel::Polynomial { terms } => {
+                if terms >= 16 {
+                    u16::MAX
+                } else {
+                    (1u16 << terms) - 1
+                }
+            }
+            LensModel::OpenCv { free } => free,
+            LensModel::Fisheye { free } => free as u16,
+        }
+    }
+
+    /// The length of the calibrated camera's coefficient vector: OpenCV's 5 for Brown-Conrady,
+    /// the shortest of 5, 8, 12, 14 holding every estimated entry for the full model, 4 for the
+    /// fisheye model, the polynomial's terms.
+    ///
+    /// ```
+    /// use pose_core::calib::LensModel;
+    /// assert_eq!(LensModel::OpenCv { free: 0b1_0000_0011 }.coefficient_count(), 12); // k1, k2, s1
+    /// ```
+    pub const fn coefficient_count(&self) -> usize {
+        match *self {
+            LensModel::BrownConrady { .. } => 5,
+            LensModel::Polynomial { terms } => terms,
+            LensModel::Fisheye { .. } => 4,
+            LensModel::OpenCv { free } => {
+                let last = 16 - free.leading_zeros() as usize;
+                if last <= 5 {
+                    5
+                } else if last <= 8 {
+                    8
+                } else if last <= 12 {
+                    12
+                } else {
+                    14
+                }
+            }
+        }
+    }
+
+    /// The names of the coefficient vector's entries (OpenCV's for the Brown-Conrady family).
+    ///
+    /// ```
+    /// use pose_core::calib::LensModel;
+    /// assert_eq!(LensModel::opencv(true, false, false).coefficient_name(5), "k4");
+    /// assert_eq!(LensModel::Fisheye { free: 0xf }.coefficient_name(3), "k4");
+    /// ```
+    pub fn coefficient_name(&self, i: usize) -> &'static str {
+        const K: [&str; 8] = ["k1", "k2", "k3", "k4", "k5", "k6", "k7", "k8"];
+        match self {
+            LensModel::BrownConrady { .. } | LensModel::OpenCv { .. } => OPENCV_NAMES.get(i).copied(),
+            _ => K.get(i).copied(),
+        }
+        .unwrap_or("?")
+    }
+
+    /// The radial coefficients estimated (the polynomial's terms, the fisheye model's `k`s).
     ///
     /// ```
     /// use pose_core::calib::LensModel;
     /// assert_eq!(LensModel::BrownConrady { radial: 3, tangential: true }.radial(), 3);
+    /// assert_eq!(LensModel::opencv(true, false, false).radial(), 6);
     /// ```
     pub const fn radial(&self) -> usize {
         match *self {
             LensModel::BrownConrady { radial, .. } => radial,
             LensModel::Polynomial { terms } => terms,
+            LensModel::OpenCv { free } => (free & 0b1111_0011).count_ones() as usize,
+            LensModel::Fisheye { free } => free.count_ones() as usize,
         }
     }
 
@@ -129,24 +251,31 @@ impl LensModel {
     /// assert!(!LensModel::Polynomial { terms: 3 }.tangential());
     /// ```
     pub const fn tangential(&self) -> bool {
-        matches!(self, LensModel::BrownConrady { tangential: true, .. })
+        match *self {
+            LensModel::BrownConrady { tangential, .. } => tangential,
+            LensModel::OpenCv { free } => free & 0b1100 != 0,
+            _ => false,
+        }
     }
 
     /// Brown-Conrady with at most three radial coefficients, the polynomial with 1 to
-    /// [`RadialPolynomial::MAX`] terms.
+    /// [`RadialPolynomial::MAX`] terms, the full model within its 14 entries, the fisheye model
+    /// within its 4.
     ///
     /// ```
     /// use pose_core::calib::LensModel;
     /// assert!(LensModel::Polynomial { terms: 0 }.validate().is_err());
+    /// assert!(LensModel::OpenCv { free: 1 << 14 }.validate().is_err());
     /// ```
     pub fn validate(&self) -> Result<()> {
+        let bad = |reason| Err(Error::InvalidArgument { what: "lens", reason });
         match *self {
-            LensModel::BrownConrady { radial, .. } if radial > 3 => {
-                Err(Error::InvalidArgument { what: "lens", reason: "at most 3 radial coefficients" })
-            }
+            LensModel::BrownConrady { radial, .. } if radial > 3 => bad("at most 3 radial coefficients"),
             LensModel::Polynomial { terms } if terms == 0 || terms > RadialPolynomial::<f64>::MAX => {
-                Err(Error::InvalidArgument { what: "lens", reason: "1 to 8 polynomial terms" })
+                bad("1 to 8 polynomial terms")
             }
+            LensModel::OpenCv { free } if free >= 1 << 14 => bad("OpenCV's model has 14 coefficients"),
+            LensModel::Fisheye { free } if free >= 1 << 4 => bad("the fisheye model has 4 coefficients"),
             _ => Ok(()),
         }
     }
@@ -158,30 +287,50 @@ impl LensModel {
 /// use pose_core::calib::{CalibrationOptions, LensModel};
 /// let o = CalibrationOptions::<f64>::default();
 /// assert_eq!(o.lens, LensModel::BrownConrady { radial: 2, tangential: false });
-/// assert!(!o.skew);
+/// assert!(!o.skew && o.initial.is_none() && !o.fix_principal_point && o.fix_aspect_ratio.is_none());
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct CalibrationOptions<T> {
     /// The distortion model.
     pub lens: LensModel,
-    /// Estimate the skew `s` (Zhang's `gamma`); otherwise it is 0, as in OpenCV.
+    /// Estimate the skew `s` (Zhang's `gamma`); otherwise it is held (at 0, or at the initial
+    /// camera's), as in OpenCV.
     pub skew: bool,
     /// LM iterations at most.
     pub max_iterations: usize,
     /// Stop when the relative decrease of the squared error falls below this.
     pub cost_tolerance: T,
+    /// Start from this camera (OpenCV's `CALIB_USE_INTRINSIC_GUESS`): its intrinsics and
+    /// distortion are the initial values, and the values of the parameters held. Its
+    /// distortion model must be the lens's.
+    pub initial: Option<Camera<T>>,
+    /// The image size `(width, height)`: where no initial camera is given, a held principal
+    /// point sits at its centre `((w - 1) / 2, (h - 1) / 2)`, and the fisheye model starts, as
+    /// OpenCV's, from `f = max(w, h) / pi` at the centre. Also the calibrated camera's size.
+    pub image_size: Option<(u32, u32)>,
+    /// Hold `cx, cy` (`CALIB_FIX_PRINCIPAL_POINT`).
+    pub fix_principal_point: bool,
+    /// Hold `fx / fy` at this ratio, `fy` estimated (`CALIB_FIX_ASPECT_RATIO`).
+    pub fix_aspect_ratio: Option<T>,
+    /// Hold `fx, fy` at the initial camera's (`CALIB_FIX_FOCAL_LENGTH`; needs `initial`).
+    pub fix_focal_length: bool,
 }
 
 impl<T: Real> Default for CalibrationOptions<T> {
     /// Zhang's model without skew: `k1, k2`, no tangential terms; 100 iterations, relative
-    /// tolerance `eps^(3/4)`.
+    /// tolerance `eps^(3/4)`; Zhang's closed form as the start; nothing held but the skew.
     fn default() -> Self {
         Self {
             lens: LensModel::BrownConrady { radial: 2, tangential: false },
             skew: false,
             max_iterations: 100,
             cost_tolerance: T::EPS.powf(T::lit(0.75)),
+            initial: None,
+            image_size: None,
+            fix_principal_point: false,
+            fix_aspect_ratio: None,
+            fix_focal_length: false,
         }
     }
 }
@@ -350,6 +499,15 @@ pub fn calibrate<T: Real>(views: &[View<'_, T>], opt: &CalibrationOptions<T>) ->
         return Err(Error::TooFewPoints { needed: 2, got: views.len() });
     }
     opt.lens.validate()?;
+    if opt.fix_focal_length && opt.initial.is_none() {
+        return Err(Error::InvalidArgument {
+            what: "fix_focal_length",
+            reason: "holds the initial camera's focal lengths: give an initial camera",
+        });
+    }
+    if opt.fix_aspect_ratio.is_some_and(|r| !(r > T::zero() && r.finite())) {
+        return Err(Error::InvalidArgument { what: "fix_aspect_ratio", reason: "must be finite and positive" });
+    }
     // 1. Homographies.
     let mut hs = Vec::with_capacity(views.len());
     for (i, v) in views.iter().enumerate() {
@@ -368,14 +526,75 @@ pub fn calibrate<T: Real>(views: &[View<'_, T>], opt: &CalibrationOptions<T>) ->
         })?;
         hs.push(refine_homography(&h, v.object, v.image));
     }
-    // 2. The closed form V b = 0, on homographies preconditioned by the pixel normalization N
-    //    (centroid to 0, RMS distance to sqrt 2): in raw pixels B's entries span many orders
-    //    of magnitude (1/f^2 to 1). N K is still upper triangular, so K = N^-1 (N K).
+    // 2-3. The initial intrinsics and poses: from the initial camera, OpenCV's fisheye start,
+    //      or Zhang's closed form.
+    let (k, coefficients, poses) = match (opt.initial, opt.lens) {
+        (Some(cam), lens) => {
+            if cam.distortion.model() != lens.model() {
+                return Err(Error::InvalidArgument {
+                    what: "initial camera",
+                    reason: "its distortion model is not the lens model to calibrate",
+                });
+            }
+            let poses = poses_through(views, &cam)?;
+            let mut c = [T::zero(); lm::COEFFICIENTS];
+            let given = cam.distortion.coefficients();
+            let n = given.len().min(c.len());
+            c[..n].copy_from_slice(&given[..n]);
+            (cam.intrinsics, c, poses)
+        }
+        (None, LensModel::Fisheye { .. }) => {
+            let (w, h) = opt.image_size.ok_or(Error::InvalidArgument {
+                what: "image size",
+                reason: "the fisheye calibration starts from the image size (or an initial camera)",
+            })?;
+            let (w, h) = (T::from_count(w as usize), T::from_count(h as usize));
+            let f = w.max(h) / T::pi();
+            let half = T::lit(0.5);
+            let k = Intrinsics::new(f, f, w * half - half, h * half - half)?;
+            let cam = Camera::new(k, Distortion::Fisheye(crate::camera::Fisheye::from_opencv(&[T::zero(); 4])?));
+            (k, [T::zero(); lm::COEFFICIENTS], poses_through(views, &cam)?)
+        }
+        (None, _) => {
+            let mut k = closed_form(views, &hs, opt.skew)?;
+            if opt.fix_principal_point {
+                let (w, h) = opt.image_size.ok_or(Error::InvalidArgument {
+                    what: "image size",
+                    reason: "a held principal point sits at the image centre: give the image size (or an initial camera)",
+                })?;
+                let half = T::lit(0.5);
+                k.cx = (T::from_count(w as usize) - T::one()) * half;
+                k.cy = (T::from_count(h as usize) - T::one()) * half;
+            }
+            if let Some(r) = opt.fix_aspect_ratio {
+                k.fx = r * k.fy;
+            }
+            // 3. Extrinsics.
+            let kinv = k.inverse_matrix();
+            let mut poses = Vec::with_capacity(views.len());
+            for (i, h) in hs.iter().enumerate() {
+                let p = pose_from_homography(&(kinv * h))
+                    .map_err(|_| Error::BadView { view: i, reason: "no pose from its homography" })?;
+                poses.push(p);
+            }
+            // 4. The distortion's linear initial estimate.
+            let c = lm::initial_distortion(views, &k, &poses, opt.lens);
+            (k, c, poses)
+        }
+    };
+    // 5. LM.
+    lm::refine(views, k, coefficients, &poses, opt)
+}
+
+/// Zhang's closed form `V b = 0` for `K`. The homographies are preconditioned by the pixel
+/// normalization N (centroid to 0, RMS distance to sqrt 2): in raw pixels B's entries span many
+/// orders of magnitude (1/f^2 to 1). N K is still upper triangular, so K = N^-1 (N K).
+fn closed_form<T: Real>(views: &[View<'_, T>], hs: &[Matrix3<T>], skew: bool) -> Result<Intrinsics<T>> {
     let all = views.iter().flat_map(|v| v.image.iter());
     let norm = crate::linalg::Normalize2::fit_iter(all)?;
     let nmat = norm.matrix();
     let mut qr = StreamingQr::<T, 6>::new();
-    for h in &hs {
+    for h in hs {
         let hp = nmat * h;
         let hn = hp / hp.norm();
         let v12 = vij(&hn, 0, 1);
@@ -383,7 +602,7 @@ pub fn calibrate<T: Real>(views: &[View<'_, T>], opt: &CalibrationOptions<T>) ->
         qr.add_row(&v12);
         qr.add_row(&core::array::from_fn(|k| v11[k] - v22[k]));
     }
-    if views.len() == 2 || !opt.skew {
+    if views.len() == 2 || !skew {
         // Zero skew (thesis 1.4 for two views): B12 = 0, weighted like the other rows.
         let mut z = [T::zero(); 6];
         z[1] = T::one();
@@ -395,34 +614,31 @@ pub fn calibrate<T: Real>(views: &[View<'_, T>], opt: &CalibrationOptions<T>) ->
             reason: "the views are (nearly) parallel: they do not determine the intrinsics",
         });
     }
-    let kn = k_from_b(&core::array::from_fn(|i| b[i]), opt.skew)?;
-    let k = Intrinsics::from_matrix(&(norm.inverse_matrix() * kn.matrix()))?;
-    // 3. Extrinsics.
-    let kinv = k.inverse_matrix();
-    let mut poses = Vec::with_capacity(views.len());
-    for (i, h) in hs.iter().enumerate() {
-        let p = pose_from_homography(&(kinv * h))
-            .map_err(|_| Error::BadView { view: i, reason: "no pose from its homography" })?;
-        poses.push(p);
-    }
-    // 4. The distortion's linear initial estimate, 5. LM.
-    lm::refine(views, k, &poses, opt)
+    let kn = k_from_b(&core::array::from_fn(|i| b[i]), skew)?;
+    Intrinsics::from_matrix(&(norm.inverse_matrix() * kn.matrix()))
 }
 
-/// The camera of a parameter vector (see `lm::layout`).
-pub(crate) fn camera_of<T: Real>(p: &[T], skew: bool, lens: LensModel) -> Result<Camera<T>> {
-    let s = if skew { p[4] } else { T::zero() };
-    let k = Intrinsics::with_skew(p[0], p[1], p[2], p[3], s)?;
-    let d = &p[if skew { 5 } else { 4 }..];
-    let distortion = match lens {
-        LensModel::BrownConrady { radial, tangential } => {
-            let kr = |i: usize| if i < radial { d[i] } else { T::zero() };
-            let (p1, p2) = if tangential { (d[radial], d[radial + 1]) } else { (T::zero(), T::zero()) };
-            Distortion::BrownConrady(BrownConrady::new(kr(0), kr(1), p1, p2, kr(2))?)
+/// Each view's pose through a known camera: the image points undistorted to the normalized
+/// plane, the homography from the target to it, the pose from that (`K = I`).
+fn poses_through<T: Real>(views: &[View<'_, T>], cam: &Camera<T>) -> Result<Vec<Se3<T>>> {
+    let mut poses = Vec::with_capacity(views.len());
+    let mut m = Vec::new();
+    for (i, v) in views.iter().enumerate() {
+        m.clear();
+        for p in v.image {
+            m.push(cam.unproject(p).map_err(|_| Error::BadView {
+                view: i,
+                reason: "a point the initial camera cannot undistort",
+            })?);
         }
-        LensModel::Polynomial { terms } => Distortion::Polynomial(RadialPolynomial::new(&d[..terms])?),
-    };
-    Ok(Camera::new(k, distortion))
+        let h = homography(v.object, &m)
+            .map_err(|_| Error::BadView { view: i, reason: "no homography (collinear or repeated points)" })?;
+        poses.push(
+            pose_from_homography(&h)
+                .map_err(|_| Error::BadView { view: i, reason: "no pose from its homography" })?,
+        );
+    }
+    Ok(poses)
 }
 
 /// Object points as 3D (on `Z = 0`).

@@ -543,6 +543,40 @@ impl<T: Real> BrownConrady<T> {
         )
     }
 
+    /// The derivatives of [`BrownConrady::distort`] at `m` with respect to the first
+    /// `out.len()` (at most 5) of OpenCV's `(k1, k2, p1, p2, k3)`; they do not depend on the
+    /// coefficients. Beyond five, [`FullOpenCv::coefficient_jacobian`](super::FullOpenCv::coefficient_jacobian)
+    /// of the same lens.
+    ///
+    /// ```
+    /// use pose_core::camera::BrownConrady;
+    /// use nalgebra::Vector2;
+    /// let b = BrownConrady::new(-0.2_f64, 0.05, 1e-3, -2e-3, 0.01).unwrap();
+    /// let mut cols = [Vector2::zeros(); 5];
+    /// b.coefficient_jacobian(&Vector2::new(0.5, 0.0), &mut cols);
+    /// assert_eq!(cols[0], Vector2::new(0.125, 0.0)); // x r^2
+    /// assert_eq!(cols[3], Vector2::new(0.75, 0.0)); // r^2 + 2 x^2
+    /// ```
+    #[inline]
+    pub fn coefficient_jacobian(&self, m: &Vector2<T>, out: &mut [Vector2<T>]) {
+        let (x, y) = (m.x, m.y);
+        let two = T::lit(2.0);
+        let r2 = x * x + y * y;
+        let mut rk = r2;
+        let xy2 = two * x * y;
+        for (i, o) in out.iter_mut().enumerate().take(5) {
+            *o = match i {
+                2 => Vector2::new(xy2, r2 + two * y * y),
+                3 => Vector2::new(r2 + two * x * x, xy2),
+                _ => {
+                    let c = Vector2::new(x * rk, y * rk);
+                    rk *= r2;
+                    c
+                }
+            };
+        }
+    }
+
     /// `1 + k1 r^2 + k2 r^4 + k3 r^6` at `r^2 = u`, and its derivative in `u`.
     #[inline]
     fn radial(&self, u: T) -> (T, T) {

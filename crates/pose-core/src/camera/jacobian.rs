@@ -48,6 +48,17 @@ fn max_columns<T: Real>(d: &Distortion<T>) -> usize {
     }
 }
 
+/// Brown-Conrady's coefficient columns: its own five directly (no division, the calibration's
+/// hot loop), the full model's beyond.
+#[inline]
+fn brown_columns<T: Real>(b: &super::BrownConrady<T>, m: &Vector2<T>, out: &mut [Vector2<T>]) {
+    if out.len() <= 5 {
+        b.coefficient_jacobian(m, out);
+    } else {
+        FullOpenCv::from(*b).coefficient_jacobian(m, out);
+    }
+}
+
 impl<T: Real> Camera<T> {
     /// The pixel of a camera-frame point with its derivatives with respect to the point, the
     /// intrinsics and the first `coefficients` distortion coefficients (clipped to the model's
@@ -75,73 +86,88 @@ impl<T: Real> Camera<T> {
         index: usize,
         coefficients: usize,
     ) -> Result<ProjectionJacobian<T>> {
+        let n = coefficients.min(max_columns(&self.distortion));
+        let mut out = [Vector2::zeros(); 5 + 14];
+        let (pixel, point) = self.project_jacobian_into(p_cam, index, &mut out[..5 + n])?;
+        let mut cols = [Vector2::zeros(); 14];
+        cols[..n].copy_from_slice(&out[5..5 + n]);
+        let intrinsics = [out[0], out[1], out[2], out[3], out[4]];
+        Ok(ProjectionJacobian { pixel, point, intrinsics, coefficients: cols, coefficient_count: n })
+    }
+
+    /// [`Camera::project_jacobian`] with the parameters' columns written to `out`: the five
+    /// intrinsics', then as many coefficients' as it holds beyond them (at most the model's
+    /// count). The calibration's per-point kernel, inlined into its loop: one buffer that its
+    /// parameter list indexes, no result to copy.
+    #[inline(always)]
+    pub(crate) fn project_jacobian_into(
+        &self,
+        p_cam: &Vector3<T>,
+        index: usize,
+        out: &mut [Vector2<T>],
+    ) -> Result<(Vector2<T>, Matrix2x3<T>)> {
         let (m, jpi) = project_normalized(p_cam, index)?;
         let k = &self.intrinsics;
         let kj = k.jacobian();
-        let n = coefficients.min(max_columns(&self.distortion));
+        let (intr, cols) = out.split_at_mut(5);
+        let n = cols.len().min(max_columns(&self.distortion));
+        let cols = &mut cols[..n];
         let z = T::zero();
         let (e1, e2) = (Vector2::new(T::one(), z), Vector2::new(z, T::one()));
-        let mut cols = [Vector2::zeros(); 14];
         // The models on the normalized plane: the distorted point and its Jacobian.
         let on_plane = match &self.distortion {
             Distortion::Polynomial(_) => None,
             Distortion::None => {
-                if n > 0 {
-                    FullOpenCv::from(super::BrownConrady::new(z, z, z, z, z)?)
-                        .coefficient_jacobian(&m, &mut cols[..n]);
-                }
+                brown_columns(&super::BrownConrady::new(z, z, z, z, z)?, &m, cols);
                 Some((m, Matrix2::identity()))
             }
             Distortion::BrownConrady(b) => {
-                if n > 0 {
-                    FullOpenCv::from(*b).coefficient_jacobian(&m, &mut cols[..n]);
-                }
+                brown_columns(b, &m, cols);
                 Some((b.distort(&m), b.jacobian(&m)))
             }
             Distortion::FullOpenCv(f) => {
-                f.coefficient_jacobian(&m, &mut cols[..n]);
+                f.coefficient_jacobian(&m, cols);
                 Some((f.distort(&m), f.jacobian(&m)))
             }
             Distortion::Fisheye(f) => {
                 if !f.in_range(&m) {
                     return Err(Error::Degenerate { reason: "the point is beyond the fisheye model's valid angle" });
                 }
-                cols[..n].copy_from_slice(&f.coefficient_jacobian(&m)[..n]);
+                cols.copy_from_slice(&f.coefficient_jacobian(&m)[..n]);
                 Some((f.distort(&m), f.jacobian(&m)))
             }
         };
-        let (pixel, dp_dm, intrinsics) = match (on_plane, &self.distortion) {
+        let (pixel, dp_dm) = match (on_plane, &self.distortion) {
             (Some((d, jd)), _) => {
-                for c in cols.iter_mut().take(n) {
+                for c in cols.iter_mut() {
                     *c = kj * *c;
                 }
-                (k.normalized_to_pixel(&d), kj * jd, [e1 * d.x, e2 * d.y, e1, e2, e1 * d.y])
+                intr.copy_from_slice(&[e1 * d.x, e2 * d.y, e1, e2, e1 * d.y]);
+                (k.normalized_to_pixel(&d), kj * jd)
             }
             (None, Distortion::Polynomial(poly)) => {
                 let uo = Vector2::new(k.fx * m.x + k.skew * m.y, k.fy * m.y);
                 let jp = poly.jacobian(&uo);
                 let r = uo.norm();
                 let mut ri = r;
-                for c in cols.iter_mut().take(n) {
+                for c in cols.iter_mut() {
                     *c = uo * ri;
                     ri *= r;
                 }
+                intr.copy_from_slice(&[jp * (e1 * m.x), jp * (e2 * m.y), e1, e2, jp * (e1 * m.y)]);
                 // The pixel by Camera::project's own arithmetic (the same bits).
-                (self.normalized_to_pixel(&m), jp * kj, [jp * (e1 * m.x), jp * (e2 * m.y), e1, e2, jp * (e1 * m.y)])
+                (self.normalized_to_pixel(&m), jp * kj)
             }
             // Every model but the polynomial is on the plane.
-            (None, _) => (k.normalized_to_pixel(&m), kj, [e1 * m.x, e2 * m.y, e1, e2, e1 * m.y]),
+            (None, _) => {
+                intr.copy_from_slice(&[e1 * m.x, e2 * m.y, e1, e2, e1 * m.y]);
+                (k.normalized_to_pixel(&m), kj)
+            }
         };
         if !all_finite(pixel.as_slice()) {
             return Err(Error::Degenerate { reason: "the lens model is not defined at this point" });
         }
-        Ok(ProjectionJacobian {
-            pixel,
-            point: dp_dm * jpi,
-            intrinsics,
-            coefficients: cols,
-            coefficient_count: n,
-        })
+        Ok((pixel, dp_dm * jpi))
     }
 }
 

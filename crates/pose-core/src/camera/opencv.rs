@@ -226,17 +226,26 @@ impl<T: Real> FullOpenCv<T> {
     /// }
     /// ```
     pub fn coefficient_jacobian(&self, m: &Vector2<T>, out: &mut [Vector2<T>]) {
-        let (u, ratio, _, r2) = self.untilted(m);
         let (x, y) = (m.x, m.y);
         let two = T::lit(2.0);
         let k = &self.k;
+        let n = out.len().min(14);
+        let r2 = x * x + y * y;
         let r4 = r2 * r2;
         let r6 = r4 * r2;
-        let den = T::one() + r2 * (k[3] + r2 * (k[4] + r2 * k[5]));
-        // d ratio / d k1..k3 = r^2k / den; d ratio / d k4..k6 = -ratio r^2k / den.
-        let (n1, n2, n3) = (r2 / den, r4 / den, r6 / den);
+        // d ratio / d k1..k3 = r^2k / den; d ratio / d k4..k6 = -ratio r^2k / den. The ratio
+        // and the untilted point only where a column needs them (a calibration of k1, k2 asks
+        // for two columns at every point of every iteration).
+        let iden = T::one() / (T::one() + r2 * (k[3] + r2 * (k[4] + r2 * k[5])));
+        let (n1, n2, n3) = (r2 * iden, r4 * iden, r6 * iden);
+        let need_u = n > 5 || self.tilt.is_some();
+        let (u, ratio) = if need_u {
+            let (u, ratio, _, _) = self.untilted(m);
+            (u, ratio)
+        } else {
+            (*m, T::zero())
+        };
         let z = T::zero();
-        let n = out.len().min(14);
         let tj = self.tilt.map(|(t, _)| tilt_jacobian(&t, &u));
         for (i, o) in out.iter_mut().enumerate().take(n.min(12)) {
             let c = match i {

@@ -7,6 +7,7 @@
 mod common;
 
 mod calib;
+mod calib_models;
 mod camera;
 mod degenerate;
 mod dlt;
