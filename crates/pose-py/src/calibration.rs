@@ -239,3 +239,62 @@ pub(crate) fn calibrate_zhang(
         names: c.parameter_names.iter().map(|s| s.to_string()).collect(),
     })
 }
+
+/// ``posekit.cv.calibrateCamera`` and ``posekit.cv.fisheye.calibrate`` in one call: the views,
+/// the image size, the given ``cameraMatrix`` and ``distCoeffs`` (either may be None), OpenCV's
+/// flags by name (``posekit.cv`` maps the installed OpenCV's numbers to names), the fisheye
+/// model or OpenCV's full one, and ``criteria``' iteration count. Returns the calibration and
+/// the length of OpenCV's ``distCoeffs`` for the flags.
+#[pyfunction]
+#[pyo3(signature = (object_points, image_points, image_size, camera_matrix, dist, flags, fisheye, max_iterations=None))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn _calibrate_opencv(
+    py: Python<'_>,
+    object_points: &Bound<'_, PyAny>,
+    image_points: &Bound<'_, PyAny>,
+    image_size: (u32, u32),
+    camera_matrix: Option<&Bound<'_, PyAny>>,
+    dist: Option<&Bound<'_, PyAny>>,
+    flags: Vec<String>,
+    fisheye: bool,
+    max_iterations: Option<usize>,
+) -> PyResult<(Calibration, usize)> {
+    use pose_core::calib::OpenCvFlags;
+    let data = calibration_views(object_points, image_points)?;
+    let mut f = OpenCvFlags::default();
+    for n in &flags {
+        f.set(n).map_err(|e| verr(format!("flags: {n}: {e}")))?;
+    }
+    let given = match camera_matrix {
+        Some(k) if !k.is_none() => {
+            let k = mat3(k, "cameraMatrix")?;
+            let intr = Intrinsics::from_matrix(&k).map_err(|e| err("cameraMatrix", e))?;
+            let d = match dist {
+                Some(d) if !d.is_none() => vec1(d, "distCoeffs", 0)?,
+                _ => vec![],
+            };
+            let model = if fisheye { "fisheye" } else { "brown" };
+            Some(CoreCamera::new(intr, make_distortion(Some(&d), Some(model), "distCoeffs")?))
+        }
+        _ => None,
+    };
+    let mut opt = f.options(fisheye, given.as_ref(), image_size).map_err(|e| err("flags", e))?;
+    if let Some(n) = max_iterations {
+        opt.max_iterations = n;
+    }
+    let views: Vec<View<'_, f64>> = data.iter().map(|(o, i)| View { object: o, image: i }).collect();
+    let name = if fisheye { "fisheye.calibrate" } else { "calibrateCamera" };
+    let c = py.detach(|| calibrate(&views, &opt)).map_err(|e| err(name, e))?;
+    let count = if fisheye { 4 } else { f.coefficient_count() };
+    Ok((
+        Calibration {
+            camera: c.camera,
+            rms_px: c.rms_px,
+            poses: c.poses,
+            per_view: c.per_view_rms_px,
+            std: c.std,
+            names: c.parameter_names.iter().map(|s| s.to_string()).collect(),
+        },
+        count,
+    ))
+}

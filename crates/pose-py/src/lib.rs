@@ -80,6 +80,7 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(dlt_projection, m)?)?;
     m.add_function(wrap_pyfunction!(decompose_projection, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate_zhang, m)?)?;
+    m.add_function(wrap_pyfunction!(_calibrate_opencv, m)?)?;
     m.add_function(wrap_pyfunction!(_solve_p3p, m)?)?;
     m.add_function(wrap_pyfunction!(_rodrigues, m)?)?;
     m.add_function(wrap_pyfunction!(_camera, m)?)?;
@@ -106,6 +107,7 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     calibration.set_item("tangential", c.lens.tangential())?;
     calibration.set_item("skew", c.skew)?;
     m.add("CALIBRATION_DEFAULTS", calibration)?;
+    m.add("_CALIB_FLAG_NAMES", pose_core::calib::OpenCvFlags::names().collect::<Vec<_>>())?;
     m.add("DISTORTION_MODELS", DistortionModel::ALL.iter().map(|m| m.name()).collect::<Vec<_>>())?;
     Ok(())
 }

@@ -20,6 +20,9 @@
 //! Object points are planar (`Z = 0`), in any unit; image points in pixels.
 
 mod lm;
+mod opencv_flags;
+
+pub use opencv_flags::OpenCvFlags;
 
 use crate::camera::{Camera, Distortion, DistortionModel, Intrinsics, RadialPolynomial};
 use crate::linalg::{NullVector, StreamingQr};
@@ -67,6 +70,22 @@ pub enum LensModel {
     },
 }
 
+/// The entries `cv::calibrateCamera` estimates with its model flags: `k1, k2, p1, p2, k3`,
+/// then `k4..k6`, `s1..s4`, `tau_x, tau_y`.
+const fn opencv_free(rational: bool, thin_prism: bool, tilted: bool) -> u16 {
+    let mut free = 0x1f;
+    if rational {
+        free |= 0xe0;
+    }
+    if thin_prism {
+        free |= 0xf00;
+    }
+    if tilted {
+        free |= 0x3000;
+    }
+    free
+}
+
 /// OpenCV's `distCoeffs` names, in its order.
 const OPENCV_NAMES: [&str; 14] =
     ["k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6", "s1", "s2", "s3", "s4", "tau_x", "tau_y"];
@@ -84,17 +103,7 @@ impl LensModel {
     /// assert_eq!(LensModel::opencv(false, false, true).coefficient_count(), 14);
     /// ```
     pub const fn opencv(rational: bool, thin_prism: bool, tilted: bool) -> Self {
-        let mut free = 0x1f;
-        if rational {
-            free |= 0xe0;
-        }
-        if thin_prism {
-            free |= 0xf00;
-        }
-        if tilted {
-            free |= 0x3000;
-        }
-        LensModel::OpenCv { free }
+        LensModel::OpenCv { free: opencv_free(rational, thin_prism, tilted) }
     }
 
     /// The lens to estimate, as the faces name it: a distortion model, its number of radial
@@ -318,13 +327,17 @@ pub struct CalibrationOptions<T> {
 }
 
 impl<T: Real> Default for CalibrationOptions<T> {
-    /// Zhang's model without skew: `k1, k2`, no tangential terms; 100 iterations, relative
-    /// tolerance `eps^(3/4)`; Zhang's closed form as the start; nothing held but the skew.
+    /// Zhang's model without skew: `k1, k2`, no tangential terms; 500 iterations at most,
+    /// relative tolerance `eps^(3/4)`; Zhang's closed form as the start; nothing held but the
+    /// skew. A well-posed calibration stops on the tolerance within a few dozen iterations; the
+    /// bound is for the full model's nearly redundant rational terms, along whose valley LM
+    /// creeps (on a 15-view board set 100 iterations end 1.2e-4 px RMS above cv2's default
+    /// calibration, 500 within 5e-5).
     fn default() -> Self {
         Self {
             lens: LensModel::BrownConrady { radial: 2, tangential: false },
             skew: false,
-            max_iterations: 100,
+            max_iterations: 500,
             cost_tolerance: T::EPS.powf(T::lit(0.75)),
             initial: None,
             image_size: None,

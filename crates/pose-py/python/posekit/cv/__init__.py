@@ -293,6 +293,95 @@ def undistortPointsIter(src, cameraMatrix, distCoeffs, R, P, criteria):
     return _undistort(src, _camera(cameraMatrix, distCoeffs), R, P)
 
 
+# OpenCV 5.1's calibration flag numbers (cv2's own where it is installed: OpenCV 4's fisheye
+# flags had other numbers). posekit.cv and posekit.cv.fisheye export them as CALIB_*.
+_CALIB_DEFAULT = {
+    "CALIB_USE_INTRINSIC_GUESS": 1, "CALIB_FIX_ASPECT_RATIO": 2, "CALIB_FIX_PRINCIPAL_POINT": 4,
+    "CALIB_ZERO_TANGENT_DIST": 8, "CALIB_FIX_FOCAL_LENGTH": 16, "CALIB_FIX_K1": 32, "CALIB_FIX_K2": 64,
+    "CALIB_FIX_K3": 128, "CALIB_FIX_INTRINSIC": 256, "CALIB_SAME_FOCAL_LENGTH": 512, "CALIB_ZERO_DISPARITY": 1024,
+    "CALIB_FIX_K4": 2048, "CALIB_FIX_K5": 4096, "CALIB_FIX_K6": 8192, "CALIB_RATIONAL_MODEL": 16384,
+    "CALIB_THIN_PRISM_MODEL": 32768, "CALIB_FIX_S1_S2_S3_S4": 65536, "CALIB_USE_LU": 131072,
+    "CALIB_TILTED_MODEL": 262144, "CALIB_FIX_TAUX_TAUY": 524288, "CALIB_USE_QR": 1048576,
+    "CALIB_FIX_TANGENT_DIST": 2097152, "CALIB_USE_EXTRINSIC_GUESS": 4194304, "CALIB_RECOMPUTE_EXTRINSIC": 8388608,
+    "CALIB_CHECK_COND": 16777216, "CALIB_FIX_SKEW": 33554432, "CALIB_DISABLE_SCHUR_COMPLEMENT": 134217728,
+}
+
+
+def _calib_table(namespace):
+    if namespace is None:
+        return dict(_CALIB_DEFAULT)
+    return {n: getattr(namespace, n) for n in dir(namespace) if n.startswith("CALIB_") and not n.startswith("CALIB_CB_")
+            and "HAND_EYE" not in n and not n.startswith("CALIB_MODEL_")}
+
+
+try:
+    _CALIB = _calib_table(_cv2)
+except NameError:
+    _CALIB = _calib_table(None)
+globals().update(_CALIB)
+
+
+def _flag_names(flags, table):
+    """OpenCV's flag bits as names (posekit's core decides what each means)."""
+    try:
+        rest = int(flags)
+    except (TypeError, ValueError):
+        raise ValueError(f"flags: expected an int of CALIB_* flags, got {flags!r}") from None
+    names = []
+    for name, bit in sorted(table.items(), key=lambda kv: kv[1]):
+        if bit and rest & bit == bit:
+            names.append(name)
+            rest &= ~bit
+    if rest:
+        raise ValueError(f"flags: unknown bits {rest:#x}")
+    return names
+
+
+def _calibrate(objectPoints, imagePoints, imageSize, cameraMatrix, distCoeffs, flags, criteria, fisheye, table):
+    try:
+        size = (int(imageSize[0]), int(imageSize[1]))
+    except (TypeError, IndexError, ValueError):
+        raise ValueError(f"imageSize: expected (width, height), got {imageSize!r}") from None
+    objs = [_points(o, 3, f"objectPoints[{i}]") for i, o in enumerate(objectPoints)]
+    imgs = [_points(x, 2, f"imagePoints[{i}]") for i, x in enumerate(imagePoints)]
+    c, n = _posekit._calibrate_opencv(objs, imgs, size, cameraMatrix, _dist(distCoeffs), _flag_names(flags, table),
+                                      fisheye, _max_iterations(criteria).get("max_iterations"))
+    d = np.zeros(n)
+    d[:min(n, c.dist.size)] = c.dist[:n]
+    rvecs = tuple(r.reshape(3, 1) for r in c.rvecs)
+    tvecs = tuple(t.reshape(3, 1) for t in c.tvecs)
+    return c.rms_px, c.K, d, rvecs, tvecs
+
+
+def calibrateCamera(objectPoints, imagePoints, imageSize, cameraMatrix, distCoeffs, rvecs=None, tvecs=None,
+                    flags=0, criteria=None):
+    """``cv2.calibrateCamera``: ``(rms, cameraMatrix (3, 3), distCoeffs (1, n), rvecs, tvecs)``
+    from planar target views (``objectPoints`` with Z = 0), with OpenCV's flags:
+    ``CALIB_RATIONAL_MODEL`` (n = 8), ``CALIB_THIN_PRISM_MODEL`` (12), ``CALIB_TILTED_MODEL``
+    (14), the ``CALIB_FIX_*`` family, ``CALIB_ZERO_TANGENT_DIST``, ``CALIB_FIX_TANGENT_DIST``,
+    ``CALIB_USE_INTRINSIC_GUESS`` (``cameraMatrix`` and ``distCoeffs`` as the start), and
+    ``CALIB_FIX_ASPECT_RATIO`` (the ratio of the ``cameraMatrix`` given). Without a guess a
+    held principal point is the image centre and held coefficients are zero, as in OpenCV.
+    ``criteria``' count bounds the iterations. Flags posekit does not implement
+    (``CALIB_USE_EXTRINSIC_GUESS``, the stereo flags) raise ValueError; the solver choices
+    (``CALIB_USE_LU``, ``CALIB_USE_QR``) change nothing.
+
+    >>> import numpy as np
+    >>> from posekit import cv
+    >>> g = np.mgrid[0:8, 0:6].T.reshape(-1, 2) * 0.03
+    >>> obj = np.c_[g, np.zeros(len(g))]
+    >>> K = np.array([[600.0, 0, 320], [0, 610, 240], [0, 0, 1]])
+    >>> rv = ([0.3, 0.1, 0], [-0.2, 0.3, 0.1], [0.1, -0.35, -0.1], [0.25, 0.25, 0.2])
+    >>> img = [cv.projectPoints(obj, np.array(r), np.array([-0.1, -0.07, 0.5]), K, None)[0] for r in rv]
+    >>> rms, K2, d, rvecs, tvecs = cv.calibrateCamera([obj] * 4, img, (640, 480), None, None)
+    >>> bool(rms < 1e-6), np.round(K2, 6).tolist()[0], d.shape, rvecs[0].shape
+    (True, [600.0, 0.0, 320.0], (1, 5), (3, 1))
+    """
+    rms, K, d, rv, tv = _calibrate(objectPoints, imagePoints, imageSize, cameraMatrix, distCoeffs, flags, criteria,
+                                   False, _CALIB)
+    return rms, K, d.reshape(1, -1), rv, tv
+
+
 def Rodrigues(src, dst=None, jacobian=None):
     """``cv2.Rodrigues``: a rotation vector -> ``(R (3, 3), jacobian (3, 9))``, or a rotation
     matrix -> ``(rvec (3, 1), jacobian (9, 3))``, in the dtype of ``src`` (float32 or float64).

@@ -1,4 +1,4 @@
-from typing import Optional, Tuple
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 import numpy.typing as npt
@@ -93,5 +93,25 @@ def undistortPointsIter(
     P: Optional[npt.ArrayLike],
     criteria: Optional[Tuple[int, int, float]],
 ) -> npt.NDArray[np.floating]: ...
+
+def calibrateCamera(
+    objectPoints: Sequence[npt.ArrayLike],
+    imagePoints: Sequence[npt.ArrayLike],
+    imageSize: Tuple[int, int],
+    cameraMatrix: Optional[npt.ArrayLike],
+    distCoeffs: Optional[npt.ArrayLike],
+    rvecs: object = None,
+    tvecs: object = None,
+    flags: int = 0,
+    criteria: Optional[Tuple[int, int, float]] = None,
+) -> Tuple[
+    float,
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    Tuple[npt.NDArray[np.float64], ...],
+    Tuple[npt.NDArray[np.float64], ...],
+]: ...
+
+def __getattr__(name: str) -> int: ...  # the CALIB_* flags, cv2's numbers
 
 from . import fisheye as fisheye

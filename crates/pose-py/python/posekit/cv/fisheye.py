@@ -19,7 +19,19 @@ an error, not a wrong ray.
 import numpy as np
 
 from .. import _posekit
-from . import _dist, _like, _points, _project, _rectify, _ransac, _solve, SOLVEPNP_ITERATIVE
+from . import _calib_table, _calibrate, _dist, _like, _points, _project, _rectify, _ransac, _solve, SOLVEPNP_ITERATIVE
+
+try:
+    import cv2 as _cv2
+
+    _CALIB = _calib_table(_cv2.fisheye)
+except ImportError:
+    # OpenCV 5's numbers (its fisheye flags are the general ones).
+    _CALIB = {n: v for n, v in _calib_table(None).items()
+              if n in ("CALIB_USE_INTRINSIC_GUESS", "CALIB_RECOMPUTE_EXTRINSIC", "CALIB_CHECK_COND", "CALIB_FIX_SKEW",
+                       "CALIB_FIX_K1", "CALIB_FIX_K2", "CALIB_FIX_K3", "CALIB_FIX_K4", "CALIB_FIX_INTRINSIC",
+                       "CALIB_FIX_PRINCIPAL_POINT", "CALIB_ZERO_DISPARITY", "CALIB_FIX_FOCAL_LENGTH")}
+globals().update(_CALIB)
 
 
 def _camera(K, D, alpha=0.0):
@@ -112,3 +124,28 @@ def solvePnPRansac(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec=Non
     """
     return _ransac(objectPoints, imagePoints, _camera(cameraMatrix, distCoeffs), rvec, tvec, iterationsCount,
                    reprojectionError, confidence)
+
+
+def calibrate(objectPoints, imagePoints, image_size, K, D, rvecs=None, tvecs=None, flags=0, criteria=None):
+    """``cv2.fisheye.calibrate``: ``(rms, K (3, 3), D (4, 1), rvecs, tvecs)`` from planar target
+    views, with ``cv2.fisheye``'s flags (``CALIB_USE_INTRINSIC_GUESS``, ``CALIB_FIX_SKEW``,
+    ``CALIB_FIX_K1`` ... ``K4``, ``CALIB_FIX_PRINCIPAL_POINT``, ``CALIB_FIX_FOCAL_LENGTH``,
+    ``CALIB_FIX_INTRINSIC``; ``CALIB_RECOMPUTE_EXTRINSIC`` and ``CALIB_CHECK_COND`` change
+    nothing: the extrinsics are always refined with the intrinsics). Without a guess it starts
+    as OpenCV does, from ``f = max(w, h) / pi`` at the image centre; the skew ``alpha`` is
+    estimated unless ``CALIB_FIX_SKEW`` (``K[0, 1] = alpha fx``).
+
+    >>> import numpy as np
+    >>> from posekit import cv
+    >>> g = np.mgrid[0:10, 0:7].T.reshape(-1, 2) * 0.025
+    >>> obj = np.c_[g, np.zeros(len(g))]
+    >>> K = np.array([[420.0, 0, 640], [0, 420, 400], [0, 0, 1]])
+    >>> D = np.array([-0.012, 0.021, -0.0043, 0.0011])
+    >>> rv = ([0.3, 0.1, 0], [-0.2, 0.3, 0.1], [0.1, -0.35, -0.1], [0.25, 0.25, 0.2], [0.5, -0.1, 0.0])
+    >>> img = [cv.fisheye.projectPoints(obj, np.array(r), np.array([-0.11, -0.07, 0.3]), K, D)[0] for r in rv]
+    >>> rms, K2, D2, _, _ = cv.fisheye.calibrate([obj] * 5, img, (1280, 800), None, None, flags=cv.fisheye.CALIB_FIX_SKEW)
+    >>> bool(rms < 1e-6), np.round(K2[0], 6).tolist(), np.round(D2.ravel(), 6).tolist()
+    (True, [420.0, 0.0, 640.0], [-0.012, 0.021, -0.0043, 0.0011])
+    """
+    rms, K, d, rv, tv = _calibrate(objectPoints, imagePoints, image_size, K, D, flags, criteria, True, _CALIB)
+    return rms, K, d.reshape(4, 1), rv, tv

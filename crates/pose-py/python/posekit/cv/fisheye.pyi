@@ -1,4 +1,4 @@
-from typing import Optional, Tuple
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 import numpy.typing as npt
@@ -51,3 +51,21 @@ def solvePnPRansac(
     flags: int = ...,
     criteria: Optional[Tuple[int, int, float]] = None,
 ) -> Tuple[bool, npt.NDArray[np.float64], npt.NDArray[np.float64], Optional[npt.NDArray[np.int32]]]: ...
+def calibrate(
+    objectPoints: Sequence[npt.ArrayLike],
+    imagePoints: Sequence[npt.ArrayLike],
+    image_size: Tuple[int, int],
+    K: Optional[npt.ArrayLike],
+    D: Optional[npt.ArrayLike],
+    rvecs: object = None,
+    tvecs: object = None,
+    flags: int = 0,
+    criteria: Optional[Tuple[int, int, float]] = None,
+) -> Tuple[
+    float,
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    Tuple[npt.NDArray[np.float64], ...],
+    Tuple[npt.NDArray[np.float64], ...],
+]: ...
+def __getattr__(name: str) -> int: ...  # the CALIB_* flags, cv2.fisheye's numbers
