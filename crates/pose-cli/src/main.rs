@@ -110,6 +110,8 @@ struct TrackCmd {
 #[command(after_help = "Examples:
   pose calibrate corners.csv --output calib.json
   pose calibrate corners.csv --radial 3 --tangential --plot views.svg
+  pose calibrate corners.csv --opencv-flags CALIB_RATIONAL_MODEL --image-size 640x480
+  pose calibrate corners.csv --fisheye --image-size 1280x800
   pose solve points.csv --camera-file calib.json")]
 struct CalibrateCmd {
     /// CSV with a header and the columns view,X,Y,u,v (a planar target) or view,X,Y,Z,u,v with Z = 0.
@@ -127,6 +129,20 @@ struct CalibrateCmd {
     /// The distortion model (default: the core's, brown).
     #[arg(long, value_enum)]
     dist_model: Option<DistortionModelArg>,
+    /// OpenCV's calibration flags by name, comma-separated (CALIB_RATIONAL_MODEL,
+    /// CALIB_THIN_PRISM_MODEL, CALIB_TILTED_MODEL, CALIB_FIX_K1..K6, CALIB_ZERO_TANGENT_DIST,
+    /// CALIB_FIX_PRINCIPAL_POINT, ...): OpenCV's model, k1, k2, p1, p2, k3 and the flags'
+    /// terms, as cv2.calibrateCamera calibrates it. Needs --image-size.
+    #[arg(long, value_name = "NAME,...", requires = "image_size", conflicts_with_all = ["radial", "tangential", "dist_model"])]
+    opencv_flags: Option<String>,
+    /// Calibrate cv2.fisheye's model (k1..k4; the skew with --skew), started as OpenCV does from
+    /// the image size; --opencv-flags may add its flags (CALIB_FIX_K1..K4, ...).
+    #[arg(long, requires = "image_size", conflicts_with_all = ["radial", "tangential", "dist_model"])]
+    fisheye: bool,
+    /// The image size, WIDTHxHEIGHT: where a held principal point sits, where the fisheye
+    /// calibration starts, and the calibration file's width and height.
+    #[arg(long, value_name = "WxH")]
+    image_size: Option<String>,
     /// Write the calibration JSON here (whole or not at all) instead of standard output.
     #[arg(long, short)]
     output: Option<String>,
@@ -421,6 +437,16 @@ fn track(c: TrackCmd) -> Result<(), CliError> {
     report.finish("pose")
 }
 
+/// `WIDTHxHEIGHT`.
+fn parse_size(s: &str) -> Result<(u32, u32), CliError> {
+    let bad = || CliError::Usage(format!("--image-size: expected WIDTHxHEIGHT, got {s:?}"));
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    match (w.trim().parse::<u32>(), h.trim().parse::<u32>()) {
+        (Ok(w), Ok(h)) if w > 0 && h > 0 => Ok((w, h)),
+        _ => Err(bad()),
+    }
+}
+
 fn calibrate(c: CalibrateCmd) -> Result<(), CliError> {
     use pose_core::calib::{calibrate, CalibrationOptions, LensModel, View};
     let (mut reader, _) = FrameReader::new(&c.file, "view", true, false)?;
@@ -429,10 +455,30 @@ fn calibrate(c: CalibrateCmd) -> Result<(), CliError> {
     while let Some(f) = reader.next_frame()? {
         views.push(f);
     }
-    let mut opt = CalibrationOptions::<f64>::default();
-    opt.skew |= c.skew;
-    opt.lens = LensModel::new(c.dist_model.map(|m| m.0), c.radial, c.tangential.then_some(true))
-        .map_err(|e| CliError::Usage(format!("--radial, --tangential, --dist-model: {e}")))?;
+    let size = c.image_size.as_deref().map(parse_size).transpose()?;
+    let mut opt = if c.fisheye || c.opencv_flags.is_some() {
+        let mut f = pose_core::calib::OpenCvFlags::default();
+        for n in c.opencv_flags.iter().flat_map(|s| s.split(',')).map(str::trim).filter(|n| !n.is_empty()) {
+            f.set(n).map_err(|e| CliError::Usage(format!("--opencv-flags: {n}: {e}")))?;
+        }
+        if c.fisheye && !c.skew {
+            f.set("CALIB_FIX_SKEW").map_err(|e| CliError::Usage(e.to_string()))?;
+        }
+        // Both options require --image-size (clap checks it).
+        let mut o = f
+            .options::<f64>(c.fisheye, None, size.unwrap_or_default())
+            .map_err(|e| CliError::Usage(format!("--opencv-flags: {e}")))?;
+        o.skew |= c.skew;
+        o
+    } else {
+        let mut o = CalibrationOptions::<f64>::default();
+        o.skew |= c.skew;
+        o.lens = LensModel::new(c.dist_model.map(|m| m.0), c.radial, c.tangential.then_some(true))
+            .map_err(|e| CliError::Usage(format!("--radial, --tangential, --dist-model: {e}")))?;
+        o.image_size = size;
+        o
+    };
+    opt.image_size = opt.image_size.or(size);
     let objects: Vec<Vec<Vector2<f64>>> =
         views.iter().map(|v| v.points.iter().map(|p| p.xy()).collect()).collect();
     let vs: Vec<View<'_, f64>> =

@@ -3,7 +3,7 @@
 //! formed, and calibrate -> solve --camera-file.
 
 use nalgebra::{Vector2, Vector3};
-use pose_core::camera::{BrownConrady, Camera, Distortion, Intrinsics};
+use pose_core::camera::{BrownConrady, Camera, Distortion, DistortionModel, Intrinsics};
 use pose_core::rng::Rng;
 use pose_core::{Rotation, Se3};
 use std::path::{Path, PathBuf};
@@ -490,6 +490,75 @@ fn corners_csv(c: &Camera<f64>, views: usize, seed: u64) -> String {
 }
 
 #[test]
+fn calibrate_fisheye_and_opencvs_models_with_its_flags() {
+    use pose_core::camera::Fisheye;
+    let d = dir("calib-models");
+    let k = Intrinsics::new(300.0, 301.0, 322.0, 238.0).unwrap();
+    let fish = Camera {
+        intrinsics: k,
+        distortion: Distortion::Fisheye(Fisheye::from_opencv(&[-0.012, 0.021, -0.0043, 0.0011]).unwrap()),
+        size: None,
+    };
+    let f = write(&d, "fisheye.csv", &corners_csv(&fish, 12, 5));
+    let out = d.join("fisheye.json").to_string_lossy().into_owned();
+    // The fisheye calibration starts from the image size: without it, a usage error.
+    let o = pose(&["calibrate", &f, "--fisheye"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    let o = pose(&["calibrate", &f, "--fisheye", "--image-size", "640x480", "--output", &out]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(j["camera"]["model"], "fisheye", "{j}");
+    assert_eq!(j["camera"]["dist"].as_array().unwrap().len(), 4, "{j}");
+    for (key, truth) in [("fx", 300.0), ("fy", 301.0), ("cx", 322.0), ("cy", 238.0)] {
+        let (v, s) = (j["camera"][key].as_f64().unwrap(), j["std"][key].as_f64().unwrap());
+        assert!((v - truth).abs() < 3.0 * s && s < 2.0, "{key}: {v} +- {s}");
+    }
+    assert!(j["camera"]["skew"].as_f64().unwrap() == 0.0 && j["std"].get("skew").is_none());
+    assert!(j["rms_px"].as_f64().unwrap() < 0.35);
+    // The file solves a scene through the same lens.
+    let (csv, truth) = scene_csv_at(1, 30, &fish, 33, 0.0, 3.0);
+    let s = write(&d, "s.csv", &csv);
+    let o = pose(&["solve", &s, "--camera-file", &out]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(rot_of(&records(&o.stdout)[0]).angle_to(&truth[0].rotation).to_degrees() < 0.5);
+    // OpenCV's rational model by its flags: eight coefficients, k3 held at zero.
+    let rational = Camera {
+        intrinsics: k,
+        distortion: Distortion::from_coefficients(
+            DistortionModel::Brown,
+            &[0.1, -0.05, 0.0, 0.0, 0.0, 0.3, -0.02, 0.0],
+        )
+        .unwrap(),
+        size: None,
+    };
+    let f = write(&d, "rational.csv", &corners_csv(&rational, 12, 6));
+    let o = pose(&[
+        "calibrate",
+        &f,
+        "--opencv-flags",
+        "CALIB_RATIONAL_MODEL,CALIB_FIX_K3",
+        "--image-size",
+        "640x480",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let j: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+    let dist = j["camera"]["dist"].as_array().unwrap();
+    assert!(dist.len() == 8 && dist[4] == 0.0, "{j}");
+    assert!(j["std"].get("k3").is_none() && j["std"].get("k4").is_some(), "{j}");
+    assert!(j["rms_px"].as_f64().unwrap() < 0.35);
+    // A flag posekit does not implement, and a bad size, are usage errors naming them.
+    let o =
+        pose(&["calibrate", &f, "--opencv-flags", "CALIB_USE_EXTRINSIC_GUESS", "--image-size", "640x480"]);
+    assert!(
+        o.status.code() == Some(2) && text(&o.stderr).contains("CALIB_USE_EXTRINSIC_GUESS"),
+        "{}",
+        text(&o.stderr)
+    );
+    let o = pose(&["calibrate", &f, "--fisheye", "--image-size", "640by480"]);
+    assert!(o.status.code() == Some(2) && text(&o.stderr).contains("--image-size"), "{}", text(&o.stderr));
+}
+
+#[test]
 fn calibrate_then_solve_with_the_camera_file() {
     let d = dir("calib");
     let k = Intrinsics::new(536.0, 536.5, 342.0, 235.5).unwrap();
@@ -782,10 +851,45 @@ fn rational_tilted_and_fisheye_cameras() {
             Distortion::Fisheye(Fisheye::from_opencv(&fish).unwrap()),
             vec!["--intrinsics".into(), "790,800,330,250".into(), "--dist".into(), list(&fish), "--dist-model".into(), "fisheye".into()],
         ),
+        (
+            Distortion::Fisheye(Fisheye::from_opencv(&fish).unwrap()),
+            vec!["--intrinsics".into(), "790,800,330,250".into(), "--dist".into(), list(&fish), "--fisheye".into()],
+        ),
+        // OpenCV's calibration sample marks its fisheye files with fisheye_model: 1.
+        (
+            Distortion::Fisheye(Fisheye::from_opencv(&fish).unwrap()),
+            vec!["--camera-file".into(), write(&d, "fisheye.yml", &format!(
+                "%YAML:1.0\n---\nfisheye_model: 1\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 790., 0., 330., 0., 800., 250., 0., 0., 1. ]\ndistortion_coefficients: !!opencv-matrix\n   rows: 4\n   cols: 1\n   dt: d\n   data: [ {} ]\n",
+                list(&fish)
+            ))],
+        ),
+        // ROS' camera_info names the Kannala-Brandt model "equidistant".
+        (
+            Distortion::Fisheye(Fisheye::from_opencv(&fish).unwrap()),
+            vec!["--camera-file".into(), write(&d, "ros.yaml", &format!(
+                "image_width: 640\nimage_height: 480\ncamera_name: wide\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [790, 0, 330, 0, 800, 250, 0, 0, 1]\ndistortion_model: equidistant\ndistortion_coefficients:\n  rows: 1\n  cols: 4\n  data: [{}]\n",
+                list(&fish)
+            ))],
+        ),
+        // COLMAP's cameras.txt (pixel centres at 0.5: cx 330.5 is OpenCV's 330), the second camera.
+        (
+            Distortion::Fisheye(Fisheye::from_opencv(&fish).unwrap()),
+            vec!["--camera-file".into(), write(&d, "cameras.txt", &format!(
+                "# Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n# Number of cameras: 2\n1 FULL_OPENCV 640 480 790 800 330.5 250.5 {}\n2 OPENCV_FISHEYE 640 480 790 800 330.5 250.5 {}\n",
+                full[..8].iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" "),
+                fish.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ")
+            )), "--camera-id".into(), "2".into()],
+        ),
+        (
+            Distortion::FullOpenCv(FullOpenCv::from_opencv(&full[..8]).unwrap()),
+            vec!["--camera-file".into(), d.join("cameras.txt").display().to_string(), "--camera-id".into(), "1".into()],
+        ),
     ];
     for (i, (lens, args)) in cases.iter().enumerate() {
         let c = Camera { intrinsics: k, distortion: *lens, size: None };
-        let (csv, truth) = scene_csv_at(1, 30, &c, 10 + i as u64, 0.0, 3.0);
+        // One scene per lens (the noise decides the margin below): the first case's seed.
+        let seed = 10 + cases.iter().position(|(l, _)| l == lens).unwrap_or(i) as u64;
+        let (csv, truth) = scene_csv_at(1, 30, &c, seed, 0.0, 3.0);
         let f = write(&d, &format!("s{i}.csv"), &csv);
         let mut a: Vec<&str> = vec!["solve", &f];
         a.extend(args.iter().map(|s| s.as_str()));
@@ -817,4 +921,21 @@ fn rational_tilted_and_fisheye_cameras() {
     let o = pose(&["solve", &f, "--intrinsics", "790,800,330,250", "--dist", &list(&full[..6])]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
     assert!(text(&o.stderr).contains("--dist") && text(&o.stderr).contains("14"), "{}", text(&o.stderr));
+    // A COLMAP file of two cameras needs --camera-id; a model posekit has not is refused by name.
+    let colmap = d.join("cameras.txt").display().to_string();
+    let o = pose(&["solve", &f, "--camera-file", &colmap]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("--camera-id") && text(&o.stderr).contains("1, 2"),
+        "{}",
+        text(&o.stderr)
+    );
+    let o = pose(&["solve", &f, "--camera-file", &colmap, "--camera-id", "7"]);
+    assert!(o.status.code() == Some(2) && text(&o.stderr).contains("no such camera"), "{}", text(&o.stderr));
+    let fov = write(&d, "fov.txt", "1 FOV 640 480 790 800 330 250 0.9\n");
+    let o = pose(&["solve", &f, "--camera-file", &fov]);
+    assert!(o.status.code() == Some(2) && text(&o.stderr).contains("FOV"), "{}", text(&o.stderr));
+    // The fisheye model's coefficients are four.
+    let o = pose(&["solve", &f, "--intrinsics", "790,800,330,250", "--dist", &list(&full[..5]), "--fisheye"]);
+    assert!(o.status.code() == Some(2) && text(&o.stderr).contains("fisheye"), "{}", text(&o.stderr));
 }

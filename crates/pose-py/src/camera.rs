@@ -79,6 +79,21 @@ impl Camera {
         };
         Ok(Self { inner: make_camera(fx, fy, cx, cy, skew, d, model, size)? })
     }
+    /// A camera from a COLMAP ``cameras.txt`` model: its name (``"OPENCV"``,
+    /// ``"OPENCV_FISHEYE"``, ``"FULL_OPENCV"``, ``"SIMPLE_RADIAL"``, ...), image size and
+    /// parameters; COLMAP's pixel centres (0.5) become OpenCV's (0).
+    ///
+    /// >>> import posekit
+    /// >>> cam = posekit.Camera.from_colmap("SIMPLE_RADIAL", 640, 480, [500.0, 320.5, 240.5, -0.1])
+    /// >>> cam.cx, cam.model, cam.dist[:2].tolist(), cam.width
+    /// (320.0, 'brown', [-0.1, 0.0], 640)
+    #[staticmethod]
+    fn from_colmap(model: &str, width: u32, height: u32, params: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let p = vec1(params, "params", 0)?;
+        Ok(Self {
+            inner: CoreCamera::from_colmap(model, width, height, &p).map_err(|e| err("from_colmap", e))?,
+        })
+    }
     /// The 3x3 intrinsic matrix.
     #[getter(K)]
     fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {

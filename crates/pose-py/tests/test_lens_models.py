@@ -290,3 +290,23 @@ def test_cv_calls_name_bad_coefficient_vectors():
         cv.fisheye.projectPoints(X, np.zeros(3), np.zeros(3), K, [0.1] * 5)
     with pytest.raises(ValueError, match="objectPoints"):
         cv.projectPoints(np.array([[0.0, 0, -1]]), np.zeros(3), np.zeros(3), K, None)
+
+
+def test_camera_from_colmap():
+    """COLMAP's models through Camera.from_colmap: the same pixels as the OpenCV camera they
+    name (COLMAP's pixel centres are half a pixel off OpenCV's)."""
+    X = points_in_front(np.random.default_rng(120), 50)
+    cases = [
+        ("OPENCV", [FX, FY, CX + 0.5, CY + 0.5] + FULL[:4], K, np.array(FULL[:4]), cv2.projectPoints),
+        ("FULL_OPENCV", [FX, FY, CX + 0.5, CY + 0.5] + FULL[:8], K, np.array(FULL[:8]), cv2.projectPoints),
+        ("OPENCV_FISHEYE", [FX, FY, CX + 0.5, CY + 0.5] + FISHEYE, K, np.array(FISHEYE), cv2.fisheye.projectPoints),
+    ]
+    for model, params, k, d, project in cases:
+        cam = posekit.Camera.from_colmap(model, 640, 480, params)
+        ref, _ = project(X.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), k, d)
+        assert np.abs(cam.project(X) - ref.reshape(-1, 2)).max() < 1e-9, model
+        assert (cam.width, cam.height) == (640, 480)
+    with pytest.raises(ValueError, match="COLMAP"):
+        posekit.Camera.from_colmap("FOV", 640, 480, [500, 500, 320, 240, 0.9])
+    with pytest.raises(ValueError, match="COLMAP"):
+        posekit.Camera.from_colmap("OPENCV", 640, 480, [500, 500, 320, 240])

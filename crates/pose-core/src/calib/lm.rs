@@ -445,7 +445,8 @@ mod tests {
             (true, Some(0.99), LensModel::Fisheye { free: 0xf }, fish),
         ];
         for (skew, aspect, lens, coefficients) in cases {
-            let opt = CalibrationOptions::<f64> { skew, lens, fix_aspect_ratio: aspect, ..Default::default() };
+            let opt =
+                CalibrationOptions::<f64> { skew, lens, fix_aspect_ratio: aspect, ..Default::default() };
             let layout = Layout::new(&k, coefficients, &opt);
             let p = layout.p;
             let params = layout.params();

@@ -136,7 +136,9 @@ impl LensModel {
             DistortionModel::Polynomial if tangential == Some(true) => {
                 return Err(no_tangential("the radial polynomial has no tangential terms"))
             }
-            DistortionModel::Polynomial => LensModel::Polynomial { terms: radial.unwrap_or(default.radial()) },
+            DistortionModel::Polynomial => {
+                LensModel::Polynomial { terms: radial.unwrap_or(default.radial()) }
+            }
             DistortionModel::Fisheye if tangential == Some(true) => {
                 return Err(no_tangential("the fisheye model has no tangential terms"))
             }
@@ -519,7 +521,10 @@ pub fn calibrate<T: Real>(views: &[View<'_, T>], opt: &CalibrationOptions<T>) ->
         });
     }
     if opt.fix_aspect_ratio.is_some_and(|r| !(r > T::zero() && r.finite())) {
-        return Err(Error::InvalidArgument { what: "fix_aspect_ratio", reason: "must be finite and positive" });
+        return Err(Error::InvalidArgument {
+            what: "fix_aspect_ratio",
+            reason: "must be finite and positive",
+        });
     }
     // 1. Homographies.
     let mut hs = Vec::with_capacity(views.len());
@@ -565,7 +570,8 @@ pub fn calibrate<T: Real>(views: &[View<'_, T>], opt: &CalibrationOptions<T>) ->
             let f = w.max(h) / T::pi();
             let half = T::lit(0.5);
             let k = Intrinsics::new(f, f, w * half - half, h * half - half)?;
-            let cam = Camera::new(k, Distortion::Fisheye(crate::camera::Fisheye::from_opencv(&[T::zero(); 4])?));
+            let cam =
+                Camera::new(k, Distortion::Fisheye(crate::camera::Fisheye::from_opencv(&[T::zero(); 4])?));
             (k, [T::zero(); lm::COEFFICIENTS], poses_through(views, &cam)?)
         }
         (None, _) => {
@@ -644,8 +650,10 @@ fn poses_through<T: Real>(views: &[View<'_, T>], cam: &Camera<T>) -> Result<Vec<
                 reason: "a point the initial camera cannot undistort",
             })?);
         }
-        let h = homography(v.object, &m)
-            .map_err(|_| Error::BadView { view: i, reason: "no homography (collinear or repeated points)" })?;
+        let h = homography(v.object, &m).map_err(|_| Error::BadView {
+            view: i,
+            reason: "no homography (collinear or repeated points)",
+        })?;
         poses.push(
             pose_from_homography(&h)
                 .map_err(|_| Error::BadView { view: i, reason: "no pose from its homography" })?,

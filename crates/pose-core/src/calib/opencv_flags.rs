@@ -144,7 +144,8 @@ impl OpenCvFlags {
         image_size: (u32, u32),
     ) -> Result<CalibrationOptions<T>> {
         let mut o = CalibrationOptions::<T> { image_size: Some(image_size), ..Default::default() };
-        let need = |what: &'static str| Error::InvalidArgument { what, reason: "needs the cameraMatrix given" };
+        let need =
+            |what: &'static str| Error::InvalidArgument { what, reason: "needs the cameraMatrix given" };
         let intrinsic = self.has("CALIB_FIX_INTRINSIC");
         const FIX_K: [&str; 6] =
             ["CALIB_FIX_K1", "CALIB_FIX_K2", "CALIB_FIX_K3", "CALIB_FIX_K4", "CALIB_FIX_K5", "CALIB_FIX_K6"];

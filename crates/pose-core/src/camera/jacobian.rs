@@ -131,7 +131,9 @@ impl<T: Real> Camera<T> {
             }
             Distortion::Fisheye(f) => {
                 if !f.in_range(&m) {
-                    return Err(Error::Degenerate { reason: "the point is beyond the fisheye model's valid angle" });
+                    return Err(Error::Degenerate {
+                        reason: "the point is beyond the fisheye model's valid angle",
+                    });
                 }
                 cols.copy_from_slice(&f.coefficient_jacobian(&m)[..n]);
                 Some((f.distort(&m), f.jacobian(&m)))

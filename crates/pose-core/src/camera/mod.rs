@@ -8,6 +8,7 @@
 //! With distortion the chain is: camera point -> normalized `m` -> (Brown-Conrady: distort `m`)
 //! -> `K` -> (thesis polynomial: distort about the principal point, in pixels) -> pixel.
 
+pub mod colmap;
 pub mod distortion;
 pub mod fisheye;
 pub mod jacobian;

@@ -373,9 +373,8 @@ fn tilt_matrix_derivatives<T: Real>(tau_x: T, tau_y: T) -> (Matrix3<T>, Matrix3<
     let d_rot_x = Matrix3::new(z, z, z, z, -sx, cx, z, -cx, -sx);
     let d_rot_y = Matrix3::new(-sy, z, -cy, z, z, z, cy, z, -sy);
     let rot_xy = rot_y * rot_x;
-    let proj = |r: &Matrix3<T>, one: T| {
-        Matrix3::new(r[(2, 2)], z, -r[(0, 2)], z, r[(2, 2)], -r[(1, 2)], z, z, one)
-    };
+    let proj =
+        |r: &Matrix3<T>, one: T| Matrix3::new(r[(2, 2)], z, -r[(0, 2)], z, r[(2, 2)], -r[(1, 2)], z, z, one);
     let proj_z = proj(&rot_xy, o);
     let (drx, dry) = (rot_y * d_rot_x, d_rot_y * rot_x);
     (proj_z * rot_xy, proj(&drx, z) * rot_xy + proj_z * drx, proj(&dry, z) * rot_xy + proj_z * dry)

@@ -20,7 +20,13 @@ use pose_core::{Error, Rotation, Se3};
 
 /// Views of a 10 x 7 board (2.5 cm squares) filling much of a `w x h` image: the corners and
 /// the target points.
-fn boards(cam: &Camera<f64>, w: f64, h: f64, views: usize, seed: u64) -> (Vec<Vector2<f64>>, Vec<Vec<Vector2<f64>>>) {
+fn boards(
+    cam: &Camera<f64>,
+    w: f64,
+    h: f64,
+    views: usize,
+    seed: u64,
+) -> (Vec<Vector2<f64>>, Vec<Vec<Vector2<f64>>>) {
     let grid: Vec<Vector2<f64>> =
         (0..70).map(|i| Vector2::new((i % 10) as f64 * 0.025, (i / 10) as f64 * 0.025)).collect();
     let centre = Vector3::new(0.1125, 0.075, 0.0);
@@ -28,7 +34,8 @@ fn boards(cam: &Camera<f64>, w: f64, h: f64, views: usize, seed: u64) -> (Vec<Ve
     let mut out = vec![];
     while out.len() < views {
         let axis = unit_axis(rng.uniform(), rng.uniform());
-        let r = Rotation::from_axis_angle(&Vector3::new(axis.x, axis.y, 0.3 * axis.z), rng.range(0.15, 0.7)).unwrap();
+        let r = Rotation::from_axis_angle(&Vector3::new(axis.x, axis.y, 0.3 * axis.z), rng.range(0.15, 0.7))
+            .unwrap();
         let c = Vector3::new(rng.range(-0.12, 0.12), rng.range(-0.08, 0.08), rng.range(0.25, 0.45));
         let pose = Se3::new(r, c - r * centre);
         let im: Option<Vec<Vector2<f64>>> = grid
@@ -109,10 +116,7 @@ fn fisheye_model_is_recovered_from_the_image_size() {
     let truth = camera(DistortionModel::Fisheye, &d, k);
     let mut opt = CalibrationOptions::default();
     opt.lens = LensModel::Fisheye { free: 0xf };
-    assert!(matches!(
-        calibrate(&[View { object: &[], image: &[] }; 2], &opt),
-        Err(Error::BadView { .. })
-    ));
+    assert!(matches!(calibrate(&[View { object: &[], image: &[] }; 2], &opt), Err(Error::BadView { .. })));
     opt.image_size = Some((1280, 800));
     let c = run(&truth, 1280, 800, &opt);
     assert!(c.rms_px < 1e-7, "RMS {}", c.rms_px);

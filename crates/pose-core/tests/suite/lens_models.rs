@@ -232,7 +232,8 @@ macro_rules! suite {
             fn opencv_jacobian_rows_match_central_differences() {
                 use pose_core::camera::RvecPose;
                 let k = Intrinsics::with_skew(l(536.0), l(530.0), l(342.0), l(235.0), l(0.7)).unwrap();
-                let (r0, t0) = (Vector3::new(l(0.2), l(-0.3), l(0.1)), Vector3::new(l(0.1), l(-0.05), l(3.0)));
+                let (r0, t0) =
+                    (Vector3::new(l(0.2), l(-0.3), l(0.1)), Vector3::new(l(0.1), l(-0.05), l(3.0)));
                 let x = Vector3::new(l(0.4), l(-0.3), l(0.2));
                 for (model, c) in cameras().into_iter().filter(|(m, _)| *m != DistortionModel::Polynomial) {
                     let cam = Camera::new(k, Distortion::from_coefficients(model, &c).unwrap());
@@ -251,14 +252,24 @@ macro_rules! suite {
                             let p = RvecPose::new(&r, &t0).unwrap();
                             cam.project(&p.transform_point(&x), 0).unwrap()
                         };
-                        check(&format!("{model:?} rvec {a}"), Vector2::new(du[rot + a], dv[rot + a]), fr, r0[a]);
+                        check(
+                            &format!("{model:?} rvec {a}"),
+                            Vector2::new(du[rot + a], dv[rot + a]),
+                            fr,
+                            r0[a],
+                        );
                         let ft = |v: T| {
                             let mut t = t0;
                             t[a] = v;
                             let p = RvecPose::new(&r0, &t).unwrap();
                             cam.project(&p.transform_point(&x), 0).unwrap()
                         };
-                        check(&format!("{model:?} tvec {a}"), Vector2::new(du[trans + a], dv[trans + a]), ft, t0[a]);
+                        check(
+                            &format!("{model:?} tvec {a}"),
+                            Vector2::new(du[trans + a], dv[trans + a]),
+                            ft,
+                            t0[a],
+                        );
                     }
                     if fisheye {
                         // OpenCV's alpha = skew / fx, held fixed when fx moves.
@@ -272,7 +283,10 @@ macro_rules! suite {
                     }
                 }
                 let cam = Camera::pinhole(k);
-                assert!(RvecPose::new(&r0, &t0).unwrap().opencv_jacobian(&cam, &x, 0, 0, false, &mut [l(0.0); 19]).is_err());
+                assert!(RvecPose::new(&r0, &t0)
+                    .unwrap()
+                    .opencv_jacobian(&cam, &x, 0, 0, false, &mut [l(0.0); 19])
+                    .is_err());
             }
 
             // The solve from pixels allocates (feature `alloc`); the models above do not.
@@ -316,3 +330,101 @@ macro_rules! suite {
 
 suite!(f64_suite, f64);
 suite!(f32_suite, f32);
+
+/// COLMAP's camera models against COLMAP's own projection equations (its `models.h`: the
+/// distortion added to the normalized point, then `f (u + du) + c`, pixel centres at 0.5):
+/// posekit's pixel plus half a pixel, to 1e-9 px.
+#[test]
+fn colmap_models_match_colmaps_equations() {
+    let (f, fx, fy, cx, cy) = (500.0_f64, 510.0, 505.0, 320.5, 240.5);
+    let fish = |k: [f64; 4], u: f64, v: f64| {
+        let r = (u * u + v * v).sqrt();
+        let t = r.atan();
+        let t2 = t * t;
+        let td = t * (1.0 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))));
+        (u * td / r - u, v * td / r - v)
+    };
+    let opencv = |k: [f64; 8], u: f64, v: f64| {
+        let (u2, v2, uv) = (u * u, v * v, u * v);
+        let r2 = u2 + v2;
+        let radial =
+            (1.0 + r2 * (k[0] + r2 * (k[1] + r2 * k[4]))) / (1.0 + r2 * (k[5] + r2 * (k[6] + r2 * k[7])));
+        (
+            u * radial + 2.0 * k[2] * uv + k[3] * (r2 + 2.0 * u2) - u,
+            v * radial + 2.0 * k[3] * uv + k[2] * (r2 + 2.0 * v2) - v,
+        )
+    };
+    #[allow(clippy::type_complexity)]
+    let cases: Vec<(&str, Vec<f64>, bool, Box<dyn Fn(f64, f64) -> (f64, f64)>)> = vec![
+        ("SIMPLE_PINHOLE", vec![f, cx, cy], true, Box::new(|_, _| (0.0, 0.0))),
+        ("PINHOLE", vec![fx, fy, cx, cy], false, Box::new(|_, _| (0.0, 0.0))),
+        (
+            "SIMPLE_RADIAL",
+            vec![f, cx, cy, -0.1],
+            true,
+            Box::new(|u, v| {
+                let r = -0.1 * (u * u + v * v);
+                (u * r, v * r)
+            }),
+        ),
+        (
+            "RADIAL",
+            vec![f, cx, cy, -0.1, 0.02],
+            true,
+            Box::new(|u, v| {
+                let r2 = u * u + v * v;
+                let r = -0.1 * r2 + 0.02 * r2 * r2;
+                (u * r, v * r)
+            }),
+        ),
+        (
+            "OPENCV",
+            vec![fx, fy, cx, cy, -0.1, 0.02, 0.001, -0.002],
+            false,
+            Box::new(move |u, v| opencv([-0.1, 0.02, 0.001, -0.002, 0.0, 0.0, 0.0, 0.0], u, v)),
+        ),
+        (
+            "FULL_OPENCV",
+            vec![fx, fy, cx, cy, 0.1, -0.05, 0.001, -0.002, 0.01, 0.3, -0.02, 0.01],
+            false,
+            Box::new(move |u, v| opencv([0.1, -0.05, 0.001, -0.002, 0.01, 0.3, -0.02, 0.01], u, v)),
+        ),
+        (
+            "OPENCV_FISHEYE",
+            vec![fx, fy, cx, cy, -0.01, 0.02, -0.004, 0.001],
+            false,
+            Box::new(move |u, v| fish([-0.01, 0.02, -0.004, 0.001], u, v)),
+        ),
+        (
+            "SIMPLE_RADIAL_FISHEYE",
+            vec![f, cx, cy, -0.01],
+            true,
+            Box::new(move |u, v| fish([-0.01, 0.0, 0.0, 0.0], u, v)),
+        ),
+        (
+            "RADIAL_FISHEYE",
+            vec![f, cx, cy, -0.01, 0.02],
+            true,
+            Box::new(move |u, v| fish([-0.01, 0.02, 0.0, 0.0], u, v)),
+        ),
+    ];
+    for (model, params, simple, distortion) in cases {
+        let cam = Camera::from_colmap(model, 640, 480, &params).unwrap();
+        let (fu, fv) = if simple { (f, f) } else { (fx, fy) };
+        for p in [Vector3::new(0.3, -0.2, 1.5), Vector3::new(-0.6, 0.4, 1.1), Vector3::new(0.05, 0.02, 2.0)] {
+            let (u, v) = (p.x / p.z, p.y / p.z);
+            let (du, dv) = distortion(u, v);
+            let colmap = Vector2::new(fu * (u + du) + cx, fv * (v + dv) + cy);
+            let ours = cam.project(&p, 0).unwrap() + Vector2::new(0.5, 0.5);
+            assert!((ours - colmap).amax() < 1e-9, "{model}: {ours:?} vs {colmap:?}");
+        }
+    }
+    for bad in ["FOV", "THIN_PRISM_FISHEYE", "opencv"] {
+        assert!(
+            Camera::<f64>::from_colmap(bad, 640, 480, &[500.0, 500.0, 320.0, 240.0, 0.5]).is_err(),
+            "{bad}"
+        );
+    }
+    assert!(Camera::<f64>::from_colmap("OPENCV", 640, 480, &[500.0; 7]).is_err());
+    assert!(Camera::<f64>::from_colmap("PINHOLE", 640, 480, &[500.0, f64::NAN, 320.0, 240.0]).is_err());
+}
