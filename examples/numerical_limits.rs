@@ -5,10 +5,12 @@
 //! perspective (the image tends to an orthographic one), not the resolution.
 //!
 //! `cargo run --release --example numerical_limits` prints BENCHMARKS.md's tables and writes
-//! `benches/figures/numerical_limits.svg`.
+//! `benches/figures/numerical_limits.svg`; `-- fisheye` prints only the wide fisheye table (issue
+//! 21): OpenCV's fisheye model at 300 px focal length, 60 points on rays up to 85 degrees off
+//! axis, solved on the unit sphere.
 
 use plotters::prelude::*;
-use posekit::camera::{Camera, Intrinsics};
+use posekit::camera::{Camera, Distortion, Fisheye, Intrinsics};
 use posekit::nalgebra::{Vector2, Vector3};
 use posekit::refine::Options;
 use posekit::rng::Rng;
@@ -68,6 +70,79 @@ fn cell_with<T: Real>(ratio: f64, noise: f64, options: &Options<T>) -> (f64, f64
     (med(&mut rot), med(&mut tra), fail)
 }
 
+/// The wide fisheye view: median rotation error (degrees), median translation error relative
+/// to the scene's depth (2 units), failures, over [`SCENES`] scenes.
+fn fisheye_cell<T: Real>(noise: f64) -> (f64, f64, usize) {
+    let (mut rot, mut tra, mut fail) = (vec![], vec![], 0);
+    let lens = |k: [f64; 4]| {
+        Camera::new(
+            Intrinsics::new(T::lit(300.0), T::lit(300.0), T::lit(640.0), T::lit(400.0)).unwrap(),
+            Distortion::Fisheye(Fisheye::from_opencv(&k.map(T::lit)).unwrap()),
+        )
+    };
+    let k = [-0.012, 0.021, -0.0043, 0.0011];
+    let cam64 = Camera::new(
+        Intrinsics::new(300.0, 300.0, 640.0, 400.0).unwrap(),
+        Distortion::Fisheye(Fisheye::from_opencv(&k).unwrap()),
+    );
+    let cam = lens(k);
+    for seed in 0..SCENES {
+        let mut rng = Rng::new(seed * 7919 + 3);
+        let rv = Vector3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), rng.range(-0.5, 0.5));
+        let truth = Se3::new(Rotation::from_rotation_vector(&rv).unwrap(), Vector3::new(0.1, -0.1, 0.2));
+        let points: Vec<Vector3<f64>> = (0..60)
+            .map(|i| {
+                let theta = 85f64.to_radians() * ((i as f64 + 0.5) / 60.0).sqrt();
+                let phi = rng.range(0.0, std::f64::consts::TAU);
+                let d = Vector3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+                truth.inverse() * (d * rng.range(1.0, 3.0))
+            })
+            .collect();
+        let pixels: Vec<Vector2<f64>> = points
+            .iter()
+            .map(|p| {
+                cam64.project(&(truth * p), 0).unwrap()
+                    + Vector2::new(rng.normal::<f64>(), rng.normal::<f64>()) * noise
+            })
+            .collect();
+        let p: Vec<Vector3<T>> = points.iter().map(|v| v.map(T::lit)).collect();
+        let q: Vec<Vector2<T>> = pixels.iter().map(|v| v.map(T::lit)).collect();
+        match solve_pnp_pixels(&p, &q, &cam, Method::Auto, &Options::default()) {
+            Ok(e) => {
+                let r = Rotation::from_matrix_unchecked(e.pose.rotation.matrix().map(|x| x.to_f64()));
+                rot.push(r.angle_to(&truth.rotation).to_degrees());
+                tra.push((e.pose.translation.map(|x| x.to_f64()) - truth.translation).norm() / 2.0);
+            }
+            Err(_) => fail += 1,
+        }
+    }
+    let med = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    (med(&mut rot), med(&mut tra), fail)
+}
+
+fn print_fisheye() {
+    println!("\nWide fisheye (rays to 85 degrees, f = 300 px): median rotation error in degrees (median translation error relative to the depth; failures of {SCENES} if any)\n");
+    print!("| scalar |");
+    for n in NOISES {
+        print!(" {n} px |");
+    }
+    println!("\n|---|{}", "---:|".repeat(NOISES.len()));
+    for (name, cells) in [
+        ("f64", NOISES.iter().map(|&n| fisheye_cell::<f64>(n)).collect::<Vec<_>>()),
+        ("f32", NOISES.iter().map(|&n| fisheye_cell::<f32>(n)).collect::<Vec<_>>()),
+    ] {
+        print!("| {name} |");
+        for (rot, tra, fail) in cells {
+            let f = if fail > 0 { format!(", {fail} failed") } else { String::new() };
+            print!(" {rot:.2e} ({tra:.1e}{f}) |");
+        }
+        println!();
+    }
+}
+
 fn table<T: Real>() -> Vec<Vec<(f64, f64, usize)>> {
     RATIOS.iter().map(|&r| NOISES.iter().map(|&n| cell::<T>(r, n)).collect()).collect()
 }
@@ -90,9 +165,14 @@ fn print(name: &str, t: &[Vec<(f64, f64, usize)>]) {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    if std::env::args().any(|a| a == "fisheye") {
+        print_fisheye();
+        return Ok(());
+    }
     let (t64, t32) = (table::<f64>(), table::<f32>());
     print("f64", &t64);
     print("f32", &t32);
+    print_fisheye();
     std::fs::create_dir_all("benches/figures")?;
     let root = SVGBackend::new("benches/figures/numerical_limits.svg", (900, 560)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -132,8 +212,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 /// f32 must do what f64 does there. Run by `cargo test` (the example has `test = true`).
 #[cfg(test)]
 mod tests {
-    use super::{cell, cell_with};
+    use super::{cell, cell_with, fisheye_cell};
     use posekit::refine::Options;
+
+    /// The wide fisheye view in f32 as in f64 (issue 21): no failure, within 1 % at 0.5 to 2 px.
+    #[test]
+    fn f32_matches_f64_on_a_wide_fisheye_view() {
+        for noise in [0.5, 1.0, 2.0] {
+            let (r64, t64, f64_failed) = fisheye_cell::<f64>(noise);
+            let (r32, t32, f32_failed) = fisheye_cell::<f32>(noise);
+            assert_eq!((f64_failed, f32_failed), (0, 0), "noise {noise}");
+            assert!(r32 <= r64 * 1.01 + 1e-4, "noise {noise}: f32 {r32} deg, f64 {r64} deg");
+            assert!(t32 <= t64 * 1.01 + 1e-6, "noise {noise}: f32 {t32}, f64 {t64}");
+        }
+    }
 
     #[test]
     fn f32_matches_f64_at_ar_working_points() {

@@ -343,6 +343,67 @@ fn is_planar<T: Real>(points: &[Vector3<T>]) -> Result<bool> {
     Ok(l3 <= T::degeneracy_tolerance())
 }
 
+/// Where a fisheye camera's rays reach beyond 60 degrees off axis (`|m|^2 > tan^2 60 = 3` on
+/// the normalized plane) the iterative methods solve on the unit sphere
+/// ([`Observations::Bearings`](crate::refine::Observations::Bearings)): the normalized plane
+/// stretches a fisheye's pixel by `1 / cos^2` radially (8x at 70 degrees, 130x at 85), so its
+/// residual would weigh the outer points by almost nothing; on the sphere a fisheye's pixel
+/// noise is close to the same angle everywhere. A pinhole's pixels are uniform on the plane,
+/// whose residual is the right one for it at any angle.
+const WIDE_TAN_SQ: f64 = 3.0;
+
+/// The unit rays of the normalized points where [`WIDE_TAN_SQ`] applies, else `None`.
+fn wide_rays<T: Real>(camera: &Camera<T>, m: &[Vector2<T>]) -> Option<Vec<Vector3<T>>> {
+    let wide = T::lit(WIDE_TAN_SQ);
+    if !matches!(camera.distortion, Distortion::Fisheye(_)) || !m.iter().any(|v| v.norm_squared() > wide) {
+        return None;
+    }
+    Some(m.iter().map(|v| Vector3::new(v.x, v.y, T::one()).normalize()).collect())
+}
+
+/// The iterative solve of a wide fisheye view ([`WIDE_TAN_SQ`]): the start from the points
+/// within 60 degrees (the linear `T1` or both IPPE poses; all points where fewer than the
+/// start needs lie there), refined on every point's ray; the lower cost wins, then the
+/// acceptance test in pixels. Returns the solution and its RMS error in pixels.
+#[allow(clippy::too_many_arguments)] // the pixel path's inputs and both option sets
+fn solve_wide<T: Real>(
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    m: &[Vector2<T>],
+    rays: &[Vector3<T>],
+    camera: &Camera<T>,
+    planar: bool,
+    o: &Options<T>,
+    options: &Options<T>,
+) -> Result<(Solution<T>, T)> {
+    let wide = T::lit(WIDE_TAN_SQ);
+    let (sp, sm): (Vec<Vector3<T>>, Vec<Vector2<T>>) =
+        points.iter().zip(m).filter(|(_, v)| v.norm_squared() <= wide).map(|(p, v)| (*p, *v)).unzip();
+    let need = if planar { 4 } else { 6 };
+    let (sp, sm) = if sp.len() >= need { (&sp[..], &sm[..]) } else { (points, m) };
+    let starts: Vec<Se3<T>> = if planar {
+        planar_pose(sp, sm)?.iter().map(|c| c.pose).collect()
+    } else {
+        let narrow = Problem::pnp(sp, sm);
+        let s = crate::refine::solve_pnp_finite(&narrow, o).map(|s| s.pose);
+        alloc::vec![s.or_else(|e| epnp(sp, sm).map_err(|_| e))?]
+    };
+    let problem = Problem::bearings(points, rays).with_intrinsics(camera.intrinsics);
+    let mut best: Option<Solution<T>> = None;
+    let mut first_err = None;
+    for start in &starts {
+        match refine(&problem, start, o) {
+            Ok(s) if best.as_ref().is_none_or(|b| s.cost < b.cost) => best = Some(s),
+            Ok(_) => {}
+            Err(e) => first_err = first_err.or(Some(e)),
+        }
+    }
+    let best = best
+        .ok_or(first_err.unwrap_or(Error::Degenerate { reason: "no wide-angle start could be refined" }))?;
+    let rms = accept(camera, &best.pose, points, pixels, options)?;
+    Ok((best, rms))
+}
+
 fn from_solution<T: Real>(
     s: Solution<T>,
     method: &'static str,
@@ -425,7 +486,11 @@ pub fn solve_pnp_pixels<T: Real>(
         | Method::LmFixed
         | Method::LmFixedEigen => {
             let (o, name) = (method.options(options), method.name());
-            if planar()? {
+            if let Some(rays) = wide_rays(camera, &m) {
+                let (s, rms) = solve_wide(points, pixels, &m, &rays, camera, planar()?, &o, options)?;
+                accepted = Some(rms);
+                from_solution(s, name)
+            } else if planar()? {
                 let start = planar_pose(points, &m)?[0].pose;
                 from_solution(refine(&problem, &start, &o)?, name)
             } else {
@@ -438,7 +503,11 @@ pub fn solve_pnp_pixels<T: Real>(
             if points.len() < method.min_points() {
                 return Err(Error::TooFewPoints { needed: method.min_points(), got: points.len() });
             }
-            if planar()? {
+            if let Some(rays) = wide_rays(camera, &m) {
+                let (s, rms) = solve_wide(points, pixels, &m, &rays, camera, planar()?, options, options)?;
+                accepted = Some(rms);
+                from_solution(s, "auto")
+            } else if planar()? {
                 // Both planar poses refined, the lower cost wins; the second only when its IPPE
                 // error is within AMBIGUOUS_RATIO of the first's (each IPPE pose already sits
                 // near the minimum of its branch, so a clearly worse one cannot win; at N = 1000
@@ -690,6 +759,10 @@ pub fn solve_pnp_ransac_pixels<T: Real>(
     }
     let m = normalize_pixels(camera, pixels)?;
     let (sol, mask) = crate::ransac::solve_pnp_ransac(points, &m, options, refine)?;
+    let (sol, mask) = match wide_rays(camera, &m) {
+        Some(rays) => wide_consensus(points, pixels, &rays, camera, options, refine, sol, mask)?,
+        None => (sol, mask),
+    };
     // Sized first (unzipping a filter grew them by reallocation: 3 % of RANSAC at N = 10,000).
     let count = mask.iter().filter(|k| **k).count();
     let (mut inl3, mut inl2) = (Vec::with_capacity(count), Vec::with_capacity(count));
@@ -707,6 +780,48 @@ pub fn solve_pnp_ransac_pixels<T: Real>(
         method: "p3p-ransac",
     };
     Ok((est, mask))
+}
+
+/// RANSAC's pose on a wide fisheye view ([`WIDE_TAN_SQ`]): the consensus found on the
+/// normalized plane, where a threshold is a disc of one size, misses inliers far off axis (the
+/// plane stretches their noise), so the consensus is taken again in pixels through the lens and
+/// refit on its rays, until it no longer changes (three rounds at most).
+#[allow(clippy::too_many_arguments)] // the pixel path's inputs, both option sets and RANSAC's result
+fn wide_consensus<T: Real>(
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    rays: &[Vector3<T>],
+    camera: &Camera<T>,
+    options: &RansacOptions<T>,
+    refine_options: &Options<T>,
+    mut sol: Solution<T>,
+    mut mask: Vec<bool>,
+) -> Result<(Solution<T>, Vec<bool>)> {
+    let k = camera.intrinsics;
+    let t_px = options.threshold * (k.fx * k.fy).fsqrt();
+    let t2 = t_px * t_px;
+    for _ in 0..3 {
+        let next: Vec<bool> = points
+            .iter()
+            .zip(pixels)
+            .enumerate()
+            .map(|(i, (p, q))| {
+                camera.project(&sol.pose.transform_point(p), i).is_ok_and(|px| (px - q).norm_squared() <= t2)
+            })
+            .collect();
+        let w: Vec<T> = next.iter().map(|k| if *k { T::one() } else { T::zero() }).collect();
+        if next.iter().filter(|k| **k).count() < 3 {
+            break;
+        }
+        let problem = Problem::bearings(points, rays).with_weights(&w).with_intrinsics(k);
+        let same = next == mask;
+        sol = refine(&problem, &sol.pose, refine_options)?;
+        mask = next;
+        if same {
+            break;
+        }
+    }
+    Ok((sol, mask))
 }
 
 /// SoftPOSIT from pixels: pose and correspondences of model points and unordered pixels, with
@@ -806,7 +921,13 @@ pub fn refine_pnp_pixels<T: Real>(
         return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
     }
     let m = normalize_pixels(camera, pixels)?;
-    let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
+    // A wide fisheye view on the sphere (WIDE_TAN_SQ), as the solve from scratch.
+    let rays = wide_rays(camera, &m);
+    let problem = match &rays {
+        Some(r) => Problem::bearings(points, r),
+        None => Problem::pnp(points, &m),
+    }
+    .with_intrinsics(camera.intrinsics);
     let s = refine(&problem, initial, options)?;
     let rms = accept(camera, &s.pose, points, pixels, options)?;
     Ok(PoseEstimate {

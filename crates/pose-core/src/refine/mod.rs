@@ -478,6 +478,12 @@ pub enum Observations<'a, T> {
     Normalized(&'a [Vector2<T>]),
     /// 3D points in the camera frame (time-of-flight or stereo): 3D-3D.
     Points(&'a [Vector3<T>]),
+    /// Unit bearing vectors (rays) in the camera frame: 2D-3D for wide-angle and fisheye
+    /// lenses, whose rays far off axis the normalized plane stretches (a pixel at 80 degrees is
+    /// 33 times longer there than on the axis). The residual is the chord `b_i - Q/|Q|` (3
+    /// rows; its length is `2 sin(angle / 2)`, the angle to first order), defined for any
+    /// direction of `Q`.
+    Bearings(&'a [Vector3<T>]),
 }
 
 /// A pose problem: reference points, observations, optional weights, optional intrinsics (only
@@ -514,6 +520,24 @@ impl<'a, T: Real> Problem<'a, T> {
     /// ```
     pub fn pnp(points: &'a [Vector3<T>], normalized: &'a [Vector2<T>]) -> Self {
         Self { points, observations: Observations::Normalized(normalized), weights: None, intrinsics: None }
+    }
+    /// 2D-3D on the unit sphere: points and the unit rays they were seen along
+    /// ([`Observations::Bearings`]).
+    ///
+    /// ```
+    /// use pose_core::refine::{refine, Options, Problem};
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::Vector3;
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.1, 0.2, -0.1)).unwrap(), Vector3::new(0.1, 0.0, 0.5));
+    /// // Points all around the camera, up to 100 degrees off its axis.
+    /// let pts: Vec<Vector3<f64>> = (0..20).map(|i| { let f = i as f64; Vector3::new(2.0 * f.sin(), 2.0 * (1.7 * f).cos(), (0.3 * f).sin()) }).collect();
+    /// let rays: Vec<Vector3<f64>> = pts.iter().map(|p| (truth * p).normalize()).collect();
+    /// let start = Se3::new(Rotation::identity(), Vector3::new(0.0, 0.0, 0.4));
+    /// let s = refine(&Problem::bearings(&pts, &rays), &start, &Options::default()).unwrap();
+    /// assert!(s.pose.rotation.angle_to(&truth.rotation) < 1e-10);
+    /// ```
+    pub fn bearings(points: &'a [Vector3<T>], rays: &'a [Vector3<T>]) -> Self {
+        Self { points, observations: Observations::Bearings(rays), weights: None, intrinsics: None }
     }
     /// 3D-3D: `target ~ T source`.
     ///
@@ -598,7 +622,7 @@ impl<'a, T: Real> Problem<'a, T> {
     pub fn rows_per_point(&self) -> usize {
         match self.observations {
             Observations::Normalized(_) => 2,
-            Observations::Points(_) => 3,
+            Observations::Points(_) | Observations::Bearings(_) => 3,
         }
     }
 
@@ -622,6 +646,12 @@ impl<'a, T: Real> Problem<'a, T> {
             Observations::Points(o) => {
                 if finite && !all_finite_vectors(o) {
                     return Err(Error::NonFinite { what: "observed 3D points" });
+                }
+                o.len()
+            }
+            Observations::Bearings(o) => {
+                if finite && !all_finite_vectors(o) {
+                    return Err(Error::NonFinite { what: "bearing vectors" });
                 }
                 o.len()
             }

@@ -82,6 +82,39 @@ impl<T: Real> Obs<T, 3> for Points<'_, T> {
     }
 }
 
+/// Unit rays: the chord residual `b - q / |q|` (see [`Observations::Bearings`]).
+#[derive(Clone, Copy)]
+struct Rays<'a, T>(&'a [Vector3<T>]);
+impl<T: Real> Obs<T, 3> for Rays<'_, T> {
+    #[inline(always)]
+    fn observed(&self, i: usize) -> [T; 3] {
+        [self.0[i].x, self.0[i].y, self.0[i].z]
+    }
+    #[inline(always)]
+    fn predict(q: &Vector3<T>) -> Option<[T; 3]> {
+        let n = q.norm();
+        if !(n > T::zero()) {
+            return None;
+        }
+        Some([q.x / n, q.y / n, q.z / n])
+    }
+    #[inline(always)]
+    fn predict_jacobian(q: &Vector3<T>) -> [[T; 3]; 3] {
+        // d (q / |q|) / dq = (I - u u^T) / |q|.
+        let n = q.norm();
+        let u = q / n;
+        core::array::from_fn(|r| {
+            core::array::from_fn(|c| ((if r == c { T::one() } else { T::zero() }) - u[r] * u[c]) / n)
+        })
+    }
+    /// The angle in pixels at the image centre (the chord's length times the geometric mean
+    /// focal length): for a fisheye lens, whose radius grows with the angle, the pixel error to
+    /// first order.
+    fn pixel_sq(k: &Intrinsics<T>, e: &[T; 3]) -> T {
+        (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) * k.fx * k.fy
+    }
+}
+
 /// Numbers of workspace [`refine_in`] needs for a problem: `N x rows x dof` for the fixed
 /// strategies (the stored `J` or `Jp`), 0 for the updated one and where the iteration runs on
 /// a subset ([`Options::subset_points`]: the subset iterates on the updated Jacobian, the
@@ -278,6 +311,23 @@ pub(crate) fn refine_starts_validated<T: Real>(
                 }
             }
         }
+        // One parametrization for the rays (the default's): each instance of the solver is
+        // kilobytes of the firmware's .text.
+        Observations::Bearings(b) => match (options.parametrization, options.update) {
+            (P::Se3, U::Compositional) => solve_starts::<T, 3, 6, Se3Compositional, _>(
+                &ctx(problem, options, Rays(b)),
+                starts,
+                ws,
+                out,
+                finish,
+            ),
+            _ => {
+                return Err(Error::InvalidArgument {
+                    what: "options",
+                    reason: "bearing observations take the se(3) compositional update (the default)",
+                })
+            }
+        },
         Observations::Points(q) => {
             let c = ctx(problem, options, Points(q));
             match (options.parametrization, options.update) {

@@ -428,3 +428,171 @@ fn colmap_models_match_colmaps_equations() {
     assert!(Camera::<f64>::from_colmap("OPENCV", 640, 480, &[500.0; 7]).is_err());
     assert!(Camera::<f64>::from_colmap("PINHOLE", 640, 480, &[500.0, f64::NAN, 320.0, 240.0]).is_err());
 }
+
+/// The unit-sphere residual on a wide fisheye view (issue 21): rays up to 88 degrees off axis
+/// through OpenCV's fisheye model, 1 px noise. The pose's mean squared rotation error is
+/// compared with the Cramer-Rao bound of the pixels (`sigma^2 (J^T J)^-1`, J the pixels'
+/// derivative in the pose through the lens): the solve on rays is as close to it as a narrow
+/// pinhole view's solve (whose normalized-plane residual is the maximum-likelihood one), while
+/// the normalized plane on the wide view is far from it. 200 trials: the ratio of a mean of
+/// 3-dof squared errors has a relative deviation of sqrt(2 / 600) = 6 %.
+#[cfg(feature = "alloc")]
+#[test]
+fn wide_fisheye_views_are_solved_on_the_sphere_as_well_as_narrow_ones() {
+    use pose_core::refine::{refine, Problem};
+    use pose_core::rng::Rng;
+    let truth = Se3::new(
+        Rotation::from_rotation_vector(&Vector3::new(0.2, -0.1, 0.3)).unwrap(),
+        Vector3::new(0.1, -0.2, 0.3),
+    );
+    let scene = |cam: &Camera<f64>, max_angle: f64, seed: u64| -> Vec<Vector3<f64>> {
+        let mut rng = Rng::new(seed);
+        (0..60)
+            .map(|i| {
+                let theta = max_angle * ((i as f64 + 0.5) / 60.0).sqrt();
+                let phi = rng.range(0.0, std::f64::consts::TAU);
+                let d = Vector3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos())
+                    * rng.range(1.0, 3.0);
+                assert!(cam.project(&d, 0).is_ok());
+                truth.inverse() * d
+            })
+            .collect()
+    };
+    // The Cramer-Rao bound of the rotation: trace of the rotation block of sigma^2 (J^T J)^-1.
+    let bound = |cam: &Camera<f64>, pts: &[Vector3<f64>]| {
+        let mut jtj = nalgebra::Matrix6::<f64>::zeros();
+        for p in pts {
+            let q = truth * p;
+            let j = cam.project_jacobian(&q, 0, 0).unwrap().point;
+            let mut row = nalgebra::Matrix2x6::<f64>::zeros();
+            for r in 0..2 {
+                let (a, b, c) = (j[(r, 0)], j[(r, 1)], j[(r, 2)]);
+                row.row_mut(r).copy_from_slice(&[
+                    a,
+                    b,
+                    c,
+                    c * q.y - b * q.z,
+                    a * q.z - c * q.x,
+                    b * q.x - a * q.y,
+                ]);
+            }
+            jtj += row.transpose() * row;
+        }
+        let cov = jtj.try_inverse().unwrap();
+        cov[(3, 3)] + cov[(4, 4)] + cov[(5, 5)]
+    };
+    let efficiency = |cam: &Camera<f64>, pts: &[Vector3<f64>], plane: bool| {
+        let mut rng = Rng::new(9);
+        let clean: Vec<Vector2<f64>> = pts.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+        let mut sq = 0.0;
+        let trials = 200;
+        for _ in 0..trials {
+            let px: Vec<Vector2<f64>> =
+                clean.iter().map(|c| c + Vector2::new(rng.normal::<f64>(), rng.normal::<f64>())).collect();
+            let pose = if plane {
+                // The normalized plane's residual from the truth: the best that plane can do.
+                let m: Vec<Vector2<f64>> = px.iter().map(|p| cam.unproject(p).unwrap()).collect();
+                refine(&Problem::pnp(pts, &m), &truth, &Options::default()).unwrap().pose
+            } else {
+                solve_pnp_pixels(pts, &px, cam, Method::Auto, &Options::default()).unwrap().pose
+            };
+            sq += pose.rotation.angle_to(&truth.rotation).powi(2);
+        }
+        sq / trials as f64 / bound(cam, pts)
+    };
+    let fish = Camera::new(
+        Intrinsics::new(300.0, 300.0, 640.0, 400.0).unwrap(),
+        Distortion::Fisheye(Fisheye::from_opencv(&FISHEYE).unwrap()),
+    );
+    let pinhole = Camera::pinhole(Intrinsics::new(300.0, 300.0, 640.0, 400.0).unwrap());
+    let wide = scene(&fish, 88f64.to_radians(), 1);
+    let narrow = scene(&pinhole, 30f64.to_radians(), 2);
+    let (sphere, plane, reference) = (
+        efficiency(&fish, &wide, false),
+        efficiency(&fish, &wide, true),
+        efficiency(&pinhole, &narrow, false),
+    );
+    println!("mean squared rotation error / Cramer-Rao bound: wide fisheye on the sphere {sphere:.3}, on the plane {plane:.3}; narrow pinhole {reference:.3}");
+    assert!((reference - 1.0).abs() < 0.2, "{reference}");
+    assert!(sphere < 1.2 * reference.max(1.0), "{sphere} vs {reference}");
+    assert!(plane > 1.5 * sphere, "{plane} vs {sphere}");
+}
+
+/// RANSAC, tracking and SoftPOSIT through the new lenses: a wide fisheye view (rays to 85
+/// degrees) with 30 % outliers, where the normalized plane's disc of a threshold would miss
+/// the outer inliers; a tracking step from the previous pose on the sphere; SoftPOSIT's
+/// unordered pixels through OpenCV's full model.
+#[cfg(feature = "alloc")]
+#[test]
+fn ransac_tracking_and_softposit_through_every_lens() {
+    use pose_core::ransac::ransac_options_px;
+    use pose_core::rng::Rng;
+    use pose_core::solve::{softposit_pixels, solve_pnp_ransac_pixels, track_step, TrackEvent};
+    let mut rng = Rng::new(4);
+    let truth = Se3::new(
+        Rotation::from_rotation_vector(&Vector3::new(0.2, -0.1, 0.3)).unwrap(),
+        Vector3::new(0.1, -0.2, 0.3),
+    );
+    let fish = Camera::new(
+        Intrinsics::new(300.0, 300.0, 640.0, 400.0).unwrap(),
+        Distortion::Fisheye(Fisheye::from_opencv(&FISHEYE).unwrap()),
+    );
+    let pts: Vec<Vector3<f64>> = (0..100)
+        .map(|i| {
+            let theta = 85f64.to_radians() * ((i as f64 + 0.5) / 100.0).sqrt();
+            let phi = rng.range(0.0, std::f64::consts::TAU);
+            truth.inverse()
+                * (Vector3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos())
+                    * rng.range(1.0, 3.0))
+        })
+        .collect();
+    let mut px: Vec<Vector2<f64>> = pts
+        .iter()
+        .map(|p| {
+            fish.project(&(truth * p), 0).unwrap()
+                + Vector2::new(rng.normal::<f64>(), rng.normal::<f64>()) * 0.5
+        })
+        .collect();
+    let outliers: Vec<usize> = (0..100).filter(|i| i % 10 < 3).collect();
+    for &i in &outliers {
+        px[i] += Vector2::new(rng.range(20.0, 60.0), rng.range(-60.0, -20.0));
+    }
+    let o = ransac_options_px(&fish, 3.0).unwrap();
+    let (e, mask) = solve_pnp_ransac_pixels(&pts, &px, &fish, &o, &Options::default()).unwrap();
+    let found: Vec<usize> = (0..100).filter(|i| !mask[*i]).collect();
+    assert_eq!(found, outliers);
+    assert!(e.pose.rotation.angle_to(&truth.rotation).to_degrees() < 0.05, "{:?}", e.pose);
+    // Tracking: the next frame from the previous pose, refined on the rays.
+    let inl: Vec<usize> = (0..100).filter(|i| mask[*i]).collect();
+    let (p2, x2): (Vec<Vector3<f64>>, Vec<Vector2<f64>>) = inl.iter().map(|&i| (pts[i], px[i])).unzip();
+    let start = Se3::new(
+        Rotation::from_rotation_vector(&Vector3::new(0.21, -0.11, 0.31)).unwrap(),
+        Vector3::new(0.11, -0.19, 0.31),
+    );
+    let (t, ev) = track_step(&p2, &x2, &fish, Some(&start), Method::Auto, &Options::default(), 2.0).unwrap();
+    assert_eq!(ev, TrackEvent::Tracked);
+    assert!(t.pose.rotation.angle_to(&truth.rotation).to_degrees() < 0.05, "{:?}", t.pose);
+    // SoftPOSIT through the rational, thin-prism, tilted lens: the pixels unordered.
+    let full = Camera::new(
+        Intrinsics::new(536.0, 536.0, 342.0, 235.0).unwrap(),
+        Distortion::FullOpenCv(FullOpenCv::from_opencv(&FULL).unwrap()),
+    );
+    let pose = Se3::new(
+        Rotation::from_rotation_vector(&Vector3::new(0.2, -0.1, 0.1)).unwrap(),
+        Vector3::new(0.0, 0.0, 8.0),
+    );
+    let model: Vec<Vector3<f64>> = (0..12)
+        .map(|i| {
+            let f = i as f64;
+            Vector3::new(f.sin(), (1.3 * f).cos(), (0.7 * f).sin())
+        })
+        .collect();
+    let px: Vec<Vector2<f64>> = (0..12).rev().map(|i| full.project(&(pose * model[i]), i).unwrap()).collect();
+    let start = Se3::new(
+        Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.0)).unwrap(),
+        Vector3::new(0.0, 0.0, 8.5),
+    );
+    let (s, matched) = softposit_pixels(&model, &px, &full, &[start]).unwrap();
+    assert_eq!(matched[0], Some(11));
+    assert!(s.pose.rotation.angle_to(&pose.rotation) < 1e-3);
+}
