@@ -38,6 +38,18 @@ DIST = [-0.25, 0.1, 0.0, 0.0]
 DIST_CAMERA = posekit.Camera(800.0, 800.0, 320.0, 240.0, dist=DIST)
 
 
+# The lenses of the table "through OpenCV's other lenses" (issue 21): its rational model (8),
+# the full model with thin prism and tilt (14), and its fisheye model; magnitudes of real
+# calibrations.
+FULL14 = [-0.28, 0.07, 0.0018, -0.0003, 0.05, 0.12, -0.02, 0.01, 0.002, -0.0004, -0.0015, 0.0003, 0.01, -0.015]
+FISHEYE = [-0.012, 0.021, -0.0043, 0.0011]
+LENSES = {
+    "rational (8 coefficients)": (posekit.Camera(800.0, 800.0, 320.0, 240.0, dist=FULL14[:8]), FULL14[:8], False),
+    "thin prism and tilt (14)": (posekit.Camera(800.0, 800.0, 320.0, 240.0, dist=FULL14), FULL14, False),
+    "fisheye (cv2.fisheye)": (posekit.Camera(800.0, 800.0, 320.0, 240.0, dist=FISHEYE, model="fisheye"), FISHEYE, True),
+}
+
+
 def random_rotation(rng):
     q = rng.normal(size=4)
     q /= np.linalg.norm(q)
@@ -46,7 +58,7 @@ def random_rotation(rng):
 
 def scene(rng, n, planar=False, outliers=0.0, dist=False):
     """A cube (or the Z = 0 square) of side 2 at depth 6 from a random pose, in view, 1 px noise;
-    through DIST_CAMERA's lens when `dist`."""
+    through DIST_CAMERA's lens when `dist` is True, through that posekit.Camera when it is one."""
     while True:
         R = random_rotation(rng)
         if planar:  # facing the camera within 60 degrees
@@ -57,7 +69,7 @@ def scene(rng, n, planar=False, outliers=0.0, dist=False):
             X[:, 2] = 0
         Xc = X @ R.T + t
         if dist:
-            px = DIST_CAMERA.project(Xc)
+            px = (DIST_CAMERA if dist is True else dist).project(Xc)
         else:
             x = Xc @ K.T
             px = x[:, :2] / x[:, 2:]
@@ -97,6 +109,39 @@ def cv_pose(flag, ransac=False, dist=False):
             return None
         return cv2.Rodrigues(rvec)[0], tvec.ravel()
     return solve
+
+
+def cv_lens_pose(coefficients, fisheye):
+    d = np.array(coefficients)
+
+    def solve(X, px):
+        if fisheye:
+            ok, rvec, tvec = cv2.fisheye.solvePnP(X.reshape(-1, 1, 3), px.reshape(-1, 1, 2), K, d)
+        else:
+            ok, rvec, tvec = cv2.solvePnP(X, px, K, d, flags=cv2.SOLVEPNP_ITERATIVE)
+        if not ok:
+            return None
+        return cv2.Rodrigues(rvec)[0], tvec.ravel()
+    return solve
+
+
+def posekit_lens_pose(cam):
+    def solve(X, px):
+        p = posekit.solve_pnp(X, px, cam)
+        return p.R, p.t
+    return solve
+
+
+def lenses():
+    out = []
+    for name, (cam, coefficients, fisheye) in LENSES.items():
+        peer = "cv2.fisheye.solvePnP" if fisheye else "cv2 ITERATIVE"
+        out.append(format_table(f"PnP through OpenCV's {name}, non-planar, 1 px noise", run_table(f"lens {name}", [
+            ("posekit solve_pnp(auto)", posekit_lens_pose(cam)),
+            (peer, cv_lens_pose(coefficients, fisheye)),
+        ], "auto", dist=cam), "Non-planar scenes as in the first table, the pixels through the lens; both solvers are given "
+                              "the same coefficients (cv2.fisheye.solvePnP undistorts the points and calls solvePnP)."))
+    return "\n".join(out)
 
 
 def poselib_pose(X, px):
@@ -166,7 +211,7 @@ def run_table(title, solvers, core_kind, planar=False, outliers=0.0, seed=1, dis
         res = {}
         for name, (times, rerr, terr, fails) in stats.items():
             res[name] = (np.nanmedian(times), np.median(rerr) if rerr else np.nan, np.median(terr) if terr else np.nan, fails / len(data))
-        cam = DIST_CAMERA if dist else K
+        cam = (DIST_CAMERA if dist is True else dist) if dist else K
         core = np.median([np.median(_posekit._time_core(X, px, cam, core_kind, repeats_for(n))) / 1e3 for X, px, _, _ in data])
         rows.append((n, res, core))
         print(f"  {title}: N = {n} done", file=sys.stderr)
@@ -239,6 +284,35 @@ def calibration():
     rms, Kcv, dcv, _, _ = out
     rows.append(f"| posekit.calibrate_zhang | {t_ours / 1e3:.2f} | {abs(c.K[0, 0] - 536.0):.3f} | {abs(c.K[0, 2] - 342.0):.3f} | {abs(c.dist[0] + 0.27):.4f} | {c.rms_px:.4f} | |")
     rows.append(f"| cv2.calibrateCamera | {t_cv / 1e3:.2f} | {abs(Kcv[0, 0] - 536.0):.3f} | {abs(Kcv[0, 2] - 342.0):.3f} | {abs(dcv.ravel()[0] + 0.27):.4f} | {rms:.4f} | {t_cv / t_ours:.2f} |")
+    return "\n".join(rows) + "\n"
+
+
+def calibration_models():
+    """OpenCV's rational model and its fisheye model calibrated from the same noisy synthetic
+    boards by posekit.cv and cv2 with the same flags (issue 21)."""
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "crates" / "pose-py" / "tests"))
+    from test_calibration_models import K0, boards
+    from posekit import cv
+    rows = ["### Calibrating OpenCV's rational and fisheye models", "",
+            "Synthetic boards as in crates/pose-py/tests/test_calibration_models.py (0.2 px noise on 15 views of a 10 x 7 "
+            "board, 640 x 480, CALIB_RATIONAL_MODEL; 0.3 px on 34 views of an 8 x 6 board, 1280 x 800 fisheye, "
+            "CALIB_FIX_SKEW | CALIB_RECOMPUTE_EXTRINSIC), each library's default criteria. Median of 5 runs.", "",
+            "| model | posekit.cv (ms) | cv2 (ms) | RMS posekit / cv2 (px) | peer time / posekit |", "|---|---:|---:|---:|---:|"]
+    rng = np.random.default_rng(7)
+    objs, imgs = boards(rng, K0, np.array(FULL14[:8]), (640, 480), 15)
+    flags = cv2.CALIB_RATIONAL_MODEL
+    t_ours, a = timed(lambda: cv.calibrateCamera(objs, imgs, (640, 480), None, None, flags=flags), 5)
+    t_cv, b = timed(lambda: cv2.calibrateCamera(objs, imgs, (640, 480), None, None, flags=flags), 5)
+    rows.append(f"| rational (8) | {t_ours / 1e3:.2f} | {t_cv / 1e3:.2f} | {a[0]:.6f} / {b[0]:.6f} | {t_cv / t_ours:.1f} |")
+    K = np.array([[558.5, 0, 620.5], [0, 560.5, 381.9], [0, 0, 1]])
+    objs, imgs = boards(rng, K, np.array([-0.0015, -0.0033, 0.0061, -0.0037]), (1280, 800), 34, board=(8, 6),
+                        square=0.04, noise=0.3, fisheye=True, depth=(0.2, 0.5))
+    o64 = [o.reshape(-1, 1, 3).astype(np.float64) for o in objs]
+    i64 = [i.reshape(-1, 1, 2).astype(np.float64) for i in imgs]
+    flags = cv2.fisheye.CALIB_FIX_SKEW | cv2.fisheye.CALIB_RECOMPUTE_EXTRINSIC
+    t_ours, a = timed(lambda: cv.fisheye.calibrate(objs, imgs, (1280, 800), None, None, flags=flags), 5)
+    t_cv, b = timed(lambda: cv2.fisheye.calibrate(o64, i64, (1280, 800), None, None, flags=flags), 5)
+    rows.append(f"| fisheye | {t_ours / 1e3:.2f} | {t_cv / 1e3:.2f} | {a[0]:.6f} / {b[0]:.6f} | {t_cv / t_ours:.1f} |")
     return "\n".join(rows) + "\n"
 
 
@@ -327,13 +401,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--write", action="store_true", help="replace the comparison section of BENCHMARKS.md")
     ap.add_argument("--ns", help="comma-separated N to run instead of 6,10,100,1000,10000 (not with --write)")
-    ap.add_argument("--tables", help="comma-separated subset of nonplanar,planar,distorted,ransac,overhead,calibration (not with --write)")
+    ap.add_argument("--tables", help="comma-separated subset of nonplanar,planar,distorted,lenses,ransac,overhead,calibration (not with --write)")
     args = ap.parse_args()
     if (args.ns or args.tables) and args.write:
         ap.error("--write regenerates every table: no --ns or --tables with it")
     if args.ns:
         NS[:] = [int(x) for x in args.ns.split(",")]
-    want = set(args.tables.split(",")) if args.tables else {"nonplanar", "planar", "distorted", "ransac", "overhead", "calibration"}
+    want = set(args.tables.split(",")) if args.tables else {"nonplanar", "planar", "distorted", "lenses", "ransac", "overhead",
+                                                            "calibration"}
     cv2.setNumThreads(1)
     parts = [header()]
     tables = {
@@ -366,6 +441,7 @@ def main():
             ("cv2 IPPE", cv_pose(cv2.SOLVEPNP_IPPE, dist=True)),
             ("cv2 SQPNP", cv_pose(cv2.SOLVEPNP_SQPNP, dist=True)),
         ], "auto", planar=True, dist=True)),
+        "lenses": lenses,
         "ransac": lambda: format_table("RANSAC, 30 % outliers, 1 px noise, 4 px threshold", run_table("ransac", [
             ("posekit solve_pnp_ransac", posekit_ransac),
             ("cv2 solvePnPRansac", cv_pose(None, ransac=True)),
@@ -373,7 +449,7 @@ def main():
         ], "ransac", outliers=0.3), "OpenCV with 1000 iterations at most and confidence 0.999 (posekit's defaults), "
                                     "PoseLib with its defaults."),
         "overhead": overhead,
-        "calibration": lambda: calibration() + "\n" + calibration_real(),
+        "calibration": lambda: calibration() + "\n" + calibration_real() + "\n" + calibration_models(),
     }
     unknown = want - set(tables)
     if unknown:

@@ -109,7 +109,9 @@ def test_fisheye_calibrate_reaches_opencvs_minimum():
                         depth=(0.2, 0.5))
     objs64 = [o.reshape(-1, 1, 3).astype(np.float64) for o in objs]
     imgs64 = [i.reshape(-1, 1, 2).astype(np.float64) for i in imgs]
-    crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 200, 1e-15)
+    # cv2's fisheye LM converges here in 30 iterations (its minimum to 1e-15 px RMS at 30, 60
+    # and 100) and takes 18 ms each (posekit's whole calibration: 3.4 ms).
+    crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 1e-15)
     flags = cv2.fisheye.CALIB_FIX_SKEW | cv2.fisheye.CALIB_RECOMPUTE_EXTRINSIC
     rms_cv, K_cv, D_cv, _, _ = cv2.fisheye.calibrate(objs64, imgs64, (1280, 800), None, None, flags=flags,
                                                      criteria=crit)

@@ -638,19 +638,38 @@ fn closed_form<T: Real>(views: &[View<'_, T>], hs: &[Matrix3<T>], skew: bool) ->
 }
 
 /// Each view's pose through a known camera: the image points undistorted to the normalized
-/// plane, the homography from the target to it, the pose from that (`K = I`).
+/// plane, the homography from the target to it, the pose from that (`K = I`). Points the start
+/// cannot undistort are left out of the homography (the fisheye start `f = max(w, h) / pi`
+/// puts an image's corners beyond 90 degrees); four are needed.
 fn poses_through<T: Real>(views: &[View<'_, T>], cam: &Camera<T>) -> Result<Vec<Se3<T>>> {
     let mut poses = Vec::with_capacity(views.len());
-    let mut m = Vec::new();
+    let (mut obj, mut m) = (Vec::new(), Vec::new());
     for (i, v) in views.iter().enumerate() {
+        obj.clear();
         m.clear();
-        for p in v.image {
-            m.push(cam.unproject(p).map_err(|_| Error::BadView {
-                view: i,
-                reason: "a point the initial camera cannot undistort",
-            })?);
+        for (o, p) in v.object.iter().zip(v.image) {
+            if let Ok(x) = cam.unproject(p) {
+                obj.push(*o);
+                m.push(x);
+            }
         }
-        let h = homography(v.object, &m).map_err(|_| Error::BadView {
+        // Far off axis the plane stretches the start's error (1 / cos^2): where a view has four
+        // points within 60 degrees, its homography is theirs alone.
+        let near = |x: &Vector2<T>| x.norm_squared() <= T::lit(3.0);
+        if m.iter().filter(|x| near(x)).count() >= 4 {
+            let keep: Vec<bool> = m.iter().map(near).collect();
+            let mut k = keep.iter();
+            obj.retain(|_| *k.next().unwrap_or(&false));
+            let mut k = keep.iter();
+            m.retain(|_| *k.next().unwrap_or(&false));
+        }
+        if m.len() < 4 {
+            return Err(Error::BadView {
+                view: i,
+                reason: "fewer than 4 points the initial camera can undistort",
+            });
+        }
+        let h = homography(&obj, &m).map_err(|_| Error::BadView {
             view: i,
             reason: "no homography (collinear or repeated points)",
         })?;
