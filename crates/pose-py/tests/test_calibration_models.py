@@ -151,3 +151,27 @@ def test_calibration_flags_posekit_does_not_implement_are_refused():
         cv.fisheye.calibrate(objs, imgs, (640, 480), None, None, flags=cv2.CALIB_RATIONAL_MODEL)
     with pytest.raises(ValueError, match="imageSize"):
         cv.calibrateCamera(objs, imgs, None, None, None)
+
+
+def test_fisheye_start_with_image_corners_beyond_90_degrees():
+    """Regression (found by compare.py's calibration row): OpenCV's fisheye start, f = max(w, h)
+    / pi at the image centre, puts a 1280 x 800 image's corners beyond 90 degrees; a view with a
+    corner there failed ("a point the initial camera cannot undistort"), and with the outer
+    points in its homography the start put target points behind the camera. The start now uses
+    each view's points within 60 degrees."""
+    rng = np.random.default_rng(7)
+    boards(rng, K0, np.array([0.12, -0.05, 0.001, -0.0008, 0.01, 0.35, -0.06, 0.02]), (640, 480), 15)
+    K = np.array([[558.5, 0, 620.5], [0, 560.5, 381.9], [0, 0, 1]])
+    D = np.array([-0.0015, -0.0033, 0.0061, -0.0037])
+    objs, imgs = boards(rng, K, D, (1280, 800), 34, board=(8, 6), square=0.04, noise=0.3, fisheye=True,
+                        depth=(0.2, 0.5))
+    start_f = 1280 / np.pi
+    far = max(np.hypot(*(i - [639.5, 399.5]).T).max() for i in imgs)
+    assert far > start_f * np.pi / 2  # a corner beyond the start's 90 degrees
+    flags = cv2.fisheye.CALIB_FIX_SKEW | cv2.fisheye.CALIB_RECOMPUTE_EXTRINSIC
+    rms, K2, D2, _, _ = cv.fisheye.calibrate(objs, imgs, (1280, 800), None, None, flags=flags)
+    crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 1e-15)
+    rms_cv = cv2.fisheye.calibrate([o.reshape(-1, 1, 3).astype(float) for o in objs],
+                                   [i.reshape(-1, 1, 2).astype(float) for i in imgs], (1280, 800), None, None,
+                                   flags=flags, criteria=crit)[0]
+    assert abs(rms - rms_cv) < 1e-4 and rms < 0.46
