@@ -72,7 +72,7 @@ pub(crate) fn _time_calibrate<'py>(
     repeats: usize,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let data = calibration_views(object_points, image_points)?;
-    let opt = calibration_options(Some(radial), None, None, None)?;
+    let opt = calibration_options(Some(radial), None, None, None, None)?;
     let views: Vec<View<'_, f64>> = data.iter().map(|(o, i)| View { object: o, image: i }).collect();
     let times = py.detach(|| {
         (0..repeats)

@@ -191,9 +191,11 @@ pub(crate) fn calibration_options(
     skew: Option<bool>,
     tangential: Option<bool>,
     model: Option<&str>,
+    image_size: Option<(u32, u32)>,
 ) -> PyResult<CalibrationOptions<f64>> {
     let mut opt = CalibrationOptions::<f64>::default();
     opt.skew = skew.unwrap_or(opt.skew);
+    opt.image_size = image_size;
     let model = model.map(DistortionModel::parse).transpose().map_err(|e| err("model", e))?;
     opt.lens = LensModel::new(model, radial, tangential).map_err(|e| err("calibrate_zhang", e))?;
     Ok(opt)
@@ -204,6 +206,9 @@ pub(crate) fn calibration_options(
 /// thesis' polynomial's terms, 1-8, with ``model="polynomial"``), ``skew``, ``tangential``
 /// (p1, p2); each left None is the core's default (Zhang's k1, k2, no skew, no tangential
 /// terms, ``posekit.CALIBRATION_DEFAULTS``). Needs three views or more in different orientations.
+/// ``model="fisheye"`` calibrates cv2.fisheye's ``k1..k4`` (``radial`` of them), started from
+/// ``image_size=(width, height)`` as OpenCV does; ``posekit.cv.calibrateCamera`` and
+/// ``posekit.cv.fisheye.calibrate`` take OpenCV's flags.
 ///
 /// >>> import numpy as np, posekit
 /// >>> cam = posekit.Camera(700, 710, 330, 250, dist=[-0.1, 0.02, 0, 0])
@@ -216,7 +221,8 @@ pub(crate) fn calibration_options(
 /// >>> np.round(c.K, 6).tolist(), c.rms_px < 1e-6
 /// ([[700.0, 0.0, 330.0], [0.0, 710.0, 250.0], [0.0, 0.0, 1.0]], True)
 #[pyfunction]
-#[pyo3(signature = (object_points, image_points, radial=None, skew=None, tangential=None, model=None))]
+#[pyo3(signature = (object_points, image_points, radial=None, skew=None, tangential=None, model=None, image_size=None))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn calibrate_zhang(
     py: Python<'_>,
     object_points: &Bound<'_, PyAny>,
@@ -225,9 +231,10 @@ pub(crate) fn calibrate_zhang(
     skew: Option<bool>,
     tangential: Option<bool>,
     model: Option<&str>,
+    image_size: Option<(u32, u32)>,
 ) -> PyResult<Calibration> {
     let data = calibration_views(object_points, image_points)?;
-    let opt = calibration_options(radial, skew, tangential, model)?;
+    let opt = calibration_options(radial, skew, tangential, model, image_size)?;
     let views: Vec<View<'_, f64>> = data.iter().map(|(o, i)| View { object: o, image: i }).collect();
     let c = py.detach(|| calibrate(&views, &opt)).map_err(|e| err("calibrate_zhang", e))?;
     Ok(Calibration {

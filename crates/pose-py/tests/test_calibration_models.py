@@ -175,3 +175,18 @@ def test_fisheye_start_with_image_corners_beyond_90_degrees():
                                    [i.reshape(-1, 1, 2).astype(float) for i in imgs], (1280, 800), None, None,
                                    flags=flags, criteria=crit)[0]
     assert abs(rms - rms_cv) < 1e-4 and rms < 0.46
+
+
+def test_calibrate_zhang_takes_the_fisheye_model_with_the_image_size():
+    import posekit
+    rng = np.random.default_rng(12)
+    K = np.array([[420.0, 0, 640], [0, 419, 399], [0, 0, 1]])
+    D = np.array([-0.012, 0.021, -0.0043, 0.0011])
+    objs, imgs = boards(rng, K, D, (1280, 800), 12, noise=0.0, fisheye=True)
+    with pytest.raises(ValueError, match="image size"):
+        posekit.calibrate_zhang([o[:, :2] for o in objs], imgs, model="fisheye")
+    c = posekit.calibrate_zhang([o[:, :2] for o in objs], imgs, model="fisheye", image_size=(1280, 800))
+    assert c.camera.model == "fisheye" and c.rms_px < 1e-4
+    # The corners are float32 (boards' dtype, as cv2 takes them): 6e-5 px of rounding at 1000 px.
+    assert np.abs(c.K - K).max() < 1e-3 and np.abs(c.dist - D).max() < 1e-4
+    assert c.parameter_names == ["fx", "fy", "cx", "cy", "k1", "k2", "k3", "k4"]

@@ -659,8 +659,8 @@ impl<T: Real> BrownConrady<T> {
             d * first,
             d,
             tol,
-            |x| self.distort(x),
-            |x| self.jacobian(x),
+            |x| (self.distort(x), ()),
+            |x, _| self.jacobian(x),
             folds,
             "Brown-Conrady undistortion",
         )
@@ -671,17 +671,21 @@ impl<T: Real> BrownConrady<T> {
 /// Jacobian `jac` and step halving from `x0`: the 2D undistortion of every lens model that has
 /// tangential or prism terms. `folds` where the Jacobian's determinant is not positive or the
 /// residual is not finite; [`Error::NotConverged`] naming `what` otherwise.
-pub(crate) fn newton_2d<T: Real>(
+pub(crate) fn newton_2d<T: Real, S: Copy>(
     x0: Vector2<T>,
     target: &Vector2<T>,
     tol: T,
-    f: impl Fn(&Vector2<T>) -> Vector2<T>,
-    jac: impl Fn(&Vector2<T>) -> Matrix2<T>,
+    f: impl Fn(&Vector2<T>) -> (Vector2<T>, S),
+    jac: impl Fn(&Vector2<T>, &S) -> Matrix2<T>,
     folds: Error,
     what: &'static str,
 ) -> Result<Vector2<T>> {
     let mut x = x0;
-    let mut res = f(&x) - target;
+    // `f` also returns what the Jacobian at the same point reuses (the full model's radial
+    // ratio and its derivative: evaluating them again per iteration was a third of its
+    // undistortion).
+    let (v, mut state) = f(&x);
+    let mut res = v - target;
     for _ in 0..MAX_UNDISTORT_ITERATIONS {
         if !all_finite(res.as_slice()) {
             return Err(folds);
@@ -689,7 +693,7 @@ pub(crate) fn newton_2d<T: Real>(
         if res.amax() <= tol {
             return Ok(x);
         }
-        let j = jac(&x);
+        let j = jac(&x, &state);
         let det = j.determinant();
         if !(det > T::EPS) {
             return Err(folds);
@@ -699,10 +703,12 @@ pub(crate) fn newton_2d<T: Real>(
         let mut accepted = false;
         for _ in 0..30 {
             let cand = x - step;
-            let r = f(&cand) - target;
+            let (v, s) = f(&cand);
+            let r = v - target;
             if r.norm_squared() < n0 {
                 x = cand;
                 res = r;
+                state = s;
                 accepted = true;
                 break;
             }

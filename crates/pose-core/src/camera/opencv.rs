@@ -315,11 +315,12 @@ impl<T: Real> FullOpenCv<T> {
         // The radial part's first-order inverse as the start.
         let (_, r0, _, _) = self.untilted(&target);
         let x0 = if r0 > T::zero() && r0.finite() { target / r0 } else { target };
-        let jac = |x: &Vector2<T>| {
-            let (_, ratio, dratio, r2) = self.untilted(x);
-            self.untilted_jacobian(x, ratio, dratio, r2)
+        let f = |x: &Vector2<T>| {
+            let (u, ratio, dratio, r2) = self.untilted(x);
+            (u, (ratio, dratio, r2))
         };
-        newton_2d(x0, &target, tol, |x| self.untilted(x).0, jac, FOLDS, "OpenCV-model undistortion")
+        let jac = |x: &Vector2<T>, s: &(T, T, T)| self.untilted_jacobian(x, s.0, s.1, s.2);
+        newton_2d(x0, &target, tol, f, jac, FOLDS, "OpenCV-model undistortion")
     }
 }
 
