@@ -86,6 +86,21 @@ pub fn rms_px<T: Real>(camera: &Camera<T>, pose: &Se3<T>, points: &[Vector3<T>],
 /// assert!(normalize_pixels(&cam, &[Vector2::new(f64::NAN, 0.0)]).is_err());
 /// ```
 pub fn normalize_pixels<T: Real>(camera: &Camera<T>, pixels: &[Vector2<T>]) -> Result<Vec<Vector2<T>>> {
+    if let Distortion::BrownConrady(b) = &camera.distortion {
+        if b.p1 == T::zero() && b.p2 == T::zero() {
+            // The radial lens in lanes (`undistort_radial_lanes`): K^-1 vectorised as without a
+            // lens, then the radius' Newton eight points at a time.
+            let k = camera.intrinsics;
+            let d: Vec<Vector2<T>> = pixels.iter().map(|p| k.pixel_to_normalized(p)).collect();
+            if !crate::real::all_finite_vectors(&d) {
+                return Err(Error::NonFinite { what: "image point" });
+            }
+            let mut out = alloc::vec![Vector2::zeros(); d.len()];
+            let tol = crate::camera::distortion::pixel_tolerance::<T>() / k.fx.max(k.fy);
+            b.undistort_radial_lanes(&d, tol, &mut out)?;
+            return Ok(out);
+        }
+    }
     if !matches!(camera.distortion, Distortion::None) {
         // Into a Vec of the right size (collecting the Results grew it by reallocation: a
         // quarter of this function's instructions at N = 1000).

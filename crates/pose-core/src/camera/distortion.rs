@@ -25,6 +25,15 @@ pub fn pixel_tolerance<T: Real>() -> T {
     T::lit(1e-10).max(T::lit(4.0 * 2048.0) * T::EPS)
 }
 
+/// Points per batch of [`BrownConrady::undistort_radial_lanes`] (a multiple of the vector width
+/// of every target: two f64 in SSE2 and NEON, four in AVX2).
+pub const LANES: usize = 8;
+
+/// Newton steps of every lane: from the first-order inverse the error squares each step, and
+/// four reach 1e-10 px for the radial distortion of real lenses (`k1 = -0.25, k2 = 0.1` at the
+/// image's corner takes three; a lane that needs more is solved again on its own).
+pub const LANE_STEPS: usize = 4;
+
 /// A lens model.
 ///
 /// ```
@@ -575,6 +584,75 @@ impl<T: Real> BrownConrady<T> {
                 }
             };
         }
+    }
+
+    /// [`BrownConrady::undistort`] of normalized points without tangential terms, [`LANES`]
+    /// at a time, into `out` (`d.len()` of them): Newton on the radius (`rho L(rho^2) = |d|`)
+    /// from the first-order inverse, a fixed [`LANE_STEPS`] steps in every lane without
+    /// branches (the compiler runs the lanes side by side), then each lane checked: residual
+    /// within `tol`, on the increasing branch of `rho L` (no fold), finite. A lane that fails
+    /// any of it is solved again by [`BrownConrady::undistort`], whose step halving and errors
+    /// are the reference; so the results are its to within `tol`. Used by the pixel path where
+    /// `p1 = p2 = 0` (`solve::normalize_pixels`).
+    ///
+    /// ```
+    /// use pose_core::camera::BrownConrady;
+    /// use nalgebra::Vector2;
+    /// let b = BrownConrady::new(-0.25_f64, 0.1, 0.0, 0.0, 0.0).unwrap();
+    /// let m: Vec<_> = (0..9).map(|i| Vector2::new(0.1 * i as f64 - 0.4, 0.05 * i as f64)).collect();
+    /// let d: Vec<_> = m.iter().map(|x| b.distort(x)).collect();
+    /// let mut out = vec![Vector2::zeros(); 9];
+    /// b.undistort_radial_lanes(&d, 1e-14, &mut out).unwrap();
+    /// assert!(m.iter().zip(&out).all(|(a, c)| (a - c).amax() < 1e-13));
+    /// ```
+    pub fn undistort_radial_lanes(&self, d: &[Vector2<T>], tol: T, out: &mut [Vector2<T>]) -> Result<()> {
+        if out.len() != d.len() || self.p1 != T::zero() || self.p2 != T::zero() {
+            return Err(Error::InvalidArgument {
+                what: "undistort_radial_lanes",
+                reason: "as many outputs as points, and no tangential terms",
+            });
+        }
+        let (two, three) = (T::lit(2.0), T::lit(3.0));
+        let (k1, k2, k3) = (self.k1, self.k2, self.k3);
+        let mut chunks = d.chunks_exact(LANES);
+        let mut outs = out.chunks_exact_mut(LANES);
+        for (c, o) in (&mut chunks).zip(&mut outs) {
+            let rd: [T; LANES] = core::array::from_fn(|l| c[l].norm());
+            let mut rho: [T; LANES] = core::array::from_fn(|l| {
+                let u = rd[l] * rd[l];
+                rd[l] / (T::one() + u * (k1 + u * (k2 + u * k3)))
+            });
+            for _ in 0..LANE_STEPS {
+                for l in 0..LANES {
+                    let u = rho[l] * rho[l];
+                    let lv = T::one() + u * (k1 + u * (k2 + u * k3));
+                    let dl = k1 + u * (two * k2 + three * u * k3);
+                    rho[l] -= (rho[l] * lv - rd[l]) / (lv + two * u * dl);
+                }
+            }
+            for l in 0..LANES {
+                let u = rho[l] * rho[l];
+                let lv = T::one() + u * (k1 + u * (k2 + u * k3));
+                let g = lv + two * u * (k1 + u * (two * k2 + three * u * k3));
+                let res = rho[l] * lv - rd[l];
+                o[l] = if rd[l] == T::zero() {
+                    c[l]
+                } else if res.abs() <= tol
+                    && lv > T::zero()
+                    && g > T::EPS
+                    && rho[l] > T::zero()
+                    && rho[l].finite()
+                {
+                    c[l] * (rho[l] / rd[l])
+                } else {
+                    self.undistort(&c[l], tol)?
+                };
+            }
+        }
+        for (c, o) in chunks.remainder().iter().zip(outs.into_remainder()) {
+            *o = self.undistort(c, tol)?;
+        }
+        Ok(())
     }
 
     /// `1 + k1 r^2 + k2 r^4 + k3 r^6` at `r^2 = u`, and its derivative in `u`.

@@ -160,6 +160,33 @@ macro_rules! suite {
                 assert_eq!(Distortion::from_coefficients(f.model(), &f.coefficients()).unwrap(), f);
             }
 
+            #[test]
+            fn radial_lanes_give_the_scalar_undistortion() {
+                use pose_core::camera::BrownConrady;
+                for k in [[-0.25, 0.1, 0.0], [-0.4, 0.2, -0.05], [0.1, 0.01, 0.0]] {
+                    let b = BrownConrady::new(l(k[0]), l(k[1]), l(0.0), l(0.0), l(k[2])).unwrap();
+                    // 81 points (ten lanes of eight and a remainder), the centre included.
+                    let d: Vec<Vector2<T>> = grid::<T>(0.5).iter().map(|m| b.distort(m)).collect();
+                    let tol = l(16.0) * T::EPS;
+                    let mut out = vec![Vector2::zeros(); d.len()];
+                    b.undistort_radial_lanes(&d, tol, &mut out).unwrap();
+                    for (x, y) in d.iter().zip(&out) {
+                        let one = b.undistort(x, tol).unwrap();
+                        assert!((one - y).amax() <= l(4.0) * tol, "{k:?} {x:?}: {one:?} vs {y:?}");
+                    }
+                }
+                // A point beyond the fold of k1 = -0.4 (rho L(rho^2) peaks at 0.58) is the
+                // scalar path's error, from whichever lane it sits in.
+                let b = BrownConrady::new(l(-0.4), l(0.0), l(0.0), l(0.0), l(0.0)).unwrap();
+                let mut d = vec![Vector2::new(l(0.1), l(0.0)); 9];
+                d[5] = Vector2::new(l(0.7), l(0.0));
+                assert!(b.undistort_radial_lanes(&d, l(16.0) * T::EPS, &mut [Vector2::zeros(); 9]).is_err());
+                d[5] = Vector2::new(l(f64::NAN), l(0.0));
+                assert!(b.undistort_radial_lanes(&d, l(16.0) * T::EPS, &mut [Vector2::zeros(); 9]).is_err());
+                let tangential = BrownConrady::new(l(-0.2), l(0.0), l(1e-3), l(0.0), l(0.0)).unwrap();
+                assert!(tangential.undistort_radial_lanes(&d, l(1e-6), &mut [Vector2::zeros(); 9]).is_err());
+            }
+
             /// One analytic derivative against the central difference of `f` at `x0`, with
             /// `h = eps^(1/3) (1 + |x0|)`: the difference's rounding is `eps |f| / h`, hence
             /// the pixel's size over the parameter's in the tolerance.
