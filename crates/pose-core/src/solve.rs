@@ -301,7 +301,13 @@ pub fn accept<T: Real>(
     };
     let mut errors = Vec::with_capacity(if robust { points.len() } else { 0 });
     let (mut sum, mut sum_angle) = (T::zero(), T::zero());
-    for (i, (p, q)) in points.iter().zip(pixels).enumerate() {
+    let lanes = if robust { None } else { lane_sums(camera, pose, points, pixels) };
+    if let Some((s, sa)) = lanes {
+        (sum, sum_angle) = (s, sa);
+    }
+    for (i, (p, q)) in
+        points.iter().zip(pixels).enumerate().take(if lanes.is_some() { 0 } else { points.len() })
+    {
         let c = pose.transform_point(p);
         if !(c.z > T::zero()) {
             return Err(Error::BehindCamera { index: i });
@@ -339,6 +345,56 @@ pub fn accept<T: Real>(
         return Err(Error::PoorFit { rms_px: stat_px.to_f64(), limit_px: limit.to_f64() });
     }
     Ok(rms)
+}
+
+/// [`accept`]'s two sums for a squared loss through Brown-Conrady (or no lens), eight points
+/// at a time without branches (the compiler runs the lanes side by side; the loop of
+/// `Camera::project` per point, with its behind-the-camera branch and its `Result`, was 17 ns a
+/// point at N = 10,000). `None` where a point is not in front of the camera, or for another
+/// lens: the point-by-point loop then runs and names the point.
+fn lane_sums<T: Real>(
+    camera: &Camera<T>,
+    pose: &Se3<T>,
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+) -> Option<(T, T)> {
+    const L: usize = 8;
+    let b = match &camera.distortion {
+        Distortion::BrownConrady(b) => *b,
+        Distortion::None => {
+            crate::camera::BrownConrady::new(T::zero(), T::zero(), T::zero(), T::zero(), T::zero()).ok()?
+        }
+        _ => return None,
+    };
+    let k = camera.intrinsics;
+    let r = pose.rotation.matrix();
+    let t = pose.translation;
+    let (mut s, mut sa) = ([T::zero(); L], [T::zero(); L]);
+    let mut front = true;
+    // K's reciprocals once (within an ulp of the quotients: the test's statistic, not a result).
+    let (ifx, ify) = (T::one() / k.fx, T::one() / k.fy);
+    let mut lane = |l: usize, p: &Vector3<T>, q: &Vector2<T>, s: &mut [T; L], sa: &mut [T; L]| {
+        let c = r * p + t;
+        front &= c.z > T::zero();
+        let iz = T::one() / c.z;
+        let px = k.normalized_to_pixel(&b.distort(&Vector2::new(c.x * iz, c.y * iz)));
+        let d = px - q;
+        let ey = d.y * ify;
+        let ex = (d.x - k.skew * ey) * ifx;
+        s[l] += d.norm_squared();
+        sa[l] += ex * ex + ey * ey;
+    };
+    let mut pc = points.chunks_exact(L);
+    let mut qc = pixels.chunks_exact(L);
+    for (p, q) in (&mut pc).zip(&mut qc) {
+        for l in 0..L {
+            lane(l, &p[l], &q[l], &mut s, &mut sa);
+        }
+    }
+    for (i, (p, q)) in pc.remainder().iter().zip(qc.remainder()).enumerate() {
+        lane(i, p, q, &mut s, &mut sa);
+    }
+    front.then(|| (s.iter().fold(T::zero(), |a, x| a + *x), sa.iter().fold(T::zero(), |a, x| a + *x)))
 }
 
 /// A pose with an infinite or NaN entry (input at the edge of the type's range) is an error.

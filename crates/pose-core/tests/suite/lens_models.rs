@@ -623,3 +623,44 @@ fn ransac_tracking_and_softposit_through_every_lens() {
     assert_eq!(matched[0], Some(11));
     assert!(s.pose.rotation.angle_to(&pose.rotation) < 1e-3);
 }
+
+/// The acceptance test's sums in lanes (`solve::accept` through Brown-Conrady or no lens) give
+/// the point-by-point RMS (`solve::rms_px`) to rounding, and a point behind the camera is still
+/// named by its index.
+#[cfg(feature = "alloc")]
+#[test]
+fn acceptance_lanes_give_the_point_by_point_rms() {
+    use pose_core::solve::{accept, rms_px};
+    let pose = Se3::new(
+        Rotation::from_rotation_vector(&Vector3::new(0.1, -0.2, 0.05)).unwrap(),
+        Vector3::new(0.1, 0.0, 5.0),
+    );
+    let pts: Vec<Vector3<f64>> = (0..21)
+        .map(|i| {
+            let f = i as f64;
+            Vector3::new(f.sin(), (1.3 * f).cos(), (0.7 * f).sin())
+        })
+        .collect();
+    for d in [
+        Distortion::None,
+        Distortion::from_coefficients(DistortionModel::Brown, &[-0.25, 0.1, 1e-3, -2e-3]).unwrap(),
+    ] {
+        let cam = Camera::new(Intrinsics::with_skew(800.0, 790.0, 320.0, 240.0, 0.3).unwrap(), d);
+        let px: Vec<Vector2<f64>> = pts
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                cam.project(&(pose * p), 0).unwrap() + Vector2::new((i as f64).sin(), (i as f64).cos()) * 0.5
+            })
+            .collect();
+        let a = accept(&cam, &pose, &pts, &px, &Options::default()).unwrap();
+        let b = rms_px(&cam, &pose, &pts, &px);
+        assert!((a - b).abs() <= 1e-14 * b, "{d:?}: {a} vs {b}");
+        let mut behind = pts.clone();
+        behind[17] = pose.inverse() * Vector3::new(0.0, 0.0, -1.0);
+        assert!(matches!(
+            accept(&cam, &pose, &behind, &px, &Options::default()),
+            Err(Error::BehindCamera { index: 17 })
+        ));
+    }
+}
