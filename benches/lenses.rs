@@ -1,7 +1,8 @@
 //! criterion: projection and undistortion per point for every lens model (issue 21), f64 and
 //! f32: 1000 camera-frame points up to 45 degrees off axis projected, and their pixels
 //! undistorted back to the normalized plane (Newton to 1e-10 px in f64). The time per element
-//! is the time per point. `cargo bench --bench lenses`.
+//! is the time per point; `normalize` is the pixel path's batch (`solve::normalize_pixels`, the
+//! lenses in lanes). `cargo bench --bench lenses --features alloc`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use posekit::camera::{Camera, Distortion, DistortionModel, Intrinsics};
@@ -49,6 +50,9 @@ fn bench<T: Real>(c: &mut Criterion, scalar: &str) {
                 }
                 s
             })
+        });
+        g.bench_with_input(BenchmarkId::new("normalize", name), &cam, |b, cam| {
+            b.iter(|| posekit::solve::normalize_pixels(cam, black_box(&pixels)).unwrap())
         });
         g.bench_with_input(BenchmarkId::new("undistort", name), &cam, |b, cam| {
             b.iter(|| {

@@ -86,6 +86,22 @@ pub fn rms_px<T: Real>(camera: &Camera<T>, pose: &Se3<T>, points: &[Vector3<T>],
 /// assert!(normalize_pixels(&cam, &[Vector2::new(f64::NAN, 0.0)]).is_err());
 /// ```
 pub fn normalize_pixels<T: Real>(camera: &Camera<T>, pixels: &[Vector2<T>]) -> Result<Vec<Vector2<T>>> {
+    let lanes_2d = match &camera.distortion {
+        Distortion::FullOpenCv(f) => Some(*f),
+        Distortion::BrownConrady(b) if b.p1 != T::zero() || b.p2 != T::zero() => Some((*b).into()),
+        _ => None,
+    };
+    if let Some(f) = lanes_2d {
+        // The 2D lenses in lanes as well (`FullOpenCv::undistort_lanes`).
+        let k = camera.intrinsics;
+        let d: Vec<Vector2<T>> = pixels.iter().map(|p| k.pixel_to_normalized(p)).collect();
+        if !crate::real::all_finite_vectors(&d) {
+            return Err(Error::NonFinite { what: "image point" });
+        }
+        let mut out = alloc::vec![Vector2::zeros(); d.len()];
+        f.undistort_lanes(&d, crate::camera::distortion::pixel_tolerance::<T>() / k.fx.max(k.fy), &mut out)?;
+        return Ok(out);
+    }
     if let Distortion::BrownConrady(b) = &camera.distortion {
         if b.p1 == T::zero() && b.p2 == T::zero() {
             // The radial lens in lanes (`undistort_radial_lanes`): K^-1 vectorised as without a

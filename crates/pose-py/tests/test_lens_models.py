@@ -109,7 +109,9 @@ def test_solve_through_the_full_model_matches_opencv(n):
         px = px.reshape(-1, 2)
         if trial == 0:
             p = posekit.solve_pnp(X, px, K, dist=dist)
-            assert np.degrees(np.arccos(np.clip((np.trace(p.R.T @ R) - 1) / 2, -1, 1))) < 1e-7
+            # The angle from the rotation vector: arccos of the trace cannot resolve below
+            # sqrt(2 eps) = 1.2e-6 degrees.
+            assert np.degrees(np.linalg.norm(cv2.Rodrigues(p.R.T @ R)[0])) < 1e-7
             assert np.allclose(p.t, t, atol=1e-8)
         noisy = px + rng.normal(0, 1.0, px.shape)
         ok, rvec, _ = cv2.solvePnP(X, noisy, K, dist, flags=cv2.SOLVEPNP_ITERATIVE)

@@ -20,7 +20,7 @@
 //! error ([`Error::NotConverged`]; a fold, where the Jacobian's determinant reaches zero, is
 //! [`Error::Degenerate`]).
 
-use super::distortion::newton_2d;
+use super::distortion::{newton_2d, LANES};
 use crate::{real::all_finite, Error, Real, Result};
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
@@ -322,7 +322,74 @@ impl<T: Real> FullOpenCv<T> {
         let jac = |x: &Vector2<T>, s: &(T, T, T)| self.untilted_jacobian(x, s.0, s.1, s.2);
         newton_2d(x0, &target, tol, f, jac, FOLDS, "OpenCV-model undistortion")
     }
+
+    /// [`FullOpenCv::undistort`] of many points, [`LANES`] at a time, into `out` (`d.len()` of
+    /// them): the tilt removed, then 2D Newton from the radial part's first-order inverse, a
+    /// fixed [`LANE_STEPS_2D`] steps in every lane without branches, then each lane checked
+    /// (residual within `tol`, the Jacobian's determinant positive, finite) and solved again by
+    /// [`FullOpenCv::undistort`] where it fails, whose results and errors are the reference.
+    /// What the pixel path runs for this model (`solve::normalize_pixels`).
+    ///
+    /// ```
+    /// use pose_core::camera::FullOpenCv;
+    /// use nalgebra::Vector2;
+    /// let c = [-0.28_f64, 0.07, 0.0018, -0.0003, 0.05, 0.12, -0.02, 0.01, 0.002, -0.0004, -0.0015, 0.0003, 0.01, -0.015];
+    /// let f = FullOpenCv::from_opencv(&c).unwrap();
+    /// let m: Vec<_> = (0..11).map(|i| Vector2::new(0.08 * i as f64 - 0.4, 0.3 - 0.05 * i as f64)).collect();
+    /// let d: Vec<_> = m.iter().map(|x| f.distort(x)).collect();
+    /// let mut out = vec![Vector2::zeros(); 11];
+    /// f.undistort_lanes(&d, 1e-14, &mut out).unwrap();
+    /// assert!(m.iter().zip(&out).all(|(a, b)| (a - b).amax() < 1e-13));
+    /// ```
+    pub fn undistort_lanes(&self, d: &[Vector2<T>], tol: T, out: &mut [Vector2<T>]) -> Result<()> {
+        if out.len() != d.len() {
+            return Err(Error::InvalidArgument {
+                what: "undistort_lanes",
+                reason: "as many outputs as points",
+            });
+        }
+        let mut chunks = d.chunks_exact(LANES);
+        let mut outs = out.chunks_exact_mut(LANES);
+        for (c, o) in (&mut chunks).zip(&mut outs) {
+            let target: [Vector2<T>; LANES] = core::array::from_fn(|l| match &self.tilt {
+                None => c[l],
+                Some((_, inv)) => dehomogenize(&(inv * Vector3::new(c[l].x, c[l].y, T::one()))),
+            });
+            let mut x: [Vector2<T>; LANES] = core::array::from_fn(|l| {
+                let (_, r0, _, _) = self.untilted(&target[l]);
+                target[l] / r0
+            });
+            for _ in 0..LANE_STEPS_2D {
+                for l in 0..LANES {
+                    let (u, ratio, dratio, r2) = self.untilted(&x[l]);
+                    let j = self.untilted_jacobian(&x[l], ratio, dratio, r2);
+                    let res = u - target[l];
+                    let det = j[(0, 0)] * j[(1, 1)] - j[(0, 1)] * j[(1, 0)];
+                    x[l] -= Vector2::new(
+                        j[(1, 1)] * res.x - j[(0, 1)] * res.y,
+                        j[(0, 0)] * res.y - j[(1, 0)] * res.x,
+                    ) / det;
+                }
+            }
+            for l in 0..LANES {
+                let (u, ratio, dratio, r2) = self.untilted(&x[l]);
+                let j = self.untilted_jacobian(&x[l], ratio, dratio, r2);
+                let ok =
+                    (u - target[l]).amax() <= tol && j.determinant() > T::EPS && all_finite(x[l].as_slice());
+                o[l] = if ok { x[l] } else { self.undistort(&c[l], tol)? };
+            }
+        }
+        for (c, o) in chunks.remainder().iter().zip(outs.into_remainder()) {
+            *o = self.undistort(c, tol)?;
+        }
+        Ok(())
+    }
 }
+
+/// Newton steps of every lane of [`FullOpenCv::undistort_lanes`]: from the first-order inverse
+/// the 2D iteration's error squares each step; five leave a margin over the lenses of real
+/// calibrations (a lane that needs more is solved again on its own).
+pub const LANE_STEPS_2D: usize = 5;
 
 impl<T: Real> From<super::BrownConrady<T>> for FullOpenCv<T> {
     /// The same lens as the full model (the terms beyond Brown-Conrady's zero).

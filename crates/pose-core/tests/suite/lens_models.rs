@@ -161,6 +161,26 @@ macro_rules! suite {
             }
 
             #[test]
+            fn full_model_lanes_give_the_scalar_undistortion() {
+                for n in FullOpenCv::<T>::LENGTHS {
+                    let c: Vec<T> = FULL[..n].iter().map(|x| l(*x)).collect();
+                    let f = FullOpenCv::from_opencv(&c).unwrap();
+                    let d: Vec<Vector2<T>> = grid::<T>(0.6).iter().map(|m| f.distort(m)).collect();
+                    let tol = l(16.0) * T::EPS;
+                    let mut out = vec![Vector2::zeros(); d.len()];
+                    f.undistort_lanes(&d, tol, &mut out).unwrap();
+                    for (x, y) in d.iter().zip(&out) {
+                        let one = f.undistort(x, tol).unwrap();
+                        assert!((one - y).amax() <= l(4.0) * tol, "{n} {x:?}: {one:?} vs {y:?}");
+                    }
+                    // A non-finite point is the scalar path's error, from whichever lane.
+                    let mut bad = d.clone();
+                    bad[13] = Vector2::new(l(f64::NAN), l(0.0));
+                    assert!(f.undistort_lanes(&bad, tol, &mut out).is_err());
+                }
+            }
+
+            #[test]
             fn radial_lanes_give_the_scalar_undistortion() {
                 use pose_core::camera::BrownConrady;
                 for k in [[-0.25, 0.1, 0.0], [-0.4, 0.2, -0.05], [0.1, 0.01, 0.0]] {
