@@ -363,38 +363,52 @@ pub fn accept<T: Real>(
     Ok(rms)
 }
 
-/// [`accept`]'s two sums for a squared loss through Brown-Conrady (or no lens), eight points
-/// at a time without branches (the compiler runs the lanes side by side; the loop of
-/// `Camera::project` per point, with its behind-the-camera branch and its `Result`, was 17 ns a
-/// point at N = 10,000). `None` where a point is not in front of the camera, or for another
-/// lens: the point-by-point loop then runs and names the point.
+/// [`accept`]'s two sums for a squared loss, eight points at a time without branches (the
+/// compiler runs the lanes side by side; the loop of `Camera::project` per point, with its
+/// behind-the-camera branch and its `Result`, was 17 ns a point at N = 10,000), through every
+/// lens on the normalized plane. `None` where a point is not in front of the camera, beyond a
+/// fisheye's valid angle, or where a sum is not finite (the full model's denominator at zero),
+/// and for the thesis' polynomial: the point-by-point loop then runs and names the point.
 fn lane_sums<T: Real>(
     camera: &Camera<T>,
     pose: &Se3<T>,
     points: &[Vector3<T>],
     pixels: &[Vector2<T>],
 ) -> Option<(T, T)> {
-    const L: usize = 8;
-    let b = match &camera.distortion {
-        Distortion::BrownConrady(b) => *b,
-        Distortion::None => {
-            crate::camera::BrownConrady::new(T::zero(), T::zero(), T::zero(), T::zero(), T::zero()).ok()?
+    match &camera.distortion {
+        Distortion::None => lane_sums_with(camera, pose, points, pixels, |m| (*m, true)),
+        Distortion::BrownConrady(b) => lane_sums_with(camera, pose, points, pixels, |m| (b.distort(m), true)),
+        Distortion::FullOpenCv(f) => lane_sums_with(camera, pose, points, pixels, |m| (f.distort(m), true)),
+        Distortion::Fisheye(f) => {
+            lane_sums_with(camera, pose, points, pixels, |m| (f.distort(m), f.in_range(m)))
         }
-        _ => return None,
-    };
+        Distortion::Polynomial(_) => None,
+    }
+}
+
+/// [`lane_sums`] through one lens: `distort` gives the distorted normalized point and whether
+/// the lens takes it.
+fn lane_sums_with<T: Real>(
+    camera: &Camera<T>,
+    pose: &Se3<T>,
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    distort: impl Fn(&Vector2<T>) -> (Vector2<T>, bool),
+) -> Option<(T, T)> {
+    const L: usize = 8;
     let k = camera.intrinsics;
     let r = pose.rotation.matrix();
     let t = pose.translation;
     let (mut s, mut sa) = ([T::zero(); L], [T::zero(); L]);
-    let mut front = true;
+    let mut ok = true;
     // K's reciprocals once (within an ulp of the quotients: the test's statistic, not a result).
     let (ifx, ify) = (T::one() / k.fx, T::one() / k.fy);
     let mut lane = |l: usize, p: &Vector3<T>, q: &Vector2<T>, s: &mut [T; L], sa: &mut [T; L]| {
         let c = r * p + t;
-        front &= c.z > T::zero();
         let iz = T::one() / c.z;
-        let px = k.normalized_to_pixel(&b.distort(&Vector2::new(c.x * iz, c.y * iz)));
-        let d = px - q;
+        let (m, taken) = distort(&Vector2::new(c.x * iz, c.y * iz));
+        ok &= c.z > T::zero() && taken;
+        let d = k.normalized_to_pixel(&m) - q;
         let ey = d.y * ify;
         let ex = (d.x - k.skew * ey) * ifx;
         s[l] += d.norm_squared();
@@ -410,7 +424,9 @@ fn lane_sums<T: Real>(
     for (i, (p, q)) in pc.remainder().iter().zip(qc.remainder()).enumerate() {
         lane(i, p, q, &mut s, &mut sa);
     }
-    front.then(|| (s.iter().fold(T::zero(), |a, x| a + *x), sa.iter().fold(T::zero(), |a, x| a + *x)))
+    let (sum, sum_angle) =
+        (s.iter().fold(T::zero(), |a, x| a + *x), sa.iter().fold(T::zero(), |a, x| a + *x));
+    (ok && sum.finite() && sum_angle.finite()).then_some((sum, sum_angle))
 }
 
 /// A pose with an infinite or NaN entry (input at the edge of the type's range) is an error.

@@ -664,6 +664,8 @@ fn acceptance_lanes_give_the_point_by_point_rms() {
     for d in [
         Distortion::None,
         Distortion::from_coefficients(DistortionModel::Brown, &[-0.25, 0.1, 1e-3, -2e-3]).unwrap(),
+        Distortion::from_coefficients(DistortionModel::Brown, &FULL).unwrap(),
+        Distortion::from_coefficients(DistortionModel::Fisheye, &FISHEYE).unwrap(),
     ] {
         let cam = Camera::new(Intrinsics::with_skew(800.0, 790.0, 320.0, 240.0, 0.3).unwrap(), d);
         let px: Vec<Vector2<f64>> = pts
@@ -683,4 +685,13 @@ fn acceptance_lanes_give_the_point_by_point_rms() {
             Err(Error::BehindCamera { index: 17 })
         ));
     }
+    // A fisheye ray beyond the model's valid angle: the point loop's error, as before the lanes.
+    let narrow = Camera::new(
+        Intrinsics::new(800.0, 790.0, 320.0, 240.0).unwrap(),
+        Distortion::from_coefficients(DistortionModel::Fisheye, &[-0.3, 0.0, 0.0, 0.0]).unwrap(),
+    );
+    let px: Vec<Vector2<f64>> = pts.iter().map(|p| narrow.project(&(pose * p), 0).unwrap()).collect();
+    let mut wide = pts.clone();
+    wide[9] = pose.inverse() * Vector3::new(3.0, 0.0, 1.0); // 71.6 degrees, beyond 60.4
+    assert!(matches!(accept(&narrow, &pose, &wide, &px, &Options::default()), Err(Error::Degenerate { .. })));
 }
