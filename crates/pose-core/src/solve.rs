@@ -86,38 +86,7 @@ pub fn rms_px<T: Real>(camera: &Camera<T>, pose: &Se3<T>, points: &[Vector3<T>],
 /// assert!(normalize_pixels(&cam, &[Vector2::new(f64::NAN, 0.0)]).is_err());
 /// ```
 pub fn normalize_pixels<T: Real>(camera: &Camera<T>, pixels: &[Vector2<T>]) -> Result<Vec<Vector2<T>>> {
-    let lanes_2d = match &camera.distortion {
-        Distortion::FullOpenCv(f) => Some(*f),
-        Distortion::BrownConrady(b) if b.p1 != T::zero() || b.p2 != T::zero() => Some((*b).into()),
-        _ => None,
-    };
-    if let Some(f) = lanes_2d {
-        // The 2D lenses in lanes as well (`FullOpenCv::undistort_lanes`).
-        let k = camera.intrinsics;
-        let d: Vec<Vector2<T>> = pixels.iter().map(|p| k.pixel_to_normalized(p)).collect();
-        if !crate::real::all_finite_vectors(&d) {
-            return Err(Error::NonFinite { what: "image point" });
-        }
-        let mut out = alloc::vec![Vector2::zeros(); d.len()];
-        f.undistort_lanes(&d, crate::camera::distortion::pixel_tolerance::<T>() / k.fx.max(k.fy), &mut out)?;
-        return Ok(out);
-    }
-    if let Distortion::BrownConrady(b) = &camera.distortion {
-        if b.p1 == T::zero() && b.p2 == T::zero() {
-            // The radial lens in lanes (`undistort_radial_lanes`): K^-1 vectorised as without a
-            // lens, then the radius' Newton eight points at a time.
-            let k = camera.intrinsics;
-            let d: Vec<Vector2<T>> = pixels.iter().map(|p| k.pixel_to_normalized(p)).collect();
-            if !crate::real::all_finite_vectors(&d) {
-                return Err(Error::NonFinite { what: "image point" });
-            }
-            let mut out = alloc::vec![Vector2::zeros(); d.len()];
-            let tol = crate::camera::distortion::pixel_tolerance::<T>() / k.fx.max(k.fy);
-            b.undistort_radial_lanes(&d, tol, &mut out)?;
-            return Ok(out);
-        }
-    }
-    if !matches!(camera.distortion, Distortion::None) {
+    if matches!(camera.distortion, Distortion::Fisheye(_) | Distortion::Polynomial(_)) {
         // Into a Vec of the right size (collecting the Results grew it by reallocation: a
         // quarter of this function's instructions at N = 1000).
         let mut out = Vec::with_capacity(pixels.len());
@@ -129,17 +98,32 @@ pub fn normalize_pixels<T: Real>(camera: &Camera<T>, pixels: &[Vector2<T>]) -> R
         }
         return if bad == T::zero() { Ok(out) } else { Err(Error::NonFinite { what: "image point" }) };
     }
-    // Without distortion K^-1 alone, in a map the compiler vectorises; whether every result is
-    // finite afterwards, in four independent sums (a flag summed inside the map was one chain of
-    // dependent adds: 3.2 against 1.8 ns per point at N = 10,000). The solver relies on it
-    // (`solve_pnp_finite`).
+    // K^-1 in a map the compiler vectorises; whether every result is finite afterwards, in four
+    // independent sums (a flag summed inside the map was one chain of dependent adds: 3.2 against
+    // 1.8 ns per point at N = 10,000). The solver relies on it (`solve_pnp_finite`).
     let k = camera.intrinsics;
-    let out: Vec<Vector2<T>> = pixels.iter().map(|p| k.pixel_to_normalized(p)).collect();
-    if crate::real::all_finite_vectors(&out) {
-        Ok(out)
-    } else {
-        Err(Error::NonFinite { what: "image point" })
+    let d: Vec<Vector2<T>> = pixels.iter().map(|p| k.pixel_to_normalized(p)).collect();
+    if !crate::real::all_finite_vectors(&d) {
+        return Err(Error::NonFinite { what: "image point" });
     }
+    // The lenses on the normalized plane in lanes, eight points at a time: the radius' Newton
+    // for the radial lens (`undistort_radial_lanes`), 2D Newton for the others
+    // (`FullOpenCv::undistort_lanes`).
+    let tol = crate::camera::distortion::pixel_tolerance::<T>() / k.fx.max(k.fy);
+    let full = match &camera.distortion {
+        Distortion::BrownConrady(b) if b.p1 == T::zero() && b.p2 == T::zero() => {
+            let mut out = alloc::vec![Vector2::zeros(); d.len()];
+            b.undistort_radial_lanes(&d, tol, &mut out)?;
+            return Ok(out);
+        }
+        Distortion::BrownConrady(b) => crate::camera::FullOpenCv::from(*b),
+        Distortion::FullOpenCv(f) => *f,
+        // No lens (the fisheye and the polynomial returned above).
+        _ => return Ok(d),
+    };
+    let mut out = alloc::vec![Vector2::zeros(); d.len()];
+    full.undistort_lanes(&d, tol, &mut out)?;
+    Ok(out)
 }
 
 /// The RMS distance of the pixels from their centroid (the scale of
@@ -453,7 +437,7 @@ fn is_planar<T: Real>(points: &[Vector3<T>]) -> Result<bool> {
 /// residual would weigh the outer points by almost nothing; on the sphere a fisheye's pixel
 /// noise is close to the same angle everywhere. A pinhole's pixels are uniform on the plane,
 /// whose residual is the right one for it at any angle.
-const WIDE_TAN_SQ: f64 = 3.0;
+pub(crate) const WIDE_TAN_SQ: f64 = 3.0;
 
 /// The unit rays of the normalized points where [`WIDE_TAN_SQ`] applies, else `None`.
 fn wide_rays<T: Real>(camera: &Camera<T>, m: &[Vector2<T>]) -> Option<Vec<Vector3<T>>> {

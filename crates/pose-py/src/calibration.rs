@@ -24,6 +24,19 @@ pub(crate) struct Calibration {
     pub(crate) names: Vec<String>,
 }
 
+impl From<pose_core::calib::Calibration<f64>> for Calibration {
+    fn from(c: pose_core::calib::Calibration<f64>) -> Self {
+        Self {
+            camera: c.camera,
+            rms_px: c.rms_px,
+            poses: c.poses,
+            per_view: c.per_view_rms_px,
+            std: c.std,
+            names: c.parameter_names.iter().map(|s| s.to_string()).collect(),
+        }
+    }
+}
+
 #[pymethods]
 impl Calibration {
     #[new]
@@ -237,14 +250,7 @@ pub(crate) fn calibrate_zhang(
     let opt = calibration_options(radial, skew, tangential, model, image_size)?;
     let views: Vec<View<'_, f64>> = data.iter().map(|(o, i)| View { object: o, image: i }).collect();
     let c = py.detach(|| calibrate(&views, &opt)).map_err(|e| err("calibrate_zhang", e))?;
-    Ok(Calibration {
-        camera: c.camera,
-        rms_px: c.rms_px,
-        poses: c.poses,
-        per_view: c.per_view_rms_px,
-        std: c.std,
-        names: c.parameter_names.iter().map(|s| s.to_string()).collect(),
-    })
+    Ok(c.into())
 }
 
 /// ``posekit.cv.calibrateCamera`` and ``posekit.cv.fisheye.calibrate`` in one call: the views,
@@ -293,15 +299,5 @@ pub(crate) fn _calibrate_opencv(
     let name = if fisheye { "fisheye.calibrate" } else { "calibrateCamera" };
     let c = py.detach(|| calibrate(&views, &opt)).map_err(|e| err(name, e))?;
     let count = if fisheye { 4 } else { f.coefficient_count() };
-    Ok((
-        Calibration {
-            camera: c.camera,
-            rms_px: c.rms_px,
-            poses: c.poses,
-            per_view: c.per_view_rms_px,
-            std: c.std,
-            names: c.parameter_names.iter().map(|s| s.to_string()).collect(),
-        },
-        count,
-    ))
+    Ok((c.into(), count))
 }

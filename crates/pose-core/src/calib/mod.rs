@@ -643,26 +643,22 @@ fn closed_form<T: Real>(views: &[View<'_, T>], hs: &[Matrix3<T>], skew: bool) ->
 /// puts an image's corners beyond 90 degrees); four are needed.
 fn poses_through<T: Real>(views: &[View<'_, T>], cam: &Camera<T>) -> Result<Vec<Se3<T>>> {
     let mut poses = Vec::with_capacity(views.len());
-    let (mut obj, mut m) = (Vec::new(), Vec::new());
     for (i, v) in views.iter().enumerate() {
-        obj.clear();
-        m.clear();
-        for (o, p) in v.object.iter().zip(v.image) {
-            if let Ok(x) = cam.unproject(p) {
-                obj.push(*o);
-                m.push(x);
-            }
-        }
+        let pairs: Vec<(Vector2<T>, Vector2<T>)> = v
+            .object
+            .iter()
+            .zip(v.image)
+            .filter_map(|(o, p)| cam.unproject(p).ok().map(|x| (*o, x)))
+            .collect();
         // Far off axis the plane stretches the start's error (1 / cos^2): where a view has four
         // points within 60 degrees, its homography is theirs alone.
-        let near = |x: &Vector2<T>| x.norm_squared() <= T::lit(3.0);
-        if m.iter().filter(|x| near(x)).count() >= 4 {
-            let keep: Vec<bool> = m.iter().map(near).collect();
-            let mut k = keep.iter();
-            obj.retain(|_| *k.next().unwrap_or(&false));
-            let mut k = keep.iter();
-            m.retain(|_| *k.next().unwrap_or(&false));
-        }
+        let near = |x: &Vector2<T>| x.norm_squared() <= T::lit(crate::solve::WIDE_TAN_SQ);
+        let pairs: Vec<_> = if pairs.iter().filter(|(_, x)| near(x)).count() >= 4 {
+            pairs.into_iter().filter(|(_, x)| near(x)).collect()
+        } else {
+            pairs
+        };
+        let (obj, m): (Vec<Vector2<T>>, Vec<Vector2<T>>) = pairs.into_iter().unzip();
         if m.len() < 4 {
             return Err(Error::BadView {
                 view: i,
