@@ -183,6 +183,9 @@ fn main() {
     let accept = median_us(reps, || {
         black_box(posekit::solve::accept(&cam, &e.pose, black_box(&pts), &px, &options).unwrap());
     });
+    let rms = median_us(reps, || {
+        black_box(posekit::solve::rms_px(&cam, &e.pose, black_box(&pts), &px));
+    });
     let problem = Problem::pnp(&pts, &m).with_intrinsics(cam.intrinsics);
     let solver = if planar {
         let cands = posekit::planar::planar_pose(&pts, &m).unwrap();
@@ -202,6 +205,6 @@ fn main() {
             black_box(posekit::refine::solve_pnp(&problem, &options).unwrap());
         })
     };
-    println!("{} N = {n}: whole {whole:.1} us; normalize_pixels {norm:.1}; accept {accept:.1}; solver {solver:.1} (iterations {})",
+    println!("{} N = {n}: whole {whole:.1} us; normalize_pixels {norm:.1}; accept {accept:.1} (rms_px {rms:.1}); solver {solver:.1} (iterations {})",
         if planar { "planar" } else { "non-planar" }, e.iterations);
 }

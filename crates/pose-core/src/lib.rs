@@ -72,6 +72,7 @@ pub mod se3;
 pub mod softposit;
 #[cfg(feature = "alloc")]
 pub mod solve;
+mod wide;
 
 #[cfg(feature = "glam")]
 mod glam_impl;

@@ -64,6 +64,13 @@ pub struct PoseEstimate<T> {
 /// assert!((e - 3.0).abs() < 1e-12);
 /// ```
 pub fn rms_px<T: Real>(camera: &Camera<T>, pose: &Se3<T>, points: &[Vector3<T>], pixels: &[Vector2<T>]) -> T {
+    // In lanes where every point projects (the planar target's second pose at N = 10,000: this
+    // pass, point by point through `Camera::project`, was a quarter of `solve_planar_pixels`).
+    if let Some((s, _)) =
+        (points.len() == pixels.len()).then(|| lane_sums(camera, pose, points, pixels)).flatten()
+    {
+        return (s / T::from_count(points.len().max(1))).fsqrt();
+    }
     let mut s = T::zero();
     for (i, (p, q)) in points.iter().zip(pixels).enumerate() {
         match camera.project(&pose.transform_point(p), i) {
@@ -359,6 +366,18 @@ fn lane_sums<T: Real>(
     points: &[Vector3<T>],
     pixels: &[Vector2<T>],
 ) -> Option<(T, T)> {
+    // In AVX2 where the CPU has it (the planar target's second pose at N = 10,000: its RMS
+    // pass 37 -> 19 us).
+    crate::wide::run(|| lane_sums_lenses(camera, pose, points, pixels))
+}
+
+#[inline(always)]
+pub(crate) fn lane_sums_lenses<T: Real>(
+    camera: &Camera<T>,
+    pose: &Se3<T>,
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+) -> Option<(T, T)> {
     match &camera.distortion {
         Distortion::None => lane_sums_with(camera, pose, points, pixels, |m| (*m, true)),
         Distortion::BrownConrady(b) => lane_sums_with(camera, pose, points, pixels, |m| (b.distort(m), true)),
@@ -372,6 +391,7 @@ fn lane_sums<T: Real>(
 
 /// [`lane_sums`] through one lens: `distort` gives the distorted normalized point and whether
 /// the lens takes it.
+#[inline(always)]
 fn lane_sums_with<T: Real>(
     camera: &Camera<T>,
     pose: &Se3<T>,
@@ -387,26 +407,38 @@ fn lane_sums_with<T: Real>(
     let mut ok = true;
     // K's reciprocals once (within an ulp of the quotients: the test's statistic, not a result).
     let (ifx, ify) = (T::one() / k.fx, T::one() / k.fy);
-    let mut lane = |l: usize, p: &Vector3<T>, q: &Vector2<T>, s: &mut [T; L], sa: &mut [T; L]| {
+    // A function, not a closure, so that it is inlined into the AVX2 copy whatever the lens.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // one lane's inputs and its three accumulators
+    fn lane<T: Real>(
+        r: &nalgebra::Matrix3<T>,
+        t: &Vector3<T>,
+        k: &crate::camera::Intrinsics<T>,
+        (ifx, ify): (T, T),
+        distort: &impl Fn(&Vector2<T>) -> (Vector2<T>, bool),
+        p: &Vector3<T>,
+        q: &Vector2<T>,
+        (s, sa, ok): (&mut T, &mut T, &mut bool),
+    ) {
         let c = r * p + t;
         let iz = T::one() / c.z;
         let (m, taken) = distort(&Vector2::new(c.x * iz, c.y * iz));
-        ok &= c.z > T::zero() && taken;
+        *ok &= c.z > T::zero() && taken;
         let d = k.normalized_to_pixel(&m) - q;
         let ey = d.y * ify;
         let ex = (d.x - k.skew * ey) * ifx;
-        s[l] += d.norm_squared();
-        sa[l] += ex * ex + ey * ey;
-    };
+        *s += d.norm_squared();
+        *sa += ex * ex + ey * ey;
+    }
     let mut pc = points.chunks_exact(L);
     let mut qc = pixels.chunks_exact(L);
     for (p, q) in (&mut pc).zip(&mut qc) {
         for l in 0..L {
-            lane(l, &p[l], &q[l], &mut s, &mut sa);
+            lane(r, &t, &k, (ifx, ify), &distort, &p[l], &q[l], (&mut s[l], &mut sa[l], &mut ok));
         }
     }
     for (i, (p, q)) in pc.remainder().iter().zip(qc.remainder()).enumerate() {
-        lane(i, p, q, &mut s, &mut sa);
+        lane(r, &t, &k, (ifx, ify), &distort, p, q, (&mut s[i], &mut sa[i], &mut ok));
     }
     let (sum, sum_angle) =
         (s.iter().fold(T::zero(), |a, x| a + *x), sa.iter().fold(T::zero(), |a, x| a + *x));
@@ -760,10 +792,15 @@ pub fn solve_planar_pixels<T: Real>(
     if points.len() != pixels.len() {
         return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
     }
+    // The points checked once here and the pixels by `normalize_pixels`, not again by the
+    // solver (its check of both was 8 % of this function at N = 10,000).
+    if !crate::real::all_finite_vectors(points) {
+        return Err(Error::NonFinite { what: "3D points" });
+    }
     let m = normalize_pixels(camera, pixels)?;
     let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
     let cands = planar_start(points, &m, options)?;
-    let refined = refine_starts(&problem, &[cands[0].pose, cands[1].pose], 2, options, false)?;
+    let refined = refine_starts(&problem, &[cands[0].pose, cands[1].pose], 2, options, true)?;
     // Each estimate with the solution over every point it came from (whose sums the acceptance
     // test reuses).
     let est =

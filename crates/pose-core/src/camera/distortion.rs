@@ -606,6 +606,12 @@ impl<T: Real> BrownConrady<T> {
     /// assert!(m.iter().zip(&out).all(|(a, c)| (a - c).amax() < 1e-13));
     /// ```
     pub fn undistort_radial_lanes(&self, d: &[Vector2<T>], tol: T, out: &mut [Vector2<T>]) -> Result<()> {
+        // In AVX2 where the CPU has it (crate::wide; the same bits).
+        crate::wide::run(|| self.radial_lanes(d, tol, out))
+    }
+
+    #[inline(always)]
+    pub(crate) fn radial_lanes(&self, d: &[Vector2<T>], tol: T, out: &mut [Vector2<T>]) -> Result<()> {
         if out.len() != d.len() || self.p1 != T::zero() || self.p2 != T::zero() {
             return Err(Error::InvalidArgument {
                 what: "undistort_radial_lanes",

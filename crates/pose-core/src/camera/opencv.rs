@@ -150,6 +150,7 @@ impl<T: Real> FullOpenCv<T> {
     }
 
     /// Jacobian of the untilted part at `m`, from [`FullOpenCv::untilted`]'s ratio and derivative.
+    #[inline]
     fn untilted_jacobian(&self, m: &Vector2<T>, ratio: T, dratio: T, r2: T) -> Matrix2<T> {
         let (p, s) = (&self.p, &self.s);
         let (x, y) = (m.x, m.y);
@@ -342,6 +343,12 @@ impl<T: Real> FullOpenCv<T> {
     /// assert!(m.iter().zip(&out).all(|(a, b)| (a - b).amax() < 1e-13));
     /// ```
     pub fn undistort_lanes(&self, d: &[Vector2<T>], tol: T, out: &mut [Vector2<T>]) -> Result<()> {
+        // In AVX2 where the CPU has it (crate::wide; the same bits).
+        crate::wide::run(|| self.lanes(d, tol, out))
+    }
+
+    #[inline(always)]
+    pub(crate) fn lanes(&self, d: &[Vector2<T>], tol: T, out: &mut [Vector2<T>]) -> Result<()> {
         if out.len() != d.len() {
             return Err(Error::InvalidArgument {
                 what: "undistort_lanes",

@@ -567,29 +567,12 @@ fn pass_pnp_se3_dispatch<T: Real, O: Obs<T, R>, const R: usize, const D: usize>(
     ws: &mut [T],
 ) -> Option<Eval<T, D>> {
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    if wide_simd() {
+    if crate::wide::enabled() {
         // SAFETY: the CPU has AVX2 (checked at run time just above), all the copy asks for.
         #[allow(unsafe_code)]
         return unsafe { pass_pnp_se3_wide::<T, O, R, D>(ctx, pose, pass, ws) };
     }
     ctx.pass_pnp_se3::<D>(pose, pass, ws)
-}
-
-/// Whether this CPU runs [`pass_pnp_se3_wide`] (AVX2; `POSEKIT_NO_AVX2` set turns it off, for
-/// measuring, and for valgrind, which does not count the copy's instructions).
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
-fn wide_simd() -> bool {
-    use core::sync::atomic::{AtomicU8, Ordering};
-    static WIDE: AtomicU8 = AtomicU8::new(0);
-    match WIDE.load(Ordering::Relaxed) {
-        1 => true,
-        2 => false,
-        _ => {
-            let yes = std::is_x86_feature_detected!("avx2") && std::env::var_os("POSEKIT_NO_AVX2").is_none();
-            WIDE.store(if yes { 1 } else { 2 }, Ordering::Relaxed);
-            yes
-        }
-    }
 }
 
 /// [`Passes::pass_pnp_se3`] compiled for AVX2 (its lanes inlined into it).

@@ -644,13 +644,72 @@ fn ransac_tracking_and_softposit_through_every_lens() {
     assert!(s.pose.rotation.angle_to(&pose.rotation) < 1e-3);
 }
 
-/// The acceptance test's sums in lanes (`solve::accept` through Brown-Conrady or no lens) give
-/// the point-by-point RMS (`solve::rms_px`) to rounding, and a point behind the camera is still
-/// named by its index.
+/// The sums in lanes (`solve::accept` and `solve::rms_px`, through every lens) give the RMS of
+/// the residuals taken point by point through `Camera::project` (this test's reference loop)
+/// to rounding: the lanes divide once by `z` and add in eight orders, a few `eps` relative
+/// (`64 eps` allowed). A point behind the camera is still named by its index, and
+/// `rms_px` is infinite (the type's largest value) for it, as the loop was.
+#[cfg(feature = "alloc")]
+fn acceptance_lanes_for<T: Real>() {
+    use pose_core::solve::{accept, rms_px};
+    let l = |x: f64| T::lit(x);
+    let pose = Se3::new(
+        Rotation::from_rotation_vector(&Vector3::new(l(0.1), l(-0.2), l(0.05))).unwrap(),
+        Vector3::new(l(0.1), l(0.0), l(5.0)),
+    );
+    // 21 and 40 points: a lane remainder, and none.
+    for n in [21usize, 40] {
+        let pts: Vec<Vector3<T>> = (0..n)
+            .map(|i| {
+                let f = i as f64;
+                Vector3::new(l(f.sin()), l((1.3 * f).cos()), l((0.7 * f).sin()))
+            })
+            .collect();
+        let lit = |c: &[f64]| c.iter().map(|x| l(*x)).collect::<Vec<T>>();
+        for d in [
+            Distortion::None,
+            Distortion::from_coefficients(DistortionModel::Brown, &lit(&[-0.25, 0.1, 0.0, 0.0])).unwrap(),
+            Distortion::from_coefficients(DistortionModel::Brown, &lit(&[-0.25, 0.1, 1e-3, -2e-3])).unwrap(),
+            Distortion::from_coefficients(DistortionModel::Brown, &lit(&FULL)).unwrap(),
+            Distortion::from_coefficients(DistortionModel::Fisheye, &lit(&FISHEYE)).unwrap(),
+        ] {
+            let k = Intrinsics::with_skew(l(800.0), l(790.0), l(320.0), l(240.0), l(0.3)).unwrap();
+            let cam = Camera::new(k, d);
+            let px: Vec<Vector2<T>> = pts
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let f = i as f64;
+                    cam.project(&(pose * p), 0).unwrap() + Vector2::new(l(f.sin()), l(f.cos())) * l(0.5)
+                })
+                .collect();
+            let sum = pts
+                .iter()
+                .zip(&px)
+                .fold(T::zero(), |s, (p, q)| s + (cam.project(&(pose * p), 0).unwrap() - q).norm_squared());
+            let reference = (sum / T::from_count(n)).fsqrt();
+            let tol = l(64.0) * T::EPS * reference;
+            let a = accept(&cam, &pose, &pts, &px, &Options::default()).unwrap();
+            let b = rms_px(&cam, &pose, &pts, &px);
+            assert!((a - reference).abs() <= tol, "{d:?}, N = {n}: accept {a:?} vs {reference:?}");
+            assert!((b - reference).abs() <= tol, "{d:?}, N = {n}: rms_px {b:?} vs {reference:?}");
+            let mut behind = pts.clone();
+            behind[17] = pose.inverse() * Vector3::new(l(0.0), l(0.0), l(-1.0));
+            assert!(matches!(
+                accept(&cam, &pose, &behind, &px, &Options::default()),
+                Err(Error::BehindCamera { index: 17 })
+            ));
+            assert!(rms_px(&cam, &pose, &behind, &px) >= T::max_value().unwrap());
+        }
+    }
+}
+
 #[cfg(feature = "alloc")]
 #[test]
 fn acceptance_lanes_give_the_point_by_point_rms() {
     use pose_core::solve::{accept, rms_px};
+    acceptance_lanes_for::<f64>();
+    acceptance_lanes_for::<f32>();
     let pose = Se3::new(
         Rotation::from_rotation_vector(&Vector3::new(0.1, -0.2, 0.05)).unwrap(),
         Vector3::new(0.1, 0.0, 5.0),
@@ -661,30 +720,6 @@ fn acceptance_lanes_give_the_point_by_point_rms() {
             Vector3::new(f.sin(), (1.3 * f).cos(), (0.7 * f).sin())
         })
         .collect();
-    for d in [
-        Distortion::None,
-        Distortion::from_coefficients(DistortionModel::Brown, &[-0.25, 0.1, 1e-3, -2e-3]).unwrap(),
-        Distortion::from_coefficients(DistortionModel::Brown, &FULL).unwrap(),
-        Distortion::from_coefficients(DistortionModel::Fisheye, &FISHEYE).unwrap(),
-    ] {
-        let cam = Camera::new(Intrinsics::with_skew(800.0, 790.0, 320.0, 240.0, 0.3).unwrap(), d);
-        let px: Vec<Vector2<f64>> = pts
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                cam.project(&(pose * p), 0).unwrap() + Vector2::new((i as f64).sin(), (i as f64).cos()) * 0.5
-            })
-            .collect();
-        let a = accept(&cam, &pose, &pts, &px, &Options::default()).unwrap();
-        let b = rms_px(&cam, &pose, &pts, &px);
-        assert!((a - b).abs() <= 1e-14 * b, "{d:?}: {a} vs {b}");
-        let mut behind = pts.clone();
-        behind[17] = pose.inverse() * Vector3::new(0.0, 0.0, -1.0);
-        assert!(matches!(
-            accept(&cam, &pose, &behind, &px, &Options::default()),
-            Err(Error::BehindCamera { index: 17 })
-        ));
-    }
     // A fisheye ray beyond the model's valid angle: the point loop's error, as before the lanes.
     let narrow = Camera::new(
         Intrinsics::new(800.0, 790.0, 320.0, 240.0).unwrap(),
@@ -694,4 +729,5 @@ fn acceptance_lanes_give_the_point_by_point_rms() {
     let mut wide = pts.clone();
     wide[9] = pose.inverse() * Vector3::new(3.0, 0.0, 1.0); // 71.6 degrees, beyond 60.4
     assert!(matches!(accept(&narrow, &pose, &wide, &px, &Options::default()), Err(Error::Degenerate { .. })));
+    assert_eq!(rms_px(&narrow, &pose, &wide, &px), f64::MAX);
 }
