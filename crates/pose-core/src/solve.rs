@@ -207,7 +207,7 @@ fn solution_rms_px<T: Real>(
 }
 
 /// Both IPPE poses as the start of the refinement: from an evenly spaced subset of
-/// [`Options::linear_points`] when the refinement iterates on one (the closed form's pose only
+/// [`crate::refine::PLANAR_START_FACTOR`] times [`Options::linear_points`] when the refinement iterates on one (the closed form's pose only
 /// has to start the iteration in the right branch; at N = 10,000 its passes over every point
 /// were a third of the planar solve), else, or when the subset is degenerate, from every point.
 /// The candidates' RMS is over the points they came from: it only decides which branches to
@@ -218,8 +218,7 @@ fn planar_start<T: Real>(
     options: &Options<T>,
 ) -> Result<[crate::planar::PlanarCandidate<T>; 2]> {
     if crate::refine::subset_stride(points.len(), options).is_some() && options.linear_points > 0 {
-        // As the non-planar T1: at most `linear_points` of them.
-        let stride = points.len().div_ceil(options.linear_points);
+        let stride = points.len().div_ceil(crate::refine::PLANAR_START_FACTOR * options.linear_points);
         let sub3: Vec<Vector3<T>> = points.iter().step_by(stride).copied().collect();
         let sub2: Vec<Vector2<T>> = m.iter().step_by(stride).copied().collect();
         if let Ok(c) = planar_pose(&sub3, &sub2) {
@@ -371,7 +370,7 @@ fn lane_sums<T: Real>(
     crate::wide::run(|| lane_sums_lenses(camera, pose, points, pixels))
 }
 
-#[inline(always)]
+#[cfg_attr(not(target_arch = "arm"), inline(always))]
 pub(crate) fn lane_sums_lenses<T: Real>(
     camera: &Camera<T>,
     pose: &Se3<T>,
@@ -391,7 +390,7 @@ pub(crate) fn lane_sums_lenses<T: Real>(
 
 /// [`lane_sums`] through one lens: `distort` gives the distorted normalized point and whether
 /// the lens takes it.
-#[inline(always)]
+#[cfg_attr(not(target_arch = "arm"), inline(always))]
 fn lane_sums_with<T: Real>(
     camera: &Camera<T>,
     pose: &Se3<T>,
@@ -408,7 +407,7 @@ fn lane_sums_with<T: Real>(
     // K's reciprocals once (within an ulp of the quotients: the test's statistic, not a result).
     let (ifx, ify) = (T::one() / k.fx, T::one() / k.fy);
     // A function, not a closure, so that it is inlined into the AVX2 copy whatever the lens.
-    #[inline(always)]
+    #[cfg_attr(not(target_arch = "arm"), inline(always))]
     #[allow(clippy::too_many_arguments)] // one lane's inputs and its three accumulators
     fn lane<T: Real>(
         r: &nalgebra::Matrix3<T>,

@@ -610,7 +610,7 @@ impl<T: Real> BrownConrady<T> {
         crate::wide::run(|| self.radial_lanes(d, tol, out))
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(target_arch = "arm"), inline(always))]
     pub(crate) fn radial_lanes(&self, d: &[Vector2<T>], tol: T, out: &mut [Vector2<T>]) -> Result<()> {
         if out.len() != d.len() || self.p1 != T::zero() || self.p2 != T::zero() {
             return Err(Error::InvalidArgument {

@@ -150,7 +150,8 @@ impl<T: Real> FullOpenCv<T> {
     }
 
     /// Jacobian of the untilted part at `m`, from [`FullOpenCv::untilted`]'s ratio and derivative.
-    #[inline]
+    // Inlined into the lanes' AVX2 copy; not on the firmware, whose code size it would grow.
+    #[cfg_attr(not(target_arch = "arm"), inline)]
     fn untilted_jacobian(&self, m: &Vector2<T>, ratio: T, dratio: T, r2: T) -> Matrix2<T> {
         let (p, s) = (&self.p, &self.s);
         let (x, y) = (m.x, m.y);
@@ -347,7 +348,7 @@ impl<T: Real> FullOpenCv<T> {
         crate::wide::run(|| self.lanes(d, tol, out))
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(target_arch = "arm"), inline(always))]
     pub(crate) fn lanes(&self, d: &[Vector2<T>], tol: T, out: &mut [Vector2<T>]) -> Result<()> {
         if out.len() != d.len() {
             return Err(Error::InvalidArgument {

@@ -238,6 +238,14 @@ pub const POLISH_BELOW: usize = 30;
 /// [`Options::subset_points`] applies from this many times the subset's size.
 pub const SUBSET_FACTOR: usize = 2;
 
+/// The planar start (homography and IPPE) reads this many times [`Options::linear_points`]
+/// evenly spaced points where the refinement iterates on a subset: 128 at the default, as
+/// before `T1` went to 32. From 32 it saved 8.6 % of the instructions at N = 1000 but cost
+/// 1.5 % more at 10,000 (more iterations from a worse start), and from 64 the median rotation
+/// error at 10,000 moved by 1.3 % (`callgrind`, 300 scenes). A factor rather than a field of
+/// [`Options`]: one more field grew the firmware's solve by 120 bytes of copies.
+pub const PLANAR_START_FACTOR: usize = 4;
+
 /// Why the iteration stopped.
 ///
 /// ```
@@ -308,11 +316,15 @@ pub struct Options<T> {
     /// How many polishing steps at most.
     pub polish_steps: usize,
     /// [`solve_pnp_in`] computes `T1` from at most this many correspondences, evenly spaced in
-    /// the input order (0: all). The linear estimate costs about 27 ns per point in f64, more
-    /// than the refinement's iterations at large N; the refinement uses every point, and `T1`
-    /// only has to start it (128 rather than 256: at N = 1000 the linear estimate was a fifth
-    /// of the solve; 517 -> 474 k instructions there, 464 -> 374 k at N = 400, 313 -> 316 k at
-    /// N = 300, the same optimum).
+    /// the input order (0: all). The linear estimate costs about 250 instructions a point in
+    /// f64 (its 60 moment sums), several of the refinement's passes; the refinement uses every
+    /// point, and `T1` only has to start it. 32: over 300 scenes per N (1 px noise, the peer
+    /// comparison's box; `callgrind`, the baseline copy), against 128 before, N = 50 / 100 /
+    /// 300 / 1000 / 10,000 cost 10 / 21 / 9 / 5.8 / 1 % fewer instructions for 5-8 % more
+    /// iterations, the median rotation error within 0.35 % (the same to four digits from
+    /// 1000); 24 and 16 saved no more and took more iterations. The planar paths of
+    /// [`crate::solve`] start both IPPE poses from [`PLANAR_START_FACTOR`] times as many where
+    /// the refinement iterates on a subset.
     pub linear_points: usize,
     /// [`refine_in`] iterates on this many evenly spaced points (every `ceil(N / m)`-th)
     /// when there are at least [`SUBSET_FACTOR`] times as many, then finishes over every point
@@ -426,7 +438,7 @@ impl<T: Real> Default for Options<T> {
             lambda_initial: T::lit(1e-3),
             polish: Polish::Auto,
             polish_steps: 10,
-            linear_points: 128,
+            linear_points: 32,
             subset_points: 256,
             acceptance: Acceptance::default(),
         }
