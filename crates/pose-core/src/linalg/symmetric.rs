@@ -49,21 +49,27 @@ pub type Sym<T, const D: usize> = [[T; D]; D];
 /// assert!(cholesky(&[[1.0_f64, 2.0], [2.0, 1.0]]).is_none()); // not positive definite
 /// ```
 pub fn cholesky<T: Real, const D: usize>(a: &Sym<T, D>) -> Option<Sym<T, D>> {
+    // Column by column, each column's entries scaled by one reciprocal of its pivot: six
+    // divisions for the solver's 6 x 6 instead of 21, in a chain of dependent divisions and
+    // square roots that was a quarter of a solve at N = 6 with `cholesky_solve` (`perf`).
     let mut l = [[T::zero(); D]; D];
-    for i in 0..D {
-        for j in 0..=i {
+    for j in 0..D {
+        let mut d = a[j][j];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if !(d > T::zero()) {
+            return None;
+        }
+        let ljj = d.fsqrt();
+        l[j][j] = ljj;
+        let r = T::one() / ljj;
+        for i in j + 1..D {
             let mut s = a[i][j];
             for k in 0..j {
                 s -= l[i][k] * l[j][k];
             }
-            if i == j {
-                if !(s > T::zero()) {
-                    return None;
-                }
-                l[i][i] = s.fsqrt();
-            } else {
-                l[i][j] = s / l[j][j];
-            }
+            l[i][j] = s * r;
         }
     }
     Some(l)
@@ -77,20 +83,23 @@ pub fn cholesky<T: Real, const D: usize>(a: &Sym<T, D>) -> Option<Sym<T, D>> {
 /// assert_eq!(cholesky_solve(&l, &[6.0, 7.0]), [1.0, 1.0]);
 /// ```
 pub fn cholesky_solve<T: Real, const D: usize>(l: &Sym<T, D>, b: &[T; D]) -> [T; D] {
+    // The pivots' reciprocals first, independent of each other: the substitutions then chain
+    // multiplications, not 2 D dependent divisions.
+    let r: [T; D] = core::array::from_fn(|i| T::one() / l[i][i]);
     let mut y = *b;
     for i in 0..D {
         let mut s = y[i];
         for k in 0..i {
             s -= l[i][k] * y[k];
         }
-        y[i] = s / l[i][i];
+        y[i] = s * r[i];
     }
     for i in (0..D).rev() {
         let mut s = y[i];
         for k in i + 1..D {
             s -= l[k][i] * y[k];
         }
-        y[i] = s / l[i][i];
+        y[i] = s * r[i];
     }
     y
 }
@@ -220,8 +229,9 @@ pub(crate) fn smallest_eigenvector<T: Real, const D: usize>(m: &Sym<T, D>) -> Op
         } else {
             T::one()
         };
+        let scale = sign / n;
         for i in 0..D {
-            let v = y[i] / n * sign;
+            let v = y[i] * scale;
             diff = diff.max((v - x[i]).abs());
             x[i] = v;
         }

@@ -165,6 +165,14 @@ pub(crate) fn subset_stride<T: Real>(n: usize, opt: &Options<T>) -> Option<usize
 /// f64 only: in f32 at 50 object sizes away (`examples/numerical_limits.rs`' AR working points,
 /// 1 px) it stopped with a translation error 6 % above f64's, where the fixed Jacobian with its
 /// polish stays within 1 % (that test); the firmware's f32 solve keeps the patent's iteration.
+/// The statistical stop of the updated LM below [`POLISH_BELOW`] points (f64): a step of at most
+/// a sixteenth of a standard error (squared: 1/256). Measured over 300 scenes per N (1 px,
+/// callgrind, the baseline copy): N = 6 / 10 / 20 / 29 cost 11 / 16 / 17 / 17 % fewer
+/// instructions than the step tolerance's stop, the median rotation error within 0.6 %
+/// (1/64 saved no more and moved N = 10's by 0.6 %); N = 4 and 5 (two and four degrees of
+/// freedom left for sigma^2) keep the step tolerance.
+const SMALL_STOP: f64 = 1.0 / 256.0;
+
 pub(crate) fn whole_gauss_newton<T: Real>(n: usize, opt: &Options<T>) -> bool {
     T::EPS < T::lit(1e-10)
         && opt.subset_points > 0
@@ -267,20 +275,37 @@ pub(crate) fn refine_starts_validated<T: Real>(
     // iterations might leave T1's basin before failing; the updated LM from T1 is the polish
     // from the start (and at these sizes costs a few microseconds).
     let small = *options;
-    let options = if options.polish == Polish::Auto
+    let small_lm = options.polish == Polish::Auto
         && problem.len() < POLISH_BELOW
-        && options.jacobian != JacobianStrategy::Updated
-    {
+        && options.jacobian != JacobianStrategy::Updated;
+    let options = if small_lm {
         &Options { algorithm: Algorithm::LevenbergMarquardt, jacobian: JacobianStrategy::Updated, ..small }
     } else {
         options
     };
-    fn ctx<'a, T: Copy, O>(problem: &Problem<'a, T>, opt: &Options<T>, obs: O) -> Ctx<'a, T, O> {
+    // That LM stops, in f64, within an eighth of a standard error of the optimum (the
+    // statistical stop of `whole_gauss_newton` from 30 points) rather than at the step
+    // tolerance, which took two or three more iterations that moved nothing that matters.
+    // Not in f32, whose solves keep the patent's stops (the firmware's digests).
+    // One start only: between the two branches of a planar target, whose costs can be that
+    // close, the lower cost must be the optimum's (with both refined so, the median rotation
+    // error of 300 planar scenes at N = 6 moved by 6 %).
+    let statistical_stop = small_lm
+        && T::EPS < T::lit(1e-10)
+        && options.subset_points > 0
+        && problem.len() >= 6
+        && starts.len() == 1;
+    fn ctx<'a, T: Copy, O>(
+        problem: &Problem<'a, T>,
+        opt: &Options<T>,
+        obs: O,
+        statistical_stop: bool,
+    ) -> Ctx<'a, T, O> {
         Ctx {
             points: problem.points,
             stride: 1,
             finish: false,
-            statistical_stop: false,
+            statistical_stop,
             weights: problem.weights,
             intrinsics: problem.intrinsics,
             opt: *opt,
@@ -291,7 +316,7 @@ pub(crate) fn refine_starts_validated<T: Real>(
     use Update as U;
     match problem.observations {
         Observations::Normalized(m) => {
-            let c = ctx(problem, options, Image(m));
+            let c = ctx(problem, options, Image(m), statistical_stop);
             match (options.parametrization, options.update) {
                 (P::Se3, U::Compositional) => {
                     solve_starts::<T, 2, 6, Se3Compositional, _>(&c, starts, ws, out, finish)
@@ -315,7 +340,7 @@ pub(crate) fn refine_starts_validated<T: Real>(
         // kilobytes of the firmware's .text.
         Observations::Bearings(b) => match (options.parametrization, options.update) {
             (P::Se3, U::Compositional) => solve_starts::<T, 3, 6, Se3Compositional, _>(
-                &ctx(problem, options, Rays(b)),
+                &ctx(problem, options, Rays(b), false),
                 starts,
                 ws,
                 out,
@@ -329,7 +354,7 @@ pub(crate) fn refine_starts_validated<T: Real>(
             }
         },
         Observations::Points(q) => {
-            let c = ctx(problem, options, Points(q));
+            let c = ctx(problem, options, Points(q), false);
             match (options.parametrization, options.update) {
                 (P::Se3, U::Compositional) => {
                     solve_starts::<T, 3, 6, Se3Compositional, _>(&c, starts, ws, out, finish)
@@ -1580,7 +1605,10 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             if !all_finite(&d) {
                 return Err(Error::Singular { what: "J^T J during the iteration" });
             }
-            if ctx.statistical_stop && sigma2_rows > T::zero() {
+            // Levenberg-Marquardt's step is damped: only a step no more damped than at the
+            // start (`lam <= lambda_initial`, under 0.1 % of the scaled diagonal) measures the
+            // distance to the optimum; a step shortened by growing damping does not.
+            if ctx.statistical_stop && sigma2_rows > T::zero() && lam <= opt.lambda_initial {
                 // d^T Q d / sigma^2: the step's squared Mahalanobis length under the covariance.
                 // Within a quarter of a standard error the iterate is the optimum for every
                 // statistical purpose (the estimate's expected squared error in these units is
@@ -1604,8 +1632,19 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
                 // On every point with no finish after it (`whole_gauss_newton`), an eighth of a
                 // standard error: a quarter left f64's median translation error 1.3 % above
                 // the fixed Jacobian's at 5 object sizes (examples/numerical_limits.rs' test).
-                let stop = if ctx.stride == 1 && !ctx.finish { 1.0 / 64.0 } else { 1.0 / 16.0 };
-                if dqd <= T::lit(stop) * cur.wsq / sigma2_rows {
+                // Below 30 points (the updated LM from a `T1` that is often poor), sigma^2 from
+                // the cost the step predicts, not the current one: far from the optimum the
+                // current cost overstates the noise (a stop of one standard error so measured
+                // left poses 200 of them from the optimum, test
+                // `small_lm_stops_within_a_sixteenth_of_a_standard_error`).
+                let (stop, wsq) = if n < POLISH_BELOW {
+                    (SMALL_STOP, (cur.wsq - dqd).max(T::zero()))
+                } else if ctx.stride == 1 && !ctx.finish {
+                    (1.0 / 64.0, cur.wsq)
+                } else {
+                    (1.0 / 16.0, cur.wsq)
+                };
+                if dqd <= T::lit(stop) * wsq / sigma2_rows {
                     termination = Termination::SmallStep;
                     break;
                 }

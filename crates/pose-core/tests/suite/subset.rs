@@ -111,6 +111,27 @@ fn whole_gauss_newton_reaches_the_optimum() {
     assert_eq!(pose_core::refine::workspace_len(&Problem::pnp(&p, &m), &Options::default()), 100 * 12);
 }
 
+/// Below 30 points the updated LM from `T1` stops, in f64, once its undamped step is within a
+/// sixteenth of a standard error (issue 19: 11-17 % fewer instructions at N = 6-29, callgrind
+/// over 300 scenes): the pose is that close to the optimum, which LM from the truth run to its
+/// step tolerance finds. 0.1 allowed (a sixteenth is 0.0625, plus the optimum's own rounding).
+#[test]
+fn small_lm_stops_within_a_sixteenth_of_a_standard_error() {
+    let mut rng = Rng::new(29);
+    let mut worst = 0.0f64;
+    for n in [6, 8, 10, 20, 29] {
+        for _ in 0..20 {
+            let s = scene(&mut rng, n, 1.0, false);
+            let problem = Problem::pnp(&s.points, &s.normalized);
+            let lm = pose_core::refine::refine(&problem, &s.pose, &Options::method("lm").unwrap()).unwrap();
+            let cam = Camera::pinhole(s.k);
+            let e = solve_pnp_pixels(&s.points, &s.pixels, &cam, Method::Auto, &Options::default()).unwrap();
+            worst = worst.max(mahalanobis(&e.pose, &lm.pose, &lm.covariance.unwrap()));
+        }
+    }
+    assert!(worst <= 0.1, "{worst:.3} standard errors from the optimum");
+}
+
 /// Through the pixel entry point, planar and not: with and without the subset, the same pose
 /// (within the finish's quarter of a standard error) and the same RMS, which the fused
 /// acceptance test reports exactly as `accept` computes it. N = 10,000 planar: the subset
