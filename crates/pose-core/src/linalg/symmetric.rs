@@ -49,27 +49,26 @@ pub type Sym<T, const D: usize> = [[T; D]; D];
 /// assert!(cholesky(&[[1.0_f64, 2.0], [2.0, 1.0]]).is_none()); // not positive definite
 /// ```
 pub fn cholesky<T: Real, const D: usize>(a: &Sym<T, D>) -> Option<Sym<T, D>> {
-    // Column by column, each column's entries scaled by one reciprocal of its pivot: six
-    // divisions for the solver's 6 x 6 instead of 21, in a chain of dependent divisions and
-    // square roots that was a quarter of a solve at N = 6 with `cholesky_solve` (`perf`).
+    // Each pivot's reciprocal once: six divisions for the solver's 6 x 6 instead of 21, off the
+    // chain of dependent divisions and square roots that was, with `cholesky_solve`, a quarter
+    // of a solve at N = 6 (`perf`).
     let mut l = [[T::zero(); D]; D];
-    for j in 0..D {
-        let mut d = a[j][j];
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
-        }
-        if !(d > T::zero()) {
-            return None;
-        }
-        let ljj = d.fsqrt();
-        l[j][j] = ljj;
-        let r = T::one() / ljj;
-        for i in j + 1..D {
+    let mut inv = [T::zero(); D];
+    for i in 0..D {
+        for j in 0..=i {
             let mut s = a[i][j];
             for k in 0..j {
                 s -= l[i][k] * l[j][k];
             }
-            l[i][j] = s * r;
+            if i == j {
+                if !(s > T::zero()) {
+                    return None;
+                }
+                l[i][i] = s.fsqrt();
+                inv[i] = T::one() / l[i][i];
+            } else {
+                l[i][j] = s * inv[j];
+            }
         }
     }
     Some(l)
