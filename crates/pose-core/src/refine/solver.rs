@@ -166,12 +166,14 @@ pub(crate) fn subset_stride<T: Real>(n: usize, opt: &Options<T>) -> Option<usize
 /// 1 px) it stopped with a translation error 6 % above f64's, where the fixed Jacobian with its
 /// polish stays within 1 % (that test); the firmware's f32 solve keeps the patent's iteration.
 /// The statistical stop of the updated LM below [`POLISH_BELOW`] points (f64): a step of at most
-/// a sixteenth of a standard error (squared: 1/256). Measured over 300 scenes per N (1 px,
-/// callgrind, the baseline copy): N = 6 / 10 / 20 / 29 cost 11 / 16 / 17 / 17 % fewer
-/// instructions than the step tolerance's stop, the median rotation error within 0.6 %
-/// (1/64 saved no more and moved N = 10's by 0.6 %); N = 4 and 5 (two and four degrees of
-/// freedom left for sigma^2) keep the step tolerance.
-const SMALL_STOP: f64 = 1.0 / 256.0;
+/// a sixty-fourth of a standard error (squared: 1/4096). Measured over 300 scenes per N (1 px,
+/// callgrind, the baseline copy), against the step tolerance's stop: N = 6 / 10 / 15 / 20 / 29
+/// cost 5 / 8.5 / 10 / 10.5 / 12 % fewer instructions, the median rotation error the same to
+/// 0.1 %; on the peer comparison's scenes each pose within 0.001 degrees of cv2 ITERATIVE's at
+/// the median (0.01 with 1/256, which saved twice as much but moved the median error of the
+/// planar N = 6 table by 6 %: a few poses moved 0.05 degrees and more). N = 4 and 5 (two and
+/// four degrees of freedom left for sigma^2) keep the step tolerance.
+const SMALL_STOP: f64 = 1.0 / 4096.0;
 
 pub(crate) fn whole_gauss_newton<T: Real>(n: usize, opt: &Options<T>) -> bool {
     T::EPS < T::lit(1e-10)
@@ -283,9 +285,9 @@ pub(crate) fn refine_starts_validated<T: Real>(
     } else {
         options
     };
-    // That LM stops, in f64, within an eighth of a standard error of the optimum (the
-    // statistical stop of `whole_gauss_newton` from 30 points) rather than at the step
-    // tolerance, which took two or three more iterations that moved nothing that matters.
+    // That LM stops, in f64, within a sixty-fourth of a standard error of the optimum
+    // ([`SMALL_STOP`]; `whole_gauss_newton` from 30 points stops at an eighth) rather than at the
+    // step tolerance, whose last iterations moved nothing that matters.
     // Not in f32, whose solves keep the patent's stops (the firmware's digests).
     // One start only: between the two branches of a planar target, whose costs can be that
     // close, the lower cost must be the optimum's (with both refined so, the median rotation
@@ -1636,7 +1638,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
                 // the cost the step predicts, not the current one: far from the optimum the
                 // current cost overstates the noise (a stop of one standard error so measured
                 // left poses 200 of them from the optimum, test
-                // `small_lm_stops_within_a_sixteenth_of_a_standard_error`).
+                // `small_lm_stops_within_a_sixty_fourth_of_a_standard_error`).
                 let (stop, wsq) = if n < POLISH_BELOW {
                     (SMALL_STOP, (cur.wsq - dqd).max(T::zero()))
                 } else if ctx.stride == 1 && !ctx.finish {

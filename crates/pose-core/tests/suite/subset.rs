@@ -112,11 +112,12 @@ fn whole_gauss_newton_reaches_the_optimum() {
 }
 
 /// Below 30 points the updated LM from `T1` stops, in f64, once its undamped step is within a
-/// sixteenth of a standard error (issue 19: 11-17 % fewer instructions at N = 6-29, callgrind
+/// sixty-fourth of a standard error (issue 19: 5-12 % fewer instructions at N = 6-29, callgrind
 /// over 300 scenes): the pose is that close to the optimum, which LM from the truth run to its
-/// step tolerance finds. 0.1 allowed (a sixteenth is 0.0625, plus the optimum's own rounding).
+/// step tolerance finds. 0.03 allowed (a sixty-fourth is 0.016; the stop measures the step in
+/// the linearised model).
 #[test]
-fn small_lm_stops_within_a_sixteenth_of_a_standard_error() {
+fn small_lm_stops_within_a_sixty_fourth_of_a_standard_error() {
     let mut rng = Rng::new(29);
     let mut worst = 0.0f64;
     for n in [6, 8, 10, 20, 29] {
@@ -129,7 +130,7 @@ fn small_lm_stops_within_a_sixteenth_of_a_standard_error() {
             worst = worst.max(mahalanobis(&e.pose, &lm.pose, &lm.covariance.unwrap()));
         }
     }
-    assert!(worst <= 0.1, "{worst:.3} standard errors from the optimum");
+    assert!(worst <= 0.03, "{worst:.3} standard errors from the optimum");
 }
 
 /// Through the pixel entry point, planar and not: with and without the subset, the same pose
