@@ -687,13 +687,22 @@ fn nonplanar<T: Real>(
     // `normalize_pixels`.
     match checked(crate::refine::solve_pnp_finite(problem, o)) {
         Ok(r) => Ok(r),
-        // The first error is the one to report when the other starts fail too.
+        // When the other starts fail too, the first error is reported, unless another start
+        // reached a pose whose fit was judged: a poor fit says more about the data than a
+        // start that left a point behind the camera (30 % outliers: T1 from 32 of the points
+        // put one behind, where the least-squares pose that EPnP starts is refused by the
+        // acceptance test).
         Err(
             e @ (Error::Degenerate { .. }
             | Error::Singular { .. }
             | Error::PoorFit { .. }
             | Error::BehindCamera { .. }),
-        ) => from(epnp(points, m)).or_else(|_| from_posit()).map_err(|_| e),
+        ) => match from(epnp(points, m)) {
+            Ok(r) => Ok(r),
+            Err(e2) => from_posit().map_err(|e3| {
+                [e, e2, e3].into_iter().find(|x| matches!(x, Error::PoorFit { .. })).unwrap_or(e)
+            }),
+        },
         Err(e) => Err(e),
     }
 }
