@@ -207,7 +207,7 @@ fn solution_rms_px<T: Real>(
 }
 
 /// Both IPPE poses as the start of the refinement: from an evenly spaced subset of
-/// [`crate::refine::PLANAR_START_FACTOR`] times [`Options::linear_points`] when the refinement iterates on one (the closed form's pose only
+/// [`crate::refine::PLANAR_START_POINTS`] when the refinement iterates on one (the closed form's pose only
 /// has to start the iteration in the right branch; at N = 10,000 its passes over every point
 /// were a third of the planar solve), else, or when the subset is degenerate, from every point.
 /// The candidates' RMS is over the points they came from: it only decides which branches to
@@ -218,7 +218,7 @@ fn planar_start<T: Real>(
     options: &Options<T>,
 ) -> Result<[crate::planar::PlanarCandidate<T>; 2]> {
     if crate::refine::subset_stride(points.len(), options).is_some() && options.linear_points > 0 {
-        let stride = points.len().div_ceil(crate::refine::PLANAR_START_FACTOR * options.linear_points);
+        let stride = points.len().div_ceil(crate::refine::PLANAR_START_POINTS);
         let sub3: Vec<Vector3<T>> = points.iter().step_by(stride).copied().collect();
         let sub2: Vec<Vector2<T>> = m.iter().step_by(stride).copied().collect();
         if let Ok(c) = planar_pose(&sub3, &sub2) {

@@ -238,13 +238,14 @@ pub const POLISH_BELOW: usize = 30;
 /// [`Options::subset_points`] applies from this many times the subset's size.
 pub const SUBSET_FACTOR: usize = 2;
 
-/// The planar start (homography and IPPE) reads this many times [`Options::linear_points`]
-/// evenly spaced points where the refinement iterates on a subset: 128 at the default, as
-/// before `T1` went to 32. From 32 it saved 8.6 % of the instructions at N = 1000 but cost
-/// 1.5 % more at 10,000 (more iterations from a worse start), and from 64 the median rotation
-/// error at 10,000 moved by 1.3 % (`callgrind`, 300 scenes). A factor rather than a field of
-/// [`Options`]: one more field grew the firmware's solve by 120 bytes of copies.
-pub const PLANAR_START_FACTOR: usize = 4;
+/// The planar start (homography and IPPE) reads at most this many evenly spaced points where
+/// the refinement iterates on a subset (all of them when [`Options::linear_points`] is 0), in
+/// both types: 128, as before `T1` went to 32 in f64. From 32 it saved 8.6 % of the
+/// instructions at N = 1000 but cost 1.5 % more at 10,000 (more iterations from a worse
+/// start), and from 64 the median rotation error at 10,000 moved by 1.3 % (`callgrind`, 300
+/// scenes). A constant rather than a field of [`Options`]: one more field grew the firmware's
+/// solve by 120 bytes of copies.
+pub const PLANAR_START_POINTS: usize = 128;
 
 /// Why the iteration stopped.
 ///
@@ -322,9 +323,11 @@ pub struct Options<T> {
     /// comparison's box; `callgrind`, the baseline copy), against 128 before, N = 50 / 100 /
     /// 300 / 1000 / 10,000 cost 10 / 21 / 9 / 5.8 / 1 % fewer instructions for 5-8 % more
     /// iterations, the median rotation error within 0.35 % (the same to four digits from
-    /// 1000); 24 and 16 saved no more and took more iterations. The planar paths of
-    /// [`crate::solve`] start both IPPE poses from [`PLANAR_START_FACTOR`] times as many where
-    /// the refinement iterates on a subset.
+    /// 1000); 24 and 16 saved no more and took more iterations. In f32 128: its fixed Jacobian's
+    /// fixed point moves with `T1` (from 32 points the median rotation error at 50 object
+    /// sizes and 2 px rose 7 %). The planar paths of
+    /// [`crate::solve`] start both IPPE poses from [`PLANAR_START_POINTS`] where the refinement
+    /// iterates on a subset.
     pub linear_points: usize,
     /// [`refine_in`] iterates on this many evenly spaced points (every `ceil(N / m)`-th)
     /// when there are at least [`SUBSET_FACTOR`] times as many, then finishes over every point
@@ -438,7 +441,10 @@ impl<T: Real> Default for Options<T> {
             lambda_initial: T::lit(1e-3),
             polish: Polish::Auto,
             polish_steps: 10,
-            linear_points: 32,
+            // f64's iteration reaches the optimum whatever the start; f32's fixed Jacobian does
+            // not (its fixed point moves with `T1`: from 32 points the median rotation error at
+            // 50 object sizes, 2 px, rose 7 %, examples/numerical_limits.rs' test).
+            linear_points: if T::EPS < T::lit(1e-10) { 32 } else { 128 },
             subset_points: 256,
             acceptance: Acceptance::default(),
         }
