@@ -207,9 +207,10 @@ fn solution_rms_px<T: Real>(
 }
 
 /// Both IPPE poses as the start of the refinement: from an evenly spaced subset of
-/// [`crate::refine::PLANAR_START_POINTS`] when the refinement iterates on one (the closed form's pose only
-/// has to start the iteration in the right branch; at N = 10,000 its passes over every point
-/// were a third of the planar solve), else, or when the subset is degenerate, from every point.
+/// [`crate::refine::PLANAR_START_POINTS`] when the refinement iterates on one (the closed
+/// form's pose only has to start the iteration in the right branch; at N = 10,000 its passes
+/// over every point were a third of the planar solve), else, or when the subset is degenerate
+/// or [`Options::linear_points`] is 0, from every point.
 /// The candidates' RMS is over the points they came from: it only decides which branches to
 /// refine ([`AMBIGUOUS_RATIO`]), and the refinement compares them again.
 fn planar_start<T: Real>(

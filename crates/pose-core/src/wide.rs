@@ -38,9 +38,10 @@ pub(crate) fn run<R>(f: impl FnOnce() -> R) -> R {
     f()
 }
 
+/// The AVX2 copy itself (the bitwise tests call it directly against the baseline).
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[target_feature(enable = "avx,avx2")]
-fn run_avx2<R>(f: impl FnOnce() -> R) -> R {
+pub(crate) fn run_avx2<R>(f: impl FnOnce() -> R) -> R {
     f()
 }
 

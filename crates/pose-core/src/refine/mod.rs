@@ -320,14 +320,13 @@ pub struct Options<T> {
     /// the input order (0: all). The linear estimate costs about 250 instructions a point in
     /// f64 (its 60 moment sums), several of the refinement's passes; the refinement uses every
     /// point, and `T1` only has to start it. 32: over 300 scenes per N (1 px noise, the peer
-    /// comparison's box; `callgrind`, the baseline copy), against 128 before, N = 50 / 100 /
+    /// comparison's box; `callgrind` of `examples/start_study.rs`, the baseline copy), against 128 before, N = 50 / 100 /
     /// 300 / 1000 / 10,000 cost 10 / 21 / 9 / 5.8 / 1 % fewer instructions for 5-8 % more
     /// iterations, the median rotation error within 0.35 % (the same to four digits from
-    /// 1000); 24 and 16 saved no more and took more iterations. In f32 128: its fixed Jacobian's
-    /// fixed point moves with `T1` (from 32 points the median rotation error at 50 object
-    /// sizes and 2 px rose 7 %). The planar paths of
-    /// [`crate::solve`] start both IPPE poses from [`PLANAR_START_POINTS`] where the refinement
-    /// iterates on a subset.
+    /// 1000); 24 and 16 saved no more and took more iterations. In f32 128: its fixed
+    /// Jacobian's fixed point moves with `T1` (from 32 points the median rotation error at 50
+    /// object sizes and 2 px rose 7 %). The planar paths of [`crate::solve`] start both IPPE
+    /// poses from [`PLANAR_START_POINTS`] where the refinement iterates on a subset.
     pub linear_points: usize,
     /// [`refine_in`] iterates on this many evenly spaced points (every `ceil(N / m)`-th)
     /// when there are at least [`SUBSET_FACTOR`] times as many, then finishes over every point

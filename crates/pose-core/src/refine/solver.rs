@@ -150,6 +150,16 @@ pub(crate) fn subset_stride<T: Real>(n: usize, opt: &Options<T>) -> Option<usize
     (m > 0 && n >= SUBSET_FACTOR * m && matches!(opt.loss, Loss::Squared)).then(|| n.div_ceil(m))
 }
 
+/// The statistical stop of the updated LM below [`POLISH_BELOW`] points (f64): a step of at most
+/// a sixty-fourth of a standard error (squared: 1/4096). Measured over 300 scenes per N (1 px,
+/// callgrind of `examples/start_study.rs`, the baseline copy), against the step tolerance's stop: N = 6 / 10 / 15 / 20 / 29
+/// cost 5 / 8.5 / 10 / 10.5 / 12 % fewer instructions, the median rotation error the same to
+/// 0.1 %; on the peer comparison's scenes each pose within 0.001 degrees of cv2 ITERATIVE's at
+/// the median (0.01 with 1/256, which saved twice as much but moved the median error of the
+/// planar N = 6 table by 6 %: a few poses moved 0.05 degrees and more). N = 4 and 5 (two and
+/// four degrees of freedom left for sigma^2) keep the step tolerance.
+const SMALL_STOP: f64 = 1.0 / 4096.0;
+
 /// Whether [`solve_starts`] runs the subset phase's iteration (Gauss-Newton on the updated
 /// Jacobian with the statistical stop, here at an eighth of a standard error; Levenberg-Marquardt
 /// when its first step raises the cost) on every point, with no finish: from [`POLISH_BELOW`]
@@ -165,16 +175,6 @@ pub(crate) fn subset_stride<T: Real>(n: usize, opt: &Options<T>) -> Option<usize
 /// f64 only: in f32 at 50 object sizes away (`examples/numerical_limits.rs`' AR working points,
 /// 1 px) it stopped with a translation error 6 % above f64's, where the fixed Jacobian with its
 /// polish stays within 1 % (that test); the firmware's f32 solve keeps the patent's iteration.
-/// The statistical stop of the updated LM below [`POLISH_BELOW`] points (f64): a step of at most
-/// a sixty-fourth of a standard error (squared: 1/4096). Measured over 300 scenes per N (1 px,
-/// callgrind, the baseline copy), against the step tolerance's stop: N = 6 / 10 / 15 / 20 / 29
-/// cost 5 / 8.5 / 10 / 10.5 / 12 % fewer instructions, the median rotation error the same to
-/// 0.1 %; on the peer comparison's scenes each pose within 0.001 degrees of cv2 ITERATIVE's at
-/// the median (0.01 with 1/256, which saved twice as much but moved the median error of the
-/// planar N = 6 table by 6 %: a few poses moved 0.05 degrees and more). N = 4 and 5 (two and
-/// four degrees of freedom left for sigma^2) keep the step tolerance.
-const SMALL_STOP: f64 = 1.0 / 4096.0;
-
 pub(crate) fn whole_gauss_newton<T: Real>(n: usize, opt: &Options<T>) -> bool {
     T::EPS < T::lit(1e-10)
         && opt.subset_points > 0
@@ -471,7 +471,7 @@ impl<T, O> Ctx<'_, T, O> {
 impl<T: Real, O> Ctx<'_, T, O> {
     /// The 2D-3D se(3) pass in [`FullSums`]' lanes: `J^T J` when `Q`, `J^T e` and the sums of
     /// `e e^T` always (without `Q`, the finish's gradient pass); weighted when `W`.
-    // Inlined into the pass, so that the pass's AVX2 copy (`pass_pnp_se3_wide`) vectorises it too.
+    // Inlined into the pass, so that the pass's AVX2 copy (`crate::wide`) vectorises it too.
     #[cfg_attr(not(target_arch = "arm"), inline(always))]
     fn lanes_pnp_se3<const D: usize, const Q: bool, const W: bool, const R: usize>(
         &self,
@@ -593,25 +593,11 @@ fn pass_pnp_se3_dispatch<T: Real, O: Obs<T, R>, const R: usize, const D: usize>(
     pass: Pass,
     ws: &mut [T],
 ) -> Option<Eval<T, D>> {
-    #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    if crate::wide::enabled() {
-        // SAFETY: the CPU has AVX2 (checked at run time just above), all the copy asks for.
-        #[allow(unsafe_code)]
-        return unsafe { pass_pnp_se3_wide::<T, O, R, D>(ctx, pose, pass, ws) };
-    }
-    ctx.pass_pnp_se3::<D>(pose, pass, ws)
-}
-
-/// [`Passes::pass_pnp_se3`] compiled for AVX2 (its lanes inlined into it).
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
-#[target_feature(enable = "avx,avx2")]
-fn pass_pnp_se3_wide<T: Real, O: Obs<T, R>, const R: usize, const D: usize>(
-    ctx: &Ctx<'_, T, O>,
-    pose: &Se3<T>,
-    pass: Pass,
-    ws: &mut [T],
-) -> Option<Eval<T, D>> {
-    ctx.pass_pnp_se3::<D>(pose, pass, ws)
+    // `pass_pnp_se3` is `#[inline(always)]`: the whole pass lands in the AVX2 copy.
+    crate::wide::run(
+        #[inline(always)]
+        || ctx.pass_pnp_se3::<D>(pose, pass, ws),
+    )
 }
 
 /// What a pass computes besides the cost.
@@ -2021,7 +2007,12 @@ mod tests {
                     let base = ctx.pass_pnp_se3::<6>(&pose, pass, &mut ws);
                     // SAFETY: AVX2 checked above.
                     #[allow(unsafe_code)]
-                    let wide = unsafe { pass_pnp_se3_wide::<T, _, 2, 6>(&ctx, &pose, pass, &mut ws) };
+                    let wide = unsafe {
+                        crate::wide::run_avx2(
+                            #[inline(always)]
+                            || ctx.pass_pnp_se3::<6>(&pose, pass, &mut ws),
+                        )
+                    };
                     let bits = |e: &Option<Eval<T, 6>>| {
                         e.map(|e| {
                             let mut v = alloc::vec![e.cost, e.wsq, e.sq, e.px];

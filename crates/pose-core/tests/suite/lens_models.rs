@@ -24,6 +24,17 @@ const FULL: [f64; 14] =
     [-0.28, 0.07, 0.0018, -0.0003, 0.05, 0.12, -0.02, 0.01, 0.002, -0.0004, -0.0015, 0.0003, 0.01, -0.015];
 const FISHEYE: [f64; 4] = [-0.012, 0.021, -0.0043, 0.0011];
 
+/// `n` points spread in a 2 x 2 x 2 box about the origin, no three collinear.
+#[cfg(feature = "alloc")]
+fn cloud<T: Real>(n: usize) -> Vec<Vector3<T>> {
+    (0..n)
+        .map(|i| {
+            let f = i as f64;
+            Vector3::new(T::lit(f.sin()), T::lit((1.3 * f).cos()), T::lit((0.7 * f).sin()))
+        })
+        .collect()
+}
+
 /// A grid of normalized points within `extent` of the axis.
 fn grid<T: Real>(extent: f64) -> Vec<Vector2<T>> {
     let mut out = vec![];
@@ -628,12 +639,7 @@ fn ransac_tracking_and_softposit_through_every_lens() {
         Rotation::from_rotation_vector(&Vector3::new(0.2, -0.1, 0.1)).unwrap(),
         Vector3::new(0.0, 0.0, 8.0),
     );
-    let model: Vec<Vector3<f64>> = (0..12)
-        .map(|i| {
-            let f = i as f64;
-            Vector3::new(f.sin(), (1.3 * f).cos(), (0.7 * f).sin())
-        })
-        .collect();
+    let model: Vec<Vector3<f64>> = cloud(12);
     let px: Vec<Vector2<f64>> = (0..12).rev().map(|i| full.project(&(pose * model[i]), i).unwrap()).collect();
     let start = Se3::new(
         Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.0)).unwrap(),
@@ -659,12 +665,7 @@ fn acceptance_lanes_for<T: Real>() {
     );
     // 21 and 40 points: a lane remainder, and none.
     for n in [21usize, 40] {
-        let pts: Vec<Vector3<T>> = (0..n)
-            .map(|i| {
-                let f = i as f64;
-                Vector3::new(l(f.sin()), l((1.3 * f).cos()), l((0.7 * f).sin()))
-            })
-            .collect();
+        let pts: Vec<Vector3<T>> = cloud(n);
         let lit = |c: &[f64]| c.iter().map(|x| l(*x)).collect::<Vec<T>>();
         for d in [
             Distortion::None,
@@ -714,12 +715,7 @@ fn acceptance_lanes_give_the_point_by_point_rms() {
         Rotation::from_rotation_vector(&Vector3::new(0.1, -0.2, 0.05)).unwrap(),
         Vector3::new(0.1, 0.0, 5.0),
     );
-    let pts: Vec<Vector3<f64>> = (0..21)
-        .map(|i| {
-            let f = i as f64;
-            Vector3::new(f.sin(), (1.3 * f).cos(), (0.7 * f).sin())
-        })
-        .collect();
+    let pts: Vec<Vector3<f64>> = cloud(21);
     // A fisheye ray beyond the model's valid angle: the point loop's error, as before the lanes.
     let narrow = Camera::new(
         Intrinsics::new(800.0, 790.0, 320.0, 240.0).unwrap(),

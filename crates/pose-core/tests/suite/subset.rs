@@ -85,17 +85,13 @@ fn subset_then_finish_is_the_optimum_f32() {
     optimum_agrees::<f32>();
 }
 
-/// From 30 points up to the subset (f64), the default iterates Gauss-Newton on the updated
-/// Jacobian on every point and stops within an eighth of a standard error of the optimum (the
-/// f64 updated LM's from the truth): asserted within 0.15 of one, planar and not, N = 30, 100,
-/// 300, against the patent's fixed Jacobian (`subset_points = 0`), whose bias leaves it up to
-/// 0.6 away (measured). f32 keeps the patent's iteration: it stores a fixed Jacobian.
-#[test]
-fn whole_gauss_newton_reaches_the_optimum() {
-    let mut rng = Rng::new(23);
+/// The largest distance, in standard errors, of the default solve from pixels from the optimum
+/// (LM from the truth run to its step tolerance), over `per` scenes of each `(N, planar)`.
+fn worst_from_optimum(seed: u64, cases: &[(usize, bool)], per: usize) -> f64 {
+    let mut rng = Rng::new(seed);
     let mut worst = 0.0f64;
-    for (n, planar) in [(30, false), (100, false), (300, false), (30, true), (100, true), (300, true)] {
-        for _ in 0..10 {
+    for &(n, planar) in cases {
+        for _ in 0..per {
             let s = scene(&mut rng, n, 1.0, planar);
             let problem = Problem::pnp(&s.points, &s.normalized);
             let lm = pose_core::refine::refine(&problem, &s.pose, &Options::method("lm").unwrap()).unwrap();
@@ -104,6 +100,18 @@ fn whole_gauss_newton_reaches_the_optimum() {
             worst = worst.max(mahalanobis(&e.pose, &lm.pose, &lm.covariance.unwrap()));
         }
     }
+    worst
+}
+
+/// From 30 points up to the subset (f64), the default iterates Gauss-Newton on the updated
+/// Jacobian on every point and stops within an eighth of a standard error of the optimum (the
+/// f64 updated LM's from the truth): asserted within 0.15 of one, planar and not, N = 30, 100,
+/// 300, against the patent's fixed Jacobian (`subset_points = 0`), whose bias leaves it up to
+/// 0.6 away (measured). f32 keeps the patent's iteration: it stores a fixed Jacobian.
+#[test]
+fn whole_gauss_newton_reaches_the_optimum() {
+    let cases = [(30, false), (100, false), (300, false), (30, true), (100, true), (300, true)];
+    let worst = worst_from_optimum(23, &cases, 10);
     assert!(worst <= 0.15, "{worst:.3} standard errors from the optimum");
     let (p, m) = (vec![Vector3::<f64>::zeros(); 100], vec![Vector2::<f64>::zeros(); 100]);
     assert_eq!(pose_core::refine::workspace_len(&Problem::pnp(&p, &m), &Options::default()), 0);
@@ -118,18 +126,7 @@ fn whole_gauss_newton_reaches_the_optimum() {
 /// the linearised model).
 #[test]
 fn small_lm_stops_within_a_sixty_fourth_of_a_standard_error() {
-    let mut rng = Rng::new(29);
-    let mut worst = 0.0f64;
-    for n in [6, 8, 10, 20, 29] {
-        for _ in 0..20 {
-            let s = scene(&mut rng, n, 1.0, false);
-            let problem = Problem::pnp(&s.points, &s.normalized);
-            let lm = pose_core::refine::refine(&problem, &s.pose, &Options::method("lm").unwrap()).unwrap();
-            let cam = Camera::pinhole(s.k);
-            let e = solve_pnp_pixels(&s.points, &s.pixels, &cam, Method::Auto, &Options::default()).unwrap();
-            worst = worst.max(mahalanobis(&e.pose, &lm.pose, &lm.covariance.unwrap()));
-        }
-    }
+    let worst = worst_from_optimum(29, &[(6, false), (8, false), (10, false), (20, false), (29, false)], 20);
     assert!(worst <= 0.03, "{worst:.3} standard errors from the optimum");
 }
 
