@@ -20,8 +20,8 @@ use output::{Format, PoseRecord, Sink};
 use pose_core::camera::Camera;
 use pose_core::refine::Options;
 use pose_core::solve::{
-    ransac_options_px, solve_pnp_pixels, solve_pnp_ransac_pixels, track_step, Method, PoseEstimate,
-    TrackEvent, DEFAULT_LOST_RMS_PX, DEFAULT_RANSAC_THRESHOLD_PX,
+    ransac_options_px, solve_pnp_pixels, solve_pnp_ransac_pixels, Method, PixelFrame, PoseEstimate,
+    DEFAULT_RANSAC_THRESHOLD_PX,
 };
 use pose_core::Se3;
 use rayon::prelude::*;
@@ -104,6 +104,19 @@ struct TrackCmd {
     /// scratch (default: the core's DEFAULT_LOST_RMS_PX).
     #[arg(long, value_name = "PX", allow_hyphen_values = true)]
     lost_rms: Option<f64>,
+    /// The prediction of each frame: `constant` (the last pose) or `velocity` (the last motion
+    /// once more) (default: the core's TrackerOptions).
+    #[arg(long, value_name = "MODEL")]
+    motion: Option<String>,
+    /// Smooth the reported poses with the One-Euro filter (the core's defaults): less shake at
+    /// rest, at most a frame of lag after a sudden motion (BENCHMARKS.md, "Tracking").
+    #[arg(long)]
+    smooth: bool,
+    /// The corners' expected noise in pixels: planar branches whose fits differ by less than
+    /// three of it are ambiguous, and the one continuing the motion is kept (default: the
+    /// core's).
+    #[arg(long, value_name = "PX", allow_hyphen_values = true)]
+    noise_px: Option<f64>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -389,43 +402,81 @@ fn solve(c: SolveCmd) -> Result<(), CliError> {
 }
 
 fn track(c: TrackCmd) -> Result<(), CliError> {
+    use pose_core::track::{Motion, Smoothing, TrackStatus, Tracker, TrackerOptions};
     let a = &c.common;
     let cam = a.camera.camera()?;
     let method = a.method.0;
-    let lost = c.lost_rms.unwrap_or(DEFAULT_LOST_RMS_PX);
+    let mut o = TrackerOptions::<f64>::default();
+    if let Some(lost) = c.lost_rms {
+        o.lost_rms_px = lost;
+    }
+    if let Some(m) = &c.motion {
+        o.motion = m.parse::<Motion>().map_err(|e| CliError::Usage(format!("--motion: {e}")))?;
+    }
+    if let Some(n) = c.noise_px {
+        o.noise_px = n;
+    }
+    if c.smooth {
+        o.smoothing = Smoothing::one_euro();
+    }
+    // The solve from scratch with the method's options, as `pose solve`; the refinement of
+    // each frame with its solver (a named patent iteration, or the default).
+    let options = Options::default();
+    o.refine = method.options(&options);
+    let lost = o.lost_rms_px;
     if !(lost.is_finite() && lost > 0.0) {
         return Err(CliError::Usage(format!("--lost-rms: must be finite and positive, got {lost}")));
     }
-    let options = Options::default();
+    let mut tracker =
+        Tracker::for_camera(&cam, o).map_err(|e| CliError::Usage(format!("pose track: {e}")))?;
     let (mut reader, len) = FrameReader::new(&a.file, "frame", false, true)?;
     let mut sink = Sink::new(a.output.as_deref(), a.format)?;
     let pb = progress(len);
     let mut report = Report { file: a.file.clone(), failed: vec![], total: 0 };
-    let (mut previous, mut reacquired, mut panels) = (None, 0usize, vec![]);
+    let (mut reacquired, mut panels) = (0usize, vec![]);
     while let Some(f) = reader.next_frame()? {
         report.total += 1;
-        match track_step(&f.points, &f.pixels, &cam, previous.as_ref(), method, &options, lost) {
-            Ok((e, event)) => {
+        let step = PixelFrame::new(&f.points, &f.pixels, &cam, &o, method, &options).and_then(|mut frame| {
+            let out = tracker.update(&mut frame)?;
+            Ok((out, frame.error, frame.method))
+        });
+        match step {
+            Ok((out, _, solved_by)) if out.status != TrackStatus::Lost => {
+                let e = PoseEstimate {
+                    pose: out.pose,
+                    rms_px: out.rms_px,
+                    iterations: out.iterations,
+                    covariance: None,
+                    method: if out.status == TrackStatus::Tracked { "track" } else { solved_by },
+                };
                 let mut rec = PoseRecord::new(&f.id, &e, f.points.len());
-                rec.tracking = Some(match event {
-                    TrackEvent::Tracked => "tracked",
-                    TrackEvent::Started => "started",
-                    TrackEvent::Reacquired => "reacquired",
-                });
-                if event == TrackEvent::Reacquired {
+                rec.tracking = Some(out.status.name());
+                rec.branch = Some(out.branch.name());
+                rec.ambiguous = Some(out.ambiguous);
+                if out.status == TrackStatus::Reacquired {
                     reacquired += 1;
-                    eprintln!("{}:{}: frame {}: track lost (refining from the previous pose failed or ended above {lost} px); solved again", a.file, f.line, f.id);
+                    eprintln!("{}:{}: frame {}: track lost (refining from the prediction failed, ended above {lost} px or moved implausibly); solved again", a.file, f.line, f.id);
                 }
                 sink.pose(&rec)?;
                 if a.plot.is_some() && panels.len() < MAX_PLOT {
-                    panels.push(residual_panel(&f, &cam, &e.pose, e.rms_px, None, format!("frame {}", f.id)));
+                    panels.push(residual_panel(
+                        &f,
+                        &cam,
+                        &out.raw,
+                        out.rms_px,
+                        None,
+                        format!("frame {}", f.id),
+                    ));
                 }
-                previous = Some(e.pose);
+            }
+            Ok((_, error, _)) => {
+                let e = error.unwrap_or(pose_core::Error::TooFewPoints { needed: 4, got: f.points.len() });
+                report.fail(&f, &format!("lost: {e}"));
+                sink.failure(&f.id, &e)?;
             }
             Err(e) => {
                 report.fail(&f, &format!("lost: {e}"));
                 sink.failure(&f.id, &e)?;
-                previous = None;
             }
         }
         pb.set_position(reader.position);

@@ -25,6 +25,12 @@ pub struct PoseRecord {
     pub iterations: usize,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tracking: Option<&'static str>,
+    /// `pose track`: which branch of a planar target's ambiguity the frame took.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub branch: Option<&'static str>,
+    /// `pose track`: whether the planar branches fitted equally well within the noise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ambiguous: Option<bool>,
 }
 
 /// A frame id as JSON: a number when it is an integer, else the string.
@@ -52,12 +58,14 @@ impl PoseRecord {
             inliers,
             iterations: e.iterations,
             tracking: None,
+            branch: None,
+            ambiguous: None,
         }
     }
 }
 
 pub const CSV_HEADER: &str = "frame,method,r11,r12,r13,r21,r22,r23,r31,r32,r33,tx,ty,tz,qw,qx,qy,qz,\
-rvec_x,rvec_y,rvec_z,yaw_z_deg,pitch_y_deg,roll_x_deg,center_x,center_y,center_z,rms_px,inliers,iterations,tracking,error";
+rvec_x,rvec_y,rvec_z,yaw_z_deg,pitch_y_deg,roll_x_deg,center_x,center_y,center_z,rms_px,inliers,iterations,tracking,branch,ambiguous,error";
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
@@ -118,6 +126,8 @@ impl Sink {
                 cells.push(r.inliers.to_string());
                 cells.push(r.iterations.to_string());
                 cells.push(r.tracking.unwrap_or("").to_string());
+                cells.push(r.branch.unwrap_or("").to_string());
+                cells.push(r.ambiguous.map_or(String::new(), |b| b.to_string()));
                 cells.push(String::new());
                 writeln!(self.out, "{}", cells.join(",")).map_err(io_err)
             }

@@ -439,20 +439,90 @@ fn track_follows_frames_and_reports_a_lost_one() {
     assert_eq!(recs[0]["tracking"], "started");
     assert!(recs[1..5].iter().all(|r| r["tracking"] == "tracked"));
     // The garbage frame: lost (no pose, status 1) or reacquired with a large error; the next
-    // frame is tracked again or reacquired, and right.
+    // frame is tracked again from the prediction (the tracker remembers the track across a lost
+    // frame) or reacquired, and right.
     let err = text(&o.stderr);
     assert!(err.contains("frame 5"), "{err}");
     if recs[5].get("error").is_some() {
         assert_eq!(o.status.code(), Some(1));
-        assert_eq!(recs[6]["tracking"], "started");
+        assert!(recs[6]["tracking"] == "tracked" || recs[6]["tracking"] == "reacquired", "{}", recs[6]);
     } else {
         assert_eq!(recs[5]["tracking"], "reacquired");
     }
+    // Non-planar points: one branch, never ambiguous.
+    assert!(recs
+        .iter()
+        .filter(|r| r.get("error").is_none())
+        .all(|r| r["branch"] == "single" && r["ambiguous"] == false));
     for k in [0usize, 1, 2, 3, 4, 6, 7] {
         assert!(rot_of(&recs[k]).angle_to(&truth[k].rotation).to_degrees() < 0.5, "frame {k}");
     }
     let o = pose(&["track", &f, "--intrinsics", "800,800,320,240", "--lost-rms", "0"]);
     assert_eq!(o.status.code(), Some(2));
+    let o = pose(&["track", &f, "--intrinsics", "800,800,320,240", "--motion", "fast"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("--motion"), "{}", text(&o.stderr));
+}
+
+/// A marker turning through the face-on view (issue 22): `pose track --smooth --motion
+/// constant` reports every frame with its branch and whether the view was ambiguous, in JSON
+/// and in CSV's two columns.
+#[test]
+fn track_reports_the_branch_of_a_planar_target() {
+    let d = dir("track-marker");
+    let mut rng = Rng::new(3);
+    let h = 0.025;
+    let corners = [
+        Vector3::new(-h, h, 0.0),
+        Vector3::new(h, h, 0.0),
+        Vector3::new(h, -h, 0.0),
+        Vector3::new(-h, -h, 0.0),
+    ];
+    let mut s = String::from("frame,X,Y,Z,u,v\n");
+    let mut truth = vec![];
+    for k in 0..30 {
+        let pose = Se3::new(
+            Rotation::from_rotation_vector(&Vector3::new(0.3, -0.3 + 0.02 * k as f64, 0.0)).unwrap(),
+            Vector3::new(0.0, 0.0, 0.5),
+        );
+        for p in &corners {
+            let q = cam().project(&pose.transform_point(p), 0).unwrap()
+                + Vector2::new(rng.normal::<f64>(), rng.normal::<f64>()) * 0.3;
+            s += &format!("{k},{},{},{},{},{}\n", p.x, p.y, p.z, q.x, q.y);
+        }
+        truth.push(pose);
+    }
+    let f = write(&d, "m.csv", &s);
+    for extra in [&[][..], &["--smooth", "--motion", "constant"][..]] {
+        let mut args = vec!["track", f.as_str(), "--intrinsics", "800,800,320,240"];
+        args.extend_from_slice(extra);
+        let o = pose(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+        let recs = records(&o.stdout);
+        assert_eq!(recs.len(), 30);
+        assert_eq!(recs[0]["tracking"], "started");
+        for (k, r) in recs.iter().enumerate() {
+            assert!(["single", "continued", "switched"].contains(&r["branch"].as_str().unwrap()), "{r}");
+            assert!(r["ambiguous"].is_boolean());
+            assert!(rot_of(r).angle_to(&truth[k].rotation).to_degrees() < 10.0, "frame {k} {extra:?}");
+        }
+    }
+    let o = pose(&["track", &f, "--intrinsics", "800,800,320,240", "--format", "csv"]);
+    let out = text(&o.stdout);
+    let mut lines = out.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (b, a) = (
+        header.iter().position(|c| *c == "branch").unwrap(),
+        header.iter().position(|c| *c == "ambiguous").unwrap(),
+    );
+    for l in lines {
+        let cells: Vec<&str> = l.split(',').collect();
+        assert_eq!(cells.len(), header.len());
+        assert!(
+            ["single", "continued", "switched"].contains(&cells[b]) && ["true", "false"].contains(&cells[a]),
+            "{l}"
+        );
+    }
 }
 
 /// Views of a 9x6 board seen by a camera with distortion, as `view,X,Y,u,v`.

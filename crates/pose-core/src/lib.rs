@@ -72,6 +72,8 @@ pub mod se3;
 pub mod softposit;
 #[cfg(feature = "alloc")]
 pub mod solve;
+pub mod square;
+pub mod track;
 mod wide;
 
 #[cfg(feature = "glam")]

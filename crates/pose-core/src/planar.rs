@@ -192,11 +192,22 @@ fn thin_spread<T: Real>(cov: &Matrix2<T>) -> bool {
     !(hi > T::zero()) || !(lo > T::degeneracy_tolerance() * hi)
 }
 
+/// Whether points that span at least a line lie on one plane (to
+/// [`Real::degeneracy_tolerance`] of their spread), which decides between the planar and the
+/// non-planar solvers; collinear or non-finite points are an error.
+pub(crate) fn is_planar<T: Real>(points: &[Vector3<T>]) -> Result<bool> {
+    let (_, [_, l2, l3]) = Normalize3::fit_with_spread(points.iter())?;
+    if l2 <= T::degeneracy_tolerance() {
+        return Err(Error::Degenerate { reason: "the 3D points are collinear" });
+    }
+    Ok(l3 <= T::degeneracy_tolerance())
+}
+
 const NOT_COPLANAR: &str = "the 3D points are not coplanar: use a non-planar solver";
 
 /// Least-squares translation for a known rotation: the two rows
 /// `[1 0 -x; 0 1 -y] (R X + t) = 0` per point, as 3x3 normal equations.
-fn translation_for<T: Real, I: Iterator<Item = (Vector3<T>, Vector2<T>)>>(
+pub(crate) fn translation_for<T: Real, I: Iterator<Item = (Vector3<T>, Vector2<T>)>>(
     r: &Matrix3<T>,
     pairs: I,
 ) -> Result<Vector3<T>> {
@@ -295,6 +306,15 @@ where
         in_front[k] = rms.is_some();
         out[k] = PlanarCandidate { pose, rms: rms_or_last(rms) };
     }
+    best_first(out, in_front)
+}
+
+/// The two poses of the ambiguity best first; an error when even the better one leaves a point
+/// behind the camera (`in_front` says which do not).
+pub(crate) fn best_first<T: Real>(
+    mut out: [PlanarCandidate<T>; 2],
+    mut in_front: [bool; 2],
+) -> Result<[PlanarCandidate<T>; 2]> {
     if out[1].rms < out[0].rms {
         out.swap(0, 1);
         in_front.swap(0, 1);
@@ -420,7 +440,7 @@ fn homography_normal_matrix<T: Real, I: Iterator<Item = (Vector2<T>, Vector2<T>)
 }
 
 /// IPPE's two rotations (`camera_from_plane`) from the homography at the plane origin.
-fn ippe_rotations<T: Real>(h: &Matrix3<T>) -> Result<[Matrix3<T>; 2]> {
+pub(crate) fn ippe_rotations<T: Real>(h: &Matrix3<T>) -> Result<[Matrix3<T>; 2]> {
     let h33 = h[(2, 2)];
     if !(h33.abs() > T::EPS * h.amax()) {
         return Err(Error::Degenerate { reason: "the plane's centroid is not in front of the camera" });

@@ -9,12 +9,12 @@
 use crate::camera::{Camera, Distortion};
 use crate::dlt::linear_pose;
 use crate::epnp::epnp;
-use crate::linalg::Normalize3;
 use crate::p3p::p3p;
-use crate::planar::planar_pose;
+use crate::planar::{is_planar, planar_pose};
 use crate::posit::{posit, posit_coplanar, PositOptions};
 use crate::ransac::RansacOptions;
 use crate::refine::{refine, Options, Problem, Refined, Solution};
+use crate::track::{TrackStatus, Tracker, TrackerOptions};
 use crate::{real::all_finite, Error, Real, Result, Se3};
 use alloc::vec::Vec;
 use nalgebra::{Matrix6, Vector2, Vector3};
@@ -452,14 +452,6 @@ fn finite_pose<T: Real>(pose: &Se3<T>) -> Result<()> {
     } else {
         Err(Error::NonFinite { what: "pose (the input exceeds the scalar type's range)" })
     }
-}
-
-fn is_planar<T: Real>(points: &[Vector3<T>]) -> Result<bool> {
-    let (_, [_, l2, l3]) = Normalize3::fit_with_spread(points.iter())?;
-    if l2 <= T::degeneracy_tolerance() {
-        return Err(Error::Degenerate { reason: "the 3D points are collinear" });
-    }
-    Ok(l3 <= T::degeneracy_tolerance())
 }
 
 /// Where a fisheye camera's rays reach beyond 60 degrees off axis (`|m|^2 > tan^2 60 = 3` on
@@ -1101,9 +1093,7 @@ pub fn loss_px<T: Real>(camera: &Camera<T>, loss: crate::refine::Loss<T>) -> Res
     })
 }
 
-/// A tracked frame whose refined RMS error exceeds this (pixels) is taken as lost, and the frame
-/// is solved again from scratch.
-pub const DEFAULT_LOST_RMS_PX: f64 = 5.0;
+pub use crate::track::DEFAULT_LOST_RMS_PX;
 
 /// How [`track_step`] got its pose.
 ///
@@ -1124,10 +1114,11 @@ pub enum TrackEvent {
     Reacquired,
 }
 
-/// One frame of tracking: refine from `previous` with the method's solver options
-/// ([`Method::options`] of `options`: a named patent iteration, or the default solver for `auto`
-/// and the closed forms); if there is no previous pose, the refinement fails, or its RMS error
-/// exceeds `lost_rms_px`, solve the frame from scratch with `method`.
+/// One frame of tracking without memory beyond the previous pose: a [`Tracker`] resumed at
+/// `previous` with the constant-pose model, refining with the method's solver options
+/// ([`Method::options`] of `options`) and solving from scratch with `method` when there is no
+/// previous pose or the frame is judged lost (RMS above `lost_rms_px`, or an implausible
+/// motion). A frame that cannot be solved at all is the error of its solve from scratch.
 ///
 /// ```
 /// use pose_core::solve::{track_step, Method, TrackEvent, DEFAULT_LOST_RMS_PX};
@@ -1155,14 +1146,302 @@ pub fn track_step<T: Real>(
     options: &Options<T>,
     lost_rms_px: T,
 ) -> Result<(PoseEstimate<T>, TrackEvent)> {
-    if let Some(start) = previous {
-        if let Ok(e) = refine_pnp_pixels(points, pixels, camera, start, &method.options(options)) {
-            if e.rms_px <= lost_rms_px {
-                return Ok((PoseEstimate { method: "track", ..e }, TrackEvent::Tracked));
+    let o = TrackerOptions {
+        motion: crate::track::Motion::ConstantPose,
+        lost_rms_px,
+        refine: method.options(options),
+        ..TrackerOptions::default()
+    };
+    let mut tracker = Tracker::for_camera(camera, o)?;
+    if let Some(p) = previous {
+        tracker.resume(*p);
+    }
+    let mut frame = PixelFrame::new(points, pixels, camera, &o, method, options)?;
+    let out = tracker.update(&mut frame)?;
+    let event = match out.status {
+        TrackStatus::Tracked => TrackEvent::Tracked,
+        TrackStatus::Started => TrackEvent::Started,
+        TrackStatus::Reacquired => TrackEvent::Reacquired,
+        TrackStatus::Lost => {
+            // Fewer than four correspondences is the only lost frame without a solve's error.
+            return Err(frame.error.unwrap_or(Error::TooFewPoints { needed: 4, got: points.len() }));
+        }
+    };
+    let e = PoseEstimate {
+        pose: out.raw,
+        rms_px: out.rms_px,
+        iterations: out.iterations,
+        covariance: None,
+        method: if event == TrackEvent::Tracked { "track" } else { frame.method },
+    };
+    Ok((e, event))
+}
+
+impl<T: Real> Tracker<T> {
+    /// A tracker for `camera` (its focal length converts the normalized residuals). A marker
+    /// turning slowly, seen at an angle (face-on, which of the two poses comes first is a coin
+    /// toss that the following frames settle: the module docs of [`crate::track`]):
+    ///
+    /// ```
+    /// use pose_core::track::{Tracker, TrackerOptions, TrackStatus};
+    /// use pose_core::solve::PixelFrame;
+    /// use pose_core::camera::{Camera, Intrinsics};
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::Vector3;
+    /// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+    /// let corners = square_points(0.05);
+    /// let mut tracker = Tracker::for_camera(&cam, TrackerOptions::default()).unwrap();
+    /// for k in 0..4 {
+    ///     let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.0, 0.4 + 0.01 * k as f64, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    ///     let px: Vec<_> = corners.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+    ///     let out = tracker.update_pixels(&corners, &px, &cam).unwrap();
+    ///     assert!(out.pose.rotation.angle_to(&truth.rotation) < 1e-9 && out.status != TrackStatus::Lost);
+    /// }
+    /// ```
+    pub fn for_camera(camera: &Camera<T>, options: TrackerOptions<T>) -> Result<Self> {
+        let k = camera.intrinsics;
+        Tracker::new((k.fx * k.fy).fsqrt(), options)
+    }
+
+    /// One frame from pixels through `camera` ([`PixelFrame`], the default solver from scratch).
+    pub fn update_pixels(
+        &mut self,
+        points: &[Vector3<T>],
+        pixels: &[Vector2<T>],
+        camera: &Camera<T>,
+    ) -> Result<crate::track::TrackOutput<T>> {
+        let o = *self.options();
+        let mut frame = PixelFrame::new(points, pixels, camera, &o, Method::Auto, &o.refine)?;
+        self.update(&mut frame)
+    }
+}
+
+/// A tracker's frame from pixels through a camera: undistorted once, the wide fisheye views on
+/// the unit sphere as in [`solve_pnp_pixels`], every RMS error in pixels through the lens; from
+/// scratch `method`, then RANSAC from [`crate::track::RANSAC_MIN_POINTS`] points when that does
+/// not fit.
+pub struct PixelFrame<'a, T> {
+    points: &'a [Vector3<T>],
+    pixels: &'a [Vector2<T>],
+    camera: &'a Camera<T>,
+    m: Vec<Vector2<T>>,
+    rays: Option<Vec<Vector3<T>>>,
+    options: &'a TrackerOptions<T>,
+    acquire: Method,
+    solve: &'a Options<T>,
+    /// The last error of a solve from scratch (what a lost frame reports).
+    pub error: Option<Error>,
+    /// The name of the method that solved the frame from scratch.
+    pub method: &'static str,
+}
+
+impl<'a, T: Real> PixelFrame<'a, T> {
+    /// A frame: `acquire` with `solve`'s options solves it from scratch.
+    pub fn new(
+        points: &'a [Vector3<T>],
+        pixels: &'a [Vector2<T>],
+        camera: &'a Camera<T>,
+        options: &'a TrackerOptions<T>,
+        acquire: Method,
+        solve: &'a Options<T>,
+    ) -> Result<Self> {
+        if points.len() != pixels.len() {
+            return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
+        }
+        if !crate::real::all_finite_vectors(points) {
+            return Err(Error::NonFinite { what: "3D points" });
+        }
+        let m = normalize_pixels(camera, pixels)?;
+        let rays = wide_rays(camera, &m);
+        Ok(Self {
+            points,
+            pixels,
+            camera,
+            m,
+            rays,
+            options,
+            acquire,
+            solve,
+            error: None,
+            method: acquire.name(),
+        })
+    }
+}
+
+impl<T: Real> crate::track::FrameSolver<T> for PixelFrame<'_, T> {
+    fn len(&self) -> usize {
+        self.points.len()
+    }
+    fn planar(&mut self) -> Result<bool> {
+        is_planar(self.points)
+    }
+    fn branches(&mut self) -> Result<[crate::planar::PlanarCandidate<T>; 2]> {
+        let c = planar_pose(self.points, &self.m)?;
+        Ok(c.map(|c| crate::planar::PlanarCandidate {
+            pose: c.pose,
+            rms: rms_px(self.camera, &c.pose, self.points, self.pixels),
+        }))
+    }
+    fn refine(&mut self, start: &Se3<T>) -> Result<(Se3<T>, T, usize)> {
+        let problem = match &self.rays {
+            Some(r) => Problem::bearings(self.points, r),
+            None => Problem::pnp(self.points, &self.m),
+        }
+        .with_intrinsics(self.camera.intrinsics);
+        let s = refine(&problem, start, &self.options.refine)?;
+        finite_pose(&s.pose)?;
+        Ok((s.pose, solution_rms_px(self.camera, &s, self.points, self.pixels), s.iterations))
+    }
+    fn acquire(&mut self, _planar: bool) -> Result<(Se3<T>, T)> {
+        let direct = solve_pnp_pixels(self.points, self.pixels, self.camera, self.acquire, self.solve);
+        match direct {
+            Ok(e) if e.rms_px <= self.options.lost_rms_px => {
+                self.method = e.method;
+                return Ok((e.pose, e.rms_px));
+            }
+            Ok(e) => {
+                self.error = Some(Error::PoorFit {
+                    rms_px: e.rms_px.to_f64(),
+                    limit_px: self.options.lost_rms_px.to_f64(),
+                })
+            }
+            Err(e) => self.error = Some(e),
+        }
+        if self.points.len() < crate::track::RANSAC_MIN_POINTS {
+            return Err(self.error.unwrap_or(Error::Degenerate { reason: "no pose fits the frame" }));
+        }
+        let r = ransac_options_px(self.camera, self.options.ransac_threshold_px)?;
+        let (e, _) = solve_pnp_ransac_pixels(self.points, self.pixels, self.camera, &r, self.solve)
+            .inspect_err(|e| {
+                self.error.get_or_insert(*e);
+            })?;
+        self.method = "ransac";
+        Ok((e.pose, e.rms_px))
+    }
+}
+
+/// Both poses of a square marker from its four corners' pixels (OpenCV's `SOLVEPNP_IPPE_SQUARE`
+/// corner order, [`crate::square::square_points`]), best first, through the camera; each
+/// refined by `refine` when given (else the closed form's, as OpenCV's), with its RMS error in
+/// pixels. The better one passes [`accept`].
+///
+/// ```
+/// use pose_core::solve::solve_square_marker_pixels;
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::square::square_points;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.1)).unwrap(), Vector3::new(0.02, 0.0, 0.4));
+/// let px: Vec<_> = square_points(0.05).iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+/// let [best, other] = solve_square_marker_pixels(&px, 0.05, &cam, None).unwrap();
+/// assert!(best.pose.rotation.angle_to(&truth.rotation) < 1e-10 && best.rms_px <= other.rms_px);
+/// ```
+pub fn solve_square_marker_pixels<T: Real>(
+    pixels: &[Vector2<T>],
+    side: T,
+    camera: &Camera<T>,
+    refine_with: Option<&Options<T>>,
+) -> Result<[PoseEstimate<T>; 2]> {
+    if pixels.len() != 4 {
+        return Err(Error::InvalidArgument {
+            what: "corners",
+            reason: "a square marker has exactly 4 corners",
+        });
+    }
+    let m = normalize_pixels(camera, pixels)?;
+    let m4 = [m[0], m[1], m[2], m[3]];
+    let corners = crate::square::square_points(side);
+    let cands = crate::square::square_marker(&m4, side)?;
+    let mut out = cands.map(|c| PoseEstimate {
+        pose: c.pose,
+        rms_px: rms_px(camera, &c.pose, &corners, pixels),
+        iterations: 0,
+        covariance: None,
+        method: "ippe-square",
+    });
+    if let Some(o) = refine_with {
+        let problem = Problem::pnp(&corners, &m).with_intrinsics(camera.intrinsics);
+        for e in out.iter_mut() {
+            if let Ok(s) = refine(&problem, &e.pose, o) {
+                *e = PoseEstimate {
+                    pose: s.pose,
+                    rms_px: rms_px(camera, &s.pose, &corners, pixels),
+                    iterations: s.iterations,
+                    covariance: s.covariance,
+                    method: "ippe-square",
+                };
             }
         }
-        let e = solve_pnp_pixels(points, pixels, camera, method, options)?;
-        return Ok((e, TrackEvent::Reacquired));
+        if out[1].rms_px < out[0].rms_px {
+            out.swap(0, 1);
+        }
     }
-    Ok((solve_pnp_pixels(points, pixels, camera, method, options)?, TrackEvent::Started))
+    out[0].rms_px =
+        accept(camera, &out[0].pose, &corners, pixels, refine_with.unwrap_or(&Options::default()))?;
+    finite_pose(&out[1].pose)?;
+    Ok(out)
+}
+
+/// Every candidate pose a method produces, best first by RMS error in pixels (OpenCV's
+/// `solvePnPGeneric`): P3P's up to four (3 or 4 points, [`p3p_pixels`]), both planar
+/// branches for `auto` on planar points (each refined, [`solve_planar_pixels`]) and for
+/// coplanar POSIT, one pose for the others ([`solve_pnp_pixels`]). The best passes the
+/// acceptance test (but for P3P's, which are candidates by nature); the others are reported
+/// with their own errors.
+///
+/// ```
+/// use pose_core::solve::{solve_pnp_generic_pixels, Method};
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.1)).unwrap(), Vector3::new(0.1, -0.1, 4.0));
+/// let pts: Vec<Vector3<f64>> = (0..9).map(|i| Vector3::new((i % 3) as f64 * 0.5, (i / 3) as f64 * 0.5, 0.0)).collect();
+/// let px: Vec<_> = pts.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+/// let all = solve_pnp_generic_pixels(&pts, &px, &cam, Method::Auto, &Default::default()).unwrap();
+/// assert_eq!(all.len(), 2);
+/// assert!(all[0].rms_px < 1e-9 && all[1].rms_px > all[0].rms_px);
+/// ```
+pub fn solve_pnp_generic_pixels<T: Real>(
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    camera: &Camera<T>,
+    method: Method,
+    options: &Options<T>,
+) -> Result<Vec<PoseEstimate<T>>> {
+    if points.len() != pixels.len() {
+        return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
+    }
+    match method {
+        Method::P3p => p3p_pixels(points, pixels, camera),
+        Method::Auto
+            if points.len() >= 4 && crate::real::all_finite_vectors(points) && is_planar(points)? =>
+        {
+            Ok(solve_planar_pixels(points, pixels, camera, options)?.to_vec())
+        }
+        Method::PositCoplanar => {
+            let best = solve_pnp_pixels(points, pixels, camera, method, options)?;
+            let m = normalize_pixels(camera, pixels)?;
+            let r = posit_coplanar(points, &m, &PositOptions::default())?;
+            let other = r.solutions[1];
+            let mut out = alloc::vec![best];
+            if finite_pose(&other.pose).is_ok() {
+                let rms = rms_px(camera, &other.pose, points, pixels);
+                if rms.finite() && rms < T::max_value().unwrap_or(T::one() / T::EPS) {
+                    out.push(PoseEstimate {
+                        pose: other.pose,
+                        rms_px: rms,
+                        iterations: other.iterations,
+                        covariance: None,
+                        method: best.method,
+                    });
+                }
+            }
+            out.sort_by(|a, b| a.rms_px.partial_cmp(&b.rms_px).unwrap_or(core::cmp::Ordering::Equal));
+            Ok(out)
+        }
+        _ => Ok(alloc::vec![solve_pnp_pixels(points, pixels, camera, method, options)?]),
+    }
 }

@@ -37,6 +37,7 @@ mod lie;
 mod pose;
 mod rotation;
 mod solve;
+mod track;
 use bench::*;
 use calibration::*;
 use camera::*;
@@ -46,6 +47,7 @@ use lie::{se3_exp, se3_log, so3_exp, so3_log};
 use pose::*;
 use rotation::{Rotation, RotationSpline, Slerp};
 use solve::*;
+use track::{solve_pnp_generic, solve_square_marker, TrackResult, Tracker};
 
 pub(crate) type Arr1<'py> = Bound<'py, PyArray1<f64>>;
 pub(crate) type Arr2<'py> = Bound<'py, PyArray2<f64>>;
@@ -75,6 +77,10 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_pnp_batch, m)?)?;
     m.add_function(wrap_pyfunction!(solve_pnp_ransac, m)?)?;
     m.add_function(wrap_pyfunction!(solve_pnp_planar, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_pnp_generic, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_square_marker, m)?)?;
+    m.add_class::<Tracker>()?;
+    m.add_class::<TrackResult>()?;
     m.add_function(wrap_pyfunction!(softposit, m)?)?;
     m.add_function(wrap_pyfunction!(register_3d3d, m)?)?;
     m.add_function(wrap_pyfunction!(dlt_projection, m)?)?;
@@ -108,6 +114,8 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     calibration.set_item("skew", c.skew)?;
     m.add("CALIBRATION_DEFAULTS", calibration)?;
     m.add("_CALIB_FLAG_NAMES", pose_core::calib::OpenCvFlags::names().collect::<Vec<_>>())?;
+    // The tracker's defaults, read from the core likewise.
+    m.add("TRACKER_DEFAULTS", track::options_dict(m.py(), &pose_core::track::TrackerOptions::default())?)?;
     m.add("DISTORTION_MODELS", DistortionModel::ALL.iter().map(|m| m.name()).collect::<Vec<_>>())?;
     Ok(())
 }

@@ -7,7 +7,10 @@ use super::*;
 type Correspondences = (Vec<Vector3<f64>>, Vec<Vector2<f64>>);
 
 /// The 2D-3D correspondences of a call: (N, 3) points and (N, 2) pixels, the same N.
-fn correspondences(points3d: &Bound<'_, PyAny>, points2d: &Bound<'_, PyAny>) -> PyResult<Correspondences> {
+pub(crate) fn correspondences(
+    points3d: &Bound<'_, PyAny>,
+    points2d: &Bound<'_, PyAny>,
+) -> PyResult<Correspondences> {
     let p3 = vectors::<3>(points3d, "points3d")?;
     let p2 = vectors::<2>(points2d, "points2d")?;
     if p3.len() != p2.len() {

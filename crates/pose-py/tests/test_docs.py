@@ -8,7 +8,7 @@ import posekit
 import posekit.cv
 import posekit.cv.fisheye
 
-PUBLIC = [getattr(posekit, n) for n in posekit.__all__ if n not in ("METHODS", "ACCEPTANCE", "CALIBRATION_DEFAULTS", "DISTORTION_MODELS", "cv", "SolveError", "lie")]
+PUBLIC = [getattr(posekit, n) for n in posekit.__all__ if n not in ("METHODS", "ACCEPTANCE", "CALIBRATION_DEFAULTS", "DISTORTION_MODELS", "TRACKER_DEFAULTS", "cv", "SolveError", "lie")]
 PUBLIC += [getattr(posekit.lie, n) for n in posekit.lie.__all__]
 
 

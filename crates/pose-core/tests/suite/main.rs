@@ -24,3 +24,4 @@ mod scipy_reference;
 mod sophus_cases;
 mod subset;
 mod toolkit;
+mod track;

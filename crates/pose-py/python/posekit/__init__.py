@@ -24,6 +24,7 @@ from ._posekit import (
     CALIBRATION_DEFAULTS,
     DISTORTION_MODELS,
     METHODS,
+    TRACKER_DEFAULTS,
     Calibration,
     Camera,
     Pose,
@@ -31,6 +32,8 @@ from ._posekit import (
     RotationSpline,
     Slerp,
     SolveError,
+    TrackResult,
+    Tracker,
     calibrate_zhang,
     catmull_rom,
     camera_preset,
@@ -44,8 +47,10 @@ from ._posekit import (
     softposit,
     solve_pnp,
     solve_pnp_batch,
+    solve_pnp_generic,
     solve_pnp_planar,
     solve_pnp_ransac,
+    solve_square_marker,
 )
 
 from . import lie  # noqa: E402  (after the extension module it wraps)
@@ -65,6 +70,7 @@ __all__ = [
     "CALIBRATION_DEFAULTS",
     "DISTORTION_MODELS",
     "METHODS",
+    "TRACKER_DEFAULTS",
     "Calibration",
     "Camera",
     "Pose",
@@ -72,6 +78,8 @@ __all__ = [
     "RotationSpline",
     "Slerp",
     "SolveError",
+    "TrackResult",
+    "Tracker",
     "calibrate_zhang",
     "camera_preset",
     "catmull_rom",
@@ -87,7 +95,9 @@ __all__ = [
     "softposit",
     "solve_pnp",
     "solve_pnp_batch",
+    "solve_pnp_generic",
     "solve_pnp_planar",
     "solve_pnp_ransac",
+    "solve_square_marker",
 ]
 __version__ = "0.1.0"

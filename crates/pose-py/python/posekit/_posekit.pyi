@@ -1,7 +1,7 @@
 # Type stubs of the extension module. Conventions: poses map world to camera
 # (X_cam = R @ X_world + t); quaternions are (x, y, z, w) unless scalar_first=True; se(3)
 # vectors are [v; w], translation part first.
-from typing import Any, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -214,6 +214,53 @@ def solve_pnp_ransac(
     method: str = "p3p",
 ) -> Tuple[Pose, npt.NDArray[np.bool_]]: ...
 def solve_pnp_planar(points3d: ArrayLike, points2d: ArrayLike, camera: CameraArg, dist: Optional[ArrayLike] = None) -> List[Pose]: ...
+def solve_pnp_generic(
+    points3d: ArrayLike, points2d: ArrayLike, camera: CameraArg, dist: Optional[ArrayLike] = None, method: str = "auto"
+) -> List[Pose]: ...
+def solve_square_marker(
+    corners: ArrayLike, side: float, camera: CameraArg, dist: Optional[ArrayLike] = None, refine: bool = False
+) -> List[Pose]: ...
+
+class TrackResult:
+    @property
+    def pose(self) -> Pose: ...
+    @property
+    def raw(self) -> Pose: ...
+    @property
+    def rms_px(self) -> float: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def branch(self) -> str: ...
+    @property
+    def ambiguous(self) -> bool: ...
+    @property
+    def alternative(self) -> Optional[Pose]: ...
+
+class Tracker:
+    def __init__(
+        self,
+        camera: CameraArg,
+        dist: Optional[ArrayLike] = None,
+        motion: str = "velocity",
+        smoothing: Union[None, bool, str, Dict[str, float]] = None,
+        lost_rms_px: Optional[float] = None,
+        noise_px: Optional[float] = None,
+        max_rotation_step: Optional[float] = None,
+        max_translation_step: Optional[float] = None,
+        max_lost_frames: Optional[int] = None,
+        ransac_threshold_px: Optional[float] = None,
+    ) -> None: ...
+    def update(self, points3d: Optional[ArrayLike], points2d: Optional[ArrayLike]) -> TrackResult: ...
+    def predict(self) -> Optional[Pose]: ...
+    @property
+    def pose(self) -> Optional[Pose]: ...
+    def reset(self) -> None: ...
+    @property
+    def options(self) -> Dict[str, object]: ...
+
+TRACKER_DEFAULTS: Dict[str, object]
+
 def softposit(
     points3d: ArrayLike,
     points2d: ArrayLike,

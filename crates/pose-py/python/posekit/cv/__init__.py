@@ -166,6 +166,57 @@ def solveP3P(objectPoints, imagePoints, cameraMatrix, distCoeffs, flags=None, rv
     return len(poses), tuple(p.rvec.reshape(3, 1) for p in poses), tuple(p.t.reshape(3, 1) for p in poses)
 
 
+def solvePnPGeneric(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvecs=None, tvecs=None,
+                    useExtrinsicGuess=False, flags=SOLVEPNP_ITERATIVE, rvec=None, tvec=None,
+                    reprojectionError=None):
+    """``cv2.solvePnPGeneric``'s signature and result: ``(n, rvecs, tvecs, reprojectionError)``,
+    every candidate pose best first, as tuples of (3, 1) arrays and an (n, 1) array of RMS errors
+    (OpenCV's: over the 2N coordinates, ``sqrt(sum |e|^2 / (2 N))``).
+
+    P3P and AP3P: up to four poses of the first three points (3 or 4 points). IPPE: both planar
+    poses, each refined (OpenCV leaves them unrefined). IPPE_SQUARE: both closed-form poses of the
+    four marker corners in OpenCV's order, as OpenCV's. The other flags: one pose, as
+    ``solvePnP``. No pose gives ``(0, (), (), None)``.
+
+    >>> import numpy as np
+    >>> from posekit import cv
+    >>> s = 0.05
+    >>> X = np.array([[-s / 2, s / 2, 0], [s / 2, s / 2, 0], [s / 2, -s / 2, 0], [-s / 2, -s / 2, 0]])
+    >>> K = np.array([[800.0, 0, 320], [0, 800, 240], [0, 0, 1]])
+    >>> x = (X + [0, 0, 0.4]) @ K.T
+    >>> n, rvecs, tvecs, err = cv.solvePnPGeneric(X, x[:, :2] / x[:, 2:], K, None, flags=cv.SOLVEPNP_IPPE_SQUARE)
+    >>> n, np.round(tvecs[0].ravel(), 9).tolist(), err.shape
+    (2, [0.0, 0.0, 0.4], (2, 1))
+    """
+    if flags not in _METHODS:
+        raise ValueError(f"flags: unknown SOLVEPNP flag {flags!r}")
+    X = _points(objectPoints, 3, "objectPoints")
+    x = _points(imagePoints, 2, "imagePoints")
+    camera = _camera(cameraMatrix, distCoeffs)
+    method = _METHODS[flags]
+    try:
+        if useExtrinsicGuess:
+            poses = [_posekit.solve_pnp(X, x, camera, method="auto", initial=_pose(rvec, tvec, "useExtrinsicGuess"))]
+        elif flags == _NUMBERS.get("IPPE_SQUARE"):
+            if len(X) != 4:
+                raise ValueError(f"objectPoints: SOLVEPNP_IPPE_SQUARE takes the 4 corners of a square, got {len(X)} points")
+            X = np.asarray(X, float)
+            side = float(np.linalg.norm(X[1] - X[0]))
+            h = side / 2
+            if not np.allclose(X, [[-h, h, 0], [h, h, 0], [h, -h, 0], [-h, -h, 0]], rtol=0, atol=1e-9 * max(side, 1e-300)):
+                raise ValueError("objectPoints: SOLVEPNP_IPPE_SQUARE takes the corners (-s/2, s/2, 0), (s/2, s/2, 0), "
+                                 "(s/2, -s/2, 0), (-s/2, -s/2, 0) in this order")
+            poses = _posekit.solve_square_marker(x, side, camera)
+        elif method == "planar":
+            poses = _posekit.solve_pnp_planar(X, x, camera)
+        else:
+            poses = _posekit.solve_pnp_generic(X, x, camera, method=method)
+    except _posekit.SolveError:
+        return 0, (), (), None
+    err = np.array([[p.rms_px / np.sqrt(2.0)] for p in poses])
+    return (len(poses), tuple(_out(p.rvec, rvec) for p in poses), tuple(_out(p.t, tvec) for p in poses), err)
+
+
 def _refine(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvec, tvec, criteria, method, name):
     X = _points(objectPoints, 3, "objectPoints")
     x = _points(imagePoints, 2, "imagePoints")

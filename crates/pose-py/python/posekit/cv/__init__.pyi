@@ -44,6 +44,21 @@ def solveP3P(
     rvecs: object = None,
     tvecs: object = None,
 ) -> Tuple[int, Tuple[npt.NDArray[np.float64], ...], Tuple[npt.NDArray[np.float64], ...]]: ...
+def solvePnPGeneric(
+    objectPoints: npt.ArrayLike,
+    imagePoints: npt.ArrayLike,
+    cameraMatrix: npt.ArrayLike,
+    distCoeffs: Optional[npt.ArrayLike],
+    rvecs: object = None,
+    tvecs: object = None,
+    useExtrinsicGuess: bool = False,
+    flags: int = ...,
+    rvec: Optional[npt.ArrayLike] = None,
+    tvec: Optional[npt.ArrayLike] = None,
+    reprojectionError: object = None,
+) -> Tuple[
+    int, Tuple[npt.NDArray[np.float64], ...], Tuple[npt.NDArray[np.float64], ...], Optional[npt.NDArray[np.float64]]
+]: ...
 def solvePnPRefineLM(
     objectPoints: npt.ArrayLike,
     imagePoints: npt.ArrayLike,

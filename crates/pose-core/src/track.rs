@@ -1,0 +1,784 @@
+//! A tracker with memory for AR: the pose of a target frame after frame, without the flips of
+//! the planar ambiguity and, optionally, without the shake of noisy corners.
+//!
+//! Each frame (patent: "tracking", start from the previous pose):
+//! 1. **Predict** from the last pose by the motion model: the pose itself
+//!    ([`Motion::ConstantPose`]) or the last frame-to-frame motion applied once more
+//!    ([`Motion::ConstantVelocity`], `T_pred = exp(xi) T_k`, `xi = log(T_k T_{k-1}^-1)`).
+//! 2. **Choose the branch** (planar targets): both IPPE poses of the frame are computed (closed
+//!    form). When their fits differ by less than chance allows — `N (rms_b^2 - rms_a^2) <= 9
+//!    noise^2`, a likelihood ratio within three standard deviations for Gaussian corner noise
+//!    of [`TrackerOptions::noise_px`] — the view is *ambiguous* and the branch continuous with
+//!    the prediction (the nearer rotation) is kept; otherwise the better fit wins, which is how
+//!    a real flip of the target is followed. Non-planar targets have one branch.
+//! 3. **Refine** from that start with the solver ([`TrackerOptions::refine`]; the patent's
+//!    fixed-Jacobian iteration by default).
+//! 4. **Judge**: an RMS error above [`TrackerOptions::lost_rms_px`], or a motion from the
+//!    prediction beyond [`TrackerOptions::max_rotation_step`] /
+//!    [`TrackerOptions::max_translation_step`] (a branch switch forced by the fit is exempt
+//!    from the rotation limit), and the frame is solved from scratch — RANSAC from
+//!    [`RANSAC_MIN_POINTS`] correspondences — and reported [`TrackStatus::Reacquired`], or
+//!    [`TrackStatus::Lost`] when that fails too. A frame with fewer than four
+//!    correspondences (no target) is lost; after [`TrackerOptions::max_lost_frames`] lost
+//!    frames in a row the track ends and the next frame starts a new one.
+//! 5. **Smooth** (optional, [`Smoothing::OneEuro`]): the One-Euro filter (Casiez, Roussel and
+//!    Vogel, CHI 2012) on SO(3) x R^3, the rotation by its log and the target's position in the
+//!    camera frame linearly, with a cutoff that rises with the speed — strong smoothing at rest
+//!    (jitter) and little at speed (lag). A new track, a reacquisition or a branch switch
+//!    restarts the filter at the raw pose.
+//!
+//! The state is a fixed-size struct (no allocation); the per-frame solves come through
+//! [`FrameSolver`]: [`NormalizedFrame`] here (normalized points and a caller's scratch, for
+//! firmware) and the pixel path of [`crate::solve`] (feature `alloc`), through the camera.
+
+use crate::planar::{is_planar, planar_pose, PlanarCandidate};
+use crate::ransac::{solve_pnp_ransac_in, PnpEstimator, RansacOptions};
+use crate::refine::{refine_in, solve_pnp_in, workspace_len, Options, Problem};
+use crate::rotation::so3::Rotation;
+use crate::se3::rms_or_last;
+use crate::{Error, Real, Result, Se3};
+use nalgebra::{Vector2, Vector3, Vector6};
+
+/// The CUSUM of branch evidence (log-likelihood ratio) beyond which a tracker takes the other
+/// planar branch: 4.5, the ratio of a three-sigma difference (`chi^2 = 9`) in one frame.
+pub const SWITCH_EVIDENCE: f64 = 4.5;
+
+/// From this many correspondences a lost frame is reacquired by RANSAC (P3P samples); below it
+/// a marker's four corners leave nothing to vote, and the frame is solved from scratch.
+pub const RANSAC_MIN_POINTS: usize = 6;
+
+/// A tracked frame whose refined RMS error exceeds this (pixels) is taken as lost, and the frame
+/// is solved again from scratch.
+pub const DEFAULT_LOST_RMS_PX: f64 = 5.0;
+
+/// How the next frame's pose is predicted.
+///
+/// ```
+/// use pose_core::track::{Motion, TrackerOptions};
+/// assert_eq!(TrackerOptions::<f64>::default().motion, Motion::ConstantVelocity);
+/// assert_eq!("constant".parse::<Motion>().unwrap(), Motion::ConstantPose);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Motion {
+    /// The last pose (the patent's tracking).
+    ConstantPose,
+    /// The last frame-to-frame motion, applied once more.
+    ConstantVelocity,
+}
+
+impl core::str::FromStr for Motion {
+    type Err = Error;
+    /// `"constant"` or `"velocity"` (the CLI's and Python's names).
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "constant" => Ok(Motion::ConstantPose),
+            "velocity" => Ok(Motion::ConstantVelocity),
+            _ => Err(Error::InvalidArgument {
+                what: "motion",
+                reason: "expected \"constant\" or \"velocity\"",
+            }),
+        }
+    }
+}
+
+impl Motion {
+    /// The name [`Motion::from_str`](core::str::FromStr) reads.
+    ///
+    /// ```
+    /// assert_eq!(pose_core::track::Motion::ConstantVelocity.name(), "velocity");
+    /// ```
+    pub const fn name(self) -> &'static str {
+        match self {
+            Motion::ConstantPose => "constant",
+            Motion::ConstantVelocity => "velocity",
+        }
+    }
+}
+
+/// Smoothing of the reported pose.
+///
+/// The One-Euro filter's cutoff is `min_cutoff + beta |speed|` in cycles per frame (frame-rate
+/// free: multiply by the frame rate for Hz), the speed being the low-passed (at
+/// `derivative_cutoff`) rotation in radians per frame and the translation relative to the
+/// target's distance per frame. Lower `min_cutoff`: less jitter at rest, more lag when motion
+/// starts; higher `beta`: less lag at speed, more jitter in slow motion.
+///
+/// ```
+/// use pose_core::track::Smoothing;
+/// let s = Smoothing::<f64>::one_euro();
+/// assert!(matches!(s, Smoothing::OneEuro { .. }));
+/// assert!(Smoothing::<f64>::OneEuro { min_cutoff: 0.0, beta: 1.0, derivative_cutoff: 0.1 }.validate().is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Smoothing<T> {
+    /// The refined pose as it is.
+    None,
+    /// The One-Euro filter on SO(3) x R^3.
+    OneEuro {
+        /// Cutoff at rest, cycles per frame, in `(0, 0.5]`.
+        min_cutoff: T,
+        /// Cutoff gained per unit of speed (per radian per frame), `>= 0`.
+        beta: T,
+        /// Cutoff of the speed's own low-pass, cycles per frame, in `(0, 0.5]`.
+        derivative_cutoff: T,
+    },
+}
+
+impl<T: Real> Smoothing<T> {
+    /// The One-Euro filter with the defaults measured on the AR sequences (BENCHMARKS.md,
+    /// "Tracking"): `min_cutoff` 0.02, `beta` 4, `derivative_cutoff` 0.1.
+    pub fn one_euro() -> Self {
+        Smoothing::OneEuro { min_cutoff: T::lit(0.02), beta: T::lit(4.0), derivative_cutoff: T::lit(0.1) }
+    }
+
+    /// Checks the cutoffs' ranges.
+    pub fn validate(&self) -> Result<()> {
+        if let Smoothing::OneEuro { min_cutoff, beta, derivative_cutoff } = *self {
+            let half = T::lit(0.5);
+            if !(min_cutoff > T::zero() && min_cutoff <= half) {
+                return Err(Error::InvalidArgument {
+                    what: "min_cutoff",
+                    reason: "must be in (0, 0.5] cycles per frame",
+                });
+            }
+            if !(derivative_cutoff > T::zero() && derivative_cutoff <= half) {
+                return Err(Error::InvalidArgument {
+                    what: "derivative_cutoff",
+                    reason: "must be in (0, 0.5] cycles per frame",
+                });
+            }
+            if !(beta >= T::zero() && beta.finite()) {
+                return Err(Error::InvalidArgument { what: "beta", reason: "must be finite and >= 0" });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The tracker's settings; the defaults live here alone (Python and the CLI read them).
+///
+/// ```
+/// use pose_core::track::{Motion, Smoothing, TrackerOptions};
+/// let o = TrackerOptions::<f64>::default();
+/// assert_eq!((o.lost_rms_px, o.noise_px, o.max_lost_frames), (5.0, 1.0, 10));
+/// assert_eq!(o.smoothing, Smoothing::None);
+/// let mut smooth = o;
+/// smooth.smoothing = Smoothing::one_euro();
+/// assert!(smooth.validate().is_ok());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct TrackerOptions<T> {
+    /// The motion model of the prediction.
+    pub motion: Motion,
+    /// A refined frame whose RMS error exceeds this (pixels) is not tracked.
+    pub lost_rms_px: T,
+    /// The corners' expected noise (pixels, standard deviation): two branches whose fits differ
+    /// by less than three standard deviations of it are ambiguous.
+    pub noise_px: T,
+    /// The most rotation (radians) a tracked frame may differ from its prediction.
+    pub max_rotation_step: T,
+    /// The most translation a tracked frame may differ from its prediction, as a fraction of
+    /// the predicted distance of the target.
+    pub max_translation_step: T,
+    /// Lost frames in a row after which the track ends.
+    pub max_lost_frames: u32,
+    /// The inlier threshold (pixels) of the RANSAC that reacquires a lost frame.
+    pub ransac_threshold_px: T,
+    /// Smoothing of the reported pose.
+    pub smoothing: Smoothing<T>,
+    /// The refinement of every frame.
+    pub refine: Options<T>,
+}
+
+impl<T: Real> Default for TrackerOptions<T> {
+    fn default() -> Self {
+        Self {
+            motion: Motion::ConstantVelocity,
+            lost_rms_px: T::lit(DEFAULT_LOST_RMS_PX),
+            noise_px: T::one(),
+            // 20 degrees and a quarter of the distance in one frame: faster than a hand moves a
+            // phone at 30 frames per second (about 6 degrees per frame when it swings).
+            max_rotation_step: T::lit(0.35),
+            max_translation_step: T::lit(0.25),
+            max_lost_frames: 10,
+            ransac_threshold_px: T::lit(crate::ransac::DEFAULT_RANSAC_THRESHOLD_PX),
+            smoothing: Smoothing::None,
+            refine: Options::default(),
+        }
+    }
+}
+
+impl<T: Real> TrackerOptions<T> {
+    /// Checks every setting: positive finite thresholds (the lost threshold may be infinite),
+    /// the smoothing's cutoffs.
+    pub fn validate(&self) -> Result<()> {
+        let positive = |x: T, what: &'static str| {
+            if x > T::zero() {
+                Ok(())
+            } else {
+                Err(Error::InvalidArgument { what, reason: "must be positive" })
+            }
+        };
+        positive(self.lost_rms_px, "lost_rms_px")?;
+        positive(self.noise_px, "noise_px")?;
+        positive(self.max_rotation_step, "max_rotation_step")?;
+        positive(self.max_translation_step, "max_translation_step")?;
+        positive(self.ransac_threshold_px, "ransac_threshold_px")?;
+        if !self.noise_px.finite() || !self.ransac_threshold_px.finite() {
+            return Err(Error::InvalidArgument { what: "noise_px", reason: "must be finite" });
+        }
+        self.smoothing.validate()
+    }
+}
+
+/// How a frame's pose was obtained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrackStatus {
+    /// The first frame of a track: solved from scratch.
+    Started,
+    /// Refined from the prediction.
+    Tracked,
+    /// The refinement failed or was judged lost; solved from scratch instead.
+    Reacquired,
+    /// No pose: too few correspondences, or no pose that fits them. The reported pose is the
+    /// prediction.
+    Lost,
+}
+
+impl TrackStatus {
+    /// Lower-case name (the CLI's column, Python's `status`).
+    ///
+    /// ```
+    /// assert_eq!(pose_core::track::TrackStatus::Reacquired.name(), "reacquired");
+    /// ```
+    pub const fn name(self) -> &'static str {
+        match self {
+            TrackStatus::Started => "started",
+            TrackStatus::Tracked => "tracked",
+            TrackStatus::Reacquired => "reacquired",
+            TrackStatus::Lost => "lost",
+        }
+    }
+}
+
+/// Which branch of a planar target's ambiguity a frame took.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Branch {
+    /// Non-planar target, lost frame, or a new track: no choice was made.
+    Single,
+    /// The branch continuous with the prediction.
+    Continued,
+    /// The other branch, whose fit was clearly better (a real flip, or a wrong start corrected).
+    Switched,
+}
+
+impl Branch {
+    /// Lower-case name (the CLI's column, Python's `branch`).
+    ///
+    /// ```
+    /// assert_eq!(pose_core::track::Branch::Switched.name(), "switched");
+    /// ```
+    pub const fn name(self) -> &'static str {
+        match self {
+            Branch::Single => "single",
+            Branch::Continued => "continued",
+            Branch::Switched => "switched",
+        }
+    }
+}
+
+/// One frame's result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackOutput<T> {
+    /// `camera_from_world`, smoothed when smoothing is on (else the raw pose).
+    pub pose: Se3<T>,
+    /// The frame's own refined pose (the prediction for a lost frame).
+    pub raw: Se3<T>,
+    /// RMS reprojection error of `raw`, pixels; the type's largest value for a lost frame.
+    pub rms_px: T,
+    /// How the pose was obtained.
+    pub status: TrackStatus,
+    /// Which planar branch was taken.
+    pub branch: Branch,
+    /// Whether the two planar branches fitted equally well within the noise.
+    pub ambiguous: bool,
+    /// The other planar branch (its IPPE pose) and its RMS error, pixels.
+    pub alternative: Option<(Se3<T>, T)>,
+    /// Iterations of the refinement.
+    pub iterations: usize,
+}
+
+/// What the tracker asks of one frame's correspondences: the pixel path of [`crate::solve`]
+/// (feature `alloc`) and [`NormalizedFrame`] implement it. Errors from `planar` are the user's
+/// (non-finite or collinear points) and end the update; the others make the frame lost.
+pub trait FrameSolver<T: Real> {
+    /// The number of correspondences.
+    fn len(&self) -> usize;
+    /// Whether there are none.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Whether the 3D points lie on one plane.
+    fn planar(&mut self) -> Result<bool>;
+    /// Both IPPE poses (planar points), best first, RMS in pixels.
+    fn branches(&mut self) -> Result<[PlanarCandidate<T>; 2]>;
+    /// The refinement from `start`: the pose, its RMS error in pixels, the iterations.
+    fn refine(&mut self, start: &Se3<T>) -> Result<(Se3<T>, T, usize)>;
+    /// A solve from scratch (RANSAC from [`RANSAC_MIN_POINTS`] correspondences): the pose and
+    /// its RMS error in pixels (over the inliers).
+    fn acquire(&mut self, planar: bool) -> Result<(Se3<T>, T)>;
+}
+
+/// The One-Euro filter's state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Filter<T> {
+    /// The smoothed pose.
+    pub pose: Se3<T>,
+    /// Low-passed speeds: rotation (rad/frame), translation (relative, per frame).
+    pub speed: [T; 2],
+}
+
+/// The tracker's memory between frames ([`Tracker::state`], [`Tracker::set_state`]: what
+/// Python's pickle saves).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackState<T> {
+    /// The last pose (raw).
+    pub pose: Se3<T>,
+    /// The low-passed frame-to-frame motion `[v; w]` (left, camera frame).
+    pub velocity: Vector6<T>,
+    /// The smoothing filter's state, when it runs.
+    pub filter: Option<Filter<T>>,
+    /// Lost frames in a row.
+    pub lost: u32,
+    /// The CUSUM of the evidence for the planar branch not taken.
+    pub evidence: T,
+}
+
+/// A tracker (see the module docs): its options and a fixed-size state.
+///
+/// ```
+/// use pose_core::track::{NormalizedFrame, TrackStatus, Tracker, TrackerOptions};
+/// use pose_core::square::square_points;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let corners = square_points(0.05_f64);
+/// let mut tracker = Tracker::new(800.0, TrackerOptions::default()).unwrap();
+/// let (options, mut scratch, mut mask) = (TrackerOptions::default(), [0.0; 4 * 13], [false; 4]);
+/// for k in 0..5 {
+///     let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.3, 0.02 * k as f64, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+///     let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+///     let mut frame = NormalizedFrame::new(&corners, &m, 800.0, &options, &mut scratch, &mut mask);
+///     let out = tracker.update(&mut frame).unwrap();
+///     assert_eq!(out.status, if k == 0 { TrackStatus::Started } else { TrackStatus::Tracked });
+///     assert!(out.pose.rotation.angle_to(&truth.rotation) < 1e-9);
+/// }
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tracker<T> {
+    options: TrackerOptions<T>,
+    /// `sqrt(fx fy)`: converts the pixel thresholds for normalized residuals.
+    focal: T,
+    state: Option<TrackState<T>>,
+}
+
+impl<T: Real> Tracker<T> {
+    /// A tracker for a camera of focal length `focal` (pixels; `sqrt(fx fy)`), checking the
+    /// options.
+    pub fn new(focal: T, options: TrackerOptions<T>) -> Result<Self> {
+        if !(focal > T::zero() && focal.finite()) {
+            return Err(Error::InvalidArgument { what: "focal", reason: "must be finite and positive" });
+        }
+        options.validate()?;
+        Ok(Self { options, focal, state: None })
+    }
+
+    /// Its options.
+    pub fn options(&self) -> &TrackerOptions<T> {
+        &self.options
+    }
+
+    /// The last pose of the track, when there is one.
+    pub fn pose(&self) -> Option<Se3<T>> {
+        self.state.map(|s| s.pose)
+    }
+
+    /// Resumes a track at `pose` (no velocity), as if the last frame had given it.
+    pub fn resume(&mut self, pose: Se3<T>) {
+        self.state =
+            Some(TrackState { pose, velocity: Vector6::zeros(), filter: None, lost: 0, evidence: T::zero() });
+    }
+
+    /// The tracker's memory (`None` before the first frame and after the track ended).
+    pub fn state(&self) -> Option<TrackState<T>> {
+        self.state
+    }
+
+    /// Restores a memory saved by [`Tracker::state`]; a state with a non-finite number is refused.
+    pub fn set_state(&mut self, state: Option<TrackState<T>>) -> Result<()> {
+        if let Some(s) = &state {
+            let mut finite = crate::real::all_finite(s.pose.rotation.matrix().as_slice())
+                && crate::real::all_finite(s.pose.translation.as_slice())
+                && crate::real::all_finite(s.velocity.as_slice())
+                && s.evidence.finite();
+            if let Some(f) = &s.filter {
+                finite &= crate::real::all_finite(f.pose.translation.as_slice())
+                    && f.speed.iter().all(|x| x.finite());
+            }
+            if !finite {
+                return Err(Error::NonFinite { what: "tracker state" });
+            }
+        }
+        self.state = state;
+        Ok(())
+    }
+
+    /// Ends the track: the next frame starts a new one.
+    pub fn reset(&mut self) {
+        self.state = None;
+    }
+
+    /// The prediction for the next frame.
+    pub fn predict(&self) -> Option<Se3<T>> {
+        let s = self.state?;
+        Some(match self.options.motion {
+            Motion::ConstantPose => s.pose,
+            Motion::ConstantVelocity => Se3::exp(&s.velocity).map_or(s.pose, |d| d * s.pose),
+        })
+    }
+
+    /// One frame. See the module docs.
+    pub fn update<F: FrameSolver<T>>(&mut self, frame: &mut F) -> Result<TrackOutput<T>> {
+        if frame.len() < crate::planar::PLANAR_MIN_POINTS {
+            return Ok(self.lost(None));
+        }
+        let planar = frame.planar()?;
+        let Some(pred) = self.predict() else {
+            return Ok(match frame.acquire(planar) {
+                Ok((pose, rms)) if rms <= self.options.lost_rms_px => {
+                    self.start(pose, TrackStatus::Started, rms, planar, frame)
+                }
+                _ => self.lost(None),
+            });
+        };
+        let mut out = TrackOutput {
+            pose: pred,
+            raw: pred,
+            rms_px: rms_or_last::<T>(None),
+            status: TrackStatus::Tracked,
+            branch: Branch::Single,
+            ambiguous: false,
+            alternative: None,
+            iterations: 0,
+        };
+        let mut start = pred;
+        let mut evidence = T::zero();
+        let mut branch_starts = None;
+        if planar {
+            if let Ok([a, b]) = frame.branches() {
+                // Each frame's evidence for the other branch: the log-likelihood ratio
+                // `N (rms_c^2 - rms_o^2) / (2 noise^2)` of Gaussian corner noise; summed over the
+                // frames as Page's CUSUM (kept at 0 or above), the other branch is taken when the sum
+                // passes 4.5 (a 3-sigma difference within one frame, or a smaller one that
+                // persists: a wrong branch taken in the ambiguous stretch is left within a few
+                // frames instead of when the view stops being ambiguous).
+                let n = T::from_count(frame.len());
+                let two_var = T::lit(2.0) * self.options.noise_px * self.options.noise_px;
+                out.ambiguous = n * (b.rms * b.rms - a.rms * a.rms) <= T::lit(SWITCH_EVIDENCE) * two_var;
+                // The branch continuous with the prediction: the nearer rotation.
+                let a_continues =
+                    a.pose.rotation.angle_to(&pred.rotation) <= b.pose.rotation.angle_to(&pred.rotation);
+                let (cont, other) = if a_continues { (a, b) } else { (b, a) };
+                let prior = self.state.map_or(T::zero(), |s| s.evidence);
+                evidence =
+                    (prior + n * (cont.rms * cont.rms - other.rms * other.rms) / two_var).max(T::zero());
+                let switch = evidence > T::lit(SWITCH_EVIDENCE);
+                let (taken, other) = if switch { (other, cont) } else { (cont, other) };
+                out.branch = if switch { Branch::Switched } else { Branch::Continued };
+                out.alternative = Some((other.pose, other.rms));
+                start = taken.pose;
+                branch_starts = Some((taken, other));
+                if switch {
+                    evidence = T::zero();
+                }
+            }
+        }
+        // From the branch's IPPE pose, else from the prediction (in f32 four corners near the
+        // face-on view can leave `J^T J` singular at one of them), else the IPPE pose itself.
+        let refined = frame
+            .refine(&start)
+            .or_else(|e| if start == pred { Err(e) } else { frame.refine(&pred) })
+            .or_else(|e| branch_starts.map(|(taken, _)| (taken.pose, taken.rms, 0)).ok_or(e));
+        if let Ok((mut pose, mut rms, mut iterations)) = refined {
+            // Where noise has merged the two minima, the refinement from the taken branch's
+            // IPPE pose can slide into the other: that branch's closed-form pose is kept.
+            if let Some((taken, other)) = branch_starts {
+                if pose.rotation.angle_to(&other.pose.rotation) < pose.rotation.angle_to(&taken.pose.rotation)
+                {
+                    (pose, rms, iterations) = (taken.pose, taken.rms, 0);
+                }
+            }
+            let switched = out.branch == Branch::Switched;
+            if rms <= self.options.lost_rms_px && self.plausible(&pose, &pred, switched) {
+                out.pose = pose;
+                out.raw = pose;
+                out.rms_px = rms;
+                out.iterations = iterations;
+                self.advance(pose, switched, &mut out);
+                if let Some(s) = self.state.as_mut() {
+                    s.evidence = evidence;
+                }
+                return Ok(out);
+            }
+        }
+        Ok(match frame.acquire(planar) {
+            Ok((pose, rms)) if rms <= self.options.lost_rms_px => {
+                self.start(pose, TrackStatus::Reacquired, rms, planar, frame)
+            }
+            _ => self.lost(Some(pred)),
+        })
+    }
+
+    /// Whether `pose` is a motion from the prediction a hand could make in one frame.
+    fn plausible(&self, pose: &Se3<T>, pred: &Se3<T>, switched: bool) -> bool {
+        let dt = (pose.translation - pred.translation).norm();
+        let far = pred.translation.norm();
+        (switched || pose.rotation.angle_to(&pred.rotation) <= self.options.max_rotation_step)
+            && dt <= self.options.max_translation_step * far
+    }
+
+    /// A new track or a reacquisition at `pose`: the velocity and the filter restart.
+    fn start<F: FrameSolver<T>>(
+        &mut self,
+        pose: Se3<T>,
+        status: TrackStatus,
+        rms: T,
+        planar: bool,
+        frame: &mut F,
+    ) -> TrackOutput<T> {
+        let alternative = if planar {
+            frame.branches().ok().map(|[a, b]| {
+                // The branch not taken: the IPPE pose farther from the solution.
+                let far =
+                    if a.pose.rotation.angle_to(&pose.rotation) > b.pose.rotation.angle_to(&pose.rotation) {
+                        a
+                    } else {
+                        b
+                    };
+                (far.pose, far.rms)
+            })
+        } else {
+            None
+        };
+        let n = T::from_count(frame.len());
+        let noise = self.options.noise_px;
+        let ambiguous =
+            alternative.is_some_and(|(_, r)| n * (r * r - rms * rms) <= T::lit(9.0) * noise * noise);
+        self.state =
+            Some(TrackState { pose, velocity: Vector6::zeros(), filter: None, lost: 0, evidence: T::zero() });
+        let mut out = TrackOutput {
+            pose,
+            raw: pose,
+            rms_px: rms,
+            status,
+            branch: Branch::Single,
+            ambiguous,
+            alternative,
+            iterations: 0,
+        };
+        self.smooth(&mut out, true);
+        out
+    }
+
+    /// A tracked frame: the velocity from the last pose, then the smoothing.
+    fn advance(&mut self, pose: Se3<T>, switched: bool, out: &mut TrackOutput<T>) {
+        let Some(s) = self.state.as_mut() else { return };
+        // The frame-to-frame motion averaged with the last one (a first-order low-pass): two
+        // poses of a small marker differ by their noise as much as by the motion, and the
+        // branch choice compares the branches with the prediction.
+        s.velocity = if switched {
+            Vector6::zeros()
+        } else {
+            let v = (pose * s.pose.inverse()).log().unwrap_or(Vector6::zeros());
+            (s.velocity + v) * T::lit(0.5)
+        };
+        s.pose = pose;
+        s.lost = 0;
+        self.smooth(out, switched);
+    }
+
+    /// A lost frame: the prediction is reported (and carried: the velocity stays), the track
+    /// ends after `max_lost_frames`.
+    fn lost(&mut self, pred: Option<Se3<T>>) -> TrackOutput<T> {
+        let pred = pred.or_else(|| self.predict());
+        let pose = match self.state.as_mut() {
+            Some(s) => {
+                s.lost += 1;
+                if let Some(p) = pred {
+                    s.pose = p;
+                }
+                let smoothed = s.filter.map_or(s.pose, |f| f.pose);
+                if s.lost > self.options.max_lost_frames {
+                    self.state = None;
+                }
+                smoothed
+            }
+            None => Se3::identity(),
+        };
+        TrackOutput {
+            pose,
+            raw: pred.unwrap_or(pose),
+            rms_px: rms_or_last::<T>(None),
+            status: TrackStatus::Lost,
+            branch: Branch::Single,
+            ambiguous: false,
+            alternative: None,
+            iterations: 0,
+        }
+    }
+
+    /// The One-Euro filter's step (or its restart at the raw pose).
+    fn smooth(&mut self, out: &mut TrackOutput<T>, restart: bool) {
+        let Smoothing::OneEuro { min_cutoff, beta, derivative_cutoff } = self.options.smoothing else {
+            return;
+        };
+        let Some(s) = self.state.as_mut() else { return };
+        let raw = out.raw;
+        let f = match s.filter {
+            Some(f) if !restart => f,
+            _ => {
+                s.filter = Some(Filter { pose: raw, speed: [T::zero(); 2] });
+                out.pose = raw;
+                return;
+            }
+        };
+        // alpha = 1 / (1 + tau / Te), tau = 1 / (2 pi fc), Te = one frame.
+        let alpha = |fc: T| T::one() / (T::one() + T::one() / (T::lit(2.0 * core::f64::consts::PI) * fc));
+        let ad = alpha(derivative_cutoff);
+        let dr = (raw.rotation * f.pose.rotation.inverse()).log();
+        let dt = raw.translation - f.pose.translation;
+        let far = f.pose.translation.norm().max(T::EPS);
+        let speed = [dr.norm(), dt.norm() / far];
+        let mut next = f;
+        for k in 0..2 {
+            next.speed[k] = f.speed[k] + ad * (speed[k] - f.speed[k]);
+        }
+        let ar = alpha(min_cutoff + beta * next.speed[0]);
+        let at = alpha(min_cutoff + beta * next.speed[1]);
+        let step = Rotation::from_rotation_vector(&(dr * ar)).unwrap_or(Rotation::identity());
+        next.pose = Se3::new(step * f.pose.rotation, f.pose.translation + dt * at);
+        s.filter = Some(next);
+        out.pose = next.pose;
+    }
+}
+
+/// The frames of firmware: normalized points (`K^-1 p`, undistorted) and a scratch buffer of
+/// the caller's ([`NormalizedFrame::scratch_len`]); RMS errors in pixels are those of the
+/// normalized residuals times the focal length (exact for a pinhole camera).
+pub struct NormalizedFrame<'a, T> {
+    points: &'a [Vector3<T>],
+    normalized: &'a [Vector2<T>],
+    focal: T,
+    options: &'a TrackerOptions<T>,
+    scratch: &'a mut [T],
+    mask: &'a mut [bool],
+}
+
+impl<'a, T: Real> NormalizedFrame<'a, T> {
+    /// A frame; `scratch` should hold [`NormalizedFrame::scratch_len`] numbers and `mask` one
+    /// flag per point (RANSAC's inliers); with less the solves that need them fail (the
+    /// frame is lost), nothing panics.
+    pub fn new(
+        points: &'a [Vector3<T>],
+        normalized: &'a [Vector2<T>],
+        focal: T,
+        options: &'a TrackerOptions<T>,
+        scratch: &'a mut [T],
+        mask: &'a mut [bool],
+    ) -> Self {
+        Self { points, normalized, focal, options, scratch, mask }
+    }
+
+    /// The scratch a frame of `n` points needs: the refinement's workspace and RANSAC's.
+    ///
+    /// ```
+    /// use pose_core::track::{NormalizedFrame, TrackerOptions};
+    /// assert_eq!(NormalizedFrame::<f64>::scratch_len(4, &TrackerOptions::default()), 4 * 13);
+    /// ```
+    pub fn scratch_len(n: usize, options: &TrackerOptions<T>) -> usize {
+        let (p, m) = ([Vector3::zeros(); 1], [Vector2::zeros(); 1]);
+        let per_point = workspace_len(&Problem::pnp(&p, &m), &Options { subset_points: 0, ..options.refine });
+        n * (1 + per_point)
+    }
+
+    fn problem(&self) -> Problem<'a, T> {
+        Problem::pnp(self.points, self.normalized)
+    }
+
+    fn workspace(&mut self) -> Result<&mut [T]> {
+        let need = workspace_len(&self.problem(), &self.options.refine);
+        self.scratch.get_mut(..need).ok_or(Error::InvalidArgument {
+            what: "scratch",
+            reason: "shorter than NormalizedFrame::scratch_len",
+        })
+    }
+}
+
+impl<T: Real> FrameSolver<T> for NormalizedFrame<'_, T> {
+    fn len(&self) -> usize {
+        self.points.len().min(self.normalized.len())
+    }
+    fn planar(&mut self) -> Result<bool> {
+        if self.points.len() != self.normalized.len() {
+            return Err(Error::LengthMismatch { expected: self.points.len(), got: self.normalized.len() });
+        }
+        is_planar(self.points)
+    }
+    fn branches(&mut self) -> Result<[PlanarCandidate<T>; 2]> {
+        let f = self.focal;
+        Ok(planar_pose(self.points, self.normalized)?
+            .map(|c| PlanarCandidate { pose: c.pose, rms: c.rms * f }))
+    }
+    fn refine(&mut self, start: &Se3<T>) -> Result<(Se3<T>, T, usize)> {
+        let (p, o, f) = (self.problem(), self.options.refine, self.focal);
+        let s = refine_in(&p, start, &o, self.workspace()?)?;
+        Ok((s.pose, s.rms * f, s.iterations))
+    }
+    fn acquire(&mut self, planar: bool) -> Result<(Se3<T>, T)> {
+        let (o, f, n) = (self.options.refine, self.focal, self.len());
+        if n >= RANSAC_MIN_POINTS && self.mask.len() >= n {
+            let r = RansacOptions::new(self.options.ransac_threshold_px / f);
+            let est = PnpEstimator::new(self.points, self.normalized)?.with_refine(o);
+            use crate::ransac::Estimator;
+            if self.scratch.len() >= est.scratch_len() {
+                let (s, _) = solve_pnp_ransac_in(
+                    self.points,
+                    self.normalized,
+                    &r,
+                    &o,
+                    &mut self.mask[..n],
+                    self.scratch,
+                )?;
+                // The RMS over the inliers (the refit's own is over every point, outliers too).
+                let rms = crate::se3::reprojection_rms_pairs(
+                    &s.pose,
+                    self.points
+                        .iter()
+                        .zip(self.normalized)
+                        .zip(self.mask.iter())
+                        .filter(|(_, b)| **b)
+                        .map(|(p, _)| p),
+                );
+                return Ok((s.pose, rms.map_or(rms_or_last(None), |r| r * f)));
+            }
+        }
+        let p = self.problem();
+        let s = if planar {
+            let start = planar_pose(self.points, self.normalized)?[0].pose;
+            refine_in(&p, &start, &o, self.workspace()?)?
+        } else {
+            solve_pnp_in(&p, &o, self.workspace()?)?
+        };
+        Ok((s.pose, s.rms * f))
+    }
+}
