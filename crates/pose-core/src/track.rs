@@ -6,11 +6,14 @@
 //!    ([`Motion::ConstantPose`]) or the last frame-to-frame motion applied once more
 //!    ([`Motion::ConstantVelocity`], `T_pred = exp(xi) T_k`, `xi = log(T_k T_{k-1}^-1)`).
 //! 2. **Choose the branch** (planar targets): both IPPE poses of the frame are computed (closed
-//!    form). When their fits differ by less than chance allows — `N (rms_b^2 - rms_a^2) <= 9
-//!    noise^2`, a likelihood ratio within three standard deviations for Gaussian corner noise
-//!    of [`TrackerOptions::noise_px`] — the view is *ambiguous* and the branch continuous with
-//!    the prediction (the nearer rotation) is kept; otherwise the better fit wins, which is how
-//!    a real flip of the target is followed. Non-planar targets have one branch.
+//!    form). The branch continuous with the prediction (the nearer rotation) is kept unless the
+//!    evidence for the other — the log-likelihood ratio of their fits under Gaussian corner
+//!    noise, accumulated over the frames as Page's CUSUM with a drift ([`SWITCH_DRIFT`]) —
+//!    passes [`SWITCH_EVIDENCE`]: a clearly better fit in one frame, or a smaller one that
+//!    persists, which is how a real flip of the target (or a wrong start) is followed. The noise
+//!    is estimated from the fits, starting at [`TrackerOptions::noise_px`]. A view is reported
+//!    *ambiguous* where the two fits differ by less than three standard deviations. Non-planar
+//!    targets have one branch.
 //! 3. **Refine** from that start with the solver ([`TrackerOptions::refine`]; the patent's
 //!    fixed-Jacobian iteration by default).
 //! 4. **Judge**: an RMS error above [`TrackerOptions::lost_rms_px`], or a motion from the
@@ -42,6 +45,19 @@ use nalgebra::{Vector2, Vector3, Vector6};
 /// The CUSUM of branch evidence (log-likelihood ratio) beyond which a tracker takes the other
 /// planar branch: 4.5, the ratio of a three-sigma difference (`chi^2 = 9`) in one frame.
 pub const SWITCH_EVIDENCE: f64 = 4.5;
+
+/// The CUSUM's drift: the evidence (log-likelihood ratio) a frame must bring for the other
+/// branch before it counts; two branches that fit alike then drift the sum to zero instead of
+/// letting chance carry it over [`SWITCH_EVIDENCE`] (0.5: the reference value of a CUSUM tuned
+/// to a shift of one unit per frame).
+pub const SWITCH_DRIFT: f64 = 0.5;
+
+/// How much the smoothing's speed weighs the translation (over the target's distance, per
+/// frame) against the rotation (radians per frame).
+pub const TRANSLATION_SPEED_WEIGHT: f64 = 10.0;
+
+/// Frames over which the tracker averages its estimate of the corners' noise.
+pub const NOISE_FRAMES: f64 = 30.0;
 
 /// From this many correspondences a lost frame is reacquired by RANSAC (P3P samples); below it
 /// a marker's four corners leave nothing to vote, and the frame is solved from scratch.
@@ -98,10 +114,11 @@ impl Motion {
 /// Smoothing of the reported pose.
 ///
 /// The One-Euro filter's cutoff is `min_cutoff + beta |speed|` in cycles per frame (frame-rate
-/// free: multiply by the frame rate for Hz), the speed being the low-passed (at
-/// `derivative_cutoff`) rotation in radians per frame and the translation relative to the
-/// target's distance per frame. Lower `min_cutoff`: less jitter at rest, more lag when motion
-/// starts; higher `beta`: less lag at speed, more jitter in slow motion.
+/// free: multiply by the frame rate for Hz), the speed being the faster of the low-passed (at
+/// `derivative_cutoff`, signed, so that noise averages out) rotation in radians per frame and
+/// translation over the target's distance per frame, the latter weighed by
+/// [`TRANSLATION_SPEED_WEIGHT`]. Lower `min_cutoff`: less jitter at rest, more lag when
+/// motion starts; higher `beta`: less lag at speed, more jitter in slow motion.
 ///
 /// ```
 /// use pose_core::track::Smoothing;
@@ -126,9 +143,9 @@ pub enum Smoothing<T> {
 
 impl<T: Real> Smoothing<T> {
     /// The One-Euro filter with the defaults measured on the AR sequences (BENCHMARKS.md,
-    /// "Tracking"): `min_cutoff` 0.02, `beta` 4, `derivative_cutoff` 0.1.
+    /// "Tracking"): `min_cutoff` 0.02, `beta` 6, `derivative_cutoff` 0.05.
     pub fn one_euro() -> Self {
-        Smoothing::OneEuro { min_cutoff: T::lit(0.02), beta: T::lit(4.0), derivative_cutoff: T::lit(0.1) }
+        Smoothing::OneEuro { min_cutoff: T::lit(0.02), beta: T::lit(6.0), derivative_cutoff: T::lit(0.05) }
     }
 
     /// Checks the cutoffs' ranges.
@@ -173,8 +190,9 @@ pub struct TrackerOptions<T> {
     pub motion: Motion,
     /// A refined frame whose RMS error exceeds this (pixels) is not tracked.
     pub lost_rms_px: T,
-    /// The corners' expected noise (pixels, standard deviation): two branches whose fits differ
-    /// by less than three standard deviations of it are ambiguous.
+    /// The corners' noise (pixels, standard deviation) before the tracker has estimated it from
+    /// the fits (over about [`NOISE_FRAMES`] frames, kept within a factor 10 of this): two
+    /// branches whose fits differ by less than three standard deviations are ambiguous.
     pub noise_px: T,
     /// The most rotation (radians) a tracked frame may differ from its prediction.
     pub max_rotation_step: T,
@@ -335,8 +353,9 @@ pub trait FrameSolver<T: Real> {
 pub struct Filter<T> {
     /// The smoothed pose.
     pub pose: Se3<T>,
-    /// Low-passed speeds: rotation (rad/frame), translation (relative, per frame).
-    pub speed: [T; 2],
+    /// The low-passed rate of change, signed (so that noise averages out and a motion does
+    /// not): rotation (rad/frame), then translation over the distance (per frame).
+    pub rate: Vector6<T>,
 }
 
 /// The tracker's memory between frames ([`Tracker::state`], [`Tracker::set_state`]: what
@@ -353,6 +372,8 @@ pub struct TrackState<T> {
     pub lost: u32,
     /// The CUSUM of the evidence for the planar branch not taken.
     pub evidence: T,
+    /// The corners' noise variance (pixels squared) estimated from the fits.
+    pub noise_var: T,
 }
 
 /// A tracker (see the module docs): its options and a fixed-size state.
@@ -405,8 +426,14 @@ impl<T: Real> Tracker<T> {
 
     /// Resumes a track at `pose` (no velocity), as if the last frame had given it.
     pub fn resume(&mut self, pose: Se3<T>) {
-        self.state =
-            Some(TrackState { pose, velocity: Vector6::zeros(), filter: None, lost: 0, evidence: T::zero() });
+        self.state = Some(TrackState {
+            pose,
+            velocity: Vector6::zeros(),
+            filter: None,
+            lost: 0,
+            evidence: T::zero(),
+            noise_var: self.options.noise_px * self.options.noise_px,
+        });
     }
 
     /// The tracker's memory (`None` before the first frame and after the track ended).
@@ -420,10 +447,12 @@ impl<T: Real> Tracker<T> {
             let mut finite = crate::real::all_finite(s.pose.rotation.matrix().as_slice())
                 && crate::real::all_finite(s.pose.translation.as_slice())
                 && crate::real::all_finite(s.velocity.as_slice())
-                && s.evidence.finite();
+                && s.evidence.finite()
+                && s.noise_var.finite()
+                && s.noise_var > T::zero();
             if let Some(f) = &s.filter {
                 finite &= crate::real::all_finite(f.pose.translation.as_slice())
-                    && f.speed.iter().all(|x| x.finite());
+                    && crate::real::all_finite(f.rate.as_slice());
             }
             if !finite {
                 return Err(Error::NonFinite { what: "tracker state" });
@@ -474,24 +503,32 @@ impl<T: Real> Tracker<T> {
         let mut start = pred;
         let mut evidence = T::zero();
         let mut branch_starts = None;
+        let mut frame_var = None;
         if planar {
             if let Ok([a, b]) = frame.branches() {
                 // Each frame's evidence for the other branch: the log-likelihood ratio
-                // `N (rms_c^2 - rms_o^2) / (2 noise^2)` of Gaussian corner noise; summed over the
-                // frames as Page's CUSUM (kept at 0 or above), the other branch is taken when the sum
-                // passes 4.5 (a 3-sigma difference within one frame, or a smaller one that
-                // persists: a wrong branch taken in the ambiguous stretch is left within a few
-                // frames instead of when the view stops being ambiguous).
+                // `N (rms_c^2 - rms_o^2) / (2 sigma^2)` of Gaussian corner noise, summed over
+                // the frames as Page's CUSUM, less a drift of SWITCH_DRIFT a frame and kept at 0
+                // or above; the other branch is taken when the sum passes SWITCH_EVIDENCE (a
+                // 3-sigma difference within one frame, or a smaller one that persists: a wrong
+                // branch taken in the ambiguous stretch is left within a few frames, while two
+                // branches that fit alike drift the sum to zero). `sigma` is the noise
+                // estimated from the fits (`noise_var`).
                 let n = T::from_count(frame.len());
-                let two_var = T::lit(2.0) * self.options.noise_px * self.options.noise_px;
+                let var = self.state.map_or(self.options.noise_px * self.options.noise_px, |s| s.noise_var);
+                let two_var = T::lit(2.0) * var;
                 out.ambiguous = n * (b.rms * b.rms - a.rms * a.rms) <= T::lit(SWITCH_EVIDENCE) * two_var;
+                // The residual variance of the better fit, `N rms^2 / (2N - 6)` (six parameters
+                // fitted), for the noise estimate of a tracked frame.
+                frame_var = Some(n * a.rms * a.rms / (T::lit(2.0) * n - T::lit(6.0)));
                 // The branch continuous with the prediction: the nearer rotation.
                 let a_continues =
                     a.pose.rotation.angle_to(&pred.rotation) <= b.pose.rotation.angle_to(&pred.rotation);
                 let (cont, other) = if a_continues { (a, b) } else { (b, a) };
                 let prior = self.state.map_or(T::zero(), |s| s.evidence);
-                evidence =
-                    (prior + n * (cont.rms * cont.rms - other.rms * other.rms) / two_var).max(T::zero());
+                evidence = (prior + n * (cont.rms * cont.rms - other.rms * other.rms) / two_var
+                    - T::lit(SWITCH_DRIFT))
+                .max(T::zero());
                 let switch = evidence > T::lit(SWITCH_EVIDENCE);
                 let (taken, other) = if switch { (other, cont) } else { (cont, other) };
                 out.branch = if switch { Branch::Switched } else { Branch::Continued };
@@ -527,6 +564,16 @@ impl<T: Real> Tracker<T> {
                 self.advance(pose, switched, &mut out);
                 if let Some(s) = self.state.as_mut() {
                     s.evidence = evidence;
+                    if let Some(v) = frame_var.filter(|v: &T| v.finite() && *v > T::zero()) {
+                        // Averaged over about NOISE_FRAMES tracked frames, each frame's share
+                        // at most four times the estimate (an outlier corner must not inflate
+                        // it), within a factor 10 of the prior's deviation (a run of noise-free
+                        // frames must not make every later difference decisive).
+                        s.noise_var +=
+                            (v.min(T::lit(4.0) * s.noise_var) - s.noise_var) / T::lit(NOISE_FRAMES);
+                        let prior = self.options.noise_px * self.options.noise_px;
+                        s.noise_var = s.noise_var.max(prior / T::lit(100.0)).min(prior * T::lit(100.0));
+                    }
                 }
                 return Ok(out);
             }
@@ -571,11 +618,18 @@ impl<T: Real> Tracker<T> {
             None
         };
         let n = T::from_count(frame.len());
-        let noise = self.options.noise_px;
-        let ambiguous =
-            alternative.is_some_and(|(_, r)| n * (r * r - rms * rms) <= T::lit(9.0) * noise * noise);
-        self.state =
-            Some(TrackState { pose, velocity: Vector6::zeros(), filter: None, lost: 0, evidence: T::zero() });
+        // A reacquisition keeps the track's estimate of the noise.
+        let noise_var = self.state.map_or(self.options.noise_px * self.options.noise_px, |s| s.noise_var);
+        let ambiguous = alternative
+            .is_some_and(|(_, r)| n * (r * r - rms * rms) <= T::lit(2.0 * SWITCH_EVIDENCE) * noise_var);
+        self.state = Some(TrackState {
+            pose,
+            velocity: Vector6::zeros(),
+            filter: None,
+            lost: 0,
+            evidence: T::zero(),
+            noise_var,
+        });
         let mut out = TrackOutput {
             pose,
             raw: pose,
@@ -647,7 +701,7 @@ impl<T: Real> Tracker<T> {
         let f = match s.filter {
             Some(f) if !restart => f,
             _ => {
-                s.filter = Some(Filter { pose: raw, speed: [T::zero(); 2] });
+                s.filter = Some(Filter { pose: raw, rate: Vector6::zeros() });
                 out.pose = raw;
                 return;
             }
@@ -658,15 +712,21 @@ impl<T: Real> Tracker<T> {
         let dr = (raw.rotation * f.pose.rotation.inverse()).log();
         let dt = raw.translation - f.pose.translation;
         let far = f.pose.translation.norm().max(T::EPS);
-        let speed = [dr.norm(), dt.norm() / far];
         let mut next = f;
-        for k in 0..2 {
-            next.speed[k] = f.speed[k] + ad * (speed[k] - f.speed[k]);
-        }
-        let ar = alpha(min_cutoff + beta * next.speed[0]);
-        let at = alpha(min_cutoff + beta * next.speed[1]);
-        let step = Rotation::from_rotation_vector(&(dr * ar)).unwrap_or(Rotation::identity());
-        next.pose = Se3::new(step * f.pose.rotation, f.pose.translation + dt * at);
+        let rate = Vector6::new(dr.x, dr.y, dr.z, dt.x / far, dt.y / far, dt.z / far);
+        next.rate = f.rate + (rate - f.rate) * ad;
+        // One speed opens the filter for both parts: the faster of the rotation and the
+        // translation over the distance, weighed by TRANSLATION_SPEED_WEIGHT (whose noise is
+        // a tenth or less of the rotation's: with a cutoff of its own at the same beta the
+        // translation lagged the hand by six frames, its median error 2.6 times the raw one).
+        let speed = next
+            .rate
+            .fixed_rows::<3>(0)
+            .norm()
+            .max(T::lit(TRANSLATION_SPEED_WEIGHT) * next.rate.fixed_rows::<3>(3).norm());
+        let a = alpha(min_cutoff + beta * speed);
+        let step = Rotation::from_rotation_vector(&(dr * a)).unwrap_or(Rotation::identity());
+        next.pose = Se3::new(step * f.pose.rotation, f.pose.translation + dt * a);
         s.filter = Some(next);
         out.pose = next.pose;
     }

@@ -316,9 +316,10 @@ impl Tracker {
                 v.extend(s.velocity.iter());
                 v.push(s.lost as f64);
                 v.push(s.evidence);
+                v.push(s.noise_var);
                 if let Some(f) = &s.filter {
                     se3(&mut v, &f.pose);
-                    v.extend(f.speed);
+                    v.extend(f.rate.iter());
                 }
                 arr1(py, &v).into_any()
             }
@@ -333,22 +334,26 @@ impl Tracker {
         }
         let v: Vec<f64> =
             state.extract().map_err(|_| verr("state: expected the numbers of Tracker.__reduce__".into()))?;
-        if v.len() != 20 && v.len() != 34 {
-            return Err(verr(format!("state: expected 20 or 34 numbers, got {}", v.len())));
+        if v.len() != 21 && v.len() != 39 {
+            return Err(verr(format!("state: expected 21 or 39 numbers, got {}", v.len())));
         }
         let se3 = |w: &[f64]| -> PyResult<Se3<f64>> {
             let r = CoreRotation::try_from_matrix(&Matrix3::from_row_slice(&w[..9]))
                 .map_err(|e| err("state", e))?;
             Ok(Se3::new(r, Vector3::new(w[9], w[10], w[11])))
         };
-        let filter =
-            if v.len() == 34 { Some(Filter { pose: se3(&v[20..32])?, speed: [v[32], v[33]] }) } else { None };
+        let filter = if v.len() == 39 {
+            Some(Filter { pose: se3(&v[21..33])?, rate: nalgebra::Vector6::from_column_slice(&v[33..39]) })
+        } else {
+            None
+        };
         let s = TrackState {
             pose: se3(&v[..12])?,
             velocity: nalgebra::Vector6::from_column_slice(&v[12..18]),
             filter,
             lost: v[18] as u32,
             evidence: v[19],
+            noise_var: v[20],
         };
         self.inner.set_state(Some(s)).map_err(|e| err("state", e))
     }
