@@ -49,6 +49,8 @@ KERNEL_ROWS = [
     ("lm_iteration", "one updated-Jacobian LM iteration, N = 100"),
     ("p3p", "P3P (one triple, all solutions)"),
     ("ransac_100_30pct", "RANSAC, N = 100, 30 % outliers (+ final solve)"),
+    ("square_marker", "square marker, both poses (IPPE for squares)"),
+    ("track_marker_frame", "one tracker frame on the marker (branches, refinement)"),
 ]
 
 

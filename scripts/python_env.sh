@@ -15,7 +15,7 @@ fi
 .venv/bin/python -m pip install -q --upgrade pip
 .venv/bin/python -m pip install -q \
     "maturin==1.16.0" "numpy==2.4.6" "scipy==1.17.1" "pytest==9.2.0" \
-    "opencv-python-headless==5.1.0.95" "poselib==2.0.5"
+    "opencv-python-headless==5.1.0.95" "poselib==2.0.5" "dask[distributed]==2026.11.0"
 export VIRTUAL_ENV="$PWD/.venv"
 export PATH="$VIRTUAL_ENV/bin:$PATH"
 maturin develop --release -q -m crates/pose-py/Cargo.toml

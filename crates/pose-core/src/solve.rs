@@ -1205,6 +1205,21 @@ impl<T: Real> Tracker<T> {
     }
 
     /// One frame from pixels through `camera` ([`PixelFrame`], the default solver from scratch).
+    ///
+    /// ```
+    /// use pose_core::track::{Tracker, TrackerOptions, TrackStatus};
+    /// use pose_core::solve::{Method, PixelFrame};
+    /// use pose_core::camera::{Camera, Intrinsics};
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::Vector3;
+    /// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+    /// let corners = square_points(0.05);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let px: Vec<_> = corners.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+    /// let mut t = Tracker::for_camera(&cam, TrackerOptions::default()).unwrap();
+    /// assert_eq!(t.update_pixels(&corners, &px, &cam).unwrap().status, TrackStatus::Started);
+    /// ```
     pub fn update_pixels(
         &mut self,
         points: &[Vector3<T>],
@@ -1221,6 +1236,25 @@ impl<T: Real> Tracker<T> {
 /// the unit sphere as in [`solve_pnp_pixels`], every RMS error in pixels through the lens; from
 /// scratch `method`, then RANSAC from [`crate::track::RANSAC_MIN_POINTS`] points when that does
 /// not fit.
+///
+/// ```
+/// use pose_core::track::{Tracker, TrackerOptions, TrackStatus};
+/// use pose_core::solve::{Method, PixelFrame};
+/// use pose_core::camera::{Camera, Intrinsics};
+/// use pose_core::square::square_points;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::Vector3;
+/// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+/// let corners = square_points(0.05);
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+/// let px: Vec<_> = corners.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+/// let o = TrackerOptions::default();
+/// let mut t = Tracker::for_camera(&cam, o).unwrap();
+/// let solve = pose_core::refine::Options::default();
+/// let mut f = PixelFrame::new(&corners, &px, &cam, &o, Method::Auto, &solve).unwrap();
+/// let out = t.update(&mut f).unwrap();
+/// assert!(out.pose.rotation.angle_to(&truth.rotation) < 1e-9 && f.method == "auto");
+/// ```
 pub struct PixelFrame<'a, T> {
     points: &'a [Vector3<T>],
     pixels: &'a [Vector2<T>],
@@ -1238,6 +1272,22 @@ pub struct PixelFrame<'a, T> {
 
 impl<'a, T: Real> PixelFrame<'a, T> {
     /// A frame: `acquire` with `solve`'s options solves it from scratch.
+    ///
+    /// ```
+    /// use pose_core::track::{Tracker, TrackerOptions, TrackStatus};
+    /// use pose_core::solve::{Method, PixelFrame};
+    /// use pose_core::camera::{Camera, Intrinsics};
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::Vector3;
+    /// let cam = Camera::pinhole(Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap());
+    /// let corners = square_points(0.05);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let px: Vec<_> = corners.iter().map(|p| cam.project(&(truth * p), 0).unwrap()).collect();
+    /// let o = TrackerOptions::default();
+    /// // Pixels and points of different lengths: the core's error.
+    /// assert!(PixelFrame::new(&corners, &px[..3], &cam, &o, Method::Auto, &Default::default()).is_err());
+    /// ```
     pub fn new(
         points: &'a [Vector3<T>],
         pixels: &'a [Vector2<T>],

@@ -144,11 +144,22 @@ pub enum Smoothing<T> {
 impl<T: Real> Smoothing<T> {
     /// The One-Euro filter with the defaults measured on the AR sequences (BENCHMARKS.md,
     /// "Tracking"): `min_cutoff` 0.02, `beta` 6, `derivative_cutoff` 0.05.
+    ///
+    /// ```
+    /// use pose_core::track::Smoothing;
+    /// assert!(matches!(Smoothing::<f32>::one_euro(), Smoothing::OneEuro { .. }));
+    /// ```
     pub fn one_euro() -> Self {
         Smoothing::OneEuro { min_cutoff: T::lit(0.02), beta: T::lit(6.0), derivative_cutoff: T::lit(0.05) }
     }
 
     /// Checks the cutoffs' ranges.
+    ///
+    /// ```
+    /// use pose_core::track::Smoothing;
+    /// assert!(Smoothing::<f64>::one_euro().validate().is_ok());
+    /// assert!(Smoothing::<f64>::OneEuro { min_cutoff: 0.1, beta: -1.0, derivative_cutoff: 0.1 }.validate().is_err());
+    /// ```
     pub fn validate(&self) -> Result<()> {
         if let Smoothing::OneEuro { min_cutoff, beta, derivative_cutoff } = *self {
             let half = T::lit(0.5);
@@ -230,6 +241,14 @@ impl<T: Real> Default for TrackerOptions<T> {
 impl<T: Real> TrackerOptions<T> {
     /// Checks every setting: positive finite thresholds (the lost threshold may be infinite),
     /// the smoothing's cutoffs.
+    ///
+    /// ```
+    /// use pose_core::track::TrackerOptions;
+    /// let mut o = TrackerOptions::<f64>::default();
+    /// assert!(o.validate().is_ok());
+    /// o.noise_px = 0.0;
+    /// assert!(o.validate().is_err());
+    /// ```
     pub fn validate(&self) -> Result<()> {
         let positive = |x: T, what: &'static str| {
             if x > T::zero() {
@@ -251,6 +270,11 @@ impl<T: Real> TrackerOptions<T> {
 }
 
 /// How a frame's pose was obtained.
+///
+/// ```
+/// use pose_core::track::TrackStatus;
+/// assert_eq!(TrackStatus::Lost.name(), "lost");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TrackStatus {
     /// The first frame of a track: solved from scratch.
@@ -281,6 +305,11 @@ impl TrackStatus {
 }
 
 /// Which branch of a planar target's ambiguity a frame took.
+///
+/// ```
+/// use pose_core::track::Branch;
+/// assert_eq!(Branch::Continued.name(), "continued");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Branch {
     /// Non-planar target, lost frame, or a new track: no choice was made.
@@ -307,6 +336,21 @@ impl Branch {
 }
 
 /// One frame's result.
+///
+/// ```
+/// use pose_core::square::square_points;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let corners = square_points(0.05_f64);
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+/// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+/// use pose_core::track::{NormalizedFrame, TrackStatus, Tracker, TrackerOptions};
+/// let o = TrackerOptions::default();
+/// let mut t = Tracker::new(800.0, o).unwrap();
+/// let out = t.update(&mut NormalizedFrame::new(&corners, &m, 800.0, &o, &mut [0.0; 64], &mut [false; 4])).unwrap();
+/// assert_eq!(out.status, TrackStatus::Started);
+/// assert!(out.alternative.is_some() && out.rms_px < 1e-9);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackOutput<T> {
     /// `camera_from_world`, smoothed when smoothing is on (else the raw pose).
@@ -330,25 +374,144 @@ pub struct TrackOutput<T> {
 /// What the tracker asks of one frame's correspondences: the pixel path of [`crate::solve`]
 /// (feature `alloc`) and [`NormalizedFrame`] implement it. Errors from `planar` are the user's
 /// (non-finite or collinear points) and end the update; the others make the frame lost.
+///
+/// ```
+/// use pose_core::square::square_points;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let corners = square_points(0.05_f64);
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+/// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+/// use pose_core::track::{FrameSolver, NormalizedFrame, TrackerOptions};
+/// let o = TrackerOptions::default();
+/// let (mut scratch, mut mask) = ([0.0; 64], [false; 4]);
+/// let mut f = NormalizedFrame::new(&corners, &m, 800.0, &o, &mut scratch, &mut mask);
+/// assert_eq!(f.len(), 4);
+/// assert!(f.planar().unwrap());
+/// let [best, _] = f.branches().unwrap();
+/// assert!(best.pose.rotation.angle_to(&truth.rotation) < 1e-9);
+/// ```
 pub trait FrameSolver<T: Real> {
     /// The number of correspondences.
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{FrameSolver, NormalizedFrame, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let (mut scratch, mut mask) = ([0.0; 64], [false; 4]);
+    /// let mut f = NormalizedFrame::new(&corners, &m, 800.0, &o, &mut scratch, &mut mask);
+    /// assert_eq!(f.len(), 4);
+    /// ```
     fn len(&self) -> usize;
     /// Whether there are none.
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{FrameSolver, NormalizedFrame, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let (mut scratch, mut mask) = ([0.0; 64], [false; 4]);
+    /// let mut f = NormalizedFrame::new(&corners, &m, 800.0, &o, &mut scratch, &mut mask);
+    /// assert!(!f.is_empty());
+    /// ```
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
     /// Whether the 3D points lie on one plane.
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{FrameSolver, NormalizedFrame, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let (mut scratch, mut mask) = ([0.0; 64], [false; 4]);
+    /// let mut f = NormalizedFrame::new(&corners, &m, 800.0, &o, &mut scratch, &mut mask);
+    /// assert!(f.planar().unwrap());
+    /// ```
     fn planar(&mut self) -> Result<bool>;
     /// Both IPPE poses (planar points), best first, RMS in pixels.
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{FrameSolver, NormalizedFrame, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let (mut scratch, mut mask) = ([0.0; 64], [false; 4]);
+    /// let mut f = NormalizedFrame::new(&corners, &m, 800.0, &o, &mut scratch, &mut mask);
+    /// let [a, b] = f.branches().unwrap();
+    /// assert!(a.rms <= b.rms);
+    /// ```
     fn branches(&mut self) -> Result<[PlanarCandidate<T>; 2]>;
     /// The refinement from `start`: the pose, its RMS error in pixels, the iterations.
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{FrameSolver, NormalizedFrame, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let (mut scratch, mut mask) = ([0.0; 64], [false; 4]);
+    /// let mut f = NormalizedFrame::new(&corners, &m, 800.0, &o, &mut scratch, &mut mask);
+    /// let (pose, rms, _) = f.refine(&truth).unwrap();
+    /// assert!(rms < 1e-9 && pose.rotation.angle_to(&truth.rotation) < 1e-9);
+    /// ```
     fn refine(&mut self, start: &Se3<T>) -> Result<(Se3<T>, T, usize)>;
     /// A solve from scratch (RANSAC from [`RANSAC_MIN_POINTS`] correspondences): the pose and
     /// its RMS error in pixels (over the inliers).
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{FrameSolver, NormalizedFrame, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let (mut scratch, mut mask) = ([0.0; 64], [false; 4]);
+    /// let mut f = NormalizedFrame::new(&corners, &m, 800.0, &o, &mut scratch, &mut mask);
+    /// let (pose, rms) = f.acquire(true).unwrap();
+    /// assert!(rms < 1e-9 && pose.rotation.angle_to(&truth.rotation) < 1e-9);
+    /// ```
     fn acquire(&mut self, planar: bool) -> Result<(Se3<T>, T)>;
 }
 
 /// The One-Euro filter's state.
+///
+/// ```
+/// use pose_core::square::square_points;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let corners = square_points(0.05_f64);
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+/// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+/// use pose_core::track::{NormalizedFrame, Smoothing, Tracker, TrackerOptions};
+/// let mut o = TrackerOptions::default();
+/// o.smoothing = Smoothing::one_euro();
+/// let mut t = Tracker::new(800.0, o).unwrap();
+/// t.update(&mut NormalizedFrame::new(&corners, &m, 800.0, &o, &mut [0.0; 64], &mut [false; 4])).unwrap();
+/// assert_eq!(t.state().unwrap().filter.unwrap().pose, t.pose().unwrap());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Filter<T> {
     /// The smoothed pose.
@@ -360,6 +523,22 @@ pub struct Filter<T> {
 
 /// The tracker's memory between frames ([`Tracker::state`], [`Tracker::set_state`]: what
 /// Python's pickle saves).
+///
+/// ```
+/// use pose_core::square::square_points;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let corners = square_points(0.05_f64);
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+/// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+/// use pose_core::track::{NormalizedFrame, Tracker, TrackerOptions};
+/// let o = TrackerOptions::default();
+/// let mut t = Tracker::new(800.0, o).unwrap();
+/// t.update(&mut NormalizedFrame::new(&corners, &m, 800.0, &o, &mut [0.0; 64], &mut [false; 4])).unwrap();
+/// let s = t.state().unwrap();
+/// assert_eq!(s.pose, t.pose().unwrap());
+/// assert_eq!(s.lost, 0);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackState<T> {
     /// The last pose (raw).
@@ -406,6 +585,12 @@ pub struct Tracker<T> {
 impl<T: Real> Tracker<T> {
     /// A tracker for a camera of focal length `focal` (pixels; `sqrt(fx fy)`), checking the
     /// options.
+    ///
+    /// ```
+    /// use pose_core::track::{Tracker, TrackerOptions};
+    /// assert!(Tracker::<f64>::new(800.0, TrackerOptions::default()).is_ok());
+    /// assert!(Tracker::<f64>::new(0.0, TrackerOptions::default()).is_err());
+    /// ```
     pub fn new(focal: T, options: TrackerOptions<T>) -> Result<Self> {
         if !(focal > T::zero() && focal.finite()) {
             return Err(Error::InvalidArgument { what: "focal", reason: "must be finite and positive" });
@@ -415,16 +600,44 @@ impl<T: Real> Tracker<T> {
     }
 
     /// Its options.
+    ///
+    /// ```
+    /// use pose_core::track::{Tracker, TrackerOptions};
+    /// let t = Tracker::<f64>::new(800.0, TrackerOptions::default()).unwrap();
+    /// assert_eq!(*t.options(), TrackerOptions::default());
+    /// ```
     pub fn options(&self) -> &TrackerOptions<T> {
         &self.options
     }
 
     /// The last pose of the track, when there is one.
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{NormalizedFrame, Tracker, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let mut t = Tracker::new(800.0, o).unwrap();
+    /// t.update(&mut NormalizedFrame::new(&corners, &m, 800.0, &o, &mut [0.0; 64], &mut [false; 4])).unwrap();
+    /// assert!(t.pose().unwrap().rotation.angle_to(&truth.rotation) < 1e-9);
+    /// ```
     pub fn pose(&self) -> Option<Se3<T>> {
         self.state.map(|s| s.pose)
     }
 
     /// Resumes a track at `pose` (no velocity), as if the last frame had given it.
+    ///
+    /// ```
+    /// use pose_core::track::{Tracker, TrackerOptions};
+    /// use pose_core::Se3;
+    /// let mut t = Tracker::<f64>::new(800.0, TrackerOptions::default()).unwrap();
+    /// t.resume(Se3::identity());
+    /// assert_eq!(t.predict(), Some(Se3::identity()));
+    /// ```
     pub fn resume(&mut self, pose: Se3<T>) {
         self.state = Some(TrackState {
             pose,
@@ -437,11 +650,47 @@ impl<T: Real> Tracker<T> {
     }
 
     /// The tracker's memory (`None` before the first frame and after the track ended).
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{NormalizedFrame, Tracker, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let mut t = Tracker::new(800.0, o).unwrap();
+    /// t.update(&mut NormalizedFrame::new(&corners, &m, 800.0, &o, &mut [0.0; 64], &mut [false; 4])).unwrap();
+    /// assert!(t.state().is_some());
+    /// t.reset();
+    /// assert!(t.state().is_none());
+    /// ```
     pub fn state(&self) -> Option<TrackState<T>> {
         self.state
     }
 
     /// Restores a memory saved by [`Tracker::state`]; a state with a non-finite number is refused.
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{NormalizedFrame, Tracker, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let mut t = Tracker::new(800.0, o).unwrap();
+    /// t.update(&mut NormalizedFrame::new(&corners, &m, 800.0, &o, &mut [0.0; 64], &mut [false; 4])).unwrap();
+    /// let saved = t.state();
+    /// t.reset();
+    /// t.set_state(saved).unwrap();
+    /// assert_eq!(t.state(), saved);
+    /// let mut bad = saved.unwrap();
+    /// bad.evidence = f64::NAN;
+    /// assert!(t.set_state(Some(bad)).is_err());
+    /// ```
     pub fn set_state(&mut self, state: Option<TrackState<T>>) -> Result<()> {
         if let Some(s) = &state {
             let mut finite = crate::real::all_finite(s.pose.rotation.matrix().as_slice())
@@ -463,11 +712,41 @@ impl<T: Real> Tracker<T> {
     }
 
     /// Ends the track: the next frame starts a new one.
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{NormalizedFrame, Tracker, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let mut t = Tracker::new(800.0, o).unwrap();
+    /// t.update(&mut NormalizedFrame::new(&corners, &m, 800.0, &o, &mut [0.0; 64], &mut [false; 4])).unwrap();
+    /// t.reset();
+    /// assert!(t.pose().is_none());
+    /// ```
     pub fn reset(&mut self) {
         self.state = None;
     }
 
     /// The prediction for the next frame.
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{NormalizedFrame, Tracker, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let mut t = Tracker::new(800.0, o).unwrap();
+    /// t.update(&mut NormalizedFrame::new(&corners, &m, 800.0, &o, &mut [0.0; 64], &mut [false; 4])).unwrap();
+    /// // One frame: no motion yet, the prediction is the pose.
+    /// assert_eq!(t.predict(), t.pose());
+    /// ```
     pub fn predict(&self) -> Option<Se3<T>> {
         let s = self.state?;
         Some(match self.options.motion {
@@ -477,6 +756,26 @@ impl<T: Real> Tracker<T> {
     }
 
     /// One frame. See the module docs.
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{NormalizedFrame, Tracker, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let mut t = Tracker::new(800.0, o).unwrap();
+    /// t.update(&mut NormalizedFrame::new(&corners, &m, 800.0, &o, &mut [0.0; 64], &mut [false; 4])).unwrap();
+    /// use pose_core::track::TrackStatus;
+    /// let out = t.update(&mut NormalizedFrame::new(&corners, &m, 800.0, &o, &mut [0.0; 64], &mut [false; 4])).unwrap();
+    /// assert_eq!(out.status, TrackStatus::Tracked);
+    /// // No target: a lost frame, not an error.
+    /// let none: [Vector3<f64>; 0] = [];
+    /// let lost = t.update(&mut NormalizedFrame::new(&none, &[], 800.0, &o, &mut [], &mut [])).unwrap();
+    /// assert_eq!(lost.status, TrackStatus::Lost);
+    /// ```
     pub fn update<F: FrameSolver<T>>(&mut self, frame: &mut F) -> Result<TrackOutput<T>> {
         if frame.len() < crate::planar::PLANAR_MIN_POINTS {
             return Ok(self.lost(None));
@@ -735,6 +1034,20 @@ impl<T: Real> Tracker<T> {
 /// The frames of firmware: normalized points (`K^-1 p`, undistorted) and a scratch buffer of
 /// the caller's ([`NormalizedFrame::scratch_len`]); RMS errors in pixels are those of the
 /// normalized residuals times the focal length (exact for a pinhole camera).
+///
+/// ```
+/// use pose_core::square::square_points;
+/// use pose_core::{Rotation, Se3};
+/// use nalgebra::{Vector2, Vector3};
+/// let corners = square_points(0.05_f64);
+/// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+/// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+/// use pose_core::track::{FrameSolver, NormalizedFrame, TrackerOptions};
+/// let o = TrackerOptions::default();
+/// let (mut scratch, mut mask) = ([0.0; 64], [false; 4]);
+/// let mut f = NormalizedFrame::new(&corners, &m, 800.0, &o, &mut scratch, &mut mask);
+/// assert_eq!(NormalizedFrame::<f64>::scratch_len(4, &o), 52);
+/// ```
 pub struct NormalizedFrame<'a, T> {
     points: &'a [Vector3<T>],
     normalized: &'a [Vector2<T>],
@@ -748,6 +1061,22 @@ impl<'a, T: Real> NormalizedFrame<'a, T> {
     /// A frame; `scratch` should hold [`NormalizedFrame::scratch_len`] numbers and `mask` one
     /// flag per point (RANSAC's inliers); with less the solves that need them fail (the
     /// frame is lost), nothing panics.
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{FrameSolver, NormalizedFrame, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let (mut scratch, mut mask) = ([0.0; 64], [false; 4]);
+    /// let mut f = NormalizedFrame::new(&corners, &m, 800.0, &o, &mut scratch, &mut mask);
+    /// // A scratch too short: the refinement fails (an error, no panic).
+    /// let mut f2 = NormalizedFrame::new(&corners, &m, 800.0, &o, &mut [], &mut []);
+    /// assert!(f2.refine(&truth).is_err());
+    /// ```
     pub fn new(
         points: &'a [Vector3<T>],
         normalized: &'a [Vector2<T>],

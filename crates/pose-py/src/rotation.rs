@@ -90,6 +90,14 @@ impl Rotation {
     fn build_q(q: Vec<UnitQuaternion<f64>>, single: bool) -> Self {
         Self { q, single }
     }
+    /// A posekit Rotation from the core's (one, or a stack).
+    pub(crate) fn from_core(rs: Vec<CoreRotation<f64>>, single: bool) -> Self {
+        Self::build(rs, single)
+    }
+    /// Whether it is one rotation rather than a stack.
+    pub(crate) fn single_flag(&self) -> bool {
+        self.single
+    }
     /// The rotations as the core's (matrices).
     pub(crate) fn rotations(&self) -> Vec<CoreRotation<f64>> {
         self.q.iter().map(|q| CoreRotation::from(*q)).collect()

@@ -17,6 +17,8 @@ use posekit::p3p::p3p;
 use posekit::ransac::{ransac_options_px, solve_pnp_ransac_in, DEFAULT_RANSAC_THRESHOLD_PX};
 use posekit::refine::{refine_in, solve_pnp_in, workspace_len, Options, Problem};
 use posekit::rng::Rng;
+use posekit::square::{square_marker, square_points};
+use posekit::track::{NormalizedFrame, Tracker, TrackerOptions};
 use posekit::{Real, Result, Rotation, Se3, UnitQuaternion};
 
 /// The larger scene's size (projection, the N = 100 solve, RANSAC).
@@ -33,7 +35,7 @@ pub const OUTLIER_PERCENT: usize = 30;
 pub const NOISE_PX: f64 = 0.5;
 
 /// The kernels, in the order [`measure_all`] runs them.
-pub const NAMES: [&str; 14] = [
+pub const NAMES: [&str; 16] = [
     "empty",
     "rotation_compose",
     "quaternion_compose",
@@ -48,6 +50,8 @@ pub const NAMES: [&str; 14] = [
     "lm_2_iterations_100",
     "p3p",
     "ransac_100_30pct",
+    "square_marker",
+    "track_marker_frame",
 ];
 
 /// A camera looking at `N` points: pixels with noise, their normalized (undistorted) points.
@@ -109,6 +113,27 @@ pub fn scene<T: Real, const N: usize>(
     Ok(s)
 }
 
+/// A square marker's corners in its frame and their normalized image points.
+pub type Marker<T> = ([Vector3<T>; 4], [Vector2<T>; 4]);
+
+/// The marker of [`Bench::marker`]: fixed offsets of about [`NOISE_PX`] on its corners.
+fn marker_scene<T: Real>() -> Result<Marker<T>> {
+    let truth = Se3::new(
+        Rotation::from_rotation_vector(&Vector3::new(0.35, 0.0, 0.0))?,
+        Vector3::new(0.01, -0.01, 0.5),
+    );
+    let offsets = [[0.3, -0.4], [-0.5, 0.2], [0.1, 0.5], [-0.2, -0.3]];
+    let corners = square_points(0.05_f64);
+    let mut m = [Vector2::zeros(); 4];
+    for (k, p) in corners.iter().enumerate() {
+        let c = truth * p;
+        let px = Vector2::new(c.x / c.z, c.y / c.z)
+            + Vector2::new(offsets[k][0], offsets[k][1]) * (NOISE_PX / 520.0);
+        m[k] = px.map(T::lit);
+    }
+    Ok((corners.map(|p| p.map(T::lit)), m))
+}
+
 /// A pose in another scalar type (through f64).
 pub fn cast_pose<A: Real, B: Real>(p: &Se3<A>) -> Result<Se3<B>> {
     let [w, x, y, z] = p.rotation.to_quaternion().wxyz().map(|c| B::lit(c.to_f64()));
@@ -142,6 +167,11 @@ pub struct Bench<T: Real> {
     pub ransac_inliers: usize,
     /// Projection output.
     pub projected: [Vector2<T>; N_BIG],
+    /// A 5 cm square marker's corners (OpenCV's IPPE_SQUARE order) and their normalized image
+    /// points, 0.5 m away, tilted by 0.35 rad, the scenes' noise.
+    pub marker: Marker<T>,
+    /// A tracker on the marker, resumed at a pose 1 degree off the truth.
+    pub tracker: Tracker<T>,
 }
 
 impl<T: Real> Bench<T> {
@@ -168,6 +198,14 @@ impl<T: Real> Bench<T> {
             ransac_trials: 0,
             ransac_inliers: 0,
             projected: [Vector2::zeros(); N_BIG],
+            marker: marker_scene()?,
+            tracker: {
+                let mut t = Tracker::new(T::lit(520.0), TrackerOptions::default())?;
+                let near =
+                    Se3::new(r(0.35, 0.0175, 0.0)?, Vector3::new(T::lit(0.01), T::lit(-0.01), T::lit(0.5)));
+                t.resume(near);
+                t
+            },
         })
     }
 }
@@ -227,6 +265,19 @@ pub fn timed<T: Real>(k: usize, b: &mut Bench<T>) -> T {
             sols.as_slice().iter().fold(T::zero(), |a, p| a + digest(p))
         }
         13 => ransac_kernel(b),
+        14 => square_marker(&b.marker.1, T::lit(0.05))
+            .map_or(T::zero(), |c| digest(&c[0].pose) + digest(&c[1].pose)),
+        15 => {
+            // One frame of tracking from the resumed state (the state restored first, so that
+            // each run measures the same frame).
+            let saved = b.tracker.state();
+            let o = *b.tracker.options();
+            let (pts, m) = (b.marker.0, b.marker.1);
+            let mut frame = NormalizedFrame::new(&pts, &m, T::lit(520.0), &o, &mut b.workspace, &mut b.mask);
+            let out = b.tracker.update(&mut frame).map_or(T::zero(), |o| digest(&o.pose));
+            let _ = b.tracker.set_state(saved);
+            out
+        }
         _ => T::zero(),
     }
 }
