@@ -56,6 +56,7 @@ pub mod camera;
 pub mod dlt;
 pub mod epnp;
 pub mod error;
+pub mod generic;
 pub mod lie;
 pub mod linalg;
 pub mod method;

@@ -1157,6 +1157,10 @@ pub fn track_step<T: Real>(
         tracker.resume(*p);
     }
     let mut frame = PixelFrame::new(points, pixels, camera, &o, method, options)?;
+    // A stateless step reports an estimate over every point, as a solve does (a RANSAC
+    // reacquisition's error over its inliers did not reproduce from the pixels: fuzz crash
+    // 894646c0).
+    frame.ransac = false;
     let out = tracker.update(&mut frame)?;
     let event = match out.status {
         TrackStatus::Tracked => TrackEvent::Tracked,
@@ -1268,6 +1272,10 @@ pub struct PixelFrame<'a, T> {
     pub error: Option<Error>,
     /// The name of the method that solved the frame from scratch.
     pub method: &'static str,
+    /// Whether a frame the method does not fit is tried again by RANSAC (from
+    /// [`crate::track::RANSAC_MIN_POINTS`] points; its RMS error is then over the inliers).
+    /// [`track_step`] turns it off: its estimate's error is over every point, as a solve's.
+    pub ransac: bool,
 }
 
 impl<'a, T: Real> PixelFrame<'a, T> {
@@ -1315,6 +1323,7 @@ impl<'a, T: Real> PixelFrame<'a, T> {
             solve,
             error: None,
             method: acquire.name(),
+            ransac: true,
         })
     }
 }
@@ -1327,7 +1336,7 @@ impl<T: Real> crate::track::FrameSolver<T> for PixelFrame<'_, T> {
         is_planar(self.points)
     }
     fn branches(&mut self) -> Result<[crate::planar::PlanarCandidate<T>; 2]> {
-        let c = planar_pose(self.points, &self.m)?;
+        let c = crate::track::planar_branches(self.points, &self.m)?;
         Ok(c.map(|c| crate::planar::PlanarCandidate {
             pose: c.pose,
             rms: rms_px(self.camera, &c.pose, self.points, self.pixels),
@@ -1341,7 +1350,10 @@ impl<T: Real> crate::track::FrameSolver<T> for PixelFrame<'_, T> {
         .with_intrinsics(self.camera.intrinsics);
         let s = refine(&problem, start, &self.options.refine)?;
         finite_pose(&s.pose)?;
-        Ok((s.pose, solution_rms_px(self.camera, &s, self.points, self.pixels), s.iterations))
+        // The error through the camera, not the solver's fused one: that one is in normalized
+        // units mapped through K, and for coordinates near the scalar's range it read 0 px for
+        // a pose the pixels put at 8e107 px (fuzz crash 05cd2041).
+        Ok((s.pose, rms_px(self.camera, &s.pose, self.points, self.pixels), s.iterations))
     }
     fn acquire(&mut self, _planar: bool) -> Result<(Se3<T>, T)> {
         let direct = solve_pnp_pixels(self.points, self.pixels, self.camera, self.acquire, self.solve);
@@ -1358,7 +1370,7 @@ impl<T: Real> crate::track::FrameSolver<T> for PixelFrame<'_, T> {
             }
             Err(e) => self.error = Some(e),
         }
-        if self.points.len() < crate::track::RANSAC_MIN_POINTS {
+        if !self.ransac || self.points.len() < crate::track::RANSAC_MIN_POINTS {
             return Err(self.error.unwrap_or(Error::Degenerate { reason: "no pose fits the frame" }));
         }
         let r = ransac_options_px(self.camera, self.options.ransac_threshold_px)?;

@@ -44,6 +44,24 @@ pub fn square_points<T: Real>(side: T) -> [Vector3<T>; 4] {
     ]
 }
 
+/// The side of a square marker when `points` are exactly [`square_points`] of it (OpenCV's
+/// IPPE_SQUARE layout), so that the closed form applies; `None` for any other target.
+///
+/// ```
+/// use pose_core::square::{square_points, square_side};
+/// assert_eq!(square_side(&square_points(0.05_f64)), Some(0.05));
+/// let mut p = square_points(0.05_f64);
+/// p.swap(0, 1);
+/// assert_eq!(square_side(&p), None);
+/// ```
+pub fn square_side<T: Real>(points: &[Vector3<T>]) -> Option<T> {
+    if points.len() != 4 {
+        return None;
+    }
+    let side = points[1].x - points[0].x;
+    (side > T::zero() && side.finite() && points == square_points(side).as_slice()).then_some(side)
+}
+
 /// Both poses (`camera_from_marker`) of a square marker of side `side` from its four corners'
 /// normalized image points, in [`square_points`]' order; best first, each with its RMS error
 /// in normalized units. See the module docs.

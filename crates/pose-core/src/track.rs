@@ -1031,6 +1031,19 @@ impl<T: Real> Tracker<T> {
     }
 }
 
+/// Both IPPE poses of a planar target, by the square's closed form when the points are a square
+/// marker's corners in OpenCV's layout ([`crate::square::square_side`]; the same poses to
+/// rounding, a tenth of the instructions), else by the general planar solve.
+pub(crate) fn planar_branches<T: Real>(
+    points: &[Vector3<T>],
+    normalized: &[Vector2<T>],
+) -> Result<[PlanarCandidate<T>; 2]> {
+    match (crate::square::square_side(points), normalized) {
+        (Some(side), [a, b, c, d]) => crate::square::square_marker(&[*a, *b, *c, *d], side),
+        _ => planar_pose(points, normalized),
+    }
+}
+
 /// The frames of firmware: normalized points (`K^-1 p`, undistorted) and a scratch buffer of
 /// the caller's ([`NormalizedFrame::scratch_len`]); RMS errors in pixels are those of the
 /// normalized residuals times the focal length (exact for a pinhole camera).
@@ -1125,7 +1138,7 @@ impl<T: Real> FrameSolver<T> for NormalizedFrame<'_, T> {
     }
     fn branches(&mut self) -> Result<[PlanarCandidate<T>; 2]> {
         let f = self.focal;
-        Ok(planar_pose(self.points, self.normalized)?
+        Ok(planar_branches(self.points, self.normalized)?
             .map(|c| PlanarCandidate { pose: c.pose, rms: c.rms * f }))
     }
     fn refine(&mut self, start: &Se3<T>) -> Result<(Se3<T>, T, usize)> {
@@ -1163,7 +1176,7 @@ impl<T: Real> FrameSolver<T> for NormalizedFrame<'_, T> {
         }
         let p = self.problem();
         let s = if planar {
-            let start = planar_pose(self.points, self.normalized)?[0].pose;
+            let start = planar_branches(self.points, self.normalized)?[0].pose;
             refine_in(&p, &start, &o, self.workspace()?)?
         } else {
             solve_pnp_in(&p, &o, self.workspace()?)?

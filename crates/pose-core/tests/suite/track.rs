@@ -332,3 +332,52 @@ fn an_outlier_corner_on_a_board_is_reacquired_by_ransac() {
         assert!(out.rms_px < 1.0, "frame {k}: {}", out.rms_px);
     }
 }
+
+/// The firmware's candidates (`generic::pnp_candidates`, normalized points) are the pixel
+/// path's (`solve::solve_pnp_generic_pixels`) for a pinhole camera: the same poses and order,
+/// RMS errors scaled by the focal length (P3P on four points, a planar board under `auto`, a
+/// marker's four corners through the square's closed form). The refined branches agree to the
+/// solver's stop, a sixty-fourth of a standard error below 30 points, measured in their RMS
+/// error (1e-5 relative); along the flat valley of the worse branch that is up to 2.4e-4 rad
+/// of rotation (the bound: 1e-3 rad).
+#[cfg(feature = "alloc")]
+#[test]
+fn generic_candidates_are_the_pixel_paths() {
+    use pose_core::camera::{Camera, Intrinsics};
+    use pose_core::generic::pnp_candidates;
+    use pose_core::method::Method;
+    use pose_core::refine::Options;
+    use pose_core::solve::solve_pnp_generic_pixels;
+    let cam = Camera::pinhole(Intrinsics::new(FOCAL, FOCAL, 320.0, 240.0).unwrap());
+    let mut rng = Rng::new(12);
+    let board: Vec<Vector3<f64>> =
+        (0..12).map(|i| Vector3::new((i % 4) as f64 * 0.05, (i / 4) as f64 * 0.05, 0.0)).collect();
+    let cloud: Vec<Vector3<f64>> =
+        (0..4).map(|i| Vector3::new((i as f64).sin(), (1.3 * i as f64).cos(), 0.2 * i as f64)).collect();
+    let marker = square_points(SIDE).to_vec();
+    for (pts, method) in [(&board, Method::Auto), (&cloud, Method::P3p), (&marker, Method::Auto)] {
+        let truth = sweep(7, 10, 0.5);
+        let truth = Se3::new(truth.rotation, truth.translation * 2.0);
+        let m = observe(&truth, pts, 0.5, &mut rng);
+        let px: Vec<Vector2<f64>> =
+            m.iter().map(|v| Vector2::new(FOCAL * v.x + 320.0, FOCAL * v.y + 240.0)).collect();
+        let mut ws = vec![0.0; pts.len() * 12];
+        let a = pnp_candidates(pts, &m, method, &Options::default(), &mut ws).unwrap();
+        let b = solve_pnp_generic_pixels(pts, &px, &cam, method, &Options::default()).unwrap();
+        assert_eq!(a.len(), b.len(), "{method:?} {}", pts.len());
+        for (x, y) in a.as_slice().iter().zip(&b) {
+            assert!(
+                x.pose.rotation.angle_to(&y.pose.rotation) < 1e-3,
+                "{method:?} {} {:e}",
+                pts.len(),
+                x.pose.rotation.angle_to(&y.pose.rotation)
+            );
+            assert!(
+                (x.rms * FOCAL - y.rms_px).abs() < 1e-5 * (1.0 + y.rms_px),
+                "{} {}",
+                x.rms * FOCAL,
+                y.rms_px
+            );
+        }
+    }
+}
