@@ -165,3 +165,53 @@ pub(crate) fn arr1<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>>
 pub(crate) fn seq(name: &str) -> PyResult<EulerSequence> {
     EulerSequence::parse(name).map_err(|e| err("seq", e))
 }
+
+/// What an index into a stack picks: one element (an int), or several (a slice, an integer
+/// array, a boolean mask; numpy's rules, scipy's test_getitem_array_like).
+pub(crate) enum Pick {
+    One(usize),
+    Many(Vec<usize>),
+}
+
+/// The elements `index` picks from a stack of `n` (`what` names them in errors).
+pub(crate) fn pick(index: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Pick> {
+    use pyo3::exceptions::{PyIndexError, PyTypeError};
+    let len = n as isize;
+    let bound = |i: isize| {
+        let j = if i < 0 { i + len } else { i };
+        if j < 0 || j >= len {
+            Err(PyIndexError::new_err(format!("index {i} is out of range for {n} {what}")))
+        } else {
+            Ok(j as usize)
+        }
+    };
+    if let Ok(slice) = index.cast::<pyo3::types::PySlice>() {
+        let s = slice.indices(len)?;
+        let mut out = Vec::new();
+        let mut i = s.start;
+        while (s.step > 0 && i < s.stop) || (s.step < 0 && i > s.stop) {
+            out.push(i as usize);
+            i += s.step;
+        }
+        return Ok(Pick::Many(out));
+    }
+    if let Ok(i) = index.extract::<isize>() {
+        return Ok(Pick::One(bound(i)?));
+    }
+    let np = index.py().import("numpy")?;
+    let a = np.call_method1("asarray", (index,))?;
+    let kind: String = a.getattr("dtype")?.getattr("kind")?.extract()?;
+    let ndim: usize = a.getattr("ndim")?.extract()?;
+    if ndim != 1 || !(kind == "b" || kind == "i" || kind == "u") {
+        return Err(PyTypeError::new_err("index with an int, a slice, an integer array or a boolean mask"));
+    }
+    if kind == "b" {
+        let m: Vec<bool> = a.extract()?;
+        if m.len() != n {
+            return Err(PyIndexError::new_err(format!("boolean index of length {} for {n} {what}", m.len())));
+        }
+        return Ok(Pick::Many(m.iter().enumerate().filter(|(_, b)| **b).map(|(i, _)| i).collect()));
+    }
+    let v: Vec<isize> = a.extract()?;
+    Ok(Pick::Many(v.into_iter().map(bound).collect::<PyResult<_>>()?))
+}

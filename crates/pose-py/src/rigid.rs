@@ -3,8 +3,7 @@
 
 use super::*;
 use numpy::PyArrayMethods;
-use pyo3::exceptions::{PyIndexError, PyTypeError};
-use pyo3::types::PySlice;
+use pyo3::exceptions::PyTypeError;
 
 /// Rigid transforms (rotation and translation), one or a stack, with scipy 1.16's
 /// ``RigidTransform`` interface: ``from_matrix`` / ``as_matrix`` (4 x 4), ``from_rotation``,
@@ -43,6 +42,16 @@ impl RigidTransform {
             _ => return Err(verr(format!("expected equal numbers of transforms or one, got {n} and {m}"))),
         };
         Ok(Self::build(out?, self.single && o.single))
+    }
+}
+
+/// 4 x 4 matrices, (4, 4) or (N, 4, 4): their numbers row by row, and whether there was one.
+fn matrices(matrix: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, bool)> {
+    let (v, shape) = floats(matrix, "matrix")?;
+    match shape.as_slice() {
+        [4, 4] => Ok((v, true)),
+        [_, 4, 4] => Ok((v, false)),
+        s => Err(shape_error("matrix", "(4, 4) or (N, 4, 4)", s)),
     }
 }
 
@@ -85,12 +94,7 @@ impl RigidTransform {
     /// [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     #[staticmethod]
     fn from_matrix(matrix: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let (v, shape) = floats(matrix, "matrix")?;
-        let single = match shape.as_slice() {
-            [4, 4] => true,
-            [_, 4, 4] => false,
-            s => return Err(shape_error("matrix", "(4, 4) or (N, 4, 4)", s)),
-        };
+        let (v, single) = matrices(matrix)?;
         let mut out = Vec::with_capacity(v.len() / 16);
         for (k, c) in v.chunks(16).enumerate() {
             if c[12..16] != [0.0, 0.0, 0.0, 1.0] {
@@ -331,36 +335,10 @@ impl RigidTransform {
         if self.single {
             return Err(PyTypeError::new_err("a single transform is not subscriptable"));
         }
-        let n = self.t.len() as isize;
-        if let Ok(slice) = index.cast::<PySlice>() {
-            let s = slice.indices(n)?;
-            let mut out = Vec::new();
-            let mut i = s.start;
-            while (s.step > 0 && i < s.stop) || (s.step < 0 && i > s.stop) {
-                out.push(self.t[i as usize]);
-                i += s.step;
-            }
-            return Ok(Self::build(out, false));
-        }
-        if let Ok(i) = index.extract::<isize>() {
-            let j = if i < 0 { i + n } else { i };
-            if j < 0 || j >= n {
-                return Err(PyIndexError::new_err(format!("index {i} is out of range for {n} transforms")));
-            }
-            return Ok(Self::build(vec![self.t[j as usize]], true));
-        }
-        let idx: Vec<i64> = index
-            .extract()
-            .map_err(|_| PyTypeError::new_err("index with an int, a slice or a list of ints"))?;
-        let mut out = Vec::with_capacity(idx.len());
-        for i in idx {
-            let j = if i < 0 { i + n as i64 } else { i };
-            if j < 0 || j >= n as i64 {
-                return Err(PyIndexError::new_err(format!("index {i} is out of range for {n} transforms")));
-            }
-            out.push(self.t[j as usize]);
-        }
-        Ok(Self::build(out, false))
+        Ok(match pick(index, self.t.len(), "transforms")? {
+            Pick::One(i) => Self::build(vec![self.t[i]], true),
+            Pick::Many(v) => Self::build(v.iter().map(|&i| self.t[i]).collect(), false),
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -374,12 +352,7 @@ impl RigidTransform {
     /// pickling uses); not one to tolerance is a ValueError.
     #[staticmethod]
     fn _from_raw_matrix(matrix: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let (v, shape) = floats(matrix, "matrix")?;
-        let single = match shape.as_slice() {
-            [4, 4] => true,
-            [_, 4, 4] => false,
-            s => return Err(shape_error("matrix", "(4, 4) or (N, 4, 4)", s)),
-        };
+        let (v, single) = matrices(matrix)?;
         let out: PyResult<Vec<Se3<f64>>> = v
             .chunks(16)
             .map(|c| {

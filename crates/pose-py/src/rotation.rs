@@ -1,7 +1,7 @@
 //! `posekit.Rotation` (one rotation or a stack, scipy's names and semantics), `posekit.Slerp`
 //! and `posekit.catmull_rom`. Every computation is the core's; this file converts shapes.
 
-use super::{err, floats, row_major, shape_error, vec1, verr, with_floats, Arr1};
+use super::{err, floats, pick, row_major, shape_error, vec1, verr, with_floats, Arr1, Pick};
 use nalgebra::{Matrix3, Vector3};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use pose_core::register::{
@@ -13,9 +13,9 @@ use pose_core::rotation::interp::{catmull_rom as core_catmull_rom, Keyframes};
 use pose_core::rotation::mean::{chordal_mean, geodesic_mean};
 use pose_core::rotation::spline::RotationSpline as CoreSpline;
 use pose_core::{Rotation as CoreRotation, UnitQuaternion};
-use pyo3::exceptions::{PyIndexError, PyTypeError, PyUserWarning};
+use pyo3::exceptions::{PyTypeError, PyUserWarning};
 use pyo3::prelude::*;
-use pyo3::types::{PySlice, PyTuple};
+use pyo3::types::PyTuple;
 
 /// An array of shape `inner` (one item) or `(N, *inner)` (a stack): the data and `Some(N)` for
 /// a stack.
@@ -459,57 +459,10 @@ impl Rotation {
         if self.single {
             return Err(PyTypeError::new_err("a single rotation is not subscriptable"));
         }
-        let n = self.q.len() as isize;
-        if let Ok(slice) = index.cast::<PySlice>() {
-            let s = slice.indices(n)?;
-            let mut out = Vec::new();
-            let mut i = s.start;
-            while (s.step > 0 && i < s.stop) || (s.step < 0 && i > s.stop) {
-                out.push(self.q[i as usize]);
-                i += s.step;
-            }
-            return Ok(Self::build_q(out, false));
-        }
-        if let Ok(i) = index.extract::<isize>() {
-            let j = if i < 0 { i + n } else { i };
-            if j < 0 || j >= n {
-                return Err(PyIndexError::new_err(format!("index {i} is out of range for {n} rotations")));
-            }
-            return Ok(Self::one_q(self.q[j as usize]));
-        }
-        // Index arrays and boolean masks, as numpy's (scipy's test_getitem_array_like).
-        let np = index.py().import("numpy")?;
-        let a = np.call_method1("asarray", (index,))?;
-        let kind: String = a.getattr("dtype")?.getattr("kind")?.extract()?;
-        let ndim: usize = a.getattr("ndim")?.extract()?;
-        if ndim != 1 || !(kind == "b" || kind == "i" || kind == "u") {
-            return Err(PyTypeError::new_err(
-                "index with an int, a slice, an integer array or a boolean mask",
-            ));
-        }
-        let picks: Vec<usize> = if kind == "b" {
-            let m: Vec<bool> = a.extract()?;
-            if m.len() != self.q.len() {
-                return Err(PyIndexError::new_err(format!(
-                    "boolean index of length {} for {n} rotations",
-                    m.len()
-                )));
-            }
-            m.iter().enumerate().filter(|(_, b)| **b).map(|(i, _)| i).collect()
-        } else {
-            let v: Vec<isize> = a.extract()?;
-            v.iter()
-                .map(|&i| {
-                    let j = if i < 0 { i + n } else { i };
-                    if j < 0 || j >= n {
-                        Err(PyIndexError::new_err(format!("index {i} is out of range for {n} rotations")))
-                    } else {
-                        Ok(j as usize)
-                    }
-                })
-                .collect::<PyResult<_>>()?
-        };
-        Ok(Self::build_q(picks.iter().map(|&i| self.q[i]).collect(), false))
+        Ok(match pick(index, self.q.len(), "rotations")? {
+            Pick::One(i) => Self::one_q(self.q[i]),
+            Pick::Many(v) => Self::build_q(v.iter().map(|&i| self.q[i]).collect(), false),
+        })
     }
 
     /// The quaternions (x, y, z, w), or (w, x, y, z) with scalar_first=True, (4,) or (N, 4): as
