@@ -424,9 +424,7 @@ fn track(c: TrackCmd) -> Result<(), CliError> {
     let options = Options::default();
     o.refine = method.options(&options);
     let lost = o.lost_rms_px;
-    if !(lost.is_finite() && lost > 0.0) {
-        return Err(CliError::Usage(format!("--lost-rms: must be finite and positive, got {lost}")));
-    }
+    // The options' ranges are the core's (TrackerOptions::validate names the option).
     let mut tracker =
         Tracker::for_camera(&cam, o).map_err(|e| CliError::Usage(format!("pose track: {e}")))?;
     let (mut reader, len) = FrameReader::new(&a.file, "frame", false, true)?;

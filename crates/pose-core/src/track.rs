@@ -262,8 +262,10 @@ impl<T: Real> TrackerOptions<T> {
         positive(self.max_rotation_step, "max_rotation_step")?;
         positive(self.max_translation_step, "max_translation_step")?;
         positive(self.ransac_threshold_px, "ransac_threshold_px")?;
-        if !self.noise_px.finite() || !self.ransac_threshold_px.finite() {
-            return Err(Error::InvalidArgument { what: "noise_px", reason: "must be finite" });
+        for (x, what) in [(self.noise_px, "noise_px"), (self.ransac_threshold_px, "ransac_threshold_px")] {
+            if !x.finite() {
+                return Err(Error::InvalidArgument { what, reason: "must be finite" });
+            }
         }
         self.smoothing.validate()
     }
@@ -816,7 +818,7 @@ impl<T: Real> Tracker<T> {
                 let n = T::from_count(frame.len());
                 let var = self.state.map_or(self.options.noise_px * self.options.noise_px, |s| s.noise_var);
                 let two_var = T::lit(2.0) * var;
-                out.ambiguous = n * (b.rms * b.rms - a.rms * a.rms) <= T::lit(SWITCH_EVIDENCE) * two_var;
+                out.ambiguous = ambiguous(n, a.rms, b.rms, var);
                 // The residual variance of the better fit, `N rms^2 / (2N - 6)` (six parameters
                 // fitted), for the noise estimate of a tracked frame.
                 frame_var = Some(n * a.rms * a.rms / (T::lit(2.0) * n - T::lit(6.0)));
@@ -919,8 +921,7 @@ impl<T: Real> Tracker<T> {
         let n = T::from_count(frame.len());
         // A reacquisition keeps the track's estimate of the noise.
         let noise_var = self.state.map_or(self.options.noise_px * self.options.noise_px, |s| s.noise_var);
-        let ambiguous = alternative
-            .is_some_and(|(_, r)| n * (r * r - rms * rms) <= T::lit(2.0 * SWITCH_EVIDENCE) * noise_var);
+        let ambiguous = alternative.is_some_and(|(_, r)| ambiguous(n, rms, r, noise_var));
         self.state = Some(TrackState {
             pose,
             velocity: Vector6::zeros(),
@@ -1029,6 +1030,12 @@ impl<T: Real> Tracker<T> {
         s.filter = Some(next);
         out.pose = next.pose;
     }
+}
+
+/// Whether two planar branches fit `n` points alike within the noise (variance `var`, pixels
+/// squared): their log-likelihood ratio at most [`SWITCH_EVIDENCE`] (three standard deviations).
+fn ambiguous<T: Real>(n: T, rms_best: T, rms_other: T, var: T) -> bool {
+    n * (rms_other * rms_other - rms_best * rms_best) <= T::lit(2.0 * SWITCH_EVIDENCE) * var
 }
 
 /// Both IPPE poses of a planar target, by the square's closed form when the points are a square

@@ -49,7 +49,7 @@ use pose::*;
 use rigid::RigidTransform;
 use rotation::{Rotation, RotationSpline, Slerp};
 use solve::*;
-use track::{solve_pnp_generic, solve_square_marker, TrackResult, Tracker};
+use track::{_square_side, solve_pnp_generic, solve_square_marker, TrackResult, Tracker};
 
 pub(crate) type Arr1<'py> = Bound<'py, PyArray1<f64>>;
 pub(crate) type Arr2<'py> = Bound<'py, PyArray2<f64>>;
@@ -82,6 +82,7 @@ fn _posekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_pnp_planar, m)?)?;
     m.add_function(wrap_pyfunction!(solve_pnp_generic, m)?)?;
     m.add_function(wrap_pyfunction!(solve_square_marker, m)?)?;
+    m.add_function(wrap_pyfunction!(_square_side, m)?)?;
     m.add_class::<Tracker>()?;
     m.add_class::<TrackResult>()?;
     m.add_function(wrap_pyfunction!(softposit, m)?)?;

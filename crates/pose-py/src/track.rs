@@ -31,8 +31,7 @@ pub(crate) fn solve_pnp_generic(
     dist: Option<&Bound<'_, PyAny>>,
     method: &str,
 ) -> PyResult<Vec<Pose>> {
-    let p3 = vectors::<3>(points3d, "points3d")?;
-    let p2 = vectors::<2>(points2d, "points2d")?;
+    let (p3, p2) = crate::solve::correspondences(points3d, points2d)?;
     let cam = camera_arg(camera, dist)?;
     let m = Method::parse(method).map_err(|e| err("method", e))?;
     let r = py
@@ -71,6 +70,16 @@ pub(crate) fn solve_square_marker(
         .detach(|| solve_square_marker_pixels(&px, side, &cam, refine.then_some(&o)))
         .map_err(|e| err("solve_square_marker", e))?;
     Ok(r.iter().map(Pose::from_estimate).collect())
+}
+
+/// The side of a square marker whose corners `points3d` are, in OpenCV's IPPE_SQUARE layout
+/// (pose_core's ``square_side``); a ValueError for any other points. For ``cv.solvePnPGeneric``.
+#[pyfunction]
+pub(crate) fn _square_side(points3d: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let p = vectors::<3>(points3d, "objectPoints")?;
+    pose_core::square::square_side(&p).ok_or_else(|| {
+        verr("objectPoints: SOLVEPNP_IPPE_SQUARE takes the 4 corners (-s/2, s/2, 0), (s/2, s/2, 0), (s/2, -s/2, 0), (-s/2, -s/2, 0) in this order".into())
+    })
 }
 
 fn pose_of(p: &Se3<f64>, rms_px: f64, method: &str) -> Pose {

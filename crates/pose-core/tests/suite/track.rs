@@ -263,6 +263,13 @@ macro_rules! suite {
                 let mut bad = o;
                 bad.noise_px = T::lit(f64::NAN);
                 assert!(Tracker::new(T::lit(FOCAL), bad).is_err());
+                // An infinite threshold is named as itself (it was reported as noise_px).
+                let mut bad = o;
+                bad.ransac_threshold_px = T::lit(f64::INFINITY);
+                assert!(matches!(
+                    Tracker::new(T::lit(FOCAL), bad),
+                    Err(Error::InvalidArgument { what: "ransac_threshold_px", .. })
+                ));
                 let mut bad = o;
                 bad.smoothing = Smoothing::OneEuro {
                     min_cutoff: T::lit(0.7),

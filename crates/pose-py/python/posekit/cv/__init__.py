@@ -198,14 +198,7 @@ def solvePnPGeneric(objectPoints, imagePoints, cameraMatrix, distCoeffs, rvecs=N
         if useExtrinsicGuess:
             poses = [_posekit.solve_pnp(X, x, camera, method="auto", initial=_pose(rvec, tvec, "useExtrinsicGuess"))]
         elif flags == _NUMBERS.get("IPPE_SQUARE"):
-            if len(X) != 4:
-                raise ValueError(f"objectPoints: SOLVEPNP_IPPE_SQUARE takes the 4 corners of a square, got {len(X)} points")
-            X = np.asarray(X, float)
-            side = float(np.linalg.norm(X[1] - X[0]))
-            h = side / 2
-            if not np.allclose(X, [[-h, h, 0], [h, h, 0], [h, -h, 0], [-h, -h, 0]], rtol=0, atol=1e-9 * max(side, 1e-300)):
-                raise ValueError("objectPoints: SOLVEPNP_IPPE_SQUARE takes the corners (-s/2, s/2, 0), (s/2, s/2, 0), "
-                                 "(s/2, -s/2, 0), (-s/2, -s/2, 0) in this order")
+            side = _posekit._square_side(X)
             poses = _posekit.solve_square_marker(x, side, camera)
         elif method == "planar":
             poses = _posekit.solve_pnp_planar(X, x, camera)
