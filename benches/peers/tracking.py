@@ -5,6 +5,7 @@ Installs nothing: run it in the test command's venv (`source scripts/python_env.
 
     python benches/peers/tracking.py            # prints the tables
     python benches/peers/tracking.py --write    # and replaces BENCHMARKS.md's tracking section
+    python benches/peers/tracking.py --sweep    # the smoothing's trade-off over its knobs
 
 The sequences (seeded): a 5 cm square marker and a 9 x 6 board (2.5 cm squares) seen by a
 640 x 480 camera (f = 800 px) at 0.2-1.5 m, 30 frames per second; the hand's motion is a sum
@@ -259,10 +260,38 @@ def table(name, X, depth):
     return lines
 
 
+def sweep():
+    """The smoothing's trade-off over a grid of its three knobs, through the Tracker itself:
+    per target the jitter ratio, the lag and the hand's median rotation error smoothed over raw
+    (how the defaults were chosen: ARCHITECTURE.md, "Tracking")."""
+    global CONFIGS
+    saved = CONFIGS
+    raw = {}
+    for name, (X, depth) in TARGETS.items():
+        CONFIGS = {"raw": lambda X: PosekitTracker(X)}
+        raw[name] = (run_still(X, depth)["raw"], np.median(run_hand(name, X, depth)["raw"]["rot"]))
+    for mc in (0.005, 0.01, 0.02, 0.05):
+        for beta in (0.02, 0.05, 0.1, 0.12):
+            for dc in (0.03, 0.05, 0.1):
+                knobs = {"min_cutoff": mc, "beta": beta, "derivative_cutoff": dc}
+                CONFIGS = {"s": lambda X: PosekitTracker(X, smoothing=knobs)}
+                row = [f"min_cutoff {mc} beta {beta} derivative_cutoff {dc}"]
+                for name, (X, depth) in TARGETS.items():
+                    st, rot = run_still(X, depth)["s"], np.median(run_hand(name, X, depth)["s"]["rot"])
+                    row.append(f"{name}: jitter {st['jitter'] / raw[name][0]['jitter']:.2f} lag {st['lag']} "
+                               f"rotation error {rot / raw[name][1]:.2f}")
+                print(" | ".join(row), flush=True)
+    CONFIGS = saved
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--write", action="store_true", help="replace BENCHMARKS.md's tracking section")
+    ap.add_argument("--sweep", action="store_true", help="print the smoothing's trade-off over a grid of its knobs")
     args = ap.parse_args()
+    if args.sweep:
+        sweep()
+        return
     lines = [
         f"Measured {datetime.date.today()} on {platform.processor() or platform.machine()}, Python "
         f"{platform.python_version()}, posekit {posekit.__version__}, OpenCV {cv2.__version__}; "

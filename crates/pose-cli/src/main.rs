@@ -447,7 +447,7 @@ fn track(c: TrackCmd) -> Result<(), CliError> {
                     covariance: None,
                     method: if out.status == TrackStatus::Tracked { "track" } else { solved_by },
                 };
-                let mut rec = PoseRecord::new(&f.id, &e, f.points.len());
+                let mut rec = PoseRecord::new(&f.id, &e, out.inliers);
                 rec.tracking = Some(out.status.name());
                 rec.branch = Some(out.branch.name());
                 rec.ambiguous = Some(out.ambiguous);

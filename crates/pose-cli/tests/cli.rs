@@ -437,7 +437,7 @@ fn track_follows_frames_and_reports_a_lost_one() {
     let recs = records(&o.stdout);
     assert_eq!(recs.len(), 8);
     assert_eq!(recs[0]["tracking"], "started");
-    assert!(recs[1..5].iter().all(|r| r["tracking"] == "tracked"));
+    assert!(recs[1..5].iter().all(|r| r["tracking"] == "tracked" && r["inliers"] == pts.len()));
     // The garbage frame: lost (no pose, status 1) or reacquired with a large error; the next
     // frame is tracked again from the prediction (the tracker remembers the track across a lost
     // frame) or reacquired, and right.

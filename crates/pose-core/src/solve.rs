@@ -1332,6 +1332,9 @@ impl<T: Real> crate::track::FrameSolver<T> for PixelFrame<'_, T> {
     fn len(&self) -> usize {
         self.points.len()
     }
+    fn points(&self) -> &[Vector3<T>] {
+        self.points
+    }
     fn planar(&mut self) -> Result<bool> {
         is_planar(self.points)
     }
@@ -1355,12 +1358,12 @@ impl<T: Real> crate::track::FrameSolver<T> for PixelFrame<'_, T> {
         // a pose the pixels put at 8e107 px (fuzz crash 05cd2041).
         Ok((s.pose, rms_px(self.camera, &s.pose, self.points, self.pixels), s.iterations))
     }
-    fn acquire(&mut self, _planar: bool) -> Result<(Se3<T>, T)> {
+    fn acquire(&mut self, _planar: bool) -> Result<(Se3<T>, T, usize)> {
         let direct = solve_pnp_pixels(self.points, self.pixels, self.camera, self.acquire, self.solve);
         match direct {
             Ok(e) if e.rms_px <= self.options.lost_rms_px => {
                 self.method = e.method;
-                return Ok((e.pose, e.rms_px));
+                return Ok((e.pose, e.rms_px, self.points.len()));
             }
             Ok(e) => {
                 self.error = Some(Error::PoorFit {
@@ -1374,12 +1377,12 @@ impl<T: Real> crate::track::FrameSolver<T> for PixelFrame<'_, T> {
             return Err(self.error.unwrap_or(Error::Degenerate { reason: "no pose fits the frame" }));
         }
         let r = ransac_options_px(self.camera, self.options.ransac_threshold_px)?;
-        let (e, _) = solve_pnp_ransac_pixels(self.points, self.pixels, self.camera, &r, self.solve)
+        let (e, mask) = solve_pnp_ransac_pixels(self.points, self.pixels, self.camera, &r, self.solve)
             .inspect_err(|e| {
                 self.error.get_or_insert(*e);
             })?;
         self.method = "ransac";
-        Ok((e.pose, e.rms_px))
+        Ok((e.pose, e.rms_px, mask.iter().filter(|b| **b).count()))
     }
 }
 

@@ -52,10 +52,6 @@ pub const SWITCH_EVIDENCE: f64 = 4.5;
 /// to a shift of one unit per frame).
 pub const SWITCH_DRIFT: f64 = 0.5;
 
-/// How much the smoothing's speed weighs the translation (over the target's distance, per
-/// frame) against the rotation (radians per frame).
-pub const TRANSLATION_SPEED_WEIGHT: f64 = 10.0;
-
 /// Frames over which the tracker averages its estimate of the corners' noise.
 pub const NOISE_FRAMES: f64 = 30.0;
 
@@ -113,12 +109,15 @@ impl Motion {
 
 /// Smoothing of the reported pose.
 ///
-/// The One-Euro filter's cutoff is `min_cutoff + beta |speed|` in cycles per frame (frame-rate
-/// free: multiply by the frame rate for Hz), the speed being the faster of the low-passed (at
-/// `derivative_cutoff`, signed, so that noise averages out) rotation in radians per frame and
-/// translation over the target's distance per frame, the latter weighed by
-/// [`TRANSLATION_SPEED_WEIGHT`]. Lower `min_cutoff`: less jitter at rest, more lag when
-/// motion starts; higher `beta`: less lag at speed, more jitter in slow motion.
+/// The One-Euro filter's cutoff is `min_cutoff + beta z` in cycles per frame (frame-rate free:
+/// multiply by the frame rate for Hz). `z` is the target's speed in the image measured in units
+/// of the corners' noise: `sqrt(sum_i |d_i|^2) / sigma`, `d_i` the pixels that point `i` moves
+/// in one frame at the filter's rate (low-passed at `derivative_cutoff`, signed, so that noise
+/// averages out), `sigma` the tracker's estimate of the noise. A pose that noise alone moves
+/// shifts the image by about `sqrt(6) sigma` in all (six parameters), whatever the target, its
+/// distance and the noise, so one `beta` serves a marker at 0.8 m and a board at 0.4 m, and a
+/// motion opens the filter as soon as it stands out of the noise. Lower `min_cutoff`: less
+/// jitter at rest, more lag when motion starts; higher `beta`: less lag, more jitter.
 ///
 /// ```
 /// use pose_core::track::Smoothing;
@@ -134,7 +133,7 @@ pub enum Smoothing<T> {
     OneEuro {
         /// Cutoff at rest, cycles per frame, in `(0, 0.5]`.
         min_cutoff: T,
-        /// Cutoff gained per unit of speed (per radian per frame), `>= 0`.
+        /// Cutoff gained per unit of image speed (in noise units per frame), `>= 0`.
         beta: T,
         /// Cutoff of the speed's own low-pass, cycles per frame, in `(0, 0.5]`.
         derivative_cutoff: T,
@@ -143,14 +142,14 @@ pub enum Smoothing<T> {
 
 impl<T: Real> Smoothing<T> {
     /// The One-Euro filter with the defaults measured on the AR sequences (BENCHMARKS.md,
-    /// "Tracking"): `min_cutoff` 0.02, `beta` 6, `derivative_cutoff` 0.05.
+    /// "Tracking"): `min_cutoff` 0.01, `beta` 0.1, `derivative_cutoff` 0.05.
     ///
     /// ```
     /// use pose_core::track::Smoothing;
     /// assert!(matches!(Smoothing::<f32>::one_euro(), Smoothing::OneEuro { .. }));
     /// ```
     pub fn one_euro() -> Self {
-        Smoothing::OneEuro { min_cutoff: T::lit(0.02), beta: T::lit(6.0), derivative_cutoff: T::lit(0.05) }
+        Smoothing::OneEuro { min_cutoff: T::lit(0.01), beta: T::lit(0.1), derivative_cutoff: T::lit(0.05) }
     }
 
     /// Checks the cutoffs' ranges.
@@ -361,6 +360,9 @@ pub struct TrackOutput<T> {
     pub raw: Se3<T>,
     /// RMS reprojection error of `raw`, pixels; the type's largest value for a lost frame.
     pub rms_px: T,
+    /// The correspondences `raw` rests on: every one for a tracked frame, RANSAC's consensus
+    /// for a frame reacquired by it, 0 for a lost frame.
+    pub inliers: usize,
     /// How the pose was obtained.
     pub status: TrackStatus,
     /// Which planar branch was taken.
@@ -428,6 +430,22 @@ pub trait FrameSolver<T: Real> {
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
+    /// The target's 3D points (the smoothing measures the image speed with them).
+    ///
+    /// ```
+    /// use pose_core::square::square_points;
+    /// use pose_core::{Rotation, Se3};
+    /// use nalgebra::{Vector2, Vector3};
+    /// let corners = square_points(0.05_f64);
+    /// let truth = Se3::new(Rotation::from_rotation_vector(&Vector3::new(0.4, 0.1, 0.0)).unwrap(), Vector3::new(0.0, 0.0, 0.5));
+    /// let m = corners.map(|p| { let c = truth * p; Vector2::new(c.x / c.z, c.y / c.z) });
+    /// use pose_core::track::{FrameSolver, NormalizedFrame, TrackerOptions};
+    /// let o = TrackerOptions::default();
+    /// let (mut scratch, mut mask) = ([0.0; 64], [false; 4]);
+    /// let f = NormalizedFrame::new(&corners, &m, 800.0, &o, &mut scratch, &mut mask);
+    /// assert_eq!(f.points(), &corners[..]);
+    /// ```
+    fn points(&self) -> &[Vector3<T>];
     /// Whether the 3D points lie on one plane.
     ///
     /// ```
@@ -492,10 +510,10 @@ pub trait FrameSolver<T: Real> {
     /// let o = TrackerOptions::default();
     /// let (mut scratch, mut mask) = ([0.0; 64], [false; 4]);
     /// let mut f = NormalizedFrame::new(&corners, &m, 800.0, &o, &mut scratch, &mut mask);
-    /// let (pose, rms) = f.acquire(true).unwrap();
-    /// assert!(rms < 1e-9 && pose.rotation.angle_to(&truth.rotation) < 1e-9);
+    /// let (pose, rms, inliers) = f.acquire(true).unwrap();
+    /// assert!(rms < 1e-9 && pose.rotation.angle_to(&truth.rotation) < 1e-9 && inliers == 4);
     /// ```
-    fn acquire(&mut self, planar: bool) -> Result<(Se3<T>, T)>;
+    fn acquire(&mut self, planar: bool) -> Result<(Se3<T>, T, usize)>;
 }
 
 /// The One-Euro filter's state.
@@ -785,8 +803,8 @@ impl<T: Real> Tracker<T> {
         let planar = frame.planar()?;
         let Some(pred) = self.predict() else {
             return Ok(match frame.acquire(planar) {
-                Ok((pose, rms)) if rms <= self.options.lost_rms_px => {
-                    self.start(pose, TrackStatus::Started, rms, planar, frame)
+                Ok((pose, rms, inliers)) if rms <= self.options.lost_rms_px => {
+                    self.start(pose, TrackStatus::Started, rms, inliers, planar, frame)
                 }
                 _ => self.lost(None),
             });
@@ -795,6 +813,7 @@ impl<T: Real> Tracker<T> {
             pose: pred,
             raw: pred,
             rms_px: rms_or_last::<T>(None),
+            inliers: 0,
             status: TrackStatus::Tracked,
             branch: Branch::Single,
             ambiguous: false,
@@ -804,7 +823,7 @@ impl<T: Real> Tracker<T> {
         let mut start = pred;
         let mut evidence = T::zero();
         let mut branch_starts = None;
-        let mut frame_var = None;
+        let mut branch_var = None;
         if planar {
             if let Ok([a, b]) = frame.branches() {
                 // Each frame's evidence for the other branch: the log-likelihood ratio
@@ -819,9 +838,7 @@ impl<T: Real> Tracker<T> {
                 let var = self.state.map_or(self.options.noise_px * self.options.noise_px, |s| s.noise_var);
                 let two_var = T::lit(2.0) * var;
                 out.ambiguous = ambiguous(n, a.rms, b.rms, var);
-                // The residual variance of the better fit, `N rms^2 / (2N - 6)` (six parameters
-                // fitted), for the noise estimate of a tracked frame.
-                frame_var = Some(n * a.rms * a.rms / (T::lit(2.0) * n - T::lit(6.0)));
+                branch_var = Some(residual_var(n, a.rms));
                 // The branch continuous with the prediction: the nearer rotation.
                 let a_continues =
                     a.pose.rotation.angle_to(&pred.rotation) <= b.pose.rotation.angle_to(&pred.rotation);
@@ -861,11 +878,17 @@ impl<T: Real> Tracker<T> {
                 out.pose = pose;
                 out.raw = pose;
                 out.rms_px = rms;
+                out.inliers = frame.len();
                 out.iterations = iterations;
-                self.advance(pose, switched, &mut out);
+                self.advance(pose, switched, frame.points(), &mut out);
+                // The frame's share of the noise estimate: the better branch's residual
+                // variance for a planar target (the CUSUM's evidence was measured with it; the
+                // refined fit's, smaller, doubled the marker's flips), the refined fit's else.
+                let frame_var = branch_var.unwrap_or_else(|| residual_var(T::from_count(frame.len()), rms));
                 if let Some(s) = self.state.as_mut() {
                     s.evidence = evidence;
-                    if let Some(v) = frame_var.filter(|v: &T| v.finite() && *v > T::zero()) {
+                    if frame_var.finite() && frame_var > T::zero() {
+                        let v = frame_var;
                         // Averaged over about NOISE_FRAMES tracked frames, each frame's share
                         // at most four times the estimate (an outlier corner must not inflate
                         // it), within a factor 10 of the prior's deviation (a run of noise-free
@@ -880,8 +903,8 @@ impl<T: Real> Tracker<T> {
             }
         }
         Ok(match frame.acquire(planar) {
-            Ok((pose, rms)) if rms <= self.options.lost_rms_px => {
-                self.start(pose, TrackStatus::Reacquired, rms, planar, frame)
+            Ok((pose, rms, inliers)) if rms <= self.options.lost_rms_px => {
+                self.start(pose, TrackStatus::Reacquired, rms, inliers, planar, frame)
             }
             _ => self.lost(Some(pred)),
         })
@@ -901,6 +924,7 @@ impl<T: Real> Tracker<T> {
         pose: Se3<T>,
         status: TrackStatus,
         rms: T,
+        inliers: usize,
         planar: bool,
         frame: &mut F,
     ) -> TrackOutput<T> {
@@ -934,18 +958,19 @@ impl<T: Real> Tracker<T> {
             pose,
             raw: pose,
             rms_px: rms,
+            inliers,
             status,
             branch: Branch::Single,
             ambiguous,
             alternative,
             iterations: 0,
         };
-        self.smooth(&mut out, true);
+        self.smooth(&mut out, true, frame.points());
         out
     }
 
     /// A tracked frame: the velocity from the last pose, then the smoothing.
-    fn advance(&mut self, pose: Se3<T>, switched: bool, out: &mut TrackOutput<T>) {
+    fn advance(&mut self, pose: Se3<T>, switched: bool, points: &[Vector3<T>], out: &mut TrackOutput<T>) {
         let Some(s) = self.state.as_mut() else { return };
         // The frame-to-frame motion averaged with the last one (a first-order low-pass): two
         // poses of a small marker differ by their noise as much as by the motion, and the
@@ -958,7 +983,7 @@ impl<T: Real> Tracker<T> {
         };
         s.pose = pose;
         s.lost = 0;
-        self.smooth(out, switched);
+        self.smooth(out, switched, points);
     }
 
     /// A lost frame: the prediction is reported (and carried: the velocity stays), the track
@@ -983,6 +1008,7 @@ impl<T: Real> Tracker<T> {
             pose,
             raw: pred.unwrap_or(pose),
             rms_px: rms_or_last::<T>(None),
+            inliers: 0,
             status: TrackStatus::Lost,
             branch: Branch::Single,
             ambiguous: false,
@@ -991,11 +1017,13 @@ impl<T: Real> Tracker<T> {
         }
     }
 
-    /// The One-Euro filter's step (or its restart at the raw pose).
-    fn smooth(&mut self, out: &mut TrackOutput<T>, restart: bool) {
+    /// The One-Euro filter's step (or its restart at the raw pose); `points` are the frame's
+    /// (the image speed is theirs).
+    fn smooth(&mut self, out: &mut TrackOutput<T>, restart: bool, points: &[Vector3<T>]) {
         let Smoothing::OneEuro { min_cutoff, beta, derivative_cutoff } = self.options.smoothing else {
             return;
         };
+        let focal = self.focal;
         let Some(s) = self.state.as_mut() else { return };
         let raw = out.raw;
         let f = match s.filter {
@@ -1015,21 +1043,45 @@ impl<T: Real> Tracker<T> {
         let mut next = f;
         let rate = Vector6::new(dr.x, dr.y, dr.z, dt.x / far, dt.y / far, dt.z / far);
         next.rate = f.rate + (rate - f.rate) * ad;
-        // One speed opens the filter for both parts: the faster of the rotation and the
-        // translation over the distance, weighed by TRANSLATION_SPEED_WEIGHT (whose noise is
-        // a tenth or less of the rotation's: with a cutoff of its own at the same beta the
-        // translation lagged the hand by six frames, its median error 2.6 times the raw one).
-        let speed = next
-            .rate
-            .fixed_rows::<3>(0)
-            .norm()
-            .max(T::lit(TRANSLATION_SPEED_WEIGHT) * next.rate.fixed_rows::<3>(3).norm());
-        let a = alpha(min_cutoff + beta * speed);
+        // The speed in noise units: the pixels the points move in one frame at the filtered
+        // rate over the noise's deviation. In radians per frame and relative translation (the
+        // first design, with a fixed weight between the two) the marker's noise opened the
+        // filter at rest and the board's precise poses lagged the hand (BENCHMARKS.md and
+        // ARCHITECTURE.md, "Tracking").
+        let ahead = Se3::new(
+            Rotation::from_rotation_vector(&next.rate.fixed_rows::<3>(0).into_owned())
+                .unwrap_or(Rotation::identity())
+                * f.pose.rotation,
+            f.pose.translation + next.rate.fixed_rows::<3>(3) * far,
+        );
+        let moved = image_motion_sq(&f.pose, &ahead, points) * focal * focal;
+        let z = (moved / s.noise_var.max(T::EPS)).fsqrt();
+        let a = alpha(min_cutoff + beta * if z.finite() { z } else { T::zero() });
         let step = Rotation::from_rotation_vector(&(dr * a)).unwrap_or(Rotation::identity());
         next.pose = Se3::new(step * f.pose.rotation, f.pose.translation + dt * a);
         s.filter = Some(next);
         out.pose = next.pose;
     }
+}
+
+/// The residual variance of a fit of `n` points with RMS `rms`: `n rms^2 / (2n - 6)` (six
+/// parameters fitted).
+fn residual_var<T: Real>(n: T, rms: T) -> T {
+    n * rms * rms / (T::lit(2.0) * n - T::lit(6.0))
+}
+
+/// `sum_i |pi(b X_i) - pi(a X_i)|^2` over the points in front of both poses, `pi` the
+/// normalized projection: how far two poses move the image apart.
+fn image_motion_sq<T: Real>(a: &Se3<T>, b: &Se3<T>, points: &[Vector3<T>]) -> T {
+    points.iter().fold(T::zero(), |acc, p| {
+        let (u, v) = (*a * p, *b * p);
+        if u.z > T::EPS && v.z > T::EPS {
+            let d = Vector2::new(v.x / v.z - u.x / u.z, v.y / v.z - u.y / u.z);
+            acc + d.norm_squared()
+        } else {
+            acc
+        }
+    })
 }
 
 /// Whether two planar branches fit `n` points alike within the noise (variance `var`, pixels
@@ -1137,6 +1189,9 @@ impl<T: Real> FrameSolver<T> for NormalizedFrame<'_, T> {
     fn len(&self) -> usize {
         self.points.len().min(self.normalized.len())
     }
+    fn points(&self) -> &[Vector3<T>] {
+        &self.points[..self.len()]
+    }
     fn planar(&mut self) -> Result<bool> {
         if self.points.len() != self.normalized.len() {
             return Err(Error::LengthMismatch { expected: self.points.len(), got: self.normalized.len() });
@@ -1153,7 +1208,7 @@ impl<T: Real> FrameSolver<T> for NormalizedFrame<'_, T> {
         let s = refine_in(&p, start, &o, self.workspace()?)?;
         Ok((s.pose, s.rms * f, s.iterations))
     }
-    fn acquire(&mut self, planar: bool) -> Result<(Se3<T>, T)> {
+    fn acquire(&mut self, planar: bool) -> Result<(Se3<T>, T, usize)> {
         let (o, f, n) = (self.options.refine, self.focal, self.len());
         if n >= RANSAC_MIN_POINTS && self.mask.len() >= n {
             let r = RansacOptions::new(self.options.ransac_threshold_px / f);
@@ -1178,7 +1233,8 @@ impl<T: Real> FrameSolver<T> for NormalizedFrame<'_, T> {
                         .filter(|(_, b)| **b)
                         .map(|(p, _)| p),
                 );
-                return Ok((s.pose, rms.map_or(rms_or_last(None), |r| r * f)));
+                let inliers = self.mask[..n].iter().filter(|b| **b).count();
+                return Ok((s.pose, rms.map_or(rms_or_last(None), |r| r * f), inliers));
             }
         }
         let p = self.problem();
@@ -1188,6 +1244,6 @@ impl<T: Real> FrameSolver<T> for NormalizedFrame<'_, T> {
         } else {
             solve_pnp_in(&p, &o, self.workspace()?)?
         };
-        Ok((s.pose, s.rms * f))
+        Ok((s.pose, s.rms * f, n))
     }
 }

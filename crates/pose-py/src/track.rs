@@ -89,7 +89,8 @@ fn pose_of(p: &Se3<f64>, rms_px: f64, method: &str) -> Pose {
 /// One frame's result of ``Tracker.update``.
 ///
 /// ``pose`` (smoothed when smoothing is on), ``raw`` (the frame's own refined pose), ``rms_px``
-/// (of ``raw``; ``inf`` for a lost frame), ``status`` (``"started"``, ``"tracked"``,
+/// (of ``raw``; ``inf`` for a lost frame), ``inliers`` (the correspondences ``raw`` rests on:
+/// all of them, RANSAC's consensus for a frame it reacquired, 0 when lost), ``status`` (``"started"``, ``"tracked"``,
 /// ``"reacquired"`` or ``"lost"``), ``branch`` (``"single"``, ``"continued"``, ``"switched"``),
 /// ``ambiguous`` (the planar branches fit equally well within the noise) and ``alternative``
 /// (the other planar branch's pose, or None).
@@ -105,6 +106,7 @@ pub(crate) struct TrackResult {
     pose: Pose,
     raw: Pose,
     rms_px: f64,
+    inliers: usize,
     status: &'static str,
     branch: &'static str,
     ambiguous: bool,
@@ -136,6 +138,7 @@ impl TrackResult {
             pose: pose_of(&o.pose, rms, method),
             raw: pose_of(&o.raw, rms, method),
             rms_px: rms,
+            inliers: o.inliers,
             status: o.status.name(),
             branch: o.branch.name(),
             ambiguous: o.ambiguous,
@@ -149,8 +152,10 @@ impl TrackResult {
 /// ambiguity that continues the motion unless the fit clearly says otherwise, refines, declares
 /// a frame lost (RMS above ``lost_rms_px`` or an implausible jump) and reacquires it (RANSAC
 /// from 6 points), and optionally smooths (``smoothing=True`` for the One-Euro filter with the
-/// core's defaults, or a dict with ``min_cutoff``, ``beta``, ``derivative_cutoff`` in cycles
-/// per frame). Every option defaults to the core's (``posekit.TRACKER_DEFAULTS``).
+/// core's defaults, or a dict with ``min_cutoff`` and ``derivative_cutoff`` in cycles per frame
+/// and ``beta``, the cutoff gained per unit of image speed, the pixels the target moves in a
+/// frame over the corners' noise). Every option defaults to the core's
+/// (``posekit.TRACKER_DEFAULTS``).
 /// ``update(points3d, points2d)`` takes one frame (``None`` or empty arrays when the target was
 /// not seen) and returns a TrackResult. Picklable.
 ///

@@ -150,10 +150,29 @@ def test_tracker_follows_a_marker_and_reports_each_frame():
     assert statuses[0] == "started" and set(statuses[1:]) == {"tracked"}
     lost = tracker.update(None, None)
     assert lost.status == "lost" and lost.rms_px == np.inf and lost.alternative is None
+    assert lost.inliers == 0
     assert tracker.update(np.zeros((0, 3)), np.zeros((0, 2))).status == "lost"
     assert tracker.predict() is not None and tracker.pose is not None
     tracker.reset()
     assert tracker.pose is None and tracker.predict() is None
+
+
+def test_tracker_reports_ransacs_consensus_for_a_reacquired_frame():
+    """A board's frame with one corner 75 px off is reacquired by RANSAC: its pose rests on the
+    53 other corners, and `inliers` says so (every correspondence for the tracked frames)."""
+    cam = posekit.Camera(800, 800, 320, 240)
+    board = np.array([[0.025 * (i % 9) - 0.1, 0.025 * (i // 9) - 0.06, 0.0] for i in range(54)])
+    tracker = posekit.Tracker(cam)
+    rng = np.random.default_rng(5)
+    for k in range(6):
+        truth = sweep(k)
+        px = cam.project(truth.transform(board)) + rng.normal(size=(54, 2)) * 0.3
+        if k == 3:
+            px[17] += [60.0, -45.0]
+        r = tracker.update(board, px)
+        assert r.status == ("started" if k == 0 else "reacquired" if k == 3 else "tracked"), k
+        assert r.inliers == (53 if k == 3 else 54), k
+        assert rot_angle(r.pose.R, truth.R) < np.radians(0.5)
 
 
 def test_tracker_pickles_mid_track():

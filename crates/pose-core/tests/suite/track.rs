@@ -2,7 +2,8 @@
 //! normalized frames and (feature `alloc`) from pixels: a slow rotation through the face-on view
 //! of a marker does not flip where the per-frame best fit does, a real flip is followed, a
 //! missing target is lost and recovered, an outlier corner on a board is reacquired by RANSAC,
-//! and smoothing halves the jitter at rest without lagging a step by more than a frame.
+//! and smoothing halves the jitter at rest without lagging a step by more than two frames, for a
+//! noisy marker and a precise board alike.
 //!
 //! The scenes are generated in f64 and rounded, so that both types see the same numbers; the
 //! thresholds are the (a flip: rotation error above 20 degrees) or ratios measured
@@ -64,6 +65,52 @@ fn sweep(k: usize, frames: usize, a: f64) -> Se3<f64> {
     let y = -a + 2.0 * a * k as f64 / (frames - 1) as f64;
     let r = Rotation::from_rotation_vector(&Vector3::new(0.05, y, 0.0)).unwrap();
     Se3::new(r, Vector3::new(0.01, -0.005, 0.5))
+}
+
+/// A target at rest (tilted, `distance` m away, `noise_px` of corner noise) for 60 frames, then
+/// turned by 0.17 rad about its vertical axis, over 12 seeded trials: the mean frame-to-frame
+/// rotation at rest (degrees) unsmoothed and smoothed, and the smoothed mean response to the
+/// step (fraction of it) at the step's frame and the three after.
+fn still_then_step<T: Real>(points: &[Vector3<f64>], noise_px: f64, distance: f64) -> ([f64; 2], [f64; 4]) {
+    let pts = cast3::<T>(points);
+    let step_rad = 0.17;
+    let mut jitter = [0.0; 2];
+    let mut progress = [0.0; 4];
+    let trials = 12;
+    for (s, smooth) in [false, true].into_iter().enumerate() {
+        let mut o = TrackerOptions::<T>::default();
+        if smooth {
+            o.smoothing = Smoothing::one_euro();
+        }
+        let mut rng = Rng::new(3);
+        let mut count = 0;
+        for trial in 0..trials {
+            let mut tracker = Tracker::new(T::lit(FOCAL), o).unwrap();
+            let base = Rotation::from_rotation_vector(&Vector3::new(0.5, 0.2, 0.1 * trial as f64)).unwrap();
+            let turn = Rotation::from_rotation_vector(&Vector3::new(0.0, step_rad, 0.0)).unwrap();
+            let mut prev: Option<Rotation<f64>> = None;
+            for k in 0..64 {
+                let r = if k < 60 { base } else { turn * base };
+                let truth = Se3::new(r, Vector3::new(0.01, -0.01, distance));
+                let m = cast2::<T>(&observe(&truth, points, noise_px, &mut rng));
+                let out = step(&mut tracker, &pts, &m, &o).unwrap();
+                let rotation =
+                    Rotation::try_from_matrix(&out.pose.rotation.matrix().map(|x| x.to_f64())).unwrap();
+                if (20..60).contains(&k) {
+                    if let Some(p) = prev {
+                        jitter[s] += rotation.angle_to(&p).to_degrees();
+                        count += 1;
+                    }
+                }
+                if k >= 60 && smooth {
+                    progress[k - 60] += (rotation * base.inverse()).log().y / step_rad / trials as f64;
+                }
+                prev = Some(rotation);
+            }
+        }
+        jitter[s] /= count as f64;
+    }
+    (jitter, progress)
 }
 
 macro_rules! suite {
@@ -188,62 +235,26 @@ macro_rules! suite {
             /// past 90 % within two frames.
             #[test]
             fn smoothing_halves_the_jitter_and_follows_a_step() {
-                let corners = square_points(SIDE);
-                let pts = cast3::<T>(&corners);
-                let step_rad = 0.17;
-                let mut jitter = [0.0; 2];
-                let mut progress = [0.0; 4];
-                let trials = 12;
-                for (s, smooth) in [false, true].into_iter().enumerate() {
-                    let mut o = TrackerOptions::<T>::default();
-                    if smooth {
-                        o.smoothing = Smoothing::one_euro();
-                    }
-                    let mut rng = Rng::new(3);
-                    let mut count = 0;
-                    for trial in 0..trials {
-                        let mut tracker = Tracker::new(T::lit(FOCAL), o).unwrap();
-                        let base =
-                            Rotation::from_rotation_vector(&Vector3::new(0.5, 0.2, 0.1 * trial as f64))
-                                .unwrap();
-                        let turn = Rotation::from_rotation_vector(&Vector3::new(0.0, step_rad, 0.0)).unwrap();
-                        let mut prev: Option<Se3<T>> = None;
-                        for k in 0..64 {
-                            let r = if k < 60 { base } else { turn * base };
-                            let truth = Se3::new(r, Vector3::new(0.01, -0.01, 0.5));
-                            let m = cast2::<T>(&observe(&truth, &corners, 0.5, &mut rng));
-                            let out = step(&mut tracker, &pts, &m, &o).unwrap();
-                            let pose = Se3::new(
-                                Rotation::try_from_matrix(&out.pose.rotation.matrix().map(|x| x.to_f64()))
-                                    .unwrap(),
-                                out.pose.translation.map(|x| x.to_f64()),
-                            );
-                            if (20..60).contains(&k) {
-                                if let Some(p) = prev {
-                                    jitter[s] += rotation_error_deg(
-                                        &out.pose,
-                                        &Se3::new(
-                                            Rotation::try_from_matrix(
-                                                &p.rotation.matrix().map(|x| x.to_f64()),
-                                            )
-                                            .unwrap(),
-                                            Vector3::zeros(),
-                                        ),
-                                    );
-                                    count += 1;
-                                }
-                            }
-                            if k >= 60 && smooth {
-                                progress[k - 60] +=
-                                    (pose.rotation * base.inverse()).log().y / step_rad / trials as f64;
-                            }
-                            prev = Some(out.pose);
-                        }
-                    }
-                    jitter[s] /= count as f64;
-                }
+                let (jitter, progress) = still_then_step::<T>(&square_points(SIDE), 0.5, 0.5);
                 assert!(jitter[1] <= 0.5 * jitter[0], "{jitter:?}");
                 assert!(progress[0] >= 0.5 && progress[2] >= 0.9, "{progress:?}");
+            }
+
+            /// The filter's speed is in units of the noise, so the same defaults halve the
+            /// shake of a marker with three times the noise (its poses shake 3 times as much)
+            /// and follow a board's step within one frame. Measured in radians per frame (the
+            /// first design) the marker's own noise opened the filter (ratio 0.56 on the
+            /// benchmark) and the board's precise poses lagged (0.87 of the step after a frame).
+            #[test]
+            fn smoothing_speed_in_noise_units_serves_a_noisy_marker_and_a_precise_board() {
+                let (jitter, _) = still_then_step::<T>(&square_points(SIDE), 1.5, 0.5);
+                assert!(jitter[1] <= 0.5 * jitter[0], "marker at 1.5 px: {jitter:?}");
+                let board: Vec<Vector3<f64>> = (0..54)
+                    .map(|i| Vector3::new(0.025 * (i % 9) as f64 - 0.1, 0.025 * (i / 9) as f64 - 0.0625, 0.0))
+                    .collect();
+                let (jitter, progress) = still_then_step::<T>(&board, 0.3, 0.6);
+                assert!(jitter[1] <= 0.5 * jitter[0], "board: {jitter:?}");
+                assert!(progress[1] >= 0.9, "board: {progress:?}");
             }
 
             #[test]
@@ -337,6 +348,9 @@ fn an_outlier_corner_on_a_board_is_reacquired_by_ransac() {
         assert_eq!(out.status, want, "frame {k}");
         assert!(rotation_error_deg(&out.pose, &truth) < 0.5, "frame {k}");
         assert!(out.rms_px < 1.0, "frame {k}: {}", out.rms_px);
+        // The pose rests on RANSAC's consensus, the outlier corner out of it (the count
+        // reported was every correspondence's).
+        assert_eq!(out.inliers, if k == 3 { 53 } else { 54 }, "frame {k}");
     }
 }
 
