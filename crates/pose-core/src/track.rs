@@ -803,7 +803,7 @@ impl<T: Real> Tracker<T> {
         let planar = frame.planar()?;
         let Some(pred) = self.predict() else {
             return Ok(match frame.acquire(planar) {
-                Ok((pose, rms, inliers)) if rms <= self.options.lost_rms_px => {
+                Ok((pose, rms, inliers)) if self.fits(rms) => {
                     self.start(pose, TrackStatus::Started, rms, inliers, planar, frame)
                 }
                 _ => self.lost(None),
@@ -874,7 +874,7 @@ impl<T: Real> Tracker<T> {
                 }
             }
             let switched = out.branch == Branch::Switched;
-            if rms <= self.options.lost_rms_px && self.plausible(&pose, &pred, switched) {
+            if self.fits(rms) && self.plausible(&pose, &pred, switched) {
                 out.pose = pose;
                 out.raw = pose;
                 out.rms_px = rms;
@@ -903,11 +903,18 @@ impl<T: Real> Tracker<T> {
             }
         }
         Ok(match frame.acquire(planar) {
-            Ok((pose, rms, inliers)) if rms <= self.options.lost_rms_px => {
+            Ok((pose, rms, inliers)) if self.fits(rms) => {
                 self.start(pose, TrackStatus::Reacquired, rms, inliers, planar, frame)
             }
             _ => self.lost(Some(pred)),
         })
+    }
+
+    /// Whether a frame's RMS error keeps it tracked: finite (a squared residual beyond the
+    /// scalar's range reads as an infinite RMS, which `lost_rms_px = inf` would let through:
+    /// fuzz crash d2fa2cbd) and within `lost_rms_px`.
+    fn fits(&self, rms: T) -> bool {
+        rms.finite() && rms <= self.options.lost_rms_px
     }
 
     /// Whether `pose` is a motion from the prediction a hand could make in one frame.

@@ -85,3 +85,50 @@ fn track_step_reported_the_inlier_rms_of_a_ransac_reacquisition() {
         }
     }
 }
+
+/// `track_step` with `lost_rms_px = inf` reported a tracked frame whose RMS error was infinite:
+/// a pixel at -8.3e32 squares beyond f32's range, and `inf <= inf` passed the lost test (fuzz
+/// crash d2fa2cbd, f32). A non-finite RMS now loses the frame, whatever the threshold, and the
+/// step returns the solve's error.
+#[cfg(feature = "alloc")]
+#[test]
+fn track_step_accepted_an_infinite_rms_under_an_infinite_lost_threshold() {
+    use nalgebra::{Matrix3, Vector2};
+    use pose_core::camera::{Camera, Intrinsics};
+    use pose_core::solve::{track_step, Method};
+    use pose_core::Se3;
+    let cam = Camera::pinhole(Intrinsics::new(4.375_f32, 4.375, 5.75, 5.25).unwrap());
+    let pts = [
+        Vector3::new(15.75_f32, 10.75, -0.125),
+        Vector3::new(6.75, 0.375, -0.015625),
+        Vector3::new(12.046875, -0.015625, 10.75),
+        Vector3::new(2.7170538e-6, 6.75, 6.75),
+        Vector3::new(187.84375, 5.25, 5.75),
+    ];
+    let px = [
+        Vector2::new(0.0_f32, 216.84375),
+        Vector2::new(-3.953125, 0.03125),
+        Vector2::new(345.34375, 10.75),
+        Vector2::new(-39.40625, -8.301158e32),
+        Vector2::new(15.75, 10.75),
+    ];
+    let r = Matrix3::new(
+        0.9998781_f32,
+        0.00097527175,
+        -0.015583707,
+        0.00097527175,
+        0.9921978,
+        0.124669656,
+        0.015583707,
+        -0.124669656,
+        0.9920759,
+    );
+    let previous =
+        Se3::new(Rotation::try_from_matrix(&r).unwrap(), Vector3::new(-0.015625, 12.046875, 8.046875));
+    let mut o = pose_core::refine::Options::default();
+    o.max_iterations = 11;
+    match track_step(&pts, &px, &cam, Some(&previous), Method::LmFixed, &o, f32::INFINITY) {
+        Ok((e, _)) => assert!(e.rms_px.is_finite(), "{e:?}"),
+        Err(e) => assert!(e.is_solve_failure() || matches!(e, pose_core::Error::NonFinite { .. }), "{e}"),
+    }
+}
