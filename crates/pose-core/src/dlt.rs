@@ -3,7 +3,10 @@
 //! - [`dlt_projection`]: the 3x4 projection `P` (11 degrees of freedom) from `N >= 6` pixel
 //!   correspondences, each giving the two rows of the thesis' `A h = 0`; Hartley normalization
 //!   of both point sets; `h` is the right singular vector of `A`'s smallest singular value,
-//!   found from a streaming QR of the `2N x 12` matrix (never `A^T A`), without an allocator.
+//!   found without an allocator: in f64 by inverse iteration on the normal matrix `A^T A`,
+//!   assembled from six 4x4 moment matrices of the points in one pass, in f32 (and where that
+//!   does not settle) from a streaming QR of the `2N x 12` matrix and its SVD. `T1` below takes
+//!   the normal equations in f32 too: it only starts the refinement.
 //! - [`decompose_projection`]: `P = K [R | t]` by an RQ decomposition, `K` with positive
 //!   diagonal and `K[2][2] = 1`, `det R = +1`. [`extrinsics_from_projection`] is the thesis'
 //!   `E = K^-1 P` when `K` is known.
@@ -138,24 +141,36 @@ const THESIS_BLOCKS: [[&[(usize, i8)]; 3]; 3] = [
     [&[(SX, -1)], &[(SY, -1)], &[(SXX, 1), (SYY, 1)]],
 ];
 
-/// Whether this scalar type may use the normal equations: f64 only. After Hartley
-/// normalization `cond(A)` is about 1e2 on real scenes, so forming `A^T A` costs at most
-/// `cond^2 eps`, about 1e-12, in f64; in f32 it would cost about 1e-3, so f32 keeps the
-/// streaming QR (docs/numerics.md).
+/// Whether this scalar type may use the normal equations of the planar homography and EPnP:
+/// f64 only. After Hartley normalization `cond(A)` is about 1e2 on real scenes, so forming
+/// `A^T A` costs at most `cond^2 eps`, about 1e-12, in f64; in f32 about 1e-3, so there f32
+/// keeps its factorizations (docs/numerics.md). `T1` takes the normal equations in
+/// every type (`solve_system`).
 pub(crate) fn normal_equations_ok<T: Real>() -> bool {
     T::EPS < T::lit(1e-10)
 }
 
 /// The homogeneous least-squares solution of the system whose rows `rows` writes, with the
-/// normal-equation shortcut where the type allows it; `Err` for degenerate systems.
+/// normal-equation shortcut where the type allows it, or in any type for a `start` (a
+/// solution that only starts a refinement); `Err` for degenerate systems.
 fn solve_system<'a, T: Real>(
     pairs: impl Iterator<Item = (&'a Vector3<T>, &'a Vector2<T>)> + Clone,
     n3: &Normalize3<T>,
     n2: &Normalize2<T>,
     blocks: &[[&[(usize, i8)]; 3]; 3],
+    start: bool,
     rows: impl Fn(&mut StreamingQr<T, 12>, [T; 4], Vector2<T>),
 ) -> Result<[T; 12]> {
-    if normal_equations_ok::<T>() {
+    // A start takes the normal equations in f32 too: squaring `cond(A)` (about 1e2 after
+    // Hartley normalization) costs f32 about 1e-3 of `h` (6.7e-4 of the noise-free DLT's `P`,
+    // which is an answer and keeps the QR), far below the linear estimate's own error from the
+    // pixel noise, and the refinement from it reaches the same optimum: the numerical-limits
+    // scenes' f32 medians unchanged to three digits up to 30 extents (and the failures beyond,
+    // where f32 runs out of digits either way), the f32-f64 accuracy table's medians to 1e-5
+    // degrees. The streaming QR was two thirds of the M4's f32 solve at N = 20 (issue 23,
+    // BENCHMARKS.md "ARM"). Where inverse iteration does not settle (near-degenerate systems)
+    // the QR and its SVD decide, as before.
+    if start || normal_equations_ok::<T>() {
         let m = Moments::accumulate(pairs.clone(), n3, n2).normal_matrix(blocks);
         if let Some(x) = crate::linalg::smallest_eigenvector(&m) {
             return Ok(x);
@@ -212,11 +227,18 @@ pub fn dlt_projection<T: Real>(points3d: &[Vector3<T>], points2d: &[Vector2<T>])
     let n3 = check_scene(points3d, points2d, 1)?;
     let n2 = Normalize2::fit(points2d)?;
     let z = T::zero();
-    let h = solve_system(points3d.iter().zip(points2d), &n3, &n2, &THESIS_BLOCKS, |qr, [a, b, c, d], m| {
-        // Thesis 1.6.1, the two rows of A per correspondence.
-        qr.add_row(&[a, b, c, d, z, z, z, z, -m.x * a, -m.x * b, -m.x * c, -m.x * d]);
-        qr.add_row(&[z, z, z, z, a, b, c, d, -m.y * a, -m.y * b, -m.y * c, -m.y * d]);
-    })?;
+    let h = solve_system(
+        points3d.iter().zip(points2d),
+        &n3,
+        &n2,
+        &THESIS_BLOCKS,
+        false,
+        |qr, [a, b, c, d], m| {
+            // Thesis 1.6.1, the two rows of A per correspondence.
+            qr.add_row(&[a, b, c, d, z, z, z, z, -m.x * a, -m.x * b, -m.x * c, -m.x * d]);
+            qr.add_row(&[z, z, z, z, a, b, c, d, -m.y * a, -m.y * b, -m.y * c, -m.y * d]);
+        },
+    )?;
     let pn = Matrix3x4::from_row_slice(&h);
     let p = n2.inverse_matrix() * pn * n3.matrix();
     normalize_projection(&p)
@@ -412,7 +434,7 @@ pub(crate) fn linear_pose_of_stride<T: Real>(
     let n2 = Normalize2::fit_iter(normalized.iter().step_by(step))?;
     let z = T::zero();
     let pairs = points3d.iter().step_by(step).zip(normalized.iter().step_by(step));
-    let h = solve_system(pairs, &n3, &n2, &PATENT_BLOCKS, |qr, [a, b, c, d], m| {
+    let h = solve_system(pairs, &n3, &n2, &PATENT_BLOCKS, true, |qr, [a, b, c, d], m| {
         let (x, y) = (m.x, m.y);
         // Patent fig. 11, the three rows of C_i for l = [a1 a2 a3 b1 a4 a5 a6 b2 a7 a8 a9 b3].
         qr.add_row(&[z, z, z, z, -a, -b, -c, -d, y * a, y * b, y * c, y * d]);
