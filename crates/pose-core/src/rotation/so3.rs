@@ -446,7 +446,8 @@ impl<T: Real> Rotation<T> {
 
     /// exp for finite `w` (unchecked).
     pub(crate) fn exp_unchecked(w: &Vector3<T>) -> Self {
-        let th = w.norm();
+        // `fsqrt`: nalgebra's `norm` is libm's software `sqrtf` on a Cortex-M.
+        let th = w.norm_squared().fsqrt();
         if !(th <= T::lit(LARGE_ANGLE)) {
             let (a, th) = unit_axis(w);
             let th = if th.finite() { th % T::two_pi() } else { T::zero() };
@@ -603,13 +604,40 @@ impl<T: Real> core::ops::Mul for Rotation<T> {
 impl<T: Real> core::ops::Mul<Vector3<T>> for Rotation<T> {
     type Output = Vector3<T>;
     fn mul(self, p: Vector3<T>) -> Vector3<T> {
-        self.m * p
+        self.apply(&p)
     }
 }
 
 impl<T: Real> core::ops::Mul<&Vector3<T>> for Rotation<T> {
     type Output = Vector3<T>;
     fn mul(self, p: &Vector3<T>) -> Vector3<T> {
-        self.m * p
+        self.apply(p)
     }
+}
+
+impl<T: Real> Rotation<T> {
+    /// `R p`; on 32-bit ARM written out, nine products in the order of nalgebra's product (the
+    /// same bits), in one function out of line: at the firmware's opt-level "s" nalgebra's
+    /// product was a generic out-of-line loop of about 108 instructions per point on the
+    /// Cortex-M4 (RANSAC 1,047,299 -> 936,363 instructions written out, issue 23; inlined at
+    /// every call it added 6.3 KB to the firmware's `.text`). Elsewhere nalgebra's, which
+    /// x86-64 vectorises.
+    #[inline(always)]
+    fn apply(&self, p: &Vector3<T>) -> Vector3<T> {
+        if cfg!(target_arch = "arm") {
+            rotate(&self.m, p)
+        } else {
+            self.m * p
+        }
+    }
+}
+
+/// `m p`, written out (see [`Rotation::apply`]).
+#[inline(never)]
+fn rotate<T: Real>(m: &Matrix3<T>, p: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(
+        m[(0, 0)] * p.x + m[(0, 1)] * p.y + m[(0, 2)] * p.z,
+        m[(1, 0)] * p.x + m[(1, 1)] * p.y + m[(1, 2)] * p.z,
+        m[(2, 0)] * p.x + m[(2, 1)] * p.y + m[(2, 2)] * p.z,
+    )
 }
