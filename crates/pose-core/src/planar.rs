@@ -91,7 +91,7 @@ fn homography_unit<T: Real, I: Iterator<Item = (Vector2<T>, Vector2<T>)> + Clone
         return Err(Error::NonFinite { what: "plane points" });
     }
     let h = homography_from_pairs(pairs)?;
-    let n = h.norm();
+    let n = h.norm_squared().fsqrt();
     if !all_finite(h.as_slice()) || !(n > T::zero()) {
         return Err(Error::Degenerate { reason: "the homography is singular" });
     }
@@ -116,7 +116,7 @@ pub fn pose_from_homography<T: Real>(h: &Matrix3<T>) -> Result<Se3<T>> {
         return Err(Error::NonFinite { what: "homography" });
     }
     let (h1, h2, h3) = (h.column(0).into_owned(), h.column(1).into_owned(), h.column(2).into_owned());
-    let d = h1.norm() + h2.norm();
+    let d = h1.norm_squared().fsqrt() + h2.norm_squared().fsqrt();
     if !(d > T::zero()) {
         return Err(Error::Degenerate { reason: "the homography is singular" });
     }
@@ -455,7 +455,7 @@ pub(crate) fn ippe_rotations<T: Real>(h: &Matrix3<T>) -> Result<[Matrix3<T>; 2]>
     // Rv: the rotation taking z onto the view ray of v (about z x ray).
     let ray = Vector3::new(v.x, v.y, T::one()).normalize();
     let axis = Vector3::new(-ray.y, ray.x, T::zero());
-    let s = axis.norm();
+    let s = axis.norm_squared().fsqrt();
     let rv =
         if s > T::zero() { Rotation::from_axis_angle(&axis, s.atan2(ray.z))? } else { Rotation::identity() };
     let rvm = rv.matrix();

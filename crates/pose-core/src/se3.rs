@@ -239,7 +239,7 @@ fn c4<T: Real>(th: T) -> T {
 pub fn left_jacobian<T: Real>(xi: &Vector6<T>) -> Matrix6<T> {
     let v = Vector3::new(xi[0], xi[1], xi[2]);
     let w = Vector3::new(xi[3], xi[4], xi[5]);
-    let th = w.norm();
+    let th = w.norm_squared().fsqrt();
     let (wx, vx) = (hat(&w), hat(&v));
     let wv = wx * vx;
     let vw = vx * wx;

@@ -919,8 +919,8 @@ impl<T: Real> Tracker<T> {
 
     /// Whether `pose` is a motion from the prediction a hand could make in one frame.
     fn plausible(&self, pose: &Se3<T>, pred: &Se3<T>, switched: bool) -> bool {
-        let dt = (pose.translation - pred.translation).norm();
-        let far = pred.translation.norm();
+        let dt = (pose.translation - pred.translation).norm_squared().fsqrt();
+        let far = pred.translation.norm_squared().fsqrt();
         (switched || pose.rotation.angle_to(&pred.rotation) <= self.options.max_rotation_step)
             && dt <= self.options.max_translation_step * far
     }
@@ -1046,7 +1046,7 @@ impl<T: Real> Tracker<T> {
         let ad = alpha(derivative_cutoff);
         let dr = (raw.rotation * f.pose.rotation.inverse()).log();
         let dt = raw.translation - f.pose.translation;
-        let far = f.pose.translation.norm().max(T::EPS);
+        let far = f.pose.translation.norm_squared().fsqrt().max(T::EPS);
         let mut next = f;
         let rate = Vector6::new(dr.x, dr.y, dr.z, dt.x / far, dt.y / far, dt.z / far);
         next.rate = f.rate + (rate - f.rate) * ad;

@@ -92,7 +92,7 @@ impl<T: Real> Obs<T, 3> for Rays<'_, T> {
     }
     #[inline(always)]
     fn predict(q: &Vector3<T>) -> Option<[T; 3]> {
-        let n = q.norm();
+        let n = q.norm_squared().fsqrt();
         if !(n > T::zero()) {
             return None;
         }
@@ -101,7 +101,7 @@ impl<T: Real> Obs<T, 3> for Rays<'_, T> {
     #[inline(always)]
     fn predict_jacobian(q: &Vector3<T>) -> [[T; 3]; 3] {
         // d (q / |q|) / dq = (I - u u^T) / |q|.
-        let n = q.norm();
+        let n = q.norm_squared().fsqrt();
         let u = q / n;
         core::array::from_fn(|r| {
             core::array::from_fn(|c| ((if r == c { T::one() } else { T::zero() }) - u[r] * u[c]) / n)
@@ -661,7 +661,7 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
                     // Every model has its three translation-like parameters first; their step
                     // scales with the point's distance so that the difference is as well
                     // resolved in micrometres as in kilometres (regression `lm_in_kilometres`).
-                    let h = if k < 3 { h0 * q.norm() } else { h0 };
+                    let h = if k < 3 { h0 * q.norm_squared().fsqrt() } else { h0 };
                     if !(h > T::zero()) {
                         return None;
                     }
@@ -1720,7 +1720,8 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             // whose own error is 0.24 degrees.)
             let end = U::pose(&state);
             let moved = initial.rotation.angle_to(&end.rotation) > T::lit(5f64.to_radians())
-                || (end.translation - initial.translation).norm() > T::lit(0.1) * initial.translation.norm();
+                || (end.translation - initial.translation).norm_squared().fsqrt()
+                    > T::lit(0.1) * initial.translation.norm_squared().fsqrt();
             n < POLISH_BELOW || !converged || moved
         }
     };

@@ -100,7 +100,7 @@ pub fn vee<T: Real>(m: &Matrix3<T>) -> Vector3<T> {
 /// assert_eq!(left_jacobian(&Vector3::<f64>::zeros()), Matrix3::identity());
 /// ```
 pub fn left_jacobian<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
-    let th = w.norm();
+    let th = w.norm_squared().fsqrt();
     if !(th <= T::lit(LARGE_ANGLE)) {
         // In the unit axis: `k k` would overflow for |w| above 1e19 (f32) or 1e154 (f64).
         let (a, th) = unit_axis(w);
@@ -141,7 +141,7 @@ pub fn exp_matrix_jacobian<T: Real>(w: &Vector3<T>) -> Result<nalgebra::SMatrix<
     if !all_finite(w.as_slice()) {
         return Err(Error::NonFinite { what: "rotation vector" });
     }
-    let t = w.norm();
+    let t = w.norm_squared().fsqrt();
     let (a, b) = (sinc(t), one_minus_cos_over_x2(t));
     let (c1, c2) = if t < T::taylor_threshold() {
         let t2 = t * t;
@@ -230,7 +230,7 @@ const LARGE_ANGLE: f64 = 1e4;
 fn unit_axis<T: Real>(w: &Vector3<T>) -> (Vector3<T>, T) {
     let s = w.amax();
     let u = w / s;
-    let n = u.norm();
+    let n = u.norm_squared().fsqrt();
     (u / n, s * n)
 }
 
@@ -251,7 +251,7 @@ fn check_jinv_domain<T: Real>(w: &Vector3<T>) -> Result<T> {
     if !all_finite(w.as_slice()) {
         return Err(Error::NonFinite { what: "rotation vector" });
     }
-    let th = w.norm();
+    let th = w.norm_squared().fsqrt();
     // Jl is singular at theta = 2 pi k, k >= 1; refuse a neighbourhood of relative size
     // sqrt(eps) where the inverse would have entries beyond 1/sqrt(eps).
     if th >= T::two_pi() * (T::one() - T::EPS.fsqrt()) {
@@ -438,7 +438,7 @@ impl<T: Real> Rotation<T> {
     /// ```
     pub fn from_rotation_vector(w: &Vector3<T>) -> Result<Self> {
         // The scaled norm only when the plain one overflows (it costs a division and a sqrt).
-        if !all_finite(w.as_slice()) || (!w.norm().finite() && !unit_axis(w).1.finite()) {
+        if !all_finite(w.as_slice()) || (!w.norm_squared().fsqrt().finite() && !unit_axis(w).1.finite()) {
             return Err(Error::NonFinite { what: "rotation vector" });
         }
         Ok(Self::exp_unchecked(w))
@@ -530,7 +530,7 @@ impl<T: Real> Rotation<T> {
         // 2 atan2(|v|, w) of the quaternion (w >= 0): what log().norm() gives, without scaling
         // the vector and taking its norm again.
         let q = UnitQuaternion::from_matrix_unchecked(&self.m);
-        T::lit(2.0) * q.vector().norm().atan2(q.w())
+        T::lit(2.0) * q.vector().norm_squared().fsqrt().atan2(q.w())
     }
 
     /// Angle in `[0, pi]` of `self^-1 other` (the geodesic distance).
