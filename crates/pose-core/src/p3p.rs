@@ -123,14 +123,35 @@ fn eig_known_zero<T: Real>(a: &Matrix3<T>) -> Option<(T, T, Vector3<T>, Vector3<
     let u1 = n.cross(&helper).normalize();
     let u2 = n.cross(&u1);
     let (b00, b01, b11) = ((a * u1).dot(&u1), (a * u1).dot(&u2), (a * u2).dot(&u2));
-    // Closed-form 2x2 symmetric eigen-decomposition (a Jacobi rotation).
+    // Closed-form 2x2 symmetric eigen-decomposition (a Jacobi rotation by the angle
+    // `theta = atan2(b01, diff) / 2`), its cosine and sine from the half-angle formulas:
+    // `atan2` and `sin_cos` were libm calls that evaluate in double, software floating point on
+    // a Cortex-M4 (about 2,500 instructions a P3P there, issue 23). The larger of `c` and `|s|`
+    // from its square root, the other from `b01 = 2 rad c s`, so that neither cancels.
     let half = T::lit(0.5);
     let mean = (b00 + b11) * half;
     let diff = (b00 - b11) * half;
-    let rad = diff.hypot(b01);
+    // `hypot` without libm: scaled by the larger magnitude (no overflow, no underflow).
+    let big = diff.abs().max(b01.abs());
+    let rad = if big > T::zero() {
+        let (p, q) = (diff / big, b01 / big);
+        big * (p * p + q * q).fsqrt()
+    } else {
+        T::zero()
+    };
     let (l0, l1) = (mean + rad, mean - rad);
-    let th = half * b01.atan2(diff);
-    let (s, c) = th.sin_cos();
+    let (c, s) = if !(rad > T::zero()) {
+        (T::one(), T::zero())
+    } else if diff >= T::zero() {
+        // cos(theta) >= 1/sqrt(2).
+        let c = ((rad + diff) / (T::lit(2.0) * rad)).fsqrt();
+        (c, b01 / (T::lit(2.0) * rad * c))
+    } else {
+        // |sin(theta)| >= 1/sqrt(2), with the sign of b01 (atan2's: -0 gives -pi/2).
+        let s = ((rad - diff) / (T::lit(2.0) * rad)).fsqrt();
+        let s = if b01.is_sign_negative() { -s } else { s };
+        (b01 / (T::lit(2.0) * rad * s), s)
+    };
     let e0 = u1 * c + u2 * s;
     let e1 = u2 * c - u1 * s;
     if l0.abs() >= l1.abs() {
