@@ -165,8 +165,9 @@ def better_branch_deg(X, px, R):
     return min(angle_deg(rot(r), R) for r in rvs) if n else np.inf
 
 
-def run_hand(name, X, depth):
-    rows = {c: {"flips": 0, "eligible": 0, "rot": [], "trans": [], "time": []} for c in CONFIGS}
+def run_hand(name, X, depth, configs=None):
+    configs = configs or CONFIGS
+    rows = {c: {"flips": 0, "eligible": 0, "rot": [], "trans": [], "time": []} for c in configs}
     for noise in NOISES:
         for s in range(SEQUENCES):
             seed = 1000 * NOISES.index(noise) + s + (0 if len(X) == 4 else 50000)
@@ -174,7 +175,7 @@ def run_hand(name, X, depth):
             seq = hand_sequence(rng, depth)
             frames = observe(rng, X, seq, noise, events=True)
             better = [better_branch_deg(X, px, R) if px is not None else np.inf for px, (R, _) in zip(frames, seq)]
-            for c, make in CONFIGS.items():
+            for c, make in configs.items():
                 solver = make(X)
                 r = rows[c]
                 for px, (R, tv), b in zip(frames, seq, better):
@@ -192,9 +193,9 @@ def run_hand(name, X, depth):
     return rows
 
 
-def run_still(X, depth):
+def run_still(X, depth, configs=None):
     out = {}
-    for c, make in CONFIGS.items():
+    for c, make in (configs or CONFIGS).items():
         jitter, progress, times = [], np.zeros(6), []
         count = 0
         for noise in NOISES:
@@ -264,24 +265,22 @@ def sweep():
     """The smoothing's trade-off over a grid of its three knobs, through the Tracker itself:
     per target the jitter ratio, the lag and the hand's median rotation error smoothed over raw
     (how the defaults were chosen: ARCHITECTURE.md, "Tracking")."""
-    global CONFIGS
-    saved = CONFIGS
     raw = {}
     for name, (X, depth) in TARGETS.items():
-        CONFIGS = {"raw": lambda X: PosekitTracker(X)}
-        raw[name] = (run_still(X, depth)["raw"], np.median(run_hand(name, X, depth)["raw"]["rot"]))
+        configs = {"raw": lambda X: PosekitTracker(X)}
+        raw[name] = (run_still(X, depth, configs)["raw"], np.median(run_hand(name, X, depth, configs)["raw"]["rot"]))
     for mc in (0.005, 0.01, 0.02, 0.05):
         for beta in (0.02, 0.05, 0.1, 0.12):
             for dc in (0.03, 0.05, 0.1):
                 knobs = {"min_cutoff": mc, "beta": beta, "derivative_cutoff": dc}
-                CONFIGS = {"s": lambda X: PosekitTracker(X, smoothing=knobs)}
+                configs = {"s": lambda X: PosekitTracker(X, smoothing=knobs)}
                 row = [f"min_cutoff {mc} beta {beta} derivative_cutoff {dc}"]
                 for name, (X, depth) in TARGETS.items():
-                    st, rot = run_still(X, depth)["s"], np.median(run_hand(name, X, depth)["s"]["rot"])
+                    st = run_still(X, depth, configs)["s"]
+                    rot = np.median(run_hand(name, X, depth, configs)["s"]["rot"])
                     row.append(f"{name}: jitter {st['jitter'] / raw[name][0]['jitter']:.2f} lag {st['lag']} "
                                f"rotation error {rot / raw[name][1]:.2f}")
                 print(" | ".join(row), flush=True)
-    CONFIGS = saved
 
 
 def main():

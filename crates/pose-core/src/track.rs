@@ -884,11 +884,10 @@ impl<T: Real> Tracker<T> {
                 // The frame's share of the noise estimate: the better branch's residual
                 // variance for a planar target (the CUSUM's evidence was measured with it; the
                 // refined fit's, smaller, doubled the marker's flips), the refined fit's else.
-                let frame_var = branch_var.unwrap_or_else(|| residual_var(T::from_count(frame.len()), rms));
+                let v = branch_var.unwrap_or_else(|| residual_var(T::from_count(frame.len()), rms));
                 if let Some(s) = self.state.as_mut() {
                     s.evidence = evidence;
-                    if frame_var.finite() && frame_var > T::zero() {
-                        let v = frame_var;
+                    if v.finite() && v > T::zero() {
                         // Averaged over about NOISE_FRAMES tracked frames, each frame's share
                         // at most four times the estimate (an outlier corner must not inflate
                         // it), within a factor 10 of the prior's deviation (a run of noise-free
