@@ -129,10 +129,51 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
     /// assert_eq!(<f64 as Real>::gimbal_tolerance(), 1e-7); // scipy's
     /// ```
     fn gimbal_tolerance() -> Self;
+
+    /// `f` on `len` numbers of scratch whose contents are unspecified (the solver's workspace,
+    /// which it writes before it reads, as it does a caller's). This default allocates; f32
+    /// and f64 with `std` reuse a buffer kept per thread: two fresh allocations of a few
+    /// hundred kilobytes per solve made glibc's heap shrink and grow again every call, about
+    /// 60 page faults and twice the time of a solve at N = 10,000.
+    #[doc(hidden)]
+    #[cfg(feature = "alloc")]
+    fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [Self]) -> R) -> R {
+        f(&mut alloc::vec![Self::zero(); len])
+    }
+}
+
+/// The most numbers a thread's scratch keeps between calls (8 MB of f64).
+#[cfg(feature = "std")]
+const SCRATCH_KEEP: usize = 1 << 20;
+
+/// [`Real::with_scratch`] through a thread's buffer: taken out of its cell for the call (a
+/// nested call, or one after a panic in `f`, finds the cell empty and allocates its own).
+#[cfg(feature = "std")]
+fn scratch_in<T: Copy + Default + 'static, R>(
+    key: &'static std::thread::LocalKey<core::cell::Cell<alloc::vec::Vec<T>>>,
+    len: usize,
+    f: impl FnOnce(&mut [T]) -> R,
+) -> R {
+    let mut buf = key.try_with(|c| c.take()).unwrap_or_default();
+    if buf.len() < len {
+        buf.resize(len, T::default());
+    }
+    let r = f(&mut buf[..len]);
+    if buf.len() <= SCRATCH_KEEP {
+        let _ = key.try_with(|c| c.set(buf));
+    }
+    r
 }
 
 impl Real for f64 {
     const EPS: Self = f64::EPSILON;
+    #[cfg(feature = "std")]
+    fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [Self]) -> R) -> R {
+        std::thread_local! {
+            static SCRATCH: core::cell::Cell<alloc::vec::Vec<f64>> = const { core::cell::Cell::new(alloc::vec::Vec::new()) };
+        }
+        scratch_in(&SCRATCH, len, f)
+    }
     const NAME: &'static str = "f64";
     #[inline(always)]
     fn lit(x: f64) -> Self {
@@ -180,6 +221,13 @@ impl Real for f64 {
 
 impl Real for f32 {
     const EPS: Self = f32::EPSILON;
+    #[cfg(feature = "std")]
+    fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [Self]) -> R) -> R {
+        std::thread_local! {
+            static SCRATCH: core::cell::Cell<alloc::vec::Vec<f32>> = const { core::cell::Cell::new(alloc::vec::Vec::new()) };
+        }
+        scratch_in(&SCRATCH, len, f)
+    }
     const NAME: &'static str = "f32";
     #[inline(always)]
     fn lit(x: f64) -> Self {

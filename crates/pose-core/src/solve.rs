@@ -93,6 +93,85 @@ pub fn rms_px<T: Real>(camera: &Camera<T>, pose: &Se3<T>, points: &[Vector3<T>],
 /// assert!(normalize_pixels(&cam, &[Vector2::new(f64::NAN, 0.0)]).is_err());
 /// ```
 pub fn normalize_pixels<T: Real>(camera: &Camera<T>, pixels: &[Vector2<T>]) -> Result<Vec<Vector2<T>>> {
+    if matches!(camera.distortion, Distortion::None) {
+        // The finite check alone (the moments cost 1.5 us more at N = 10,000).
+        let d: Vec<Vector2<T>> = pixels.iter().map(|p| camera.intrinsics.pixel_to_normalized(p)).collect();
+        if !crate::real::all_finite_vectors(&d) {
+            return Err(Error::NonFinite { what: "image point" });
+        }
+        return Ok(d);
+    }
+    normalize_lens(camera, pixels)
+}
+
+/// [`normalize_pixels`] and the pixels' spread ([`pixel_spread`]), which the acceptance test
+/// takes: without a lens from the normalized points' moments in the same pass.
+fn normalize_with_spread<T: Real>(camera: &Camera<T>, pixels: &[Vector2<T>]) -> Result<(Vec<Vector2<T>>, T)> {
+    if matches!(camera.distortion, Distortion::None) {
+        return normalize_pinhole(&camera.intrinsics, pixels);
+    }
+    Ok((normalize_lens(camera, pixels)?, pixel_spread(pixels)))
+}
+
+/// `K^-1 p` in a map the compiler vectorises, then one pass over the result in lanes (the AVX2
+/// copy where the CPU has it) for the moments about the first point: finite sums mean every
+/// point is finite (a NaN or an infinity makes its sums so), and `K`'s linear part turns them
+/// into the pixels' spread. Separately the finite check and the spread were 10 % of a solve
+/// at N = 10,000. Sums that overflow with every point finite (coordinates near the type's
+/// range) take the pixels' own spread.
+fn normalize_pinhole<T: Real>(
+    k: &crate::camera::Intrinsics<T>,
+    pixels: &[Vector2<T>],
+) -> Result<(Vec<Vector2<T>>, T)> {
+    let d: Vec<Vector2<T>> = pixels.iter().map(|p| k.pixel_to_normalized(p)).collect();
+    let Some(first) = d.first().copied() else { return Ok((d, T::zero())) };
+    let m = crate::wide::run(
+        #[inline(always)]
+        || moments_about(&d, first),
+    );
+    if !crate::real::all_finite(&m) {
+        if !crate::real::all_finite_vectors(&d) {
+            return Err(Error::NonFinite { what: "image point" });
+        }
+        return Ok((d, pixel_spread(pixels)));
+    }
+    let n = T::from_count(d.len());
+    let (mx, my) = (m[0] / n, m[1] / n);
+    let (vxx, vyy, vxy) = (m[2] / n - mx * mx, m[3] / n - my * my, m[4] / n - mx * my);
+    let var = k.fx * k.fx * vxx + T::lit(2.0) * k.fx * k.skew * vxy + (k.skew * k.skew + k.fy * k.fy) * vyy;
+    Ok((d, var.max(T::zero()).fsqrt()))
+}
+
+/// `[sum dx, sum dy, sum dx^2, sum dy^2, sum dx dy]` of `d - origin`, in four lanes.
+#[inline(always)]
+fn moments_about<T: Real>(d: &[Vector2<T>], origin: Vector2<T>) -> [T; 5] {
+    let mut acc = [[T::zero(); 4]; 5];
+    let chunks = d.chunks_exact(4);
+    let tail = chunks.remainder();
+    for c in chunks {
+        let dx: [T; 4] = core::array::from_fn(|l| c[l].x - origin.x);
+        let dy: [T; 4] = core::array::from_fn(|l| c[l].y - origin.y);
+        for l in 0..4 {
+            acc[0][l] += dx[l];
+            acc[1][l] += dy[l];
+            acc[2][l] += dx[l] * dx[l];
+            acc[3][l] += dy[l] * dy[l];
+            acc[4][l] += dx[l] * dy[l];
+        }
+    }
+    for q in tail {
+        let (dx, dy) = (q.x - origin.x, q.y - origin.y);
+        acc[0][0] += dx;
+        acc[1][0] += dy;
+        acc[2][0] += dx * dx;
+        acc[3][0] += dy * dy;
+        acc[4][0] += dx * dy;
+    }
+    core::array::from_fn(|k| (acc[k][0] + acc[k][1]) + (acc[k][2] + acc[k][3]))
+}
+
+/// [`normalize_pixels`] through a lens.
+fn normalize_lens<T: Real>(camera: &Camera<T>, pixels: &[Vector2<T>]) -> Result<Vec<Vector2<T>>> {
     if matches!(camera.distortion, Distortion::Fisheye(_) | Distortion::Polynomial(_)) {
         // Into a Vec of the right size (collecting the Results grew it by reallocation: a
         // quarter of this function's instructions at N = 1000).
@@ -170,6 +249,7 @@ fn accept_solution<T: Real>(
     s: &Solution<T>,
     points: &[Vector3<T>],
     pixels: &[Vector2<T>],
+    spread: T,
     options: &Options<T>,
 ) -> Result<T> {
     let fused =
@@ -182,7 +262,7 @@ fn accept_solution<T: Real>(
                     what: "reprojection error (the input exceeds the scalar type's range)",
                 });
             }
-            let limit = acceptance_limit(&options.acceptance, rms, s.rms, pixel_spread(pixels));
+            let limit = acceptance_limit(&options.acceptance, rms, s.rms, spread);
             if !(rms <= limit) {
                 return Err(Error::PoorFit { rms_px: rms.to_f64(), limit_px: limit.to_f64() });
             }
@@ -243,17 +323,18 @@ fn refine_starts<T: Real, const S: usize>(
     // Where the planarity test has found the points finite and `normalize_pixels` the
     // observations, not again (two passes: 4 % of a planar solve at N = 10,000).
     problem.validate_with(!finite_checked)?;
-    let mut ws = alloc::vec![T::zero(); crate::refine::workspace_len(problem, options)];
     let mut out = [Refined::Failed(Error::Degenerate { reason: "the start was not refined" }); S];
     let k = count.min(S);
-    crate::refine::refine_starts_validated(
-        problem,
-        &starts[..k],
-        options,
-        &mut ws,
-        &mut out[..k],
-        crate::refine::Finish::Every,
-    )?;
+    T::with_scratch(crate::refine::workspace_len(problem, options), |ws| {
+        crate::refine::refine_starts_validated(
+            problem,
+            &starts[..k],
+            options,
+            ws,
+            &mut out[..k],
+            crate::refine::Finish::Every,
+        )
+    })?;
     Ok(out)
 }
 
@@ -556,7 +637,7 @@ pub fn solve_pnp_pixels<T: Real>(
         _ => None,
     };
     let planar = || planar.map_or_else(|| is_planar(points), Ok);
-    let m = normalize_pixels(camera, pixels)?;
+    let (m, spread) = normalize_with_spread(camera, pixels)?;
     let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
     let mut accepted = None;
     let (pose, iterations, covariance, name) = match method {
@@ -605,7 +686,7 @@ pub fn solve_pnp_pixels<T: Real>(
                 let start = planar_pose(points, &m)?[0].pose;
                 from_solution(refine(&problem, &start, &o)?, name)
             } else {
-                let (s, rms) = nonplanar(&problem, points, pixels, &m, camera, &o, options)?;
+                let (s, rms) = nonplanar(&problem, points, pixels, (&m, spread), camera, &o, options)?;
                 accepted = Some(rms);
                 from_solution(s, name)
             }
@@ -634,10 +715,10 @@ pub fn solve_pnp_pixels<T: Real>(
                     _ => b,
                 });
                 let best = best.ok_or(Error::Degenerate { reason: "no planar pose could be refined" })?;
-                accepted = Some(accept_solution(camera, &best, points, pixels, options)?);
+                accepted = Some(accept_solution(camera, &best, points, pixels, spread, options)?);
                 from_solution(best, "auto")
             } else {
-                let (s, rms) = nonplanar(&problem, points, pixels, &m, camera, options, options)?;
+                let (s, rms) = nonplanar(&problem, points, pixels, (&m, spread), camera, options, options)?;
                 accepted = Some(rms);
                 from_solution(s, "auto")
             }
@@ -661,14 +742,14 @@ fn nonplanar<T: Real>(
     problem: &Problem<'_, T>,
     points: &[Vector3<T>],
     pixels: &[Vector2<T>],
-    m: &[Vector2<T>],
+    (m, spread): (&[Vector2<T>], T),
     camera: &Camera<T>,
     o: &Options<T>,
     options: &Options<T>,
 ) -> Result<(Solution<T>, T)> {
     let checked = |s: Result<Solution<T>>| -> Result<(Solution<T>, T)> {
         let s = s?;
-        let rms = accept_solution(camera, &s, points, pixels, options)?;
+        let rms = accept_solution(camera, &s, points, pixels, spread, options)?;
         Ok((s, rms))
     };
     let from = |start: Result<Se3<T>>| checked(start.and_then(|start| refine(problem, &start, o)));
@@ -798,7 +879,7 @@ pub fn solve_planar_pixels<T: Real>(
     if !crate::real::all_finite_vectors(points) {
         return Err(Error::NonFinite { what: "3D points" });
     }
-    let m = normalize_pixels(camera, pixels)?;
+    let (m, spread) = normalize_with_spread(camera, pixels)?;
     let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
     let cands = planar_start(points, &m, options)?;
     let refined = refine_starts(&problem, &[cands[0].pose, cands[1].pose], 2, options, true)?;
@@ -841,7 +922,7 @@ pub fn solve_planar_pixels<T: Real>(
     // The better pose passes the acceptance test like every other estimate; the other is the
     // alternative of the planar ambiguity, reported with its own error whatever it is.
     out[0].rms_px = match &best {
-        Some(s) if s.pose == out[0].pose => accept_solution(camera, s, points, pixels, options)?,
+        Some(s) if s.pose == out[0].pose => accept_solution(camera, s, points, pixels, spread, options)?,
         _ => accept(camera, &out[0].pose, points, pixels, options)?,
     };
     finite_pose(&out[1].pose)?;
@@ -1508,5 +1589,48 @@ pub fn solve_pnp_generic_pixels<T: Real>(
             Ok(out)
         }
         _ => Ok(alloc::vec![solve_pnp_pixels(points, pixels, camera, method, options)?]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::Intrinsics;
+    use crate::rng::Rng;
+
+    /// The spread from the normalized points' moments (the fused pass of `normalize_pinhole`)
+    /// is the pixels' own (`pixel_spread`), skew included, to the rounding of either type; a
+    /// non-finite pixel is an error, and finite pixels whose moments overflow take the pixels'
+    /// spread.
+    fn fused_spread_is_the_pixels_for<T: Real>() {
+        let mut rng = Rng::new(3);
+        let l = |x: f64| T::lit(x);
+        let k = Intrinsics::with_skew(l(810.0), l(790.0), l(320.0), l(240.0), l(2.5)).unwrap();
+        for n in [1usize, 2, 5, 8, 37, 1000] {
+            let px: Vec<Vector2<T>> = (0..n)
+                .map(|_| Vector2::new(rng.range(l(0.0), l(640.0)), rng.range(l(0.0), l(480.0))))
+                .collect();
+            let (m, spread) = normalize_pinhole(&k, &px).unwrap();
+            assert_eq!(m, normalize_pixels(&Camera::pinhole(k), &px).unwrap());
+            let want = pixel_spread(&px);
+            // Each sum's rounding, about eps per point and per operation, over spreads of ~200 px.
+            let tol = l(64.0) * T::EPS * T::from_count(n) * (T::one() + want);
+            assert!((spread - want).abs() <= tol, "{} n {n}: {spread} vs {want}", T::NAME);
+        }
+        let mut px = alloc::vec![Vector2::new(l(10.0), l(20.0)); 9];
+        px[4].x = T::zero() / T::zero();
+        assert!(matches!(normalize_pinhole(&k, &px), Err(Error::NonFinite { .. })));
+        // Squares beyond the type's range, every coordinate finite.
+        let huge = T::max_value().unwrap() / l(4.0);
+        let px = [Vector2::new(huge, l(0.0)), Vector2::new(-huge, l(0.0)), Vector2::new(l(0.0), l(1.0))];
+        let (_, spread) =
+            normalize_pinhole(&Intrinsics::new(l(1.0), l(1.0), l(0.0), l(0.0)).unwrap(), &px).unwrap();
+        assert_eq!(spread, pixel_spread(&px));
+    }
+
+    #[test]
+    fn fused_spread_is_the_pixels() {
+        fused_spread_is_the_pixels_for::<f64>();
+        fused_spread_is_the_pixels_for::<f32>();
     }
 }

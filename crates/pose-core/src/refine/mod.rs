@@ -754,8 +754,7 @@ pub(crate) fn solve_pnp_finite<T: Real>(
     problem: &Problem<'_, T>,
     options: &Options<T>,
 ) -> Result<Solution<T>> {
-    let mut ws = alloc::vec![T::zero(); workspace_len(problem, options)];
-    solve_pnp_with(problem, options, &mut ws, false)
+    T::with_scratch(workspace_len(problem, options), |ws| solve_pnp_with(problem, options, ws, false))
 }
 
 fn solve_pnp_with<T: Real>(
@@ -819,8 +818,7 @@ pub fn register_in<T: Real>(
 /// ```
 #[cfg(feature = "alloc")]
 pub fn solve_pnp<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) -> Result<Solution<T>> {
-    let mut ws = alloc::vec![T::zero(); workspace_len(problem, options)];
-    solve_pnp_in(problem, options, &mut ws)
+    T::with_scratch(workspace_len(problem, options), |ws| solve_pnp_in(problem, options, ws))
 }
 
 /// The patent's tracking setting: frames solved in order, each starting from the previous

@@ -119,7 +119,10 @@ impl<T: Real> Obs<T, 3> for Rays<'_, T> {
 /// strategies (the stored `J` or `Jp`), 0 for the updated one and where the iteration runs on
 /// a subset ([`Options::subset_points`]: the subset iterates on the updated Jacobian, the
 /// finish on the first pass's `J^T J`, and should the subset fail, every point is solved by
-/// the updated LM; none of them stores a Jacobian).
+/// the updated LM; none of them stores a Jacobian). Where a subset's finish over every point
+/// runs in SIMD lanes (2D-3D, se(3), not on 32-bit ARM), `3 N` more: the points' coordinates
+/// as three columns, which its passes read without gathering each point's three numbers
+/// (21 % of a pass at N = 10,000). A workspace without them is used as before.
 ///
 /// ```
 /// use pose_core::refine::{workspace_len, Options, Problem};
@@ -127,19 +130,46 @@ impl<T: Real> Obs<T, 3> for Rays<'_, T> {
 /// let (p, m) = ([Vector3::<f64>::zeros(); 10], [Vector2::zeros(); 10]);
 /// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::default()), 10 * 2 * 6);
 /// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::method("lm").unwrap()), 0);
-/// // 10,000 points: the subset of every 40th applies, and nothing is stored.
+/// // 10,000 points: the subset of every 40th applies, and no Jacobian is stored.
 /// let (p, m) = (vec![Vector3::<f64>::zeros(); 10_000], vec![Vector2::zeros(); 10_000]);
-/// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::default()), 0);
+/// let columns = if cfg!(target_arch = "arm") { 0 } else { 3 * 10_000 };
+/// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::default()), columns);
 /// ```
 pub fn workspace_len<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) -> usize {
-    if options.jacobian == JacobianStrategy::Updated
-        || subset_stride(problem.len(), options).is_some()
-        || whole_gauss_newton(problem.len(), options)
-    {
+    if subset_stride(problem.len(), options).is_some() {
+        return columns_len(problem, options);
+    }
+    if options.jacobian == JacobianStrategy::Updated || whole_gauss_newton(problem.len(), options) {
         return 0;
     }
     let dof = if options.parametrization == PoseParametrization::Quaternion { 7 } else { 6 };
     problem.len() * problem.rows_per_point() * dof
+}
+
+/// The workspace of the columns ([`workspace_len`]) of a problem whose finish runs in lanes:
+/// the closed-form pass's conditions ([`Passes::pass`]) on normalized image points.
+fn columns_len<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) -> usize {
+    let lanes = LANES > 1
+        && matches!(problem.observations, Observations::Normalized(_))
+        && matches!(options.parametrization, PoseParametrization::Se3 | PoseParametrization::EulerR3)
+        && options.update == Update::Compositional
+        && options.derivatives == Derivatives::Analytic
+        && matches!(options.loss, Loss::Squared);
+    if lanes {
+        3 * problem.len()
+    } else {
+        0
+    }
+}
+
+/// `points` as three columns `x.., y.., z..` into `out` (`3 N` long).
+fn fill_columns<T: Real>(points: &[Vector3<T>], out: &mut [T]) {
+    let n = points.len();
+    let (xs, rest) = out.split_at_mut(n);
+    let (ys, zs) = rest.split_at_mut(n);
+    for (((p, x), y), z) in points.iter().zip(xs).zip(ys).zip(zs) {
+        (*x, *y, *z) = (p.x, p.y, p.z);
+    }
 }
 
 /// The stride of [`Options::subset_points`]' subset when it applies to `n` points. Weights are
@@ -265,14 +295,17 @@ pub(crate) fn refine_starts_validated<T: Real>(
     finish: Finish,
 ) -> Result<()> {
     check_options(options)?;
-    let need = workspace_len(problem, options);
+    // The columns are optional: a workspace without them is used as before.
+    let full = workspace_len(problem, options);
+    let need = if subset_stride(problem.len(), options).is_some() { 0 } else { full };
     if workspace.len() < need {
         return Err(Error::InvalidArgument {
             what: "workspace",
             reason: "shorter than workspace_len(problem, options)",
         });
     }
-    let ws = &mut workspace[..need];
+    let len = full.min(workspace.len());
+    let ws = &mut workspace[..len];
     // Polish::Auto below POLISH_BELOW points: T1 is too often poor for a fixed Jacobian, and its
     // iterations might leave T1's basin before failing; the updated LM from T1 is the polish
     // from the start (and at these sizes costs a few microseconds).
@@ -312,6 +345,7 @@ pub(crate) fn refine_starts_validated<T: Real>(
             intrinsics: problem.intrinsics,
             opt: *opt,
             obs,
+            columns: None,
         }
     }
     use PoseParametrization as P;
@@ -387,8 +421,7 @@ pub fn refine<T: Real>(
     initial: &Se3<T>,
     options: &Options<T>,
 ) -> Result<Solution<T>> {
-    let mut ws = alloc::vec![T::zero(); workspace_len(problem, options)];
-    refine_in(problem, initial, options, &mut ws)
+    T::with_scratch(workspace_len(problem, options), |ws| refine_in(problem, initial, options, ws))
 }
 
 fn check_options<T: Real>(o: &Options<T>) -> Result<()> {
@@ -434,6 +467,9 @@ struct Ctx<'a, T, O> {
     intrinsics: Option<Intrinsics<T>>,
     opt: Options<T>,
     obs: O,
+    /// The points as columns `x.., y.., z..` ([`workspace_len`]), for the lanes of a pass over
+    /// every point; `None` reads `points`.
+    columns: Option<&'a [T]>,
 }
 
 /// The sums of one pass over the points.
@@ -499,7 +535,34 @@ impl<T: Real, O> Ctx<'_, T, O> {
         // Lanes filled straight from the chunk (a lane array written point by point at a
         // run-time index went through the stack and stalled every load: 2.5x slower).
         let mut rest = 0;
-        if LANES > 1 && self.stride == 1 {
+        if let (true, 1, Some(cols)) = (LANES > 1, self.stride, self.columns) {
+            // The same lanes from the columns: four numbers a load, no gathering.
+            let n = self.points.len();
+            let (xs, others) = cols.split_at(n);
+            let (ys, zs) = others.split_at(n);
+            rest = n - n % LANES;
+            let chunks = xs.chunks_exact(LANES).zip(ys.chunks_exact(LANES)).zip(zs.chunks_exact(LANES));
+            for (c, ((px, py), pz)) in chunks.enumerate() {
+                // One coordinate an array (a closure returning all three was not inlined: a
+                // call per point, scalar).
+                let x3: [T; LANES] = core::array::from_fn(|l| r00 * px[l] + r01 * py[l] + r02 * pz[l] + tx);
+                let y3: [T; LANES] = core::array::from_fn(|l| r10 * px[l] + r11 * py[l] + r12 * pz[l] + ty);
+                let z3: [T; LANES] = core::array::from_fn(|l| r20 * px[l] + r21 * py[l] + r22 * pz[l] + tz);
+                let o: [[T; R]; LANES] = self.obs.observed_chunk::<LANES>(c * LANES);
+                let w: [T; LANES] = core::array::from_fn(|l| weight(c * LANES + l));
+                for (z, w) in z3.iter().zip(&w) {
+                    in_front &= *z > T::zero() || (W && *w == T::zero());
+                }
+                acc.add::<Q, W>(
+                    x3,
+                    y3,
+                    z3,
+                    core::array::from_fn(|l| o[l][0]),
+                    core::array::from_fn(|l| o[l][1]),
+                    w,
+                );
+            }
+        } else if LANES > 1 && self.stride == 1 {
             let chunks = self.points.chunks_exact(LANES);
             rest = self.points.len() - chunks.remainder().len();
             for (c, chunk) in chunks.enumerate() {
@@ -1112,7 +1175,15 @@ fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O
                     ..opt
                 };
                 let c = Ctx { stride: 1, finish: true, statistical_stop: true, opt: finish, ..*ctx };
-                run::<T, R, D, U, O>(&c, initial, ws)
+                // The finish stores no Jacobian: the workspace holds the columns its lanes read.
+                let cols = 3 * ctx.points.len();
+                if LANES > 1 && ws.len() >= cols {
+                    let (head, rest) = ws.split_at_mut(cols);
+                    fill_columns(ctx.points, head);
+                    run::<T, R, D, U, O>(&Ctx { columns: Some(&*head), ..c }, initial, rest)
+                } else {
+                    run::<T, R, D, U, O>(&c, initial, ws)
+                }
             }
             Phase::Whole if opt.jacobian != JacobianStrategy::Updated && ws.len() < n * R * D => {
                 // The workspace holds the subset's Jacobian only (workspace_len): every point
@@ -1799,6 +1870,7 @@ fn run<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O: Obs<T, 
             intrinsics: None,
             opt: Options { loss: Loss::Squared, derivatives: Derivatives::Analytic, ..opt },
             obs: ctx.obs,
+            columns: ctx.columns,
         };
         c6.pass::<6, Se3Compositional>(&pose, Pass::Full { store: false }, &mut [])
             .map(|e| finish_q(&e.q, None, T::zero(), T::zero(), &[T::one(); 6]))
@@ -1935,6 +2007,7 @@ mod tests {
                 intrinsics: Some(k),
                 opt,
                 obs: Image(&obs),
+                columns: None,
             };
             let (fast, slow) = (mk(fast_opt), mk(slow_opt));
             let mut ws = alloc::vec![T::zero(); 12 * n];
@@ -1987,9 +2060,17 @@ mod tests {
         for n in [1usize, 3, 4, 5, 9, 33, 130] {
             let (pose, pts, obs) = lane_scene::<T>(&mut rng, n);
             let w: alloc::vec::Vec<T> = (0..n).map(|i| T::from_count(i % 3)).collect();
-            for (stride, weights, finish) in
-                [(1, None, false), (2, None, false), (1, Some(&w[..]), false), (1, None, true)]
-            {
+            let mut cols = alloc::vec![T::zero(); 3 * n];
+            fill_columns(&pts, &mut cols);
+            let configs = [
+                (1, None, false, None),
+                (2, None, false, None),
+                (1, Some(&w[..]), false, None),
+                (1, None, true, None),
+                (1, None, true, Some(&cols[..])),
+                (1, Some(&w[..]), false, Some(&cols[..])),
+            ];
+            for (stride, weights, finish, columns) in configs {
                 let ctx = Ctx {
                     points: &pts,
                     stride,
@@ -1999,6 +2080,7 @@ mod tests {
                     intrinsics: Some(k),
                     opt: Options::<T>::default(),
                     obs: Image(&obs),
+                    columns,
                 };
                 let mut ws = alloc::vec![T::zero(); 12 * n];
                 let _ = ctx.pass_pnp_se3::<6>(&pose, Pass::Full { store: true }, &mut ws);
@@ -2026,6 +2108,100 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The lanes read from the columns ([`workspace_len`]) give the bits of the lanes that
+    /// gather each point, for every pass kind with and without weights and every lane tail.
+    #[cfg(feature = "alloc")]
+    fn columns_are_bitwise_the_points_for<T: Real>() {
+        let mut rng = Rng::new(17);
+        let k =
+            Intrinsics::with_skew(T::lit(810.0), T::lit(790.0), T::lit(320.0), T::lit(240.0), T::lit(2.5))
+                .unwrap();
+        for n in [1usize, 3, 4, 5, 9, 33, 130] {
+            let (pose, pts, obs) = lane_scene::<T>(&mut rng, n);
+            let w: alloc::vec::Vec<T> = (0..n).map(|i| T::from_count(i % 3)).collect();
+            let mut cols = alloc::vec![T::zero(); 3 * n];
+            fill_columns(&pts, &mut cols);
+            for weights in [None, Some(&w[..])] {
+                let mk = |columns| Ctx {
+                    points: &pts,
+                    stride: 1,
+                    finish: true,
+                    statistical_stop: false,
+                    weights,
+                    intrinsics: Some(k),
+                    opt: Options::<T>::default(),
+                    obs: Image(&obs),
+                    columns,
+                };
+                let (a, b) = (mk(None), mk(Some(&cols[..])));
+                for pass in [Pass::Full { store: false }, Pass::Gradient] {
+                    let bits = |e: Option<Eval<T, 6>>| {
+                        e.map(|e| {
+                            let mut v = alloc::vec![e.cost, e.wsq, e.sq, e.px];
+                            v.extend_from_slice(&e.g);
+                            v.extend(e.q.iter().flatten().copied());
+                            v.iter().map(|x| x.to_f64().to_bits()).collect::<alloc::vec::Vec<u64>>()
+                        })
+                    };
+                    let (ea, eb) = (
+                        a.pass_pnp_se3::<6>(&pose, pass, &mut []),
+                        b.pass_pnp_se3::<6>(&pose, pass, &mut []),
+                    );
+                    assert!(ea.is_some(), "{} n {n} {pass:?}", T::NAME);
+                    assert_eq!(
+                        bits(ea),
+                        bits(eb),
+                        "{} n {n} {pass:?} weights {}",
+                        T::NAME,
+                        weights.is_some()
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    #[cfg(feature = "alloc")]
+    fn columns_are_bitwise_the_points() {
+        columns_are_bitwise_the_points_for::<f64>();
+        columns_are_bitwise_the_points_for::<f32>();
+    }
+
+    /// A subset's finish reads the columns where the workspace has room for them, and gives
+    /// the pose of a workspace without them, to the bit.
+    #[test]
+    #[cfg(feature = "alloc")]
+    fn finish_with_columns_is_the_finish_without() {
+        let mut rng = Rng::new(5);
+        let truth = Se3::new(
+            crate::Rotation::from_rotation_vector(&Vector3::new(0.2, -0.1, 0.3)).unwrap(),
+            Vector3::new(0.1, -0.2, 6.0),
+        );
+        let pts: alloc::vec::Vec<Vector3<f64>> = (0..3001)
+            .map(|_| Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)))
+            .collect();
+        let m: alloc::vec::Vec<Vector2<f64>> = pts
+            .iter()
+            .map(|p| {
+                let c = truth.transform_point(p);
+                Vector2::new(c.x / c.z + 1e-3 * rng.normal::<f64>(), c.y / c.z + 1e-3 * rng.normal::<f64>())
+            })
+            .collect();
+        let problem = crate::refine::Problem::pnp(&pts, &m);
+        let o = Options::default();
+        let need = workspace_len(&problem, &o);
+        assert_eq!(need, if LANES > 1 { 3 * pts.len() } else { 0 });
+        let start = Se3::new(
+            crate::Rotation::from_rotation_vector(&Vector3::new(0.25, -0.05, 0.3)).unwrap(),
+            Vector3::new(0.0, -0.1, 6.2),
+        );
+        let a = refine_in(&problem, &start, &o, &mut alloc::vec![0.0f64; need]).unwrap();
+        let b = refine_in(&problem, &start, &o, &mut []).unwrap();
+        assert_eq!(a.pose, b.pose);
+        assert_eq!(a.cost.to_bits(), b.cost.to_bits());
+        assert!(a.pose.rotation.angle_to(&truth.rotation) < 1e-3);
     }
 
     #[test]
@@ -2067,6 +2243,7 @@ mod tests {
                 intrinsics: Some(k),
                 opt,
                 obs: Image(&obs),
+                columns: None,
             };
             let (fast, slow) = (mk(fast_opt), mk(slow_opt));
             let tol = |x: T| T::lit(64.0) * T::EPS * T::from_count(n) * (T::one() + x.abs());
@@ -2140,6 +2317,7 @@ mod tests {
             intrinsics: None,
             opt,
             obs: Image(&obs),
+            columns: None,
         };
         let (fast, slow) = (mk(fast_opt), mk(slow_opt));
         let mut ws1 = [0.0; 240];
