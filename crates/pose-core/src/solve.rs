@@ -318,6 +318,7 @@ fn refine_starts<T: Real, const S: usize>(
     count: usize,
     options: &Options<T>,
     finite_checked: bool,
+    columns: Option<&[T]>,
 ) -> Result<[Refined<T>; S]> {
     let options = &crate::refine::planar_subset(problem.len(), options);
     // Where the planarity test has found the points finite and `normalize_pixels` the
@@ -325,11 +326,16 @@ fn refine_starts<T: Real, const S: usize>(
     problem.validate_with(!finite_checked)?;
     let mut out = [Refined::Failed(Error::Degenerate { reason: "the start was not refined" }); S];
     let k = count.min(S);
-    T::with_scratch(crate::refine::workspace_len(problem, options), |ws| {
-        crate::refine::refine_starts_validated(
+    // The columns given are the workspace's first 3 N; the rest (none where the subset
+    // applies) from the scratch, not a second buffer of 3 N.
+    let have = columns.map_or(0, |c| c.len());
+    let need = crate::refine::workspace_len(problem, options).saturating_sub(have);
+    T::with_scratch(need, |ws| {
+        crate::refine::refine_starts_columns(
             problem,
             &starts[..k],
             options,
+            columns,
             ws,
             &mut out[..k],
             crate::refine::Finish::Every,
@@ -709,7 +715,8 @@ pub fn solve_pnp_pixels<T: Real>(
                 let (lo, hi) = if cands[0].rms <= cands[1].rms { (0, 1) } else { (1, 0) };
                 let ambiguous = cands[hi].rms <= T::lit(AMBIGUOUS_RATIO) * cands[lo].rms;
                 let starts = [cands[lo].pose, cands[hi].pose];
-                let refined = refine_starts(&problem, &starts, if ambiguous { 2 } else { 1 }, options, true)?;
+                let refined =
+                    refine_starts(&problem, &starts, if ambiguous { 2 } else { 1 }, options, true, None)?;
                 let best = refined.iter().fold(None, |b: Option<Solution<T>>, r| match r {
                     Refined::Every(s) if b.as_ref().is_none_or(|b| s.cost < b.cost) => Some(*s),
                     _ => b,
@@ -874,44 +881,72 @@ pub fn solve_planar_pixels<T: Real>(
     if points.len() != pixels.len() {
         return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
     }
+    // Where the finish reads the points as columns (from 512 points), they are filled here,
+    // once, in the pass that checks them, and the pose that is not finished has its RMS from
+    // them too.
+    let cols =
+        crate::refine::pnp_columns_len(points.len(), &crate::refine::planar_subset(points.len(), options));
+    T::with_scratch(cols, |columns| planar_pixels_in(points, pixels, camera, options, columns))
+}
+
+/// [`solve_planar_pixels`] with `columns` of `3 N` (or none) to fill.
+fn planar_pixels_in<T: Real>(
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    camera: &Camera<T>,
+    options: &Options<T>,
+    columns: &mut [T],
+) -> Result<[PoseEstimate<T>; 2]> {
     // The points checked once here and the pixels by `normalize_pixels`, not again by the
     // solver (its check of both was 8 % of this function at N = 10,000).
-    if !crate::real::all_finite_vectors(points) {
+    let finite = if columns.is_empty() {
+        crate::real::all_finite_vectors(points)
+    } else {
+        crate::refine::fill_columns_finite(points, columns)
+    };
+    if !finite {
         return Err(Error::NonFinite { what: "3D points" });
     }
+    let columns = (!columns.is_empty()).then_some(&*columns);
     let (m, spread) = normalize_with_spread(camera, pixels)?;
     let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
     let cands = planar_start(points, &m, options)?;
-    let refined = refine_starts(&problem, &[cands[0].pose, cands[1].pose], 2, options, true)?;
+    let refined = refine_starts(&problem, &[cands[0].pose, cands[1].pose], 2, options, true, columns)?;
+    // The RMS of a pose over every point: without a lens from the columns in lanes, else
+    // through the camera.
+    let rms_of = |pose: &Se3<T>| match columns {
+        Some(c) if matches!(camera.distortion, Distortion::None) => {
+            crate::refine::pixel_sq_columns(points, c, &m, &camera.intrinsics, pose)
+                .map_or(T::max_value().unwrap_or(T::one() / T::EPS), |s| {
+                    (s / T::from_count(points.len())).fsqrt()
+                })
+        }
+        _ => rms_px(camera, pose, points, pixels),
+    };
     // Each estimate with the solution over every point it came from (whose sums the acceptance
     // test reuses).
-    let est =
-        |c: &crate::planar::PlanarCandidate<T>, r: &Refined<T>| -> (PoseEstimate<T>, Option<Solution<T>>) {
-            let (pose, iterations) = match r {
-                Refined::Every(s) => {
-                    let e = PoseEstimate {
-                        pose: s.pose,
-                        rms_px: solution_rms_px(camera, s, points, pixels),
-                        iterations: s.iterations,
-                        covariance: s.covariance,
-                        method: "ippe",
-                    };
-                    return (e, Some(*s));
-                }
-                // The branch that cannot win, at its subset's optimum (its covariance would be
-                // the subset's).
-                Refined::Subset(s) => (s.pose, s.iterations),
-                Refined::Failed(_) => (c.pose, 0),
-            };
-            let e = PoseEstimate {
-                pose,
-                rms_px: rms_px(camera, &pose, points, pixels),
-                iterations,
-                covariance: None,
-                method: "ippe",
-            };
-            (e, None)
+    let est = |c: &crate::planar::PlanarCandidate<T>,
+               r: &Refined<T>|
+     -> (PoseEstimate<T>, Option<Solution<T>>) {
+        let (pose, iterations) = match r {
+            Refined::Every(s) => {
+                let e = PoseEstimate {
+                    pose: s.pose,
+                    rms_px: solution_rms_px(camera, s, points, pixels),
+                    iterations: s.iterations,
+                    covariance: s.covariance,
+                    method: "ippe",
+                };
+                return (e, Some(*s));
+            }
+            // The branch that cannot win, at its subset's optimum (its covariance would be
+            // the subset's).
+            Refined::Subset(s) => (s.pose, s.iterations),
+            Refined::Failed(_) => (c.pose, 0),
         };
+        let e = PoseEstimate { pose, rms_px: rms_of(&pose), iterations, covariance: None, method: "ippe" };
+        (e, None)
+    };
     let (a, b) = (est(&cands[0], &refined[0]), est(&cands[1], &refined[1]));
     let mut out = [a.0, b.0];
     let mut best = a.1;
@@ -1626,6 +1661,46 @@ mod tests {
         let (_, spread) =
             normalize_pinhole(&Intrinsics::new(l(1.0), l(1.0), l(0.0), l(0.0)).unwrap(), &px).unwrap();
         assert_eq!(spread, pixel_spread(&px));
+    }
+
+    /// Both poses of a planar target large enough for the finish's columns: each reported RMS
+    /// is the pixels' own at that pose (the one not finished is summed from the columns), and
+    /// a non-finite point is found by the pass that fills them.
+    #[test]
+    fn planar_poses_from_columns_report_their_pixel_rms() {
+        let mut rng = Rng::new(8);
+        let cam = Camera::pinhole(Intrinsics::new(800.0, 790.0, 320.0, 240.0).unwrap());
+        let truth = Se3::new(
+            crate::Rotation::from_rotation_vector(&Vector3::new(0.05, 0.6, 0.0)).unwrap(),
+            Vector3::new(0.1, -0.1, 6.0),
+        );
+        let mut pts: Vec<Vector3<f64>> =
+            (0..2001).map(|_| Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), 0.0)).collect();
+        let px: Vec<Vector2<f64>> = pts
+            .iter()
+            .map(|p| {
+                cam.project(&truth.transform_point(p), 0).unwrap() + Vector2::new(rng.normal(), rng.normal())
+            })
+            .collect();
+        let out = solve_planar_pixels(&pts, &px, &cam, &Options::default()).unwrap();
+        assert!(out[0].pose.rotation.angle_to(&truth.rotation) < 0.5f64.to_radians());
+        for e in &out {
+            let want = rms_px(&cam, &e.pose, &pts, &px);
+            assert!((e.rms_px - want).abs() <= 1e-12 * want, "{} vs {want}", e.rms_px);
+        }
+        assert!(out[1].rms_px > out[0].rms_px);
+        // The second was left at its subset's optimum (no covariance): its RMS came from the
+        // columns.
+        assert!(
+            out[0].covariance.is_some() && out[1].covariance.is_none(),
+            "{:?}",
+            out.iter().map(|e| (e.covariance.is_some(), e.iterations, e.rms_px)).collect::<Vec<_>>()
+        );
+        pts[1500].z = f64::INFINITY;
+        assert!(matches!(
+            solve_planar_pixels(&pts, &px, &cam, &Options::default()),
+            Err(Error::NonFinite { what: "3D points" })
+        ));
     }
 
     #[test]

@@ -47,9 +47,10 @@ mod solver;
 pub(crate) use solver::planar_subset;
 #[cfg(feature = "alloc")]
 pub use solver::refine;
-pub use solver::{refine_in, workspace_len};
+pub(crate) use solver::Refined;
 #[cfg(feature = "alloc")]
-pub(crate) use solver::{refine_starts_validated, Refined};
+pub(crate) use solver::{fill_columns_finite, pixel_sq_columns, pnp_columns_len, refine_starts_columns};
+pub use solver::{refine_in, workspace_len};
 pub(crate) use solver::{refine_validated, subset_stride, Finish};
 
 use crate::camera::Intrinsics;

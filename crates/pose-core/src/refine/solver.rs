@@ -149,14 +149,23 @@ pub fn workspace_len<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) ->
 /// The workspace of the columns ([`workspace_len`]) of a problem whose finish runs in lanes:
 /// the closed-form pass's conditions ([`Passes::pass`]) on normalized image points.
 fn columns_len<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) -> usize {
+    if matches!(problem.observations, Observations::Normalized(_)) {
+        pnp_columns_len(problem.len(), options)
+    } else {
+        0
+    }
+}
+
+/// [`columns_len`] of `n` normalized image points where the subset applies, else 0.
+pub(crate) fn pnp_columns_len<T: Real>(n: usize, options: &Options<T>) -> usize {
     let lanes = LANES > 1
-        && matches!(problem.observations, Observations::Normalized(_))
+        && subset_stride(n, options).is_some()
         && matches!(options.parametrization, PoseParametrization::Se3 | PoseParametrization::EulerR3)
         && options.update == Update::Compositional
         && options.derivatives == Derivatives::Analytic
         && matches!(options.loss, Loss::Squared);
     if lanes {
-        3 * problem.len()
+        3 * n
     } else {
         0
     }
@@ -170,6 +179,76 @@ fn fill_columns<T: Real>(points: &[Vector3<T>], out: &mut [T]) {
     for (((p, x), y), z) in points.iter().zip(xs).zip(ys).zip(zs) {
         (*x, *y, *z) = (p.x, p.y, p.z);
     }
+}
+
+/// [`fill_columns`], and whether every coordinate is finite (`0 x` summed in four lanes is
+/// NaN for a NaN or an infinity, else 0): the pixel path's check of the points and the finish's
+/// columns in one pass (at N = 10,000 it runs at the cache's bandwidth: 7 us).
+pub(crate) fn fill_columns_finite<T: Real>(points: &[Vector3<T>], out: &mut [T]) -> bool {
+    crate::wide::run(
+        #[inline(always)]
+        || {
+            let n = points.len();
+            let (xs, rest) = out[..3 * n].split_at_mut(n);
+            let (ys, zs) = rest.split_at_mut(n);
+            let z = T::zero();
+            let mut acc = [z; 4];
+            // Four points a step, each column's four as one array (one store).
+            let chunks = points.chunks_exact(4);
+            let tail = n - chunks.remainder().len();
+            for (((c, x), y), w) in
+                chunks.zip(xs.chunks_exact_mut(4)).zip(ys.chunks_exact_mut(4)).zip(zs.chunks_exact_mut(4))
+            {
+                let (cx, cy, cz): ([T; 4], [T; 4], [T; 4]) = (
+                    core::array::from_fn(|l| c[l].x),
+                    core::array::from_fn(|l| c[l].y),
+                    core::array::from_fn(|l| c[l].z),
+                );
+                x.copy_from_slice(&cx);
+                y.copy_from_slice(&cy);
+                w.copy_from_slice(&cz);
+                for l in 0..4 {
+                    acc[l] += z * cx[l] + z * cy[l] + z * cz[l];
+                }
+            }
+            for i in tail..n {
+                let p = &points[i];
+                (xs[i], ys[i], zs[i]) = (p.x, p.y, p.z);
+                acc[0] += z * p.x + z * p.y + z * p.z;
+            }
+            (acc[0] + acc[1]) + (acc[2] + acc[3]) == z
+        },
+    )
+}
+
+/// `sum |K e|^2`, the squared error in pixels, of normalized image points `m` at `pose` from
+/// the points' columns, in the pass's lanes without `Q` and `g` (the AVX2 copy where the CPU
+/// has it): the RMS of the planar target's pose that is not finished ([`Refined::Subset`]),
+/// 6.8 us at N = 10,000 where `rms_px` through the camera took 12.5. `None` when a point is
+/// behind the camera.
+pub(crate) fn pixel_sq_columns<T: Real>(
+    points: &[Vector3<T>],
+    columns: &[T],
+    m: &[Vector2<T>],
+    k: &Intrinsics<T>,
+    pose: &Se3<T>,
+) -> Option<T> {
+    let ctx = Ctx {
+        points,
+        stride: 1,
+        finish: true,
+        statistical_stop: false,
+        weights: None,
+        intrinsics: Some(*k),
+        opt: Options::default(),
+        obs: Image(m),
+        columns: Some(columns).filter(|c| c.len() == 3 * points.len()),
+    };
+    crate::wide::run(
+        #[inline(always)]
+        || ctx.lanes_pnp_se3::<6, false, false, 2, false>(pose),
+    )
+    .map(|e| e.px)
 }
 
 /// The stride of [`Options::subset_points`]' subset when it applies to `n` points. Weights are
@@ -294,7 +373,23 @@ pub(crate) fn refine_starts_validated<T: Real>(
     out: &mut [Refined<T>],
     finish: Finish,
 ) -> Result<()> {
+    refine_starts_columns(problem, starts, options, None, workspace, out, finish)
+}
+
+/// [`refine_starts_validated`] with the points' columns already filled ([`fill_columns_finite`],
+/// `3 N` numbers), which the passes over every point read; the workspace then needs none.
+#[inline(always)]
+pub(crate) fn refine_starts_columns<T: Real>(
+    problem: &Problem<'_, T>,
+    starts: &[Se3<T>],
+    options: &Options<T>,
+    columns: Option<&[T]>,
+    workspace: &mut [T],
+    out: &mut [Refined<T>],
+    finish: Finish,
+) -> Result<()> {
     check_options(options)?;
+    let columns = columns.filter(|c| c.len() == 3 * problem.len());
     // The columns are optional: a workspace without them is used as before.
     let full = workspace_len(problem, options);
     let need = if subset_stride(problem.len(), options).is_some() { 0 } else { full };
@@ -335,6 +430,7 @@ pub(crate) fn refine_starts_validated<T: Real>(
         opt: &Options<T>,
         obs: O,
         statistical_stop: bool,
+        columns: Option<&'a [T]>,
     ) -> Ctx<'a, T, O> {
         Ctx {
             points: problem.points,
@@ -345,14 +441,14 @@ pub(crate) fn refine_starts_validated<T: Real>(
             intrinsics: problem.intrinsics,
             opt: *opt,
             obs,
-            columns: None,
+            columns,
         }
     }
     use PoseParametrization as P;
     use Update as U;
     match problem.observations {
         Observations::Normalized(m) => {
-            let c = ctx(problem, options, Image(m), statistical_stop);
+            let c = ctx(problem, options, Image(m), statistical_stop, columns);
             match (options.parametrization, options.update) {
                 (P::Se3, U::Compositional) => {
                     solve_starts::<T, 2, 6, Se3Compositional, _>(&c, starts, ws, out, finish)
@@ -376,7 +472,7 @@ pub(crate) fn refine_starts_validated<T: Real>(
         // kilobytes of the firmware's .text.
         Observations::Bearings(b) => match (options.parametrization, options.update) {
             (P::Se3, U::Compositional) => solve_starts::<T, 3, 6, Se3Compositional, _>(
-                &ctx(problem, options, Rays(b), false),
+                &ctx(problem, options, Rays(b), false, None),
                 starts,
                 ws,
                 out,
@@ -390,7 +486,7 @@ pub(crate) fn refine_starts_validated<T: Real>(
             }
         },
         Observations::Points(q) => {
-            let c = ctx(problem, options, Points(q), false);
+            let c = ctx(problem, options, Points(q), false, None);
             match (options.parametrization, options.update) {
                 (P::Se3, U::Compositional) => {
                     solve_starts::<T, 3, 6, Se3Compositional, _>(&c, starts, ws, out, finish)
@@ -509,7 +605,7 @@ impl<T: Real, O> Ctx<'_, T, O> {
     /// `e e^T` always (without `Q`, the finish's gradient pass); weighted when `W`.
     // Inlined into the pass, so that the pass's AVX2 copy (`crate::wide`) vectorises it too.
     #[cfg_attr(not(target_arch = "arm"), inline(always))]
-    fn lanes_pnp_se3<const D: usize, const Q: bool, const W: bool, const R: usize>(
+    fn lanes_pnp_se3<const D: usize, const Q: bool, const W: bool, const R: usize, const G: bool>(
         &self,
         pose: &Se3<T>,
     ) -> Option<Eval<T, D>>
@@ -553,7 +649,7 @@ impl<T: Real, O> Ctx<'_, T, O> {
                 for (z, w) in z3.iter().zip(&w) {
                     in_front &= *z > T::zero() || (W && *w == T::zero());
                 }
-                acc.add::<Q, W>(
+                acc.add::<Q, W, G>(
                     x3,
                     y3,
                     z3,
@@ -572,7 +668,7 @@ impl<T: Real, O> Ctx<'_, T, O> {
                 for ((_, _, z), w) in q.iter().zip(&w) {
                     in_front &= *z > T::zero() || (W && *w == T::zero());
                 }
-                acc.add::<Q, W>(
+                acc.add::<Q, W, G>(
                     core::array::from_fn(|l| q[l].0),
                     core::array::from_fn(|l| q[l].1),
                     core::array::from_fn(|l| q[l].2),
@@ -595,7 +691,7 @@ impl<T: Real, O> Ctx<'_, T, O> {
                 for ((_, _, z), w) in q.iter().zip(&w) {
                     in_front &= *z > T::zero() || (W && *w == T::zero());
                 }
-                acc.add::<Q, W>(
+                acc.add::<Q, W, G>(
                     core::array::from_fn(|l| q[l].0),
                     core::array::from_fn(|l| q[l].1),
                     core::array::from_fn(|l| q[l].2),
@@ -613,7 +709,7 @@ impl<T: Real, O> Ctx<'_, T, O> {
             let w = weight(i);
             in_front &= z3 > T::zero() || (W && w == T::zero());
             let o = self.obs.observed(i);
-            tail.add::<Q, W>([x3], [y3], [z3], [o[0]], [o[1]], [w]);
+            tail.add::<Q, W, G>([x3], [y3], [z3], [o[0]], [o[1]], [w]);
         }
         let mut ev = acc.eval::<D, W>(self.intrinsics.as_ref());
         let t = tail.eval::<D, W>(self.intrinsics.as_ref());
@@ -805,10 +901,10 @@ impl<T: Real, O: Obs<T, R>, const R: usize> Passes<T, R> for Ctx<'_, T, O> {
             // Weighted (RANSAC's refits) in lanes too, but not on 32-bit ARM, where the one lane
             // would only add code to the firmware's general loop.
             return match (pass == Pass::Gradient, self.weights.is_some()) {
-                (true, false) => self.lanes_pnp_se3::<D, false, false, R>(pose),
-                (false, false) => self.lanes_pnp_se3::<D, true, false, R>(pose),
-                (true, true) => self.lanes_pnp_se3::<D, false, true, R>(pose),
-                (false, true) => self.lanes_pnp_se3::<D, true, true, R>(pose),
+                (true, false) => self.lanes_pnp_se3::<D, false, false, R, true>(pose),
+                (false, false) => self.lanes_pnp_se3::<D, true, false, R, true>(pose),
+                (true, true) => self.lanes_pnp_se3::<D, false, true, R, true>(pose),
+                (false, true) => self.lanes_pnp_se3::<D, true, true, R, true>(pose),
             };
         }
         let mut q = [T::zero(); 21];
@@ -1177,7 +1273,7 @@ fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O
                 let c = Ctx { stride: 1, finish: true, statistical_stop: true, opt: finish, ..*ctx };
                 // The finish stores no Jacobian: the workspace holds the columns its lanes read.
                 let cols = 3 * ctx.points.len();
-                if LANES > 1 && ws.len() >= cols {
+                if LANES > 1 && ctx.columns.is_none() && ws.len() >= cols {
                     let (head, rest) = ws.split_at_mut(cols);
                     fill_columns(ctx.points, head);
                     run::<T, R, D, U, O>(&Ctx { columns: Some(&*head), ..c }, initial, rest)
@@ -1319,7 +1415,7 @@ impl<T: Real, const L: usize> FullSums<T, L> {
     /// adds nothing, wherever it is (behind the camera too), as in the general loop, which skips
     /// it.
     #[allow(clippy::too_many_arguments)]
-    fn add<const Q: bool, const W: bool>(
+    fn add<const Q: bool, const W: bool, const G: bool>(
         &mut self,
         x3: [T; L],
         y3: [T; L],
@@ -1363,14 +1459,17 @@ impl<T: Real, const L: usize> FullSums<T, L> {
                 q[19][l] -= wl * (y);
                 q[20][l] += wl * (r2);
             }
-            let t = x * ex + y * ey;
-            let g = &mut self.g;
-            g[0][l] += wl * (iz * ex);
-            g[1][l] += wl * (iz * ey);
-            g[2][l] -= wl * (iz * t);
-            g[3][l] -= wl * (xy * ex + opy * ey);
-            g[4][l] += wl * (opx * ex + xy * ey);
-            g[5][l] += wl * (x * ey - y * ex);
+            // `G` false: the sums of `e e^T` alone (`pixel_sq_columns`).
+            if G {
+                let t = x * ex + y * ey;
+                let g = &mut self.g;
+                g[0][l] += wl * (iz * ex);
+                g[1][l] += wl * (iz * ey);
+                g[2][l] -= wl * (iz * t);
+                g[3][l] -= wl * (xy * ex + opy * ey);
+                g[4][l] += wl * (opx * ex + xy * ey);
+                g[5][l] += wl * (x * ey - y * ex);
+            }
             self.s[0][l] += ml * (ex * ex);
             self.s[1][l] += ml * (ey * ey);
             self.s[2][l] += ml * (ex * ey);
