@@ -47,6 +47,7 @@ mod solver;
 pub(crate) use solver::planar_subset;
 #[cfg(feature = "alloc")]
 pub use solver::refine;
+#[cfg(feature = "alloc")]
 pub(crate) use solver::Refined;
 #[cfg(feature = "alloc")]
 pub(crate) use solver::{fill_columns_finite, pixel_sq_columns, pnp_columns_len, refine_starts_columns};

@@ -136,11 +136,12 @@ impl<T: Real> Obs<T, 3> for Rays<'_, T> {
 /// assert_eq!(workspace_len(&Problem::pnp(&p, &m), &Options::default()), columns);
 /// ```
 pub fn workspace_len<T: Real>(problem: &Problem<'_, T>, options: &Options<T>) -> usize {
-    if subset_stride(problem.len(), options).is_some() {
+    if options.jacobian == JacobianStrategy::Updated
+        || subset_stride(problem.len(), options).is_some()
+        || whole_gauss_newton(problem.len(), options)
+    {
+        // No Jacobian is stored; the columns where a subset's finish reads them.
         return columns_len(problem, options);
-    }
-    if options.jacobian == JacobianStrategy::Updated || whole_gauss_newton(problem.len(), options) {
-        return 0;
     }
     let dof = if options.parametrization == PoseParametrization::Quaternion { 7 } else { 6 };
     problem.len() * problem.rows_per_point() * dof
@@ -184,6 +185,7 @@ fn fill_columns<T: Real>(points: &[Vector3<T>], out: &mut [T]) {
 /// [`fill_columns`], and whether every coordinate is finite (`0 x` summed in four lanes is
 /// NaN for a NaN or an infinity, else 0): the pixel path's check of the points and the finish's
 /// columns in one pass (at N = 10,000 it runs at the cache's bandwidth: 7 us).
+#[cfg(feature = "alloc")]
 pub(crate) fn fill_columns_finite<T: Real>(points: &[Vector3<T>], out: &mut [T]) -> bool {
     crate::wide::run(
         #[inline(always)]
@@ -226,6 +228,7 @@ pub(crate) fn fill_columns_finite<T: Real>(points: &[Vector3<T>], out: &mut [T])
 /// has it): the RMS of the planar target's pose that is not finished ([`Refined::Subset`]),
 /// 6.8 us at N = 10,000 where `rms_px` through the camera took 12.5. `None` when a point is
 /// behind the camera.
+#[cfg(feature = "alloc")]
 pub(crate) fn pixel_sq_columns<T: Real>(
     points: &[Vector3<T>],
     columns: &[T],
@@ -242,7 +245,7 @@ pub(crate) fn pixel_sq_columns<T: Real>(
         intrinsics: Some(*k),
         opt: Options::default(),
         obs: Image(m),
-        columns: Some(columns).filter(|c| c.len() == 3 * points.len()),
+        columns: Columns::new(Some(columns).filter(|c| c.len() == 3 * points.len())),
     };
     crate::wide::run(
         #[inline(always)]
@@ -389,10 +392,10 @@ pub(crate) fn refine_starts_columns<T: Real>(
     finish: Finish,
 ) -> Result<()> {
     check_options(options)?;
-    let columns = columns.filter(|c| c.len() == 3 * problem.len());
+    let columns = columns.filter(|c| LANES > 1 && c.len() == 3 * problem.len());
     // The columns are optional: a workspace without them is used as before.
     let full = workspace_len(problem, options);
-    let need = if subset_stride(problem.len(), options).is_some() { 0 } else { full };
+    let need = if LANES > 1 && subset_stride(problem.len(), options).is_some() { 0 } else { full };
     if workspace.len() < need {
         return Err(Error::InvalidArgument {
             what: "workspace",
@@ -430,7 +433,7 @@ pub(crate) fn refine_starts_columns<T: Real>(
         opt: &Options<T>,
         obs: O,
         statistical_stop: bool,
-        columns: Option<&'a [T]>,
+        columns: Columns<'a, T>,
     ) -> Ctx<'a, T, O> {
         Ctx {
             points: problem.points,
@@ -448,7 +451,7 @@ pub(crate) fn refine_starts_columns<T: Real>(
     use Update as U;
     match problem.observations {
         Observations::Normalized(m) => {
-            let c = ctx(problem, options, Image(m), statistical_stop, columns);
+            let c = ctx(problem, options, Image(m), statistical_stop, Columns::new(columns));
             match (options.parametrization, options.update) {
                 (P::Se3, U::Compositional) => {
                     solve_starts::<T, 2, 6, Se3Compositional, _>(&c, starts, ws, out, finish)
@@ -472,7 +475,7 @@ pub(crate) fn refine_starts_columns<T: Real>(
         // kilobytes of the firmware's .text.
         Observations::Bearings(b) => match (options.parametrization, options.update) {
             (P::Se3, U::Compositional) => solve_starts::<T, 3, 6, Se3Compositional, _>(
-                &ctx(problem, options, Rays(b), false, None),
+                &ctx(problem, options, Rays(b), false, Columns::NONE),
                 starts,
                 ws,
                 out,
@@ -486,7 +489,7 @@ pub(crate) fn refine_starts_columns<T: Real>(
             }
         },
         Observations::Points(q) => {
-            let c = ctx(problem, options, Points(q), false, None);
+            let c = ctx(problem, options, Points(q), false, Columns::NONE);
             match (options.parametrization, options.update) {
                 (P::Se3, U::Compositional) => {
                     solve_starts::<T, 3, 6, Se3Compositional, _>(&c, starts, ws, out, finish)
@@ -564,8 +567,36 @@ struct Ctx<'a, T, O> {
     opt: Options<T>,
     obs: O,
     /// The points as columns `x.., y.., z..` ([`workspace_len`]), for the lanes of a pass over
-    /// every point; `None` reads `points`.
-    columns: Option<&'a [T]>,
+    /// every point; none reads `points`.
+    columns: Columns<'a, T>,
+}
+
+/// [`Ctx::columns`]: the columns where there are lanes to read them; on 32-bit ARM, which has
+/// none, nothing (the field's copies in every `Ctx` were 470 bytes of the firmware's `.text`).
+#[derive(Clone, Copy)]
+struct Columns<'a, T>(#[cfg(not(target_arch = "arm"))] Option<&'a [T]>, core::marker::PhantomData<&'a [T]>);
+
+impl<'a, T> Columns<'a, T> {
+    const NONE: Self = Self(
+        #[cfg(not(target_arch = "arm"))]
+        None,
+        core::marker::PhantomData,
+    );
+    /// `c`, kept where there are lanes.
+    #[cfg_attr(target_arch = "arm", allow(unused_variables))]
+    fn new(c: Option<&'a [T]>) -> Self {
+        Self(
+            #[cfg(not(target_arch = "arm"))]
+            c,
+            core::marker::PhantomData,
+        )
+    }
+    fn get(&self) -> Option<&'a [T]> {
+        #[cfg(not(target_arch = "arm"))]
+        return self.0;
+        #[cfg(target_arch = "arm")]
+        None
+    }
 }
 
 /// The sums of one pass over the points.
@@ -631,7 +662,7 @@ impl<T: Real, O> Ctx<'_, T, O> {
         // Lanes filled straight from the chunk (a lane array written point by point at a
         // run-time index went through the stack and stalled every load: 2.5x slower).
         let mut rest = 0;
-        if let (true, 1, Some(cols)) = (LANES > 1, self.stride, self.columns) {
+        if let (true, 1, Some(cols)) = (LANES > 1, self.stride, self.columns.get()) {
             // The same lanes from the columns: four numbers a load, no gathering.
             let n = self.points.len();
             let (xs, others) = cols.split_at(n);
@@ -1273,10 +1304,10 @@ fn solve_starts<T: Real, const R: usize, const D: usize, U: UpdateModel<T, D>, O
                 let c = Ctx { stride: 1, finish: true, statistical_stop: true, opt: finish, ..*ctx };
                 // The finish stores no Jacobian: the workspace holds the columns its lanes read.
                 let cols = 3 * ctx.points.len();
-                if LANES > 1 && ctx.columns.is_none() && ws.len() >= cols {
+                if LANES > 1 && ctx.columns.get().is_none() && ws.len() >= cols {
                     let (head, rest) = ws.split_at_mut(cols);
                     fill_columns(ctx.points, head);
-                    run::<T, R, D, U, O>(&Ctx { columns: Some(&*head), ..c }, initial, rest)
+                    run::<T, R, D, U, O>(&Ctx { columns: Columns::new(Some(&*head)), ..c }, initial, rest)
                 } else {
                     run::<T, R, D, U, O>(&c, initial, ws)
                 }
@@ -2106,7 +2137,7 @@ mod tests {
                 intrinsics: Some(k),
                 opt,
                 obs: Image(&obs),
-                columns: None,
+                columns: Columns::NONE,
             };
             let (fast, slow) = (mk(fast_opt), mk(slow_opt));
             let mut ws = alloc::vec![T::zero(); 12 * n];
@@ -2179,7 +2210,7 @@ mod tests {
                     intrinsics: Some(k),
                     opt: Options::<T>::default(),
                     obs: Image(&obs),
-                    columns,
+                    columns: Columns::new(columns),
                 };
                 let mut ws = alloc::vec![T::zero(); 12 * n];
                 let _ = ctx.pass_pnp_se3::<6>(&pose, Pass::Full { store: true }, &mut ws);
@@ -2232,7 +2263,7 @@ mod tests {
                     intrinsics: Some(k),
                     opt: Options::<T>::default(),
                     obs: Image(&obs),
-                    columns,
+                    columns: Columns::new(columns),
                 };
                 let (a, b) = (mk(None), mk(Some(&cols[..])));
                 for pass in [Pass::Full { store: false }, Pass::Gradient] {
@@ -2342,7 +2373,7 @@ mod tests {
                 intrinsics: Some(k),
                 opt,
                 obs: Image(&obs),
-                columns: None,
+                columns: Columns::NONE,
             };
             let (fast, slow) = (mk(fast_opt), mk(slow_opt));
             let tol = |x: T| T::lit(64.0) * T::EPS * T::from_count(n) * (T::one() + x.abs());
@@ -2416,7 +2447,7 @@ mod tests {
             intrinsics: None,
             opt,
             obs: Image(&obs),
-            columns: None,
+            columns: Columns::NONE,
         };
         let (fast, slow) = (mk(fast_opt), mk(slow_opt));
         let mut ws1 = [0.0; 240];
