@@ -13,8 +13,7 @@ pub(crate) fn _overhead_probe(
     camera: &Bound<'_, PyAny>,
     dist: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Pose> {
-    let p3 = vectors::<3>(points3d, "points3d")?;
-    let p2 = vectors::<2>(points2d, "points2d")?;
+    let (p3, p2) = crate::solve::correspondences(points3d, points2d)?;
     let _cam = camera_arg(camera, dist)?;
     let _ = (p3.len(), p2.len());
     Ok(Pose { inner: Se3::identity(), rms_px: 0.0, iterations: 0, covariance: None, method: "probe".into() })

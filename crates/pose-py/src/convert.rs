@@ -141,6 +141,81 @@ pub(crate) fn mat3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Matrix3<f64>>
     Ok(Matrix3::from_fn(|i, j| r[i][j]))
 }
 
+/// The most rows a thread's pool keeps between calls (24 MB of 3-vectors).
+const POOL_KEEP: usize = 1 << 20;
+
+/// Rows of a kind that a thread keeps a buffer of ([`Pooled`]).
+pub(crate) trait Pool: Sized + 'static {
+    fn pool() -> &'static std::thread::LocalKey<std::cell::Cell<Vec<Self>>>;
+}
+
+macro_rules! pool {
+    ($t:ty) => {
+        impl Pool for $t {
+            fn pool() -> &'static std::thread::LocalKey<std::cell::Cell<Vec<Self>>> {
+                std::thread_local! {
+                    static POOL: std::cell::Cell<Vec<$t>> = const { std::cell::Cell::new(Vec::new()) };
+                }
+                &POOL
+            }
+        }
+    };
+}
+pool!(nalgebra::SVector<f64, 3>);
+pool!(nalgebra::SVector<f64, 2>);
+
+/// A call's converted points in a buffer the thread keeps, given back when dropped: two fresh
+/// buffers of 240 and 160 KB per call at N = 10,000 could make glibc's heap shrink and grow again
+/// every call (the conversion alone took 102 us instead of 12, page faults; the core's scratch
+/// is kept for the same reason, `Real::with_scratch`).
+pub(crate) struct Pooled<T: Pool>(Vec<T>);
+
+impl<T: Pool> Pooled<T> {
+    /// An empty buffer from the pool.
+    pub(crate) fn take() -> Self {
+        let mut v = T::pool().try_with(|c| c.take()).unwrap_or_default();
+        v.clear();
+        Self(v)
+    }
+}
+
+impl<T: Pool> Drop for Pooled<T> {
+    fn drop(&mut self) {
+        let v = core::mem::take(&mut self.0);
+        if v.capacity() <= POOL_KEEP {
+            let _ = T::pool().try_with(|c| c.set(v));
+        }
+    }
+}
+
+impl<T: Pool> core::ops::Deref for Pooled<T> {
+    type Target = [T];
+    fn deref(&self) -> &[T] {
+        &self.0
+    }
+}
+
+/// [`vectors`] into a [`Pooled`] buffer.
+pub(crate) fn pooled_vectors<const C: usize>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+) -> PyResult<Pooled<nalgebra::SVector<f64, C>>>
+where
+    nalgebra::SVector<f64, C>: Pool,
+{
+    let mut out = Pooled::take();
+    if let Ok(a) = obj.extract::<PyReadonlyArray2<'_, f64>>() {
+        let v = a.as_array();
+        if let (true, Some(flat)) = (v.ncols() == C, v.as_slice()) {
+            // C order, the common case: one copy of the buffer.
+            out.0.extend(flat.chunks_exact(C).map(|r| nalgebra::SVector::<f64, C>::from_fn(|k, _| r[k])));
+            return Ok(out);
+        }
+    }
+    out.0.extend(rows::<C>(obj, name)?.into_iter().map(nalgebra::SVector::from));
+    Ok(out)
+}
+
 /// [`rows`] as nalgebra vectors (the same memory layout: the map reuses the buffer).
 pub(crate) fn vectors<const C: usize>(
     obj: &Bound<'_, PyAny>,

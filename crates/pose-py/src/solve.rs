@@ -4,15 +4,15 @@
 use super::*;
 
 /// (N, 3) points and their (N, 2) pixels.
-type Correspondences = (Vec<Vector3<f64>>, Vec<Vector2<f64>>);
+type Correspondences = (Pooled<Vector3<f64>>, Pooled<Vector2<f64>>);
 
 /// The 2D-3D correspondences of a call: (N, 3) points and (N, 2) pixels, the same N.
 pub(crate) fn correspondences(
     points3d: &Bound<'_, PyAny>,
     points2d: &Bound<'_, PyAny>,
 ) -> PyResult<Correspondences> {
-    let p3 = vectors::<3>(points3d, "points3d")?;
-    let p2 = vectors::<2>(points2d, "points2d")?;
+    let p3 = pooled_vectors::<3>(points3d, "points3d")?;
+    let p2 = pooled_vectors::<2>(points2d, "points2d")?;
     if p3.len() != p2.len() {
         return Err(verr(format!("points2d: {} points for {} 3D points", p2.len(), p3.len())));
     }

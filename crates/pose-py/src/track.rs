@@ -259,7 +259,7 @@ impl Tracker {
     ) -> PyResult<TrackResult> {
         let (p3, p2) = match (points3d.filter(|a| !a.is_none()), points2d.filter(|a| !a.is_none())) {
             (Some(a), Some(b)) => crate::solve::correspondences(a, b)?,
-            (None, None) => (vec![], vec![]),
+            (None, None) => (Pooled::take(), Pooled::take()),
             _ => return Err(verr("points3d, points2d: give both or neither".into())),
         };
         let cam = self.camera.inner;

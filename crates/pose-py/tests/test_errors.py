@@ -124,3 +124,35 @@ def test_huge_and_tiny_coordinates(scale):
     assert np.allclose(p.R, q.R, atol=1e-7)
     assert np.allclose(p.t / scale, q.t, rtol=1e-6)
     assert np.isfinite(p.rms_px)
+
+
+def test_converted_points_buffers_are_reused_without_leaking_between_calls():
+    """The binding keeps its converted points per thread (a large call, then a small one and a
+    mismatched one): each call sees its own points only, and threads do not share them."""
+    import threading
+
+    rng = np.random.default_rng(4)
+    cam = posekit.Camera(800, 800, 320, 240)
+    truth = posekit.Pose(posekit.Rotation.from_rotvec([0.1, -0.2, 0.05]).as_matrix(), [0.1, 0, 6])
+    X = rng.uniform(-1, 1, (3000, 3))
+    px = cam.project(truth.transform(X)) + rng.normal(0, 0.5, (3000, 2))
+    big = posekit.solve_pnp(X, px, cam)
+    small = posekit.solve_pnp(X[:12], px[:12], cam)
+    fresh = posekit.solve_pnp(X[:12].copy(), px[:12].copy(), cam)
+    assert np.array_equal(small.R, fresh.R) and np.array_equal(small.t, fresh.t)
+    assert np.allclose(big.R, truth.R, atol=2e-3)
+    with pytest.raises(ValueError, match="points2d: 11 points for 12 3D points"):
+        posekit.solve_pnp(X[:12], px[:11], cam)
+    out = {}
+
+    def solve(k):
+        out[k] = posekit.solve_pnp(X[: 100 * (k + 1)], px[: 100 * (k + 1)], cam)
+
+    threads = [threading.Thread(target=solve, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for k in range(4):
+        alone = posekit.solve_pnp(X[: 100 * (k + 1)], px[: 100 * (k + 1)], cam)
+        assert np.array_equal(out[k].R, alone.R) and np.array_equal(out[k].t, alone.t)
