@@ -2,6 +2,8 @@
 //! on scenes with 1 px noise (fx = fy = 800, points in a unit box 4-8 units away).
 //!
 //! - `solve/<method>/<N>`: a whole solve, the linear T1 included, cycling through 16 scenes;
+//!   `solve/auto-pixels/<N>` the default solve from the pixels (`solve_pnp_pixels`: the
+//!   normalization, the planarity test and the acceptance test included);
 //! - `iter/<method>/<k>/<N>`: a refinement from a start 3 degrees off with exactly k = 1 and
 //!   k = 6 iterations (all tolerances 0); one iteration costs `(t6 - t1) / 5`;
 //! - beside the times, `target/criterion/solver_accuracy.jsonl` receives each method's median
@@ -12,9 +14,11 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use nalgebra::{Vector2, Vector3};
-use posekit::camera::Intrinsics;
+use posekit::camera::{Camera, Intrinsics};
+use posekit::method::Method;
 use posekit::refine::{refine_in, solve_pnp_in, workspace_len, Options, Polish, Problem};
 use posekit::rng::Rng;
+use posekit::solve::solve_pnp_pixels;
 use posekit::{Real, Rotation, Se3};
 use std::hint::black_box;
 use std::io::Write;
@@ -27,6 +31,7 @@ struct Scene<T> {
     truth: Se3<f64>,
     points: Vec<Vector3<T>>,
     normalized: Vec<Vector2<T>>,
+    pixels: Vec<Vector2<T>>,
 }
 
 fn scene<T: Real>(rng: &mut Rng, n: usize) -> Scene<T> {
@@ -51,6 +56,7 @@ fn scene<T: Real>(rng: &mut Rng, n: usize) -> Scene<T> {
         truth,
         points: pts.iter().map(|p| p.map(T::lit)).collect(),
         normalized: m.iter().map(|p| p.map(T::lit)).collect(),
+        pixels: m.iter().map(|p| k.normalized_to_pixel(p).map(T::lit)).collect(),
     }
 }
 
@@ -172,6 +178,33 @@ fn bench<T: Real>(c: &mut Criterion, accuracy: &mut std::fs::File) {
                 });
             }
         }
+        // The default solve from pixels, as a user calls it.
+        let cam = Camera::pinhole(
+            Intrinsics::new(T::lit(800.0), T::lit(800.0), T::lit(320.0), T::lit(240.0)).unwrap(),
+        );
+        let o = Options::<T>::default();
+        let errs: Vec<f64> = scenes
+            .iter()
+            .filter_map(|s| solve_pnp_pixels(&s.points, &s.pixels, &cam, Method::Auto, &o).ok())
+            .zip(&scenes)
+            .map(|(e, s)| rotation_error(&e.pose, &s.truth))
+            .collect();
+        let failures = SCENES - errs.len();
+        writeln!(
+            accuracy,
+            "{{\"type\": \"{}\", \"method\": \"auto-pixels\", \"n\": {n}, \"median_rotation_error_deg\": {}, \"failures\": {failures}, \"scenes\": {SCENES}}}",
+            T::NAME,
+            median(errs)
+        )
+        .unwrap();
+        let mut k = 0;
+        group.bench_with_input(BenchmarkId::new("solve/auto-pixels", n), &n, |b, _| {
+            b.iter(|| {
+                k = (k + 1) % SCENES;
+                let s = &scenes[k];
+                let _ = black_box(solve_pnp_pixels(black_box(&s.points), &s.pixels, &cam, Method::Auto, &o));
+            })
+        });
         group.finish();
     }
 }

@@ -84,7 +84,7 @@ def dlt():
 def solver():
     sizes = [6, 10, 100, 1000, 10000]
     methods = ["gn", "lm", "gn-fixed", "gn-fixed-pinv", "lm-fixed", "lm-fixed-eigen", "auto",
-               "gn-fixed-pinv+polish", "lm-fixed+polish"]
+               "gn-fixed-pinv+polish", "lm-fixed+polish", "auto-pixels"]
     acc = {}
     try:
         with open(os.path.join(ROOT, "solver_accuracy.jsonl")) as f:
