@@ -196,7 +196,17 @@ fn thin_spread<T: Real>(cov: &Matrix2<T>) -> bool {
 /// [`Real::degeneracy_tolerance`] of their spread), which decides between the planar and the
 /// non-planar solvers; collinear or non-finite points are an error.
 pub(crate) fn is_planar<T: Real>(points: &[Vector3<T>]) -> Result<bool> {
-    let (_, [_, l2, l3]) = Normalize3::fit_with_spread(points.iter())?;
+    planar_from(Normalize3::fit_with_spread(points.iter())?.1)
+}
+
+/// [`is_planar`], writing the points as the solver's columns into `out` (`3 N`) in its pass.
+#[cfg(feature = "alloc")]
+pub(crate) fn is_planar_columns<T: Real>(points: &[Vector3<T>], out: &mut [T]) -> Result<bool> {
+    planar_from(Normalize3::fit_with_spread_columns(points, out)?.1)
+}
+
+#[inline(always)]
+fn planar_from<T: Real>([_, l2, l3]: [T; 3]) -> Result<bool> {
     if l2 <= T::degeneracy_tolerance() {
         return Err(Error::Degenerate { reason: "the 3D points are collinear" });
     }

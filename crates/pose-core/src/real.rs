@@ -146,21 +146,48 @@ pub trait Real: RealField + Copy + Default + Debug + Display + PartialOrd + 'sta
 #[cfg(feature = "std")]
 const SCRATCH_KEEP: usize = 1 << 20;
 
-/// [`Real::with_scratch`] through a thread's buffer: taken out of its cell for the call (a
-/// nested call, or one after a panic in `f`, finds the cell empty and allocates its own).
+/// The buffers a thread keeps: one per level of nesting (a solve whose fallback solves again),
+/// at most [`SCRATCH_LEVELS`].
+#[cfg(feature = "std")]
+type Scratch<T> = core::cell::Cell<alloc::vec::Vec<alloc::vec::Vec<T>>>;
+
+/// The most buffers a thread keeps (the pixel path nests two: the solve's columns and the
+/// refinement's workspace; a nested call that found none would allocate, and free, its own
+/// every call, which is what the buffers are for).
+#[cfg(feature = "std")]
+const SCRATCH_LEVELS: usize = 4;
+
+/// [`Real::with_scratch`] through a thread's buffers: one is taken off its stack for the call
+/// and put back after it (a call nested in `f` takes the next; one after a panic in `f` finds
+/// one fewer and allocates its own).
 #[cfg(feature = "std")]
 fn scratch_in<T: Copy + Default + 'static, R>(
-    key: &'static std::thread::LocalKey<core::cell::Cell<alloc::vec::Vec<T>>>,
+    key: &'static std::thread::LocalKey<Scratch<T>>,
     len: usize,
     f: impl FnOnce(&mut [T]) -> R,
 ) -> R {
-    let mut buf = key.try_with(|c| c.take()).unwrap_or_default();
+    let mut buf = key
+        .try_with(|c| {
+            let mut stack = c.take();
+            let b = stack.pop();
+            c.set(stack);
+            b
+        })
+        .ok()
+        .flatten()
+        .unwrap_or_default();
     if buf.len() < len {
         buf.resize(len, T::default());
     }
     let r = f(&mut buf[..len]);
     if buf.len() <= SCRATCH_KEEP {
-        let _ = key.try_with(|c| c.set(buf));
+        let _ = key.try_with(|c| {
+            let mut stack = c.take();
+            if stack.len() < SCRATCH_LEVELS {
+                stack.push(buf);
+            }
+            c.set(stack);
+        });
     }
     r
 }
@@ -170,7 +197,7 @@ impl Real for f64 {
     #[cfg(feature = "std")]
     fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [Self]) -> R) -> R {
         std::thread_local! {
-            static SCRATCH: core::cell::Cell<alloc::vec::Vec<f64>> = const { core::cell::Cell::new(alloc::vec::Vec::new()) };
+            static SCRATCH: Scratch<f64> = const { core::cell::Cell::new(alloc::vec::Vec::new()) };
         }
         scratch_in(&SCRATCH, len, f)
     }
@@ -224,7 +251,7 @@ impl Real for f32 {
     #[cfg(feature = "std")]
     fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [Self]) -> R) -> R {
         std::thread_local! {
-            static SCRATCH: core::cell::Cell<alloc::vec::Vec<f32>> = const { core::cell::Cell::new(alloc::vec::Vec::new()) };
+            static SCRATCH: Scratch<f32> = const { core::cell::Cell::new(alloc::vec::Vec::new()) };
         }
         scratch_in(&SCRATCH, len, f)
     }
@@ -382,5 +409,36 @@ mod tests {
     fn real_constants() {
         constants::<f32>();
         constants::<f64>();
+    }
+
+    /// A call nested in another's scratch gets a buffer of its own (the outer's contents stay
+    /// as written), each of the asked length, in both types; a buffer's earlier contents are
+    /// unspecified, so each call writes before it reads.
+    #[cfg(feature = "alloc")]
+    fn scratch_nests_without_sharing_for<T: Real>() {
+        for round in 0..3 {
+            let n = 1000 + 10 * round;
+            T::with_scratch(n, |outer| {
+                assert_eq!(outer.len(), n);
+                outer.fill(T::one());
+                T::with_scratch(7, |inner| {
+                    assert_eq!(inner.len(), 7);
+                    inner.fill(T::zero());
+                    T::with_scratch(3 * n, |deeper| {
+                        assert_eq!(deeper.len(), 3 * n);
+                        deeper.fill(T::lit(2.0));
+                    });
+                    assert!(inner.iter().all(|x| *x == T::zero()));
+                });
+                assert!(outer.iter().all(|x| *x == T::one()), "{} round {round}", T::NAME);
+            });
+        }
+    }
+
+    #[test]
+    #[cfg(feature = "alloc")]
+    fn scratch_nests_without_sharing() {
+        scratch_nests_without_sharing_for::<f32>();
+        scratch_nests_without_sharing_for::<f64>();
     }
 }

@@ -583,7 +583,7 @@ fn solve_wide<T: Real>(
         planar_pose(sp, sm)?.iter().map(|c| c.pose).collect()
     } else {
         let narrow = Problem::pnp(sp, sm);
-        let s = crate::refine::solve_pnp_finite(&narrow, o).map(|s| s.pose);
+        let s = crate::refine::solve_pnp_finite(&narrow, o, None).map(|s| s.pose);
         alloc::vec![s.or_else(|e| epnp(sp, sm).map_err(|_| e))?]
     };
     let problem = Problem::bearings(points, rays).with_intrinsics(camera.intrinsics);
@@ -635,14 +635,44 @@ pub fn solve_pnp_pixels<T: Real>(
     if points.len() != pixels.len() {
         return Err(Error::LengthMismatch { expected: points.len(), got: pixels.len() });
     }
+    // The default method's finish over every point reads the points as columns, which the
+    // planarity test's pass fills (from 512 points; none otherwise).
+    let cols = if method == Method::Auto && points.len() >= 4 && wide_rays_possible(camera) {
+        crate::refine::pnp_columns_len(points.len(), options)
+    } else {
+        0
+    };
+    T::with_scratch(cols, |columns| pnp_pixels_in(points, pixels, camera, method, options, columns))
+}
+
+/// Whether the camera can have rays beyond the normalized plane's reach ([`wide_rays`]): then
+/// the solve runs on the unit sphere, which reads no columns.
+fn wide_rays_possible<T: Real>(camera: &Camera<T>) -> bool {
+    !matches!(camera.distortion, Distortion::Fisheye(_))
+}
+
+/// [`solve_pnp_pixels`] with `columns` of `3 N` (or none) for the planarity test to fill.
+fn pnp_pixels_in<T: Real>(
+    points: &[Vector3<T>],
+    pixels: &[Vector2<T>],
+    camera: &Camera<T>,
+    method: Method,
+    options: &Options<T>,
+    columns: &mut [T],
+) -> Result<PoseEstimate<T>> {
     // The iterative methods tell planar points from their spread, which finds a non-finite
     // point too: the separate check was a pass of its own (6 % of the solve at N = 10,000).
+    let filled = !columns.is_empty();
     let planar = match method {
+        m if m.is_iterative() && points.len() >= 4 && filled => {
+            Some(crate::planar::is_planar_columns(points, columns)?)
+        }
         m if m.is_iterative() && points.len() >= 4 => Some(is_planar(points)?),
         _ if !crate::real::all_finite_vectors(points) => return Err(Error::NonFinite { what: "3D points" }),
         _ => None,
     };
     let planar = || planar.map_or_else(|| is_planar(points), Ok);
+    let columns = filled.then_some(&*columns);
     let (m, spread) = normalize_with_spread(camera, pixels)?;
     let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
     let mut accepted = None;
@@ -692,7 +722,7 @@ pub fn solve_pnp_pixels<T: Real>(
                 let start = planar_pose(points, &m)?[0].pose;
                 from_solution(refine(&problem, &start, &o)?, name)
             } else {
-                let (s, rms) = nonplanar(&problem, points, pixels, (&m, spread), camera, &o, options)?;
+                let (s, rms) = nonplanar(&problem, points, pixels, (&m, spread, None), camera, &o, options)?;
                 accepted = Some(rms);
                 from_solution(s, name)
             }
@@ -716,7 +746,7 @@ pub fn solve_pnp_pixels<T: Real>(
                 let ambiguous = cands[hi].rms <= T::lit(AMBIGUOUS_RATIO) * cands[lo].rms;
                 let starts = [cands[lo].pose, cands[hi].pose];
                 let refined =
-                    refine_starts(&problem, &starts, if ambiguous { 2 } else { 1 }, options, true, None)?;
+                    refine_starts(&problem, &starts, if ambiguous { 2 } else { 1 }, options, true, columns)?;
                 let best = refined.iter().fold(None, |b: Option<Solution<T>>, r| match r {
                     Refined::Every(s) if b.as_ref().is_none_or(|b| s.cost < b.cost) => Some(*s),
                     _ => b,
@@ -725,7 +755,8 @@ pub fn solve_pnp_pixels<T: Real>(
                 accepted = Some(accept_solution(camera, &best, points, pixels, spread, options)?);
                 from_solution(best, "auto")
             } else {
-                let (s, rms) = nonplanar(&problem, points, pixels, (&m, spread), camera, options, options)?;
+                let (s, rms) =
+                    nonplanar(&problem, points, pixels, (&m, spread, columns), camera, options, options)?;
                 accepted = Some(rms);
                 from_solution(s, "auto")
             }
@@ -749,7 +780,7 @@ fn nonplanar<T: Real>(
     problem: &Problem<'_, T>,
     points: &[Vector3<T>],
     pixels: &[Vector2<T>],
-    (m, spread): (&[Vector2<T>], T),
+    (m, spread, columns): (&[Vector2<T>], T, Option<&[T]>),
     camera: &Camera<T>,
     o: &Options<T>,
     options: &Options<T>,
@@ -766,7 +797,7 @@ fn nonplanar<T: Real>(
     }
     // The points were found finite by the planarity test, the normalized pixels by
     // `normalize_pixels`.
-    match checked(crate::refine::solve_pnp_finite(problem, o)) {
+    match checked(crate::refine::solve_pnp_finite(problem, o, columns)) {
         Ok(r) => Ok(r),
         // When the other starts fail too, the first error is reported, unless another start
         // reached a pose whose fit was judged: a poor fit says more about the data than a
@@ -1701,6 +1732,40 @@ mod tests {
             solve_planar_pixels(&pts, &px, &cam, &Options::default()),
             Err(Error::NonFinite { what: "3D points" })
         ));
+    }
+
+    /// The planarity test that fills the finish's columns decides as the plain test does, and
+    /// leaves the points' coordinates as columns, in both types; a non-finite point is the same
+    /// error.
+    fn planarity_pass_fills_the_columns_for<T: Real>() {
+        let mut rng = Rng::new(12);
+        let l = |x: f64| T::lit(x);
+        for (n, flat) in [(5usize, false), (600, false), (600, true), (1001, true)] {
+            let mut pts: Vec<Vector3<T>> = (0..n)
+                .map(|_| {
+                    let z = if flat { l(2.0) } else { rng.range(l(-1.0), l(1.0)) };
+                    Vector3::new(rng.range(l(-1.0), l(1.0)) + l(100.0), rng.range(l(-1.0), l(1.0)), z)
+                })
+                .collect();
+            let mut cols = alloc::vec![T::zero(); 3 * n];
+            let a = crate::planar::is_planar_columns(&pts, &mut cols).unwrap();
+            assert_eq!(a, is_planar(&pts).unwrap());
+            assert_eq!(a, flat, "{} n {n}", T::NAME);
+            for (i, p) in pts.iter().enumerate() {
+                assert_eq!([cols[i], cols[n + i], cols[2 * n + i]], [p.x, p.y, p.z]);
+            }
+            pts[n / 2].y = T::zero() / T::zero();
+            assert!(matches!(
+                crate::planar::is_planar_columns(&pts, &mut cols),
+                Err(Error::NonFinite { .. })
+            ));
+        }
+    }
+
+    #[test]
+    fn planarity_pass_fills_the_columns() {
+        planarity_pass_fills_the_columns_for::<f64>();
+        planarity_pass_fills_the_columns_for::<f32>();
     }
 
     #[test]

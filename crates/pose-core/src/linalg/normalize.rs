@@ -69,7 +69,49 @@ impl<T: Real> Normalize3<T> {
     pub(crate) fn fit_with_covariance<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(
         points: I,
     ) -> Result<(Self, Matrix3<T>)> {
-        let (c, n, [xx, xy, xz, yy, yz, zz]) = match Self::one_pass(points.clone()) {
+        Self::fit_with_covariance_from(points.clone(), Self::one_pass(points))
+    }
+
+    /// [`Normalize3::fit_with_spread`] of a slice that writes the points as columns `x.., y..,
+    /// z..` into `out` (`3 N`) in the same pass: the solver's finish reads them (a pass of its
+    /// own was 7 us at N = 10,000, at the cache's bandwidth). The same sums in the same order,
+    /// so the same bits as [`Normalize3::fit_with_spread`].
+    #[cfg(feature = "alloc")]
+    pub(crate) fn fit_with_spread_columns(points: &[Vector3<T>], out: &mut [T]) -> Result<(Self, [T; 3])> {
+        let n = points.len();
+        let (xs, rest) = out[..3 * n].split_at_mut(n);
+        let (ys, zs) = rest.split_at_mut(n);
+        let first = if T::EPS >= T::lit(1e-10) || n == 0 {
+            for (((p, x), y), z) in points.iter().zip(xs).zip(ys.iter_mut()).zip(zs.iter_mut()) {
+                (*x, *y, *z) = (p.x, p.y, p.z);
+            }
+            None
+        } else {
+            let p0 = points[0];
+            let z = T::zero();
+            let (mut sx, mut sy, mut sz) = (z, z, z);
+            let mut m = [z; 6];
+            (xs[0], ys[0], zs[0]) = (p0.x, p0.y, p0.z);
+            for (i, p) in points.iter().enumerate().skip(1) {
+                (xs[i], ys[i], zs[i]) = (p.x, p.y, p.z);
+                let (dx, dy, dz) = (p.x - p0.x, p.y - p0.y, p.z - p0.z);
+                sx += dx;
+                sy += dy;
+                sz += dz;
+                add_outer(&mut m, dx, dy, dz);
+            }
+            Self::one_pass_finish(p0, n, [sx, sy, sz], m)
+        };
+        let (norm, cov) = Self::fit_with_covariance_from(points.iter(), first)?;
+        Ok((norm, eigen_ratios(&cov)))
+    }
+
+    #[inline(always)]
+    fn fit_with_covariance_from<'a, I: Iterator<Item = &'a Vector3<T>> + Clone>(
+        points: I,
+        first: Option<(Vector3<T>, T, [T; 6])>,
+    ) -> Result<(Self, Matrix3<T>)> {
+        let (c, n, [xx, xy, xz, yy, yz, zz]) = match first {
             Some(r) => r,
             None => Self::two_passes(points.clone())?,
         };
@@ -121,6 +163,19 @@ impl<T: Real> Normalize3<T> {
             add_outer(&mut m, dx, dy, dz);
             count += 1;
         }
+        Self::one_pass_finish(p0, count, [sx, sy, sz], m)
+    }
+
+    /// The centroid and the moments about it from the offsets' sums `s` and moments `m` about
+    /// `p0` ([`Normalize3::one_pass`]), or `None` where their subtraction could lose the
+    /// planarity test's digits.
+    fn one_pass_finish(
+        p0: Vector3<T>,
+        count: usize,
+        s: [T; 3],
+        m: [T; 6],
+    ) -> Option<(Vector3<T>, T, [T; 6])> {
+        let [sx, sy, sz] = s;
         let n = T::from_count(count);
         let d = Vector3::new(sx / n, sy / n, sz / n);
         // `M - n d d^T`, with `n d` the offsets' sums.

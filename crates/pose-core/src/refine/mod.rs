@@ -752,11 +752,15 @@ pub fn solve_pnp_in<T: Real>(
 /// [`solve_pnp`] for a caller that has found its points and observations finite (at N =
 /// 10,000 the two checks were 4 % of a solve from pixels).
 #[cfg(feature = "alloc")]
+/// `columns`, where given, hold the points as the finish's columns (3 N, filled by the
+/// planarity test's pass); the workspace is then the rest.
 pub(crate) fn solve_pnp_finite<T: Real>(
     problem: &Problem<'_, T>,
     options: &Options<T>,
+    columns: Option<&[T]>,
 ) -> Result<Solution<T>> {
-    T::with_scratch(workspace_len(problem, options), |ws| solve_pnp_with(problem, options, ws, false))
+    let need = workspace_len(problem, options).saturating_sub(columns.map_or(0, |c| c.len()));
+    T::with_scratch(need, |ws| solve_pnp_columns(problem, options, ws, false, columns))
 }
 
 fn solve_pnp_with<T: Real>(
@@ -764,6 +768,19 @@ fn solve_pnp_with<T: Real>(
     options: &Options<T>,
     workspace: &mut [T],
     check_finite: bool,
+) -> Result<Solution<T>> {
+    solve_pnp_columns(problem, options, workspace, check_finite, None)
+}
+
+/// [`solve_pnp_with`] with the points' columns filled (`solve_pnp_finite`); inlined, so that
+/// the firmware's copy, which never has them, is the code it was.
+#[inline(always)]
+fn solve_pnp_columns<T: Real>(
+    problem: &Problem<'_, T>,
+    options: &Options<T>,
+    workspace: &mut [T],
+    check_finite: bool,
+    columns: Option<&[T]>,
 ) -> Result<Solution<T>> {
     let Observations::Normalized(m) = problem.observations else {
         return Err(Error::InvalidArgument { what: "problem", reason: "solve_pnp needs image observations" });
@@ -777,7 +794,7 @@ fn solve_pnp_with<T: Real>(
     };
     // The depth of every point is checked by the refinement's passes over all of them.
     let t1 = linear_pose_of_stride(problem.points, m, step)?;
-    solver::refine_validated(problem, &t1, options, workspace, solver::Finish::Every)
+    solver::refine_columns(problem, &t1, options, columns, workspace, solver::Finish::Every)
 }
 
 /// 3D-3D from scratch (claim 2): the closed-form registration (Kabsch-Umeyama with the

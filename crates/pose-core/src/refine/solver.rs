@@ -354,8 +354,29 @@ pub(crate) fn refine_validated<T: Real>(
     workspace: &mut [T],
     finish: Finish,
 ) -> Result<Solution<T>> {
+    refine_columns(problem, initial, options, None, workspace, finish)
+}
+
+/// [`refine_validated`] with the points' columns already filled (see [`refine_starts_columns`]).
+#[inline(always)]
+pub(crate) fn refine_columns<T: Real>(
+    problem: &Problem<'_, T>,
+    initial: &Se3<T>,
+    options: &Options<T>,
+    columns: Option<&[T]>,
+    workspace: &mut [T],
+    finish: Finish,
+) -> Result<Solution<T>> {
     let mut out = [Refined::Failed(Error::Degenerate { reason: "no start was refined" })];
-    refine_starts_validated(problem, core::slice::from_ref(initial), options, workspace, &mut out, finish)?;
+    refine_starts_columns(
+        problem,
+        core::slice::from_ref(initial),
+        options,
+        columns,
+        workspace,
+        &mut out,
+        finish,
+    )?;
     match out[0] {
         // A lone start has the lowest subset cost: it is always finished (solve_starts).
         Refined::Every(s) | Refined::Subset(s) => Ok(s),
@@ -367,19 +388,7 @@ pub(crate) fn refine_validated<T: Real>(
 /// (as long as `starts`): a start whose subset optimum is clearly worse than another's is left
 /// there ([`Refined::Subset`]; see [`solve_starts`]). The error is the options' or the
 /// workspace's; each start's own failure is in `out`.
-#[inline(always)]
-pub(crate) fn refine_starts_validated<T: Real>(
-    problem: &Problem<'_, T>,
-    starts: &[Se3<T>],
-    options: &Options<T>,
-    workspace: &mut [T],
-    out: &mut [Refined<T>],
-    finish: Finish,
-) -> Result<()> {
-    refine_starts_columns(problem, starts, options, None, workspace, out, finish)
-}
-
-/// [`refine_starts_validated`] with the points' columns already filled ([`fill_columns_finite`],
+/// `columns`, where given, are the points already filled as columns ([`fill_columns_finite`],
 /// `3 N` numbers), which the passes over every point read; the workspace then needs none.
 #[inline(always)]
 pub(crate) fn refine_starts_columns<T: Real>(
