@@ -637,7 +637,7 @@ pub fn solve_pnp_pixels<T: Real>(
     }
     // The default method's finish over every point reads the points as columns, which the
     // planarity test's pass fills (from 512 points; none otherwise).
-    let cols = if method == Method::Auto && points.len() >= 4 && wide_rays_possible(camera) {
+    let cols = if method == Method::Auto && points.len() >= 4 && plane_only(camera) {
         crate::refine::pnp_columns_len(points.len(), options)
     } else {
         0
@@ -645,9 +645,10 @@ pub fn solve_pnp_pixels<T: Real>(
     T::with_scratch(cols, |columns| pnp_pixels_in(points, pixels, camera, method, options, columns))
 }
 
-/// Whether the camera can have rays beyond the normalized plane's reach ([`wide_rays`]): then
-/// the solve runs on the unit sphere, which reads no columns.
-fn wide_rays_possible<T: Real>(camera: &Camera<T>) -> bool {
+/// Whether every solve of this camera is on the normalized plane, whose finish reads the
+/// columns: not a fisheye, whose rays can reach beyond it ([`wide_rays`], solved on the unit
+/// sphere).
+fn plane_only<T: Real>(camera: &Camera<T>) -> bool {
     !matches!(camera.distortion, Distortion::Fisheye(_))
 }
 
