@@ -2183,6 +2183,42 @@ mod tests {
         }
     }
 
+    /// A pass's sums as bits, for the tests that compare two kernels bit for bit.
+    #[cfg(feature = "alloc")]
+    fn eval_bits<T: Real>(e: &Option<Eval<T, 6>>) -> Option<alloc::vec::Vec<u64>> {
+        e.map(|e| {
+            let mut v = alloc::vec![e.cost, e.wsq, e.sq, e.px];
+            v.extend_from_slice(&e.g);
+            v.extend(e.q.iter().flatten().copied());
+            v.iter().map(|x| x.to_f64().to_bits()).collect()
+        })
+    }
+
+    /// The bitwise tests' scene of `n` points: intrinsics with skew, the lane scene, weights
+    /// 0, 1, 2 in turn, and the points' columns.
+    #[cfg(feature = "alloc")]
+    #[allow(clippy::type_complexity)]
+    fn column_scene<T: Real>(
+        rng: &mut Rng,
+        n: usize,
+    ) -> (
+        Intrinsics<T>,
+        Se3<T>,
+        alloc::vec::Vec<Vector3<T>>,
+        alloc::vec::Vec<Vector2<T>>,
+        alloc::vec::Vec<T>,
+        alloc::vec::Vec<T>,
+    ) {
+        let k =
+            Intrinsics::with_skew(T::lit(810.0), T::lit(790.0), T::lit(320.0), T::lit(240.0), T::lit(2.5))
+                .unwrap();
+        let (pose, pts, obs) = lane_scene::<T>(rng, n);
+        let w = (0..n).map(|i| T::from_count(i % 3)).collect();
+        let mut cols = alloc::vec![T::zero(); 3 * n];
+        fill_columns(&pts, &mut cols);
+        (k, pose, pts, obs, w, cols)
+    }
+
     /// The AVX2 copy of the closed-form pass gives the baseline's bits, for every pass kind, a
     /// subset view, weights, every lane tail, in both types (where the CPU has AVX2; else the
     /// test says so and checks nothing).
@@ -2193,14 +2229,8 @@ mod tests {
             return;
         }
         let mut rng = Rng::new(13);
-        let k =
-            Intrinsics::with_skew(T::lit(810.0), T::lit(790.0), T::lit(320.0), T::lit(240.0), T::lit(2.5))
-                .unwrap();
         for n in [1usize, 3, 4, 5, 9, 33, 130] {
-            let (pose, pts, obs) = lane_scene::<T>(&mut rng, n);
-            let w: alloc::vec::Vec<T> = (0..n).map(|i| T::from_count(i % 3)).collect();
-            let mut cols = alloc::vec![T::zero(); 3 * n];
-            fill_columns(&pts, &mut cols);
+            let (k, pose, pts, obs, w, cols) = column_scene::<T>(&mut rng, n);
             let configs = [
                 (1, None, false, None),
                 (2, None, false, None),
@@ -2235,15 +2265,12 @@ mod tests {
                             || ctx.pass_pnp_se3::<6>(&pose, pass, &mut ws),
                         )
                     };
-                    let bits = |e: &Option<Eval<T, 6>>| {
-                        e.map(|e| {
-                            let mut v = alloc::vec![e.cost, e.wsq, e.sq, e.px];
-                            v.extend_from_slice(&e.g);
-                            v.extend(e.q.iter().flatten().copied());
-                            v.iter().map(|x| x.to_f64().to_bits()).collect::<alloc::vec::Vec<u64>>()
-                        })
-                    };
-                    assert_eq!(bits(&base), bits(&wide), "{} n {n} stride {stride} {pass:?}", T::NAME);
+                    assert_eq!(
+                        eval_bits(&base),
+                        eval_bits(&wide),
+                        "{} n {n} stride {stride} {pass:?}",
+                        T::NAME
+                    );
                 }
             }
         }
@@ -2254,14 +2281,8 @@ mod tests {
     #[cfg(feature = "alloc")]
     fn columns_are_bitwise_the_points_for<T: Real>() {
         let mut rng = Rng::new(17);
-        let k =
-            Intrinsics::with_skew(T::lit(810.0), T::lit(790.0), T::lit(320.0), T::lit(240.0), T::lit(2.5))
-                .unwrap();
         for n in [1usize, 3, 4, 5, 9, 33, 130] {
-            let (pose, pts, obs) = lane_scene::<T>(&mut rng, n);
-            let w: alloc::vec::Vec<T> = (0..n).map(|i| T::from_count(i % 3)).collect();
-            let mut cols = alloc::vec![T::zero(); 3 * n];
-            fill_columns(&pts, &mut cols);
+            let (k, pose, pts, obs, w, cols) = column_scene::<T>(&mut rng, n);
             for weights in [None, Some(&w[..])] {
                 let mk = |columns| Ctx {
                     points: &pts,
@@ -2276,22 +2297,14 @@ mod tests {
                 };
                 let (a, b) = (mk(None), mk(Some(&cols[..])));
                 for pass in [Pass::Full { store: false }, Pass::Gradient] {
-                    let bits = |e: Option<Eval<T, 6>>| {
-                        e.map(|e| {
-                            let mut v = alloc::vec![e.cost, e.wsq, e.sq, e.px];
-                            v.extend_from_slice(&e.g);
-                            v.extend(e.q.iter().flatten().copied());
-                            v.iter().map(|x| x.to_f64().to_bits()).collect::<alloc::vec::Vec<u64>>()
-                        })
-                    };
                     let (ea, eb) = (
                         a.pass_pnp_se3::<6>(&pose, pass, &mut []),
                         b.pass_pnp_se3::<6>(&pose, pass, &mut []),
                     );
                     assert!(ea.is_some(), "{} n {n} {pass:?}", T::NAME);
                     assert_eq!(
-                        bits(ea),
-                        bits(eb),
+                        eval_bits(&ea),
+                        eval_bits(&eb),
                         "{} n {n} {pass:?} weights {}",
                         T::NAME,
                         weights.is_some()
