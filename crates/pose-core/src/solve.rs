@@ -317,16 +317,16 @@ fn refine_starts<T: Real, const S: usize>(
     starts: &[Se3<T>; S],
     count: usize,
     options: &Options<T>,
-    finite_checked: bool,
     columns: Option<&[T]>,
 ) -> Result<[Refined<T>; S]> {
     let options = &crate::refine::planar_subset(problem.len(), options);
-    // Where the planarity test has found the points finite and `normalize_pixels` the
-    // observations, not again (two passes: 4 % of a planar solve at N = 10,000).
-    problem.validate_with(!finite_checked)?;
+    // Both callers have found the points finite (the planarity test, or the pass that fills
+    // the columns) and `normalize_pixels` the observations: not again (two passes: 4 % of a
+    // planar solve at N = 10,000).
+    problem.validate_with(false)?;
     let mut out = [Refined::Failed(Error::Degenerate { reason: "the start was not refined" }); S];
     let k = count.min(S);
-    // The columns given are the workspace's first 3 N; the rest (none where the subset
+    // The columns given stand for the workspace's 3 N; the rest (none where the subset
     // applies) from the scratch, not a second buffer of 3 N.
     let have = columns.map_or(0, |c| c.len());
     let need = crate::refine::workspace_len(problem, options).saturating_sub(have);
@@ -747,7 +747,7 @@ fn pnp_pixels_in<T: Real>(
                 let ambiguous = cands[hi].rms <= T::lit(AMBIGUOUS_RATIO) * cands[lo].rms;
                 let starts = [cands[lo].pose, cands[hi].pose];
                 let refined =
-                    refine_starts(&problem, &starts, if ambiguous { 2 } else { 1 }, options, true, columns)?;
+                    refine_starts(&problem, &starts, if ambiguous { 2 } else { 1 }, options, columns)?;
                 let best = refined.iter().fold(None, |b: Option<Solution<T>>, r| match r {
                     Refined::Every(s) if b.as_ref().is_none_or(|b| s.cost < b.cost) => Some(*s),
                     _ => b,
@@ -943,7 +943,7 @@ fn planar_pixels_in<T: Real>(
     let (m, spread) = normalize_with_spread(camera, pixels)?;
     let problem = Problem::pnp(points, &m).with_intrinsics(camera.intrinsics);
     let cands = planar_start(points, &m, options)?;
-    let refined = refine_starts(&problem, &[cands[0].pose, cands[1].pose], 2, options, true, columns)?;
+    let refined = refine_starts(&problem, &[cands[0].pose, cands[1].pose], 2, options, columns)?;
     // The RMS of a pose over every point: without a lens from the columns in lanes, else
     // through the camera.
     let rms_of = |pose: &Se3<T>| match columns {

@@ -81,27 +81,15 @@ impl<T: Real> Normalize3<T> {
         let n = points.len();
         let (xs, rest) = out[..3 * n].split_at_mut(n);
         let (ys, zs) = rest.split_at_mut(n);
-        let first = if T::EPS >= T::lit(1e-10) || n == 0 {
-            for (((p, x), y), z) in points.iter().zip(xs).zip(ys.iter_mut()).zip(zs.iter_mut()) {
-                (*x, *y, *z) = (p.x, p.y, p.z);
-            }
-            None
-        } else {
-            let p0 = points[0];
-            let z = T::zero();
-            let (mut sx, mut sy, mut sz) = (z, z, z);
-            let mut m = [z; 6];
-            (xs[0], ys[0], zs[0]) = (p0.x, p0.y, p0.z);
-            for (i, p) in points.iter().enumerate().skip(1) {
-                (xs[i], ys[i], zs[i]) = (p.x, p.y, p.z);
-                let (dx, dy, dz) = (p.x - p0.x, p.y - p0.y, p.z - p0.z);
-                sx += dx;
-                sy += dy;
-                sz += dz;
-                add_outer(&mut m, dx, dy, dz);
-            }
-            Self::one_pass_finish(p0, n, [sx, sy, sz], m)
-        };
+        let mut written = 0;
+        let first = Self::one_pass(points.iter().inspect(|p| {
+            (xs[written], ys[written], zs[written]) = (p.x, p.y, p.z);
+            written += 1;
+        }));
+        // `one_pass` reads every point, or none (f32, which takes the two passes).
+        for (i, p) in points.iter().enumerate().skip(written) {
+            (xs[i], ys[i], zs[i]) = (p.x, p.y, p.z);
+        }
         let (norm, cov) = Self::fit_with_covariance_from(points.iter(), first)?;
         Ok((norm, eigen_ratios(&cov)))
     }
@@ -163,19 +151,6 @@ impl<T: Real> Normalize3<T> {
             add_outer(&mut m, dx, dy, dz);
             count += 1;
         }
-        Self::one_pass_finish(p0, count, [sx, sy, sz], m)
-    }
-
-    /// The centroid and the moments about it from the offsets' sums `s` and moments `m` about
-    /// `p0` ([`Normalize3::one_pass`]), or `None` where their subtraction could lose the
-    /// planarity test's digits.
-    fn one_pass_finish(
-        p0: Vector3<T>,
-        count: usize,
-        s: [T; 3],
-        m: [T; 6],
-    ) -> Option<(Vector3<T>, T, [T; 6])> {
-        let [sx, sy, sz] = s;
         let n = T::from_count(count);
         let d = Vector3::new(sx / n, sy / n, sz / n);
         // `M - n d d^T`, with `n d` the offsets' sums.

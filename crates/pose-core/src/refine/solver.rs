@@ -182,45 +182,24 @@ fn fill_columns<T: Real>(points: &[Vector3<T>], out: &mut [T]) {
     }
 }
 
-/// [`fill_columns`], and whether every coordinate is finite (`0 x` summed in four lanes is
-/// NaN for a NaN or an infinity, else 0): the pixel path's check of the points and the finish's
-/// columns in one pass (at N = 10,000 it runs at the cache's bandwidth: 7 us).
+/// [`fill_columns`], and whether every coordinate is finite (`0 x` summed in four lanes over the
+/// columns, still in cache, is NaN for a NaN or an infinity, else 0): the pixel path's check of
+/// the points and the finish's columns without a second read of the points.
 #[cfg(feature = "alloc")]
 pub(crate) fn fill_columns_finite<T: Real>(points: &[Vector3<T>], out: &mut [T]) -> bool {
-    crate::wide::run(
-        #[inline(always)]
-        || {
-            let n = points.len();
-            let (xs, rest) = out[..3 * n].split_at_mut(n);
-            let (ys, zs) = rest.split_at_mut(n);
-            let z = T::zero();
-            let mut acc = [z; 4];
-            // Four points a step, each column's four as one array (one store).
-            let chunks = points.chunks_exact(4);
-            let tail = n - chunks.remainder().len();
-            for (((c, x), y), w) in
-                chunks.zip(xs.chunks_exact_mut(4)).zip(ys.chunks_exact_mut(4)).zip(zs.chunks_exact_mut(4))
-            {
-                let (cx, cy, cz): ([T; 4], [T; 4], [T; 4]) = (
-                    core::array::from_fn(|l| c[l].x),
-                    core::array::from_fn(|l| c[l].y),
-                    core::array::from_fn(|l| c[l].z),
-                );
-                x.copy_from_slice(&cx);
-                y.copy_from_slice(&cy);
-                w.copy_from_slice(&cz);
-                for l in 0..4 {
-                    acc[l] += z * cx[l] + z * cy[l] + z * cz[l];
-                }
-            }
-            for i in tail..n {
-                let p = &points[i];
-                (xs[i], ys[i], zs[i]) = (p.x, p.y, p.z);
-                acc[0] += z * p.x + z * p.y + z * p.z;
-            }
-            (acc[0] + acc[1]) + (acc[2] + acc[3]) == z
-        },
-    )
+    fill_columns(points, out);
+    let z = T::zero();
+    let mut acc = [z; 4];
+    let cols = out[..3 * points.len()].chunks_exact(4);
+    for x in cols.remainder() {
+        acc[0] += z * *x;
+    }
+    for c in cols {
+        for l in 0..4 {
+            acc[l] += z * c[l];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) == z
 }
 
 /// `sum |K e|^2`, the squared error in pixels, of normalized image points `m` at `pose` from
@@ -672,7 +651,9 @@ impl<T: Real, O> Ctx<'_, T, O> {
         // run-time index went through the stack and stalled every load: 2.5x slower).
         let mut rest = 0;
         if let (true, 1, Some(cols)) = (LANES > 1, self.stride, self.columns.get()) {
-            // The same lanes from the columns: four numbers a load, no gathering.
+            // The same lanes from the columns: four numbers a load, no gathering. (The three
+            // branches' common tail in one inlined helper made the both-poses planar solve
+            // 78 -> 94 us at N = 10,000, profile_pnp: it stays written out.)
             let n = self.points.len();
             let (xs, others) = cols.split_at(n);
             let (ys, zs) = others.split_at(n);
